@@ -38,6 +38,14 @@ pub enum SettingsError {
         "layup must list at least one ply (the half stack, outer ply first), got an empty list"
     )]
     EmptyLayup,
+    /// Per-ply tow angles whose count differs from the number of half-stack plies.
+    #[error("ply_tow must give one [T0, T1] pair per half-stack ply ({plies}), got {pairs}")]
+    PlyTowCount {
+        /// Plies of the half stack.
+        plies: usize,
+        /// Pairs given.
+        pairs: usize,
+    },
     /// Poisson's ratio and moduli that do not give a positive-definite ply stiffness.
     #[error("nu12 = {nu12} is not admissible with E1 = {e1}, E2 = {e2}: need nu12^2 < E1/E2")]
     InadmissiblePoisson {

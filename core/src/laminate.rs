@@ -114,9 +114,8 @@ pub struct Laminate {
     half_stack: Vec<f64>,
     /// Through-thickness weight of each half-stack ply pair, u_out^3 - u_in^3 (they sum to 1).
     weights: Vec<f64>,
-    /// Tow angles (rad).
-    t0: f64,
-    t1: f64,
+    /// Tow angles (T0_k, T1_k) of each half-stack ply (rad).
+    tow: Vec<(f64, f64)>,
     /// Total thickness h (m).
     thickness: f64,
 }
@@ -138,8 +137,12 @@ impl Laminate {
             inv: ply.invariants(),
             half_stack: design.layup.iter().map(|a| a.to_radians()).collect(),
             weights,
-            t0: design.t0.to_radians(),
-            t1: design.t1.to_radians(),
+            tow: (0..n)
+                .map(|k| {
+                    let (a, b) = design.tow(k);
+                    (a.to_radians(), b.to_radians())
+                })
+                .collect(),
             thickness: settings.ply_thickness * design.plies() as f64,
         }
     }
@@ -154,18 +157,19 @@ impl Laminate {
         &self.ply
     }
 
-    /// Steering offset T(xi) = T0 + (T1 - T0) xi (rad) at xi = x / s (paper Eq. 6).
-    pub fn steering(&self, xi: f64) -> f64 {
-        self.t0 + (self.t1 - self.t0) * xi
+    /// Fibre angle of half-stack ply `k` at xi = x / s (rad): theta_k0 + T0 + (T1 - T0) xi
+    /// (paper Eq. 6), with the ply's own (T0, T1) when the design gives them per ply.
+    pub fn ply_angle(&self, k: usize, xi: f64) -> f64 {
+        let (t0, t1) = self.tow[k];
+        self.half_stack[k] + t0 + (t1 - t0) * xi
     }
 
     /// Lamination parameters at xi = x / s:
     /// zeta_{9..12} = sum_k [cos 2theta, cos 4theta, sin 2theta, sin 4theta] (u_k^3 - u_{k-1}^3) / 2.
     pub fn lamination_parameters_at(&self, xi: f64) -> LaminationParameters {
-        let offset = self.steering(xi);
         let mut lp = LaminationParameters::default();
-        for (&angle, &w) in self.half_stack.iter().zip(&self.weights) {
-            let theta = angle + offset;
+        for (k, &w) in self.weights.iter().enumerate() {
+            let theta = self.ply_angle(k, xi);
             let (s2, c2) = (2.0 * theta).sin_cos();
             let (s4, c4) = (4.0 * theta).sin_cos();
             lp.z9 += w * c2;
@@ -199,16 +203,15 @@ impl Laminate {
     /// D(x) by direct ply summation, D = sum_k Qbar_k (z_k^3 - z_{k-1}^3) / 3: the identity
     /// check of [`Laminate::bending_at`].
     pub fn bending_by_ply_sum(&self, xi: f64) -> Bending {
-        let offset = self.steering(xi);
         let n = self.half_stack.len();
         let half = self.thickness / 2.0;
         let mut d = [0.0; 6];
-        for (i, &angle) in self.half_stack.iter().enumerate() {
+        for i in 0..n {
             let z_out = half * (n - i) as f64 / n as f64;
             let z_in = half * (n - i - 1) as f64 / n as f64;
             // The ply and its mirror image below the mid-plane.
             let dz3 = 2.0 * (z_out.powi(3) - z_in.powi(3)) / 3.0;
-            let q = self.ply.qbar(angle + offset);
+            let q = self.ply.qbar(self.ply_angle(i, xi));
             for (dk, qk) in d.iter_mut().zip(q) {
                 *dk += qk * dz3;
             }

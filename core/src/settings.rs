@@ -162,7 +162,8 @@ impl Settings {
 
 /// A design: the symmetric half stack and the linear tow path of paper Eq. 6.
 ///
-/// Ply k follows theta_k(x) = theta_k0 + T0 + (T1 - T0) x / s.
+/// Ply k follows theta_k(x) = theta_k0 + T0 + (T1 - T0) x / s, with one (T0, T1) shared by all
+/// plies or, when [`Design::ply_tow`] is given, a pair (T0_k, T1_k) per ply.
 ///
 /// ```
 /// use towsteer_core::Design;
@@ -180,12 +181,47 @@ pub struct Design {
     /// Tow-steering angle at the tip T1 (degrees).
     #[serde(default)]
     pub t1: f64,
+    /// Per-ply tow angles [T0_k, T1_k] (degrees), one pair per half-stack ply; when given they
+    /// replace the shared `t0` and `t1`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ply_tow: Option<Vec<[f64; 2]>>,
 }
 
 impl Design {
     /// A design from its half stack (degrees, outer ply first) and tow angles (degrees).
     pub fn new(layup: Vec<f64>, t0: f64, t1: f64) -> Self {
-        Self { layup, t0, t1 }
+        Self {
+            layup,
+            t0,
+            t1,
+            ply_tow: None,
+        }
+    }
+
+    /// A design whose half-stack ply k follows its own tow path (T0_k, T1_k) (degrees).
+    ///
+    /// ```
+    /// use towsteer_core::Design;
+    /// let d = Design::with_ply_tow(vec![0.0, -45.0, 45.0], vec![[-13.84, 62.83]; 3]);
+    /// assert!(d.validate().is_ok());
+    /// assert_eq!(d.tow(2), (-13.84, 62.83));
+    /// assert!(Design::with_ply_tow(vec![0.0, 45.0], vec![[0.0, 0.0]]).validate().is_err());
+    /// ```
+    pub fn with_ply_tow(layup: Vec<f64>, ply_tow: Vec<[f64; 2]>) -> Self {
+        Self {
+            layup,
+            t0: 0.0,
+            t1: 0.0,
+            ply_tow: Some(ply_tow),
+        }
+    }
+
+    /// The tow angles (T0, T1) in degrees of half-stack ply `k`.
+    pub fn tow(&self, k: usize) -> (f64, f64) {
+        match &self.ply_tow {
+            Some(pairs) => (pairs[k][0], pairs[k][1]),
+            None => (self.t0, self.t1),
+        }
     }
 
     /// The paper's baseline C1 = [0/-45/45]s with straight fibres.
@@ -208,6 +244,18 @@ impl Design {
         }
         in_range("t0", self.t0, -360.0, 360.0)?;
         in_range("t1", self.t1, -360.0, 360.0)?;
+        if let Some(pairs) = &self.ply_tow {
+            if pairs.len() != self.layup.len() {
+                return Err(SettingsError::PlyTowCount {
+                    plies: self.layup.len(),
+                    pairs: pairs.len(),
+                });
+            }
+            for &[a, b] in pairs {
+                in_range("ply_tow T0", a, -360.0, 360.0)?;
+                in_range("ply_tow T1", b, -360.0, 360.0)?;
+            }
+        }
         Ok(())
     }
 
