@@ -1,0 +1,439 @@
+//! Differential evolution (Storn & Price): rand/1/bin and best/1/bin, with optional jDE
+//! self-adaptation of F and CR (Brest et al. 2006), reflection at the bounds, checkpoints.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use towsteer_core::{Design, PlateModel};
+use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
+
+use crate::checkpoint::{self, RngState};
+use crate::error::OptimError;
+use crate::evaluate::RayonEvaluator;
+use crate::problem::{costs, DesignProblem, Problem};
+use crate::space::DesignSpace;
+
+/// The mutation scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DeStrategy {
+    /// v = x_r1 + F (x_r2 - x_r3).
+    Rand1Bin,
+    /// v = x_best + F (x_r1 - x_r2).
+    Best1Bin,
+}
+
+/// What a mutant coordinate outside its bounds becomes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundHandling {
+    /// Mirrored into the box at the violated bound (a uniform draw if still outside).
+    Reflect,
+    /// A uniform draw in the bounds.
+    Random,
+}
+
+/// Options of differential evolution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DeOptions {
+    /// Population size NP (at least 4).
+    pub population: usize,
+    /// Generations after the initial population.
+    pub generations: usize,
+    /// Differential weight F in (0, 2] (initial value under jDE).
+    pub f: f64,
+    /// Crossover probability CR in [0, 1] (initial value under jDE).
+    pub cr: f64,
+    /// Mutation scheme.
+    pub strategy: DeStrategy,
+    /// Bound handling.
+    pub bounds: BoundHandling,
+    /// Self-adapt F and CR per individual (jDE: tau1 = tau2 = 0.1, F in [0.1, 1]).
+    pub jde: bool,
+    /// Seed of the run.
+    pub seed: u64,
+}
+
+impl Default for DeOptions {
+    /// The paper's budget: 20 individuals, 20 generations; rand/1/bin with F = 0.7, CR = 0.9.
+    fn default() -> Self {
+        Self {
+            population: 20,
+            generations: 20,
+            f: 0.7,
+            cr: 0.9,
+            strategy: DeStrategy::Rand1Bin,
+            bounds: BoundHandling::Reflect,
+            jde: false,
+            seed: 1,
+        }
+    }
+}
+
+impl DeOptions {
+    /// Checks the options.
+    pub fn validate(&self) -> Result<(), OptimError> {
+        if self.population < 4 || self.population > 100_000 {
+            return Err(OptimError::option(
+                "population",
+                self.population,
+                "a whole number in 4..=100000 (rand/1 needs three others)",
+            ));
+        }
+        if self.generations > 1_000_000 {
+            return Err(OptimError::option(
+                "generations",
+                self.generations,
+                "at most 1000000",
+            ));
+        }
+        if !(self.f > 0.0 && self.f <= 2.0) {
+            return Err(OptimError::option("F", self.f, "a number in (0, 2]"));
+        }
+        if !(0.0..=1.0).contains(&self.cr) {
+            return Err(OptimError::option("CR", self.cr, "a number in [0, 1]"));
+        }
+        Ok(())
+    }
+}
+
+/// The resumable state of a run after a generation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeState {
+    /// Caller's description of the problem; a checkpoint only resumes the same problem.
+    pub fingerprint: String,
+    /// The options of the run.
+    pub options: DeOptions,
+    /// Generations done.
+    pub generation: usize,
+    /// Population.
+    pub population: Vec<Vec<f64>>,
+    /// Objective values of each member (None: could not be evaluated).
+    pub values: Vec<Option<Vec<f64>>>,
+    /// jDE parameters of each member.
+    pub f: Vec<f64>,
+    /// jDE parameters of each member.
+    pub cr: Vec<f64>,
+    /// Points evaluated so far.
+    pub evaluations: usize,
+    /// Best cost after each generation (index 0: the initial population).
+    pub history: Vec<f64>,
+    /// The generator.
+    pub rng: RngState,
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeResult {
+    /// The best point.
+    pub x: Vec<f64>,
+    /// Its objective value (natural sense).
+    pub value: f64,
+    /// Points evaluated.
+    pub evaluations: usize,
+    /// Generations done.
+    pub generations: usize,
+    /// Best objective value (natural sense) after each generation, index 0 the initial one.
+    pub history: Vec<f64>,
+    /// False when the run was stopped by its observer before the last generation.
+    pub finished: bool,
+}
+
+/// Told after every generation; returns false to stop the run (the checkpoint is written first).
+pub trait Observer {
+    /// Generation `done` of `total` finished with the best value `best` (natural sense).
+    fn generation(&mut self, done: usize, total: usize, best: f64) -> bool;
+}
+
+impl<F: FnMut(usize, usize, f64) -> bool> Observer for F {
+    fn generation(&mut self, done: usize, total: usize, best: f64) -> bool {
+        self(done, total, best)
+    }
+}
+
+/// Where and how a run keeps its checkpoint.
+#[derive(Debug, Clone, Copy)]
+pub struct Checkpointing<'a> {
+    /// The checkpoint file, written after every generation.
+    pub path: &'a Path,
+    /// Continue from the file if it exists.
+    pub resume: bool,
+    /// Describes the problem; resuming a checkpoint of another problem is an error.
+    pub fingerprint: &'a str,
+}
+
+fn distinct(rng: &mut ChaCha8Rng, n: usize, exclude: usize, count: usize) -> [usize; 3] {
+    let mut r = [usize::MAX; 3];
+    for k in 0..count {
+        loop {
+            let c = rng.random_range(0..n);
+            if c != exclude && !r[..k].contains(&c) {
+                r[k] = c;
+                break;
+            }
+        }
+    }
+    r
+}
+
+fn best_index(costs: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, &c) in costs.iter().enumerate() {
+        if c < costs[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+fn natural(cost: f64, sense: Sense) -> f64 {
+    match sense {
+        Sense::Maximise => -cost,
+        Sense::Minimise => cost,
+    }
+}
+
+/// Runs differential evolution on a single-objective `problem`.
+pub fn run(
+    problem: &dyn Problem,
+    options: &DeOptions,
+    checkpointing: Option<Checkpointing<'_>>,
+    observer: &mut dyn Observer,
+) -> Result<DeResult, OptimError> {
+    options.validate()?;
+    let senses: Vec<Sense> = problem.objectives().iter().map(|o| o.1).collect();
+    if senses.len() != 1 {
+        return Err(OptimError::option(
+            "objectives",
+            senses.len(),
+            "exactly one objective value for differential evolution (use the Pareto optimiser for several)",
+        ));
+    }
+    let sense = senses[0];
+    let bounds = problem.bounds().to_vec();
+    let d = bounds.len();
+    let np = options.population;
+
+    let resumed = match checkpointing {
+        Some(c) if c.resume && c.path.exists() => {
+            let s: DeState = checkpoint::load(c.path)?;
+            if s.fingerprint != c.fingerprint
+                || s.options.population != np
+                || s.options.seed != options.seed
+                || s.options.strategy != options.strategy
+                || s.options.jde != options.jde
+                || s.options.f != options.f
+                || s.options.cr != options.cr
+                || s.options.bounds != options.bounds
+            {
+                return Err(OptimError::Checkpoint {
+                    path: c.path.display().to_string(),
+                    message: "was written by a run with other options or another problem; remove it or drop --resume".into(),
+                });
+            }
+            Some(s)
+        }
+        _ => None,
+    };
+
+    let mut state = match resumed {
+        Some(s) => s,
+        None => {
+            let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+            let population: Vec<Vec<f64>> = (0..np)
+                .map(|_| {
+                    bounds
+                        .iter()
+                        .map(|&(lo, hi)| lo + (hi - lo) * rng.random::<f64>())
+                        .collect()
+                })
+                .collect();
+            let values = problem.evaluate(&population)?;
+            let c: Vec<f64> = values.iter().map(|v| costs(v, &senses)[0]).collect();
+            let best = c[best_index(&c)];
+            DeState {
+                fingerprint: checkpointing
+                    .map(|c| c.fingerprint.to_string())
+                    .unwrap_or_default(),
+                options: *options,
+                generation: 0,
+                population,
+                values,
+                f: vec![options.f; np],
+                cr: vec![options.cr; np],
+                evaluations: np,
+                history: vec![natural(best, sense)],
+                rng: RngState::of(&rng),
+            }
+        }
+    };
+    let path_for_rng = checkpointing
+        .map(|c| c.path)
+        .unwrap_or(Path::new("checkpoint"));
+    let mut rng = state.rng.restore(path_for_rng)?;
+    let mut cost: Vec<f64> = state.values.iter().map(|v| costs(v, &senses)[0]).collect();
+    let mut finished = true;
+
+    while state.generation < options.generations {
+        let best = best_index(&cost);
+        let mut trials = Vec::with_capacity(np);
+        let mut trial_f = Vec::with_capacity(np);
+        let mut trial_cr = Vec::with_capacity(np);
+        for i in 0..np {
+            let (f, cr) = if options.jde {
+                let f = if rng.random::<f64>() < 0.1 {
+                    0.1 + 0.9 * rng.random::<f64>()
+                } else {
+                    state.f[i]
+                };
+                let cr = if rng.random::<f64>() < 0.1 {
+                    rng.random::<f64>()
+                } else {
+                    state.cr[i]
+                };
+                (f, cr)
+            } else {
+                (options.f, options.cr)
+            };
+            let p = &state.population;
+            let r = distinct(&mut rng, np, i, 3);
+            let (base, a, b) = match options.strategy {
+                DeStrategy::Rand1Bin => (r[0], r[1], r[2]),
+                DeStrategy::Best1Bin => (best, r[0], r[1]),
+            };
+            let jrand = rng.random_range(0..d);
+            let mut u = p[i].clone();
+            for j in 0..d {
+                if j == jrand || rng.random::<f64>() < cr {
+                    let (lo, hi) = bounds[j];
+                    let mut v = p[base][j] + f * (p[a][j] - p[b][j]);
+                    if v < lo || v > hi {
+                        v = match options.bounds {
+                            BoundHandling::Reflect => {
+                                let m = if v < lo { 2.0 * lo - v } else { 2.0 * hi - v };
+                                if (lo..=hi).contains(&m) {
+                                    m
+                                } else {
+                                    lo + (hi - lo) * rng.random::<f64>()
+                                }
+                            }
+                            BoundHandling::Random => lo + (hi - lo) * rng.random::<f64>(),
+                        };
+                    }
+                    u[j] = v;
+                }
+            }
+            trials.push(u);
+            trial_f.push(f);
+            trial_cr.push(cr);
+        }
+        let values = problem.evaluate(&trials)?;
+        state.evaluations += np;
+        for (i, (u, v)) in trials.into_iter().zip(values).enumerate() {
+            let c = costs(&v, &senses)[0];
+            if c <= cost[i] {
+                state.population[i] = u;
+                state.values[i] = v;
+                cost[i] = c;
+                state.f[i] = trial_f[i];
+                state.cr[i] = trial_cr[i];
+            }
+        }
+        state.generation += 1;
+        let best = cost[best_index(&cost)];
+        state.history.push(natural(best, sense));
+        state.rng = RngState::of(&rng);
+        if let Some(c) = checkpointing {
+            checkpoint::save(c.path, &state)?;
+        }
+        if !observer.generation(state.generation, options.generations, natural(best, sense)) {
+            finished = state.generation >= options.generations;
+            break;
+        }
+    }
+    let best = best_index(&cost);
+    Ok(DeResult {
+        x: state.population[best].clone(),
+        value: natural(cost[best], sense),
+        evaluations: state.evaluations,
+        generations: state.generation,
+        history: state.history,
+        finished,
+    })
+}
+
+/// The nominal instability speed as an objective (maximised).
+pub(crate) struct NominalSpeed;
+
+impl Objective for NominalSpeed {
+    fn values(&self) -> Vec<(String, Sense)> {
+        vec![("instability_speed".into(), Sense::Maximise)]
+    }
+    fn evaluate(
+        &self,
+        nominal: &StabilitySample,
+        _samples: &[StabilitySample],
+        out: &mut [f64],
+    ) -> Result<(), PluginError> {
+        out[0] = nominal.instability_speed;
+        Ok(())
+    }
+}
+
+/// The best tow angles found by differential evolution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TowOptimum {
+    /// Root tow angle (degrees).
+    pub t0: f64,
+    /// Tip tow angle (degrees).
+    pub t1: f64,
+    /// Instability speed (m/s; v_max when none below it).
+    pub instability_speed: f64,
+    /// Flutter speed (m/s), if below v_max.
+    pub flutter_speed: Option<f64>,
+    /// Divergence speed (m/s), if below v_max.
+    pub divergence_speed: Option<f64>,
+    /// Designs evaluated.
+    pub evaluations: usize,
+}
+
+/// Maximises the instability speed of `layup` over T0, T1 in [-90, 90] degrees by differential
+/// evolution, evaluating each generation in parallel.
+///
+/// ```no_run
+/// use towsteer_core::{PlateModel, Settings};
+/// use towsteer_optim::{optimise_tow_angles, DeOptions};
+/// let model = PlateModel::new(Settings::default()).unwrap();
+/// let best = optimise_tow_angles(&model, &[0.0, -45.0, 45.0], &DeOptions::default()).unwrap();
+/// assert!(best.instability_speed > 40.0); // C1: the paper's optimum is 41 m/s
+/// ```
+pub fn optimise_tow_angles(
+    model: &PlateModel,
+    layup: &[f64],
+    options: &DeOptions,
+) -> Result<TowOptimum, OptimError> {
+    let base = Design::new(layup.to_vec(), 0.0, 0.0);
+    base.validate().map_err(towsteer_core::Error::from)?;
+    let evaluator = RayonEvaluator::new(model.clone());
+    let problem = DesignProblem::new(
+        DesignSpace::tow_angles(base),
+        &evaluator,
+        vec![Arc::new(NominalSpeed) as Arc<dyn Objective>],
+        vec![],
+    )?;
+    let r = run(&problem, options, None, &mut |_, _, _| true)?;
+    let design = problem.space().design(&r.x);
+    let a = model.analyse(&design)?;
+    Ok(TowOptimum {
+        t0: r.x[0],
+        t1: r.x[1],
+        instability_speed: a.instability_speed().unwrap_or(a.v_max),
+        flutter_speed: a.flutter.map(|f| f.speed),
+        divergence_speed: a.divergence_speed,
+        evaluations: r.evaluations,
+    })
+}

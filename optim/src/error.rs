@@ -1,0 +1,46 @@
+//! Errors of the optimisation layer.
+
+use thiserror::Error;
+
+/// What can go wrong in an optimisation.
+#[derive(Debug, Error)]
+pub enum OptimError {
+    /// An option outside its admissible range (named, with the value and what was expected).
+    #[error("{field} = {value} is not admissible: {expected}")]
+    Option {
+        /// The option.
+        field: &'static str,
+        /// The rejected value, formatted.
+        value: String,
+        /// What is admissible.
+        expected: &'static str,
+    },
+    /// The model rejected a design or failed on it.
+    #[error(transparent)]
+    Model(#[from] towsteer_core::Error),
+    /// A strategy (objective or sampler) failed.
+    #[error(transparent)]
+    Strategy(#[from] towsteer_plugin_api::PluginError),
+    /// Reading or writing a checkpoint failed.
+    #[error("checkpoint {path}: {message}")]
+    Checkpoint {
+        /// The checkpoint file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+impl OptimError {
+    pub(crate) fn option(
+        field: &'static str,
+        value: impl ToString,
+        expected: &'static str,
+    ) -> Self {
+        Self::Option {
+            field,
+            value: value.to_string(),
+            expected,
+        }
+    }
+}

@@ -1,0 +1,164 @@
+//! Optimisation problems: points of a box -> objective values.
+
+use std::sync::Arc;
+
+use towsteer_core::Design;
+use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
+
+use crate::error::OptimError;
+use crate::evaluate::BatchEvaluator;
+use crate::space::{perturb, DesignSpace};
+
+/// A box-constrained problem with one or more objectives, evaluated a batch of points at a time.
+pub trait Problem: Sync {
+    /// Lower and upper bound of each variable.
+    fn bounds(&self) -> &[(f64, f64)];
+
+    /// Name and sense of each objective value.
+    fn objectives(&self) -> Vec<(String, Sense)>;
+
+    /// The objective values of each point, in order; `None` for a point that could not be
+    /// evaluated (the optimisers rank it last). An `Err` aborts the run.
+    fn evaluate(&self, xs: &[Vec<f64>]) -> Result<Vec<Option<Vec<f64>>>, OptimError>;
+}
+
+/// Objective values turned into costs to minimise (maximised values negated); a point that
+/// could not be evaluated costs +inf in every objective.
+pub(crate) fn costs(values: &Option<Vec<f64>>, senses: &[Sense]) -> Vec<f64> {
+    match values {
+        Some(v) => v
+            .iter()
+            .zip(senses)
+            .map(|(&x, s)| match s {
+                Sense::Maximise => -x,
+                Sense::Minimise => x,
+            })
+            .map(|c| if c.is_nan() { f64::INFINITY } else { c })
+            .collect(),
+        None => vec![f64::INFINITY; senses.len()],
+    }
+}
+
+/// A problem given by a closure that minimises one value per point (test functions).
+pub struct FnProblem<F> {
+    bounds: Vec<(f64, f64)>,
+    f: F,
+}
+
+impl<F: Fn(&[f64]) -> f64 + Sync> FnProblem<F> {
+    /// Minimise `f` over the box `bounds`.
+    pub fn new(bounds: Vec<(f64, f64)>, f: F) -> Self {
+        Self { bounds, f }
+    }
+}
+
+impl<F: Fn(&[f64]) -> f64 + Sync> Problem for FnProblem<F> {
+    fn bounds(&self) -> &[(f64, f64)] {
+        &self.bounds
+    }
+    fn objectives(&self) -> Vec<(String, Sense)> {
+        vec![("f".into(), Sense::Minimise)]
+    }
+    fn evaluate(&self, xs: &[Vec<f64>]) -> Result<Vec<Option<Vec<f64>>>, OptimError> {
+        Ok(xs.iter().map(|x| Some(vec![(self.f)(x)])).collect())
+    }
+}
+
+/// Plate designs of a [`DesignSpace`], scored by objective strategies on the nominal design and
+/// (for robust problems) its perturbed neighbours. All designs of a batch, nominal and
+/// perturbed, go to the evaluator in one call.
+pub struct DesignProblem<'a> {
+    space: DesignSpace,
+    evaluator: &'a dyn BatchEvaluator,
+    objectives: Vec<Arc<dyn Objective>>,
+    perturbations: Vec<[f64; 2]>,
+    senses: Vec<(String, Sense)>,
+}
+
+impl<'a> DesignProblem<'a> {
+    /// A problem over `space` scored by `objectives` (their values are concatenated), with the
+    /// perturbations (d0, d1) in degrees applied to each design (empty: deterministic).
+    pub fn new(
+        space: DesignSpace,
+        evaluator: &'a dyn BatchEvaluator,
+        objectives: Vec<Arc<dyn Objective>>,
+        perturbations: Vec<[f64; 2]>,
+    ) -> Result<Self, OptimError> {
+        if objectives.is_empty() {
+            return Err(OptimError::option(
+                "objectives",
+                0,
+                "at least one objective strategy",
+            ));
+        }
+        let senses = objectives.iter().flat_map(|o| o.values()).collect();
+        Ok(Self {
+            space,
+            evaluator,
+            objectives,
+            perturbations,
+            senses,
+        })
+    }
+
+    /// The design space.
+    pub fn space(&self) -> &DesignSpace {
+        &self.space
+    }
+
+    /// Designs analysed per point: the nominal and its perturbed neighbours.
+    pub fn analyses_per_point(&self) -> usize {
+        1 + self.perturbations.len()
+    }
+
+    /// The nominal and perturbed stability of each point (None where an analysis failed).
+    pub fn stability(&self, xs: &[Vec<f64>]) -> Vec<Option<Vec<StabilitySample>>> {
+        let per = self.analyses_per_point();
+        let mut designs: Vec<Design> = Vec::with_capacity(xs.len() * per);
+        for x in xs {
+            let d = self.space.design(x);
+            for p in &self.perturbations {
+                designs.push(perturb(&d, p[0], p[1]));
+            }
+            designs.push(d);
+        }
+        let results = self.evaluator.evaluate(&designs);
+        results
+            .chunks(per)
+            .map(|chunk| chunk.iter().map(|r| r.as_ref().ok().copied()).collect())
+            .collect()
+    }
+
+    /// Objective values from a point's stability (nominal last).
+    pub fn score(&self, stability: &[StabilitySample]) -> Result<Vec<f64>, PluginError> {
+        let (nominal, samples) = stability.split_last().expect("the nominal is always there");
+        let mut out = Vec::with_capacity(self.senses.len());
+        for o in &self.objectives {
+            let k = o.values().len();
+            let mut v = vec![f64::NAN; k];
+            o.evaluate(nominal, samples, &mut v)?;
+            out.extend(v);
+        }
+        Ok(out)
+    }
+}
+
+impl Problem for DesignProblem<'_> {
+    fn bounds(&self) -> &[(f64, f64)] {
+        self.space.bounds()
+    }
+
+    fn objectives(&self) -> Vec<(String, Sense)> {
+        self.senses.clone()
+    }
+
+    fn evaluate(&self, xs: &[Vec<f64>]) -> Result<Vec<Option<Vec<f64>>>, OptimError> {
+        self.stability(xs)
+            .into_iter()
+            .map(|s| match s {
+                Some(s) => Ok(Some(self.score(&s)?)),
+                None => Ok(None),
+            })
+            .collect()
+    }
+}
