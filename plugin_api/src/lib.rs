@@ -3,9 +3,49 @@
 //! The seam through which robustness objectives and sampling schemes reach the towsteer
 //! optimiser. A strategy is either built in (linked statically) or loaded from a shared library;
 //! the optimiser only sees the traits [`Sampler`] and [`Objective`].
+//!
+//! - [`abi`]: the C ABI (`#[repr(C)]` tables of `extern "C"` functions) that plugin libraries
+//!   export; its C header is `include/towsteer_plugin.h`.
+//! - [`export`] and [`export_plugin!`]: how a Rust `cdylib` exports strategies.
+//! - `Registry` (feature `host`, on by default): the built-in strategies and those loaded from
+//!   libraries, looked up by name.
+//!
+//! ```
+//! # #[cfg(feature = "host")] {
+//! use towsteer_plugin_api::{Objective, Registry, Sampler, StabilitySample};
+//!
+//! let reg = Registry::with_builtins();
+//! let lhs = reg.sampler("lhs", &[("jitter", "true")]).unwrap();
+//! let mut points = vec![0.0; 8 * 2];
+//! lhs.sample(8, 2, 42, &mut points).unwrap();
+//! let mean = reg.objective("mean-effective", &[]).unwrap();
+//! let nominal = StabilitySample::new(Some(40.0), None, 150.0);
+//! let samples = [StabilitySample::new(Some(38.0), None, 150.0), StabilitySample::new(Some(42.0), None, 150.0)];
+//! let mut value = [0.0];
+//! mean.evaluate(&nominal, &samples, &mut value).unwrap();
+//! assert_eq!(value[0], 40.0);
+//! # }
+//! ```
 #![warn(missing_docs)]
 
+// The built-in strategies refer to this crate by name, in their own crate and here alike.
+extern crate self as towsteer_plugin_api;
+
 use std::fmt;
+use std::path::PathBuf;
+
+pub mod abi;
+pub mod export;
+#[cfg(feature = "host")]
+mod host;
+
+/// The built-in strategies, linked statically. The same source is the plugin library
+/// `towsteer-builtin-strategies` (`plugins/builtin/`).
+#[path = "../../plugins/builtin/src/strategies/mod.rs"]
+pub mod builtin;
+
+#[cfg(feature = "host")]
+pub use host::{PluginObjective, PluginSampler, Registry};
 
 /// The stability of one design, as strategies see it. `#[repr(C)]` so that the same record
 /// crosses the plugin boundary unchanged.
@@ -128,4 +168,95 @@ impl fmt::Display for StrategyKind {
             Self::Objective => "objective",
         })
     }
+}
+
+/// A key=value parameter of a strategy, as listed by the registry.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParameterInfo {
+    /// The key.
+    pub name: String,
+    /// The default value; `None` when the parameter is required.
+    pub default: Option<String>,
+    /// What it means, its unit and its accepted values.
+    pub description: String,
+}
+
+/// Where a strategy comes from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Origin {
+    /// Linked into towsteer.
+    Builtin,
+    /// Loaded from this shared library.
+    Library(PathBuf),
+}
+
+impl fmt::Display for Origin {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Builtin => f.write_str("built-in"),
+            Self::Library(p) => write!(f, "{}", p.display()),
+        }
+    }
+}
+
+/// A registered strategy.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StrategyInfo {
+    /// Sampler or objective.
+    pub kind: StrategyKind,
+    /// The name it is selected by.
+    pub name: String,
+    /// One sentence saying what it computes.
+    pub description: String,
+    /// The key=value parameters it accepts.
+    pub parameters: Vec<ParameterInfo>,
+    /// Built in, or the library it was loaded from.
+    pub origin: Origin,
+}
+
+/// Resolves the parameters a user gave against those a strategy declares: every declared
+/// parameter once, in declaration order, the given value or else the default. Rejects unknown
+/// keys, keys given twice and missing required parameters, naming them.
+pub fn resolve_parameters(
+    strategy: &str,
+    declared: &[ParameterInfo],
+    given: &[(&str, &str)],
+) -> Result<Vec<(String, String)>, PluginError> {
+    let fail = |message: String| PluginError::Strategy {
+        strategy: strategy.to_string(),
+        message,
+    };
+    let known = || {
+        if declared.is_empty() {
+            "it takes no parameters".to_string()
+        } else {
+            let names: Vec<&str> = declared.iter().map(|p| p.name.as_str()).collect();
+            format!("expected one of: {}", names.join(", "))
+        }
+    };
+    for (i, (key, _)) in given.iter().enumerate() {
+        if !declared.iter().any(|p| p.name == *key) {
+            return Err(fail(format!("unknown parameter '{key}' ({})", known())));
+        }
+        if given[..i].iter().any(|(k, _)| k == key) {
+            return Err(fail(format!("parameter '{key}' is given twice")));
+        }
+    }
+    declared
+        .iter()
+        .map(|p| {
+            let value = given
+                .iter()
+                .find(|(k, _)| *k == p.name)
+                .map(|(_, v)| v.to_string())
+                .or_else(|| p.default.clone())
+                .ok_or_else(|| {
+                    fail(format!(
+                        "parameter '{}' is required ({})",
+                        p.name, p.description
+                    ))
+                })?;
+            Ok((p.name.clone(), value))
+        })
+        .collect()
 }

@@ -1,0 +1,63 @@
+/*
+ * Purpose-built bad plugins for tests/loading.rs, one per macro:
+ *   -DWRONG_VERSION      TspLibrary.abi_version = TSP_ABI_VERSION + 1
+ *   -DWRONG_LIBRARY_SIZE TspLibrary.struct_size too small
+ *   -DWRONG_STRATEGY_SIZE TspStrategy.struct_size too large
+ *   -DNO_ENTRY           no towsteer_plugin_entry symbol
+ *   (none)               a well-formed library whose sampler "c-failing" fails with a message
+ */
+#include <stdint.h>
+#include <stdio.h>
+
+#include "towsteer_plugin.h"
+
+static int instance_token;
+
+static void *create(const void *user_data, const TspKeyValue *params, size_t n_params,
+                    char *err, size_t err_len) {
+  (void)user_data;
+  (void)params;
+  (void)n_params;
+  (void)err;
+  (void)err_len;
+  return &instance_token;
+}
+
+static void destroy(void *instance) { (void)instance; }
+
+static int32_t sample(const void *instance, size_t n, size_t dims, uint64_t seed, double *out,
+                      char *err, size_t err_len) {
+  (void)instance;
+  (void)out;
+  snprintf(err, err_len, "c-failing refuses: n = %zu, dims = %zu, seed = %llu", n, dims,
+           (unsigned long long)seed);
+  return 7;
+}
+
+static const TspStrategy STRATEGIES[] = {{
+#ifdef WRONG_STRATEGY_SIZE
+    sizeof(TspStrategy) + 8,
+#else
+    sizeof(TspStrategy),
+#endif
+    TSP_KIND_SAMPLER, "c-failing", "A C sampler that always fails.", NULL, 0, NULL, create,
+    destroy, sample, NULL, NULL, NULL, NULL}};
+
+static const TspLibrary LIBRARY = {
+#ifdef WRONG_VERSION
+    TSP_ABI_VERSION + 1,
+#else
+    TSP_ABI_VERSION,
+#endif
+#ifdef WRONG_LIBRARY_SIZE
+    sizeof(TspLibrary) - 8,
+#else
+    sizeof(TspLibrary),
+#endif
+    "bad-plugin", STRATEGIES, 1};
+
+#ifdef NO_ENTRY
+const TspLibrary *some_other_symbol(void) { return &LIBRARY; }
+#else
+const TspLibrary *towsteer_plugin_entry(void) { return &LIBRARY; }
+#endif

@@ -1,0 +1,105 @@
+//! A plugin whose strategies fail on purpose: the negative tests of `towsteer-plugin-api`
+//! (`tests/loading.rs`) check that each failure reaches the host as a clear error and that the
+//! host keeps running.
+
+use towsteer_plugin_api::export::{Factory, ParameterDef, Params, StrategyDef};
+use towsteer_plugin_api::{Objective, PluginError, Sampler, Sense, StabilitySample};
+
+/// Panics in `sample`.
+struct Panicking;
+
+impl Sampler for Panicking {
+    fn sample(&self, n: usize, _: usize, _: u64, _: &mut [f64]) -> Result<(), PluginError> {
+        panic!("deliberate panic in sample (n = {n})");
+    }
+}
+
+/// Returns coordinates outside [0, 1).
+struct OutOfRange;
+
+impl Sampler for OutOfRange {
+    fn sample(&self, _: usize, _: usize, _: u64, out: &mut [f64]) -> Result<(), PluginError> {
+        out.fill(1.5);
+        Ok(())
+    }
+}
+
+/// Returns an error from `evaluate`.
+struct Failing;
+
+impl Objective for Failing {
+    fn values(&self) -> Vec<(String, Sense)> {
+        vec![("nothing".into(), Sense::Maximise)]
+    }
+
+    fn evaluate(
+        &self,
+        nominal: &StabilitySample,
+        _: &[StabilitySample],
+        _: &mut [f64],
+    ) -> Result<(), PluginError> {
+        Err(PluginError::Strategy {
+            strategy: "failing-objective".into(),
+            message: format!(
+                "deliberate failure at instability speed {}",
+                nominal.instability_speed
+            ),
+        })
+    }
+}
+
+fn panicking(_: &Params) -> Result<Box<dyn Sampler>, String> {
+    Ok(Box::new(Panicking))
+}
+
+fn out_of_range(_: &Params) -> Result<Box<dyn Sampler>, String> {
+    Ok(Box::new(OutOfRange))
+}
+
+fn panicking_create(p: &Params) -> Result<Box<dyn Sampler>, String> {
+    panic!("deliberate panic in create (mode = {:?})", p.get("mode"));
+}
+
+fn failing(p: &Params) -> Result<Box<dyn Objective>, String> {
+    if p.str("mode")? == "refuse" {
+        return Err("mode=refuse: deliberate refusal to create".into());
+    }
+    Ok(Box::new(Failing))
+}
+
+static STRATEGIES: &[StrategyDef] = &[
+    StrategyDef {
+        name: "panicking-sampler",
+        description: "Panics when sampling.",
+        parameters: &[],
+        factory: Factory::Sampler(panicking),
+    },
+    StrategyDef {
+        name: "panicking-create",
+        description: "Panics when created.",
+        parameters: &[ParameterDef {
+            name: "mode",
+            default: Some("any"),
+            description: "Ignored.",
+        }],
+        factory: Factory::Sampler(panicking_create),
+    },
+    StrategyDef {
+        name: "out-of-range-sampler",
+        description: "Returns coordinates outside [0, 1).",
+        parameters: &[],
+        factory: Factory::Sampler(out_of_range),
+    },
+    StrategyDef {
+        name: "failing-objective",
+        description: "Returns an error when evaluated (or when created with mode=refuse).",
+        parameters: &[ParameterDef {
+            name: "mode",
+            default: Some("evaluate"),
+            description: "evaluate: fail in evaluate; refuse: fail in create.",
+        }],
+        factory: Factory::Objective(failing),
+    },
+];
+
+towsteer_plugin_api::export_plugin!(name: "towsteer-misbehaving-plugin", strategies: STRATEGIES);

@@ -1,0 +1,103 @@
+//! Building the plugin libraries the tests load: the Rust ones with cargo (into the
+//! workspace's own target directory, once per test binary), the C ones with the system C
+//! compiler (`cc`, gcc here) against include/towsteer_plugin.h.
+#![allow(dead_code)]
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+pub fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The cdylib of each workspace plugin crate, built by `cargo build -p ...` (dev profile).
+pub fn rust_plugin(package: &str) -> PathBuf {
+    static BUILT: OnceLock<HashMap<String, PathBuf>> = OnceLock::new();
+    let built = BUILT.get_or_init(|| {
+        let packages = [
+            "towsteer-example-plugin",
+            "towsteer-misbehaving-plugin",
+            "towsteer-builtin-strategies",
+        ];
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let mut cmd = Command::new(cargo);
+        cmd.arg("build")
+            .arg("--message-format=json-render-diagnostics");
+        for p in packages {
+            cmd.args(["-p", p]);
+        }
+        let out = cmd.current_dir(workspace()).output().expect("cargo runs");
+        assert!(
+            out.status.success(),
+            "cargo build of the plugin crates failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut map = HashMap::new();
+        for line in String::from_utf8_lossy(&out.stdout).lines() {
+            let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else {
+                continue;
+            };
+            if msg["reason"] != "compiler-artifact" {
+                continue;
+            }
+            let target = msg["target"]["name"].as_str().unwrap_or_default();
+            let Some(name) = packages.iter().find(|p| p.replace('-', "_") == target) else {
+                continue;
+            };
+            for f in msg["filenames"].as_array().into_iter().flatten() {
+                if let Some(f) = f
+                    .as_str()
+                    .filter(|f| f.ends_with(std::env::consts::DLL_SUFFIX))
+                {
+                    map.insert(name.to_string(), PathBuf::from(f));
+                }
+            }
+        }
+        map
+    });
+    built
+        .get(package)
+        .unwrap_or_else(|| panic!("cargo reported no shared library for {package}: {built:?}"))
+        .clone()
+}
+
+/// A scratch directory for this test binary.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Compiles a C plugin `source` (relative to the workspace) into `out` with `defines`.
+pub fn compile_c_plugin(source: &str, defines: &[&str], out: &Path) {
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let mut cmd = Command::new(&cc);
+    cmd.args([
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-pedantic",
+        "-fPIC",
+        "-shared",
+    ])
+    .arg("-I")
+    .arg(workspace().join("include"));
+    for d in defines {
+        cmd.arg(format!("-D{d}"));
+    }
+    let o = cmd
+        .arg(workspace().join(source))
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {cc}: {e}"));
+    assert!(
+        o.status.success(),
+        "{cc} failed on {source} {defines:?}:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
