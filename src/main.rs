@@ -1,6 +1,8 @@
 //! `towsteer`: aeroelastic tailoring of tow-steered composite plates from the command line.
 
 mod analyse;
+mod optimise;
+mod reproduce;
 mod svg;
 mod sweep;
 
@@ -24,6 +26,15 @@ enum Command {
     Analyse(AnalyseArgs),
     /// V-g / V-f sweep of a design: CSV of frequency and damping per mode per speed, and an SVG plot.
     Sweep(SweepArgs),
+    /// Tow angles that maximise the instability speed, by differential evolution.
+    Optimise(optimise::OptimiseArgs),
+    /// Robustness of a design under random tow-angle perturbations (mean, min, max, std, J).
+    Robust(optimise::RobustArgs),
+    /// Robust Pareto front (maximise the mean instability speed, minimise J) by GDE3.
+    Pareto(optimise::ParetoArgs),
+    /// The paper's results (Tables 2-3, Figures 5-9) on the embedded default case: report.md,
+    /// results.json and SVG plots.
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 /// The design and the settings every command shares.
@@ -191,6 +202,10 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyse(args) => analyse::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Optimise(args) => optimise::run_optimise(&args),
+        Command::Robust(args) => optimise::run_robust(&args),
+        Command::Pareto(args) => optimise::run_pareto(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -8,6 +8,28 @@ pub struct Series {
     pub label: String,
     /// (x, y) points; `None` where the curve is undefined.
     pub points: Vec<Option<(f64, f64)>>,
+    /// Draw markers at the points instead of a line (a scatter plot).
+    pub markers: bool,
+}
+
+impl Series {
+    /// A curve through `points`.
+    pub fn line(label: impl Into<String>, points: Vec<Option<(f64, f64)>>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            markers: false,
+        }
+    }
+
+    /// Markers at `points`.
+    pub fn scatter(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points: points.into_iter().map(Some).collect(),
+            markers: true,
+        }
+    }
 }
 
 /// A panel of a figure.
@@ -159,7 +181,19 @@ pub fn figure(title: &str, x_label: &str, panels: &[Panel]) -> String {
             let colour = COLOURS[i % COLOURS.len()];
             let mut path = String::new();
             let mut pen_up = true;
-            for p in &s.points {
+            if s.markers {
+                for (x, y) in s.points.iter().flatten() {
+                    if x.is_finite() && y.is_finite() {
+                        let _ = writeln!(
+                            svg,
+                            r#"<circle cx="{:.2}" cy="{:.2}" r="3.5" fill="{colour}" fill-opacity="0.75"/>"#,
+                            sx(*x),
+                            sy(*y)
+                        );
+                    }
+                }
+            }
+            for p in s.points.iter().filter(|_| !s.markers) {
                 match p {
                     Some((x, y)) if x.is_finite() && y.is_finite() => {
                         let _ = write!(
@@ -234,14 +268,18 @@ mod tests {
             &[Panel {
                 y_label: "g".into(),
                 zero_line: true,
-                series: vec![Series {
-                    label: "mode 1".into(),
-                    points: vec![Some((0.0, 1.0)), None, Some((1.0, -1.0)), Some((2.0, 0.5))],
-                }],
+                series: vec![
+                    Series::line(
+                        "mode 1",
+                        vec![Some((0.0, 1.0)), None, Some((1.0, -1.0)), Some((2.0, 0.5))],
+                    ),
+                    Series::scatter("front", vec![(0.5, 0.2), (1.5, 0.1)]),
+                ],
             }],
         );
         assert!(s.starts_with("<svg") && s.trim_end().ends_with("</svg>"));
         assert_eq!(s.matches("<path").count(), 1);
+        assert_eq!(s.matches("<circle").count(), 2);
         assert!(s.contains("M") && s.contains("L"));
     }
 }

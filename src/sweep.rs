@@ -5,7 +5,8 @@ use std::fs;
 use std::path::Path;
 use std::process::ExitCode;
 
-use towsteer_core::{stability, PlateModel};
+use towsteer_core::stability::{self, StabilityResult};
+use towsteer_core::{Design, PlateModel, Settings};
 
 use crate::svg::{figure, Panel, Series};
 use crate::{Failure, SweepArgs};
@@ -22,35 +23,19 @@ pub fn write_atomic(path: &Path, contents: &str) -> Result<(), Failure> {
         })
 }
 
-/// Runs the command.
-pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
-    let (settings, design) = args.design.resolve()?;
-    if !(args.step.is_finite() && args.step > 0.0) {
-        return Err(Failure::input(format!(
-            "--step must be a positive speed increment in m/s, got {}",
-            args.step
-        )));
-    }
-    let count = (settings.v_max / args.step).floor() as usize;
-    if count > 100_000 {
-        return Err(Failure::input(format!(
-            "--step {} gives {count} speeds up to --v-max {}: use a step of at least {:.3e} m/s",
-            args.step,
-            settings.v_max,
-            settings.v_max / 100_000.0
-        )));
-    }
+/// The sweep of `design` at `count` speeds 0, step, 2 step, ...: the CSV of frequency and
+/// damping per mode per speed, the V-g / V-f SVG, and the stability result.
+pub fn sweep_files(
+    settings: &Settings,
+    design: &Design,
+    step: f64,
+    count: usize,
+) -> Result<(String, String, StabilityResult), Failure> {
     let model = PlateModel::new(settings.clone())?;
-    let modal = model.modal(&design)?;
-    let result = model.analyse(&design)?;
-    let speeds: Vec<f64> = (0..=count).map(|i| i as f64 * args.step).collect();
+    let modal = model.modal(design)?;
+    let result = model.analyse(design)?;
+    let speeds: Vec<f64> = (0..count).map(|i| i as f64 * step).collect();
     let points = stability::sweep(&modal, &speeds).map_err(|e| Failure::run(e.to_string()))?;
-    fs::create_dir_all(&args.out).map_err(|e| {
-        Failure::input(format!(
-            "cannot create output directory {}: {e}",
-            args.out.display()
-        ))
-    })?;
     let mut csv = String::from("speed_mps,mode,frequency_hz,damping_ratio\n");
     for p in &points {
         for (m, v) in p.modes.iter().enumerate() {
@@ -63,12 +48,14 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let shown = 6.min(points.first().map_or(0, |p| p.modes.len()));
     let series = |pick: fn((f64, f64)) -> f64| -> Vec<Series> {
         (0..shown)
-            .map(|m| Series {
-                label: format!("mode {}", m + 1),
-                points: points
-                    .iter()
-                    .map(|p| p.modes[m].map(|v| (p.speed, pick(v))))
-                    .collect(),
+            .map(|m| {
+                Series::line(
+                    format!("mode {}", m + 1),
+                    points
+                        .iter()
+                        .map(|p| p.modes[m].map(|v| (p.speed, pick(v))))
+                        .collect(),
+                )
             })
             .collect()
     };
@@ -95,6 +82,35 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
             },
         ],
     );
+    Ok((csv, svg, result))
+}
+
+/// Runs the command.
+pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
+    let (settings, design) = args.design.resolve()?;
+    if !(args.step.is_finite() && args.step > 0.0) {
+        return Err(Failure::input(format!(
+            "--step must be a positive speed increment in m/s, got {}",
+            args.step
+        )));
+    }
+    let count = (settings.v_max / args.step).floor() as usize;
+    if count > 100_000 {
+        return Err(Failure::input(format!(
+            "--step {} gives {count} speeds up to --v-max {}: use a step of at least {:.3e} m/s",
+            args.step,
+            settings.v_max,
+            settings.v_max / 100_000.0
+        )));
+    }
+    fs::create_dir_all(&args.out).map_err(|e| {
+        Failure::input(format!(
+            "cannot create output directory {}: {e}",
+            args.out.display()
+        ))
+    })?;
+    let count = count + 1;
+    let (csv, svg, result) = sweep_files(&settings, &design, args.step, count)?;
     let csv_path = args.out.join("sweep.csv");
     let svg_path = args.out.join("vg.svg");
     write_atomic(&csv_path, &csv)?;
@@ -110,7 +126,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
     println!(
         "wrote {} ({} speeds) and {}",
         csv_path.display(),
-        points.len(),
+        count,
         svg_path.display()
     );
     Ok(ExitCode::SUCCESS)

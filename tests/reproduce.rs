@@ -1,0 +1,93 @@
+//! `towsteer reproduce`: the paper's results from one command (issue 6, items 1-3).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use serde_json::Value;
+
+fn f(v: &Value, path: &[&str]) -> f64 {
+    let mut x = v;
+    for k in path {
+        x = &x[*k];
+    }
+    x.as_f64().unwrap_or_else(|| panic!("{path:?} missing"))
+}
+
+#[test]
+fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("reproduce");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = Command::new(env!("CARGO_BIN_EXE_towsteer"))
+        .args(["reproduce", "--out", dir.to_str().unwrap(), "--json"])
+        .env_remove("TOWSTEER_PLUGIN_PATH")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let saved: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    assert_eq!(saved, v);
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    let (c1, c2) = (&cases[0], &cases[1]);
+    // Baselines: MODEL.md section 8.
+    assert!((f(c1, &["baseline", "flutter_speed"]) - 31.149).abs() < 0.02);
+    assert!((f(c2, &["baseline", "flutter_speed"]) - 39.470).abs() < 0.02);
+    // Item 1: at the paper's budget (20 x 20) at least the converged speeds of the paper's optima.
+    assert_eq!(f(c1, &["optimum", "evaluations"]), 420.0);
+    assert!(f(c1, &["optimum", "instability_speed"]) >= 40.543);
+    assert!(f(c2, &["optimum", "instability_speed"]) >= 43.192);
+    // ... and the larger budget does no worse.
+    for c in cases {
+        assert!(
+            f(c, &["extended_optimum", "instability_speed"])
+                >= f(c, &["optimum", "instability_speed"]) - 1e-9
+        );
+    }
+    // Item 3: the C1 front holds a design with mean >= 37 m/s and J <= 0.012 (paper: 37.34,
+    // 0.0084), at the paper's budget (15 x 15, N = 100).
+    assert_eq!(f(c1, &["front", "samples"]), 100.0);
+    assert_eq!(f(c1, &["front", "evaluations"]), 15.0 * 16.0);
+    let front = c1["front"]["front"].as_array().unwrap();
+    assert!(
+        front
+            .iter()
+            .any(|m| f(m, &["mean"]) >= 37.0 && f(m, &["j"]) <= 0.012),
+        "no robust C1 design on the front"
+    );
+    let pick = &c1["robust_pick"];
+    assert!(f(pick, &["mean"]) >= 37.0 && f(pick, &["j"]) <= 0.012);
+    // The pick holds on an independent sample set within sampling noise.
+    assert!((f(c1, &["robust_pick_check", "mean"]) - f(pick, &["mean"])).abs() < 0.5);
+    // The report and every figure are there, with the paper's numbers beside ours.
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    for needle in [
+        "## Baselines (Figure 5)",
+        "## Deterministic optima (Table 2, Figure 6)",
+        "## Perturbation study (Table 3, Figure 7)",
+        "## Robust Pareto fronts (Figures 8 and 9)",
+        "(37.98)",
+        "(43.26)",
+        "-13.84/62.83",
+        "hypervolume",
+    ] {
+        assert!(report.contains(needle), "report.md lacks {needle}");
+    }
+    for fig in [
+        "fig5_c1_baseline.svg",
+        "fig5_c2_baseline.svg",
+        "fig6_c1_optimum.svg",
+        "fig6_c2_optimum.svg",
+        "fig7_c1_perturbed.svg",
+        "fig7_c2_perturbed.svg",
+        "fig8_fronts.svg",
+        "fig9_c1_robust.svg",
+        "fig9_c2_robust.svg",
+    ] {
+        let svg = std::fs::read_to_string(dir.join(fig)).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{fig}"
+        );
+    }
+}
