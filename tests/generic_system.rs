@@ -5,29 +5,32 @@
 use faer::Mat;
 use towsteer_core::{stability, AeroelasticSystem, StabilityOptions, SystemError};
 
-/// Bending w = (y/s)^2 q1 and torsion theta = (y/s) q2 of a uniform wing with flexural axis at
-/// x_f; strip theory with constant lift slope (MODEL.md section 5 formulas with a_w = a).
+/// The binary model of Wright & Cooper: rigid flap and pitch about the flexural axis x_f of a
+/// uniform wing, z = y kappa (flap at the root) and a spanwise-uniform pitch theta, with uncoupled
+/// flap and pitch frequencies of 5 and 10 Hz (k = omega^2 times the diagonal inertia) and strip
+/// theory with constant lift slope a and the unsteady pitch damping M_thetadot.
 fn wright_cooper() -> AeroelasticSystem {
     let (s, c, m) = (7.5_f64, 2.0_f64, 100.0_f64);
     let xf = 0.48 * c;
-    let (e, a, mtd) = (0.23, 2.0 * std::f64::consts::PI, -1.2);
-    let a11 = m * c * s / 5.0;
-    let a12 = m * s / 4.0 * (c * c / 2.0 - c * xf);
-    let a22 = m * s / 3.0 * (c.powi(3) / 3.0 - c * c * xf + c * xf * xf);
-    let wb = 2.0 * std::f64::consts::PI * 5.0;
+    let e = xf / c - 0.25;
+    let (a, mtd) = (2.0 * std::f64::consts::PI, -1.2);
+    let a11 = m * s.powi(3) * c / 3.0;
+    let a12 = m * s * s / 2.0 * (c * c / 2.0 - c * xf);
+    let a22 = m * s * (c.powi(3) / 3.0 - c * c * xf + xf * xf * c);
+    let wf = 2.0 * std::f64::consts::PI * 5.0;
     let wt = 2.0 * std::f64::consts::PI * 10.0;
     let mass = Mat::from_fn(2, 2, |i, j| [[a11, a12], [a12, a22]][i][j]);
     let stiff = Mat::from_fn(2, 2, |i, j| {
-        [[wb * wb * a11, 0.0], [0.0, wt * wt * a22]][i][j]
+        [[wf * wf * a11, 0.0], [0.0, wt * wt * a22]][i][j]
     });
     let b = Mat::from_fn(2, 2, |i, j| {
         [
-            [c * a * s / 10.0, 0.0],
-            [-c * c * e * a * s / 8.0, -c.powi(3) * mtd * s / 24.0],
+            [c * s.powi(3) * a / 6.0, 0.0],
+            [-c * c * s * s * e * a / 4.0, -c.powi(3) * s * mtd / 8.0],
         ][i][j]
     });
     let cm = Mat::from_fn(2, 2, |i, j| {
-        [[0.0, c * a * s / 8.0], [0.0, -c * c * e * a * s / 6.0]][i][j]
+        [[0.0, c * s * s * a / 4.0], [0.0, -c * c * s * e * a / 2.0]][i][j]
     });
     AeroelasticSystem::new(mass, b, cm, stiff, 1.225).unwrap()
 }
@@ -51,10 +54,9 @@ fn brute_force_flutter(
     None
 }
 
-/// Divergence 273.3 m/s as in MODEL.md section 8. The flutter speed MODEL.md quotes
-/// (154.35 m/s, 8.12 Hz) is not what these stated parameters give: both this solver and an
-/// independent brute-force sweep (faer here; numpy gave the same, 145.21 m/s at 8.33 Hz) find the
-/// first crossing at 145.20 m/s, 8.33 Hz. The test checks the solver against the brute force.
+/// MODEL.md section 8: flutter 154.35 m/s at 8.12 Hz, divergence 273.3 m/s (tolerance 0.05 %);
+/// the solver's flutter speed also agrees with an independent brute-force sweep (faer, 0.01 m/s
+/// grid; numpy gives 154.36 m/s, 8.121 Hz on the same grid).
 #[test]
 fn wright_cooper_binary_wing() {
     let sys = wright_cooper();
@@ -68,7 +70,7 @@ fn wright_cooper_binary_wing() {
         "W&C: flutter {:.3} m/s at {:.3} Hz, divergence {:?}",
         f.speed, f.frequency_hz, r.divergence_speed
     );
-    let (vb, fb) = brute_force_flutter(&sys, 100.0, 200.0, 0.01).unwrap();
+    let (vb, fb) = brute_force_flutter(&sys, 140.0, 170.0, 0.01).unwrap();
     assert!(
         f.speed <= vb && f.speed > vb - 0.01,
         "{} vs brute force {vb}",
@@ -79,12 +81,18 @@ fn wright_cooper_binary_wing() {
         "{} vs {fb}",
         f.frequency_hz
     );
-    assert!((f.speed - 145.20).abs() < 0.01, "{}", f.speed);
+    assert!((f.speed / 154.35 - 1.0).abs() < 5e-4, "{}", f.speed);
+    assert!(
+        (f.frequency_hz / 8.12 - 1.0).abs() < 5e-4,
+        "{}",
+        f.frequency_hz
+    );
     let d = r.divergence_speed.unwrap();
-    assert!((d - 273.3).abs() < 0.05, "{d}");
-    // Divergence is det(E + rho V^2 C) = 0: in closed form V^2 = E22 / (rho c^2 e a s / 6).
+    assert!((d / 273.3 - 1.0).abs() < 5e-4, "{d}");
+    // Divergence is det(E + rho V^2 C) = 0; C has a zero first column, so in closed form
+    // V^2 = E22 / (rho c^2 s e a / 2).
     let e22 = sys.stiffness()[(1, 1)];
-    let closed = (e22 / (1.225 * 4.0 * 0.23 * 2.0 * std::f64::consts::PI * 7.5 / 6.0)).sqrt();
+    let closed = (e22 / (1.225 * 4.0 * 7.5 * 0.23 * 2.0 * std::f64::consts::PI / 2.0)).sqrt();
     assert!((d - closed).abs() < 1e-9 * closed);
     // Below the ceiling only.
     let low = StabilityOptions {
