@@ -443,7 +443,7 @@ fn print_optimum(r: &OptimumReport, v_max: f64) {
         }
         None => println!("T0 / T1         {:.3} / {:.3} deg", r.t0, r.t1),
     }
-    println!("{:<15} {:.4}", r.objective, r.objective_value);
+    println!("objective       {} = {:.4}", r.objective, r.objective_value);
     println!("instability     {:.3} m/s", r.instability_speed);
     println!("flutter         {}", show(r.flutter_speed, v_max));
     println!("divergence      {}", show(r.divergence_speed, v_max));
