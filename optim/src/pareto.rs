@@ -122,8 +122,8 @@ pub fn crowding_distance(costs: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
 ///
 /// ```
 /// use towsteer_optim::pareto::hypervolume_2d;
-/// // Two points (1, 3), (2, 1) and reference (4, 4): 3*1 + 2*2 ... = 3 + 4 = 7 ... exactly:
-/// // the union of [1,4]x[3,4] (area 3) and [2,4]x[1,4] (area 6) minus their overlap [2,4]x[3,4] (2).
+/// // Points (1, 3) and (2, 1), reference (4, 4): the union of [1,4]x[3,4] (area 3) and
+/// // [2,4]x[1,4] (area 6) minus their overlap [2,4]x[3,4] (area 2).
 /// assert_eq!(hypervolume_2d(&[[1.0, 3.0], [2.0, 1.0]], [4.0, 4.0]), 7.0);
 /// ```
 pub fn hypervolume_2d(points: &[[f64; 2]], reference: [f64; 2]) -> f64 {
