@@ -3,7 +3,7 @@
 use towsteer_optim::de::{self, BoundHandling, DeOptions, DeStrategy};
 use towsteer_optim::pareto::{self, hypervolume_2d, ParetoOptions};
 use towsteer_optim::problem::{FnProblem, Problem};
-use towsteer_optim::OptimError;
+use towsteer_optim::{OptimError, Optimiser};
 use towsteer_plugin_api::Sense;
 
 fn rosenbrock(x: &[f64]) -> f64 {
@@ -21,7 +21,7 @@ fn rastrigin(x: &[f64]) -> f64 {
 
 fn minimise(f: fn(&[f64]) -> f64, bound: f64, d: usize, options: DeOptions) -> de::DeResult {
     let p = FnProblem::new(vec![(-bound, bound); d], f);
-    de::run(&p, &options, None, &mut |_, _, _| true).unwrap()
+    options.optimise(&p, None, &mut |_, _, _| true).unwrap()
 }
 
 /// Rosenbrock, minimum 0 at (1, ..., 1): jDE reaches f < 1e-8 and |x - 1| < 1e-3 in 2, 5 and
@@ -189,7 +189,7 @@ fn gde3_finds_the_zdt1_front() {
         cr: 0.2,
         seed: 11,
     };
-    let r = pareto::run(&Zdt1, &options, None, &mut |_, _, _| true).unwrap();
+    let r = options.optimise(&Zdt1, None, &mut |_, _, _| true).unwrap();
     let pts: Vec<[f64; 2]> = r.front.iter().map(|p| [p.values[0], p.values[1]]).collect();
     let hv = hypervolume_2d(&pts, [1.0, 1.0]);
     assert!(hv > 0.98 * 2.0 / 3.0 && hv <= 2.0 / 3.0, "hypervolume {hv}");
