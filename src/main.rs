@@ -1,6 +1,7 @@
 //! `towsteer`: aeroelastic tailoring of tow-steered composite plates from the command line.
 
 mod analyse;
+mod plugins;
 mod svg;
 mod sweep;
 
@@ -24,6 +25,8 @@ enum Command {
     Analyse(AnalyseArgs),
     /// V-g / V-f sweep of a design: CSV of frequency and damping per mode per speed, and an SVG plot.
     Sweep(SweepArgs),
+    /// The objective and sampler strategies: built in, or loaded from plugin libraries.
+    Plugins(plugins::PluginsArgs),
 }
 
 /// The design and the settings every command shares.
@@ -191,6 +194,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyse(args) => analyse::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Plugins(args) => plugins::run(&args),
     };
     match result {
         Ok(code) => code,

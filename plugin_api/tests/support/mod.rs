@@ -8,8 +8,16 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
+/// The workspace root: the nearest directory above the test's package whose Cargo.toml has a
+/// `[workspace]` table (this file serves tests of several packages).
 pub fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .find(|d| {
+            std::fs::read_to_string(d.join("Cargo.toml")).is_ok_and(|t| t.contains("[workspace]"))
+        })
+        .expect("the test runs inside the towsteer workspace")
+        .to_path_buf()
 }
 
 /// The cdylib of each workspace plugin crate, built by `cargo build -p ...` (dev profile).
