@@ -3,6 +3,7 @@
 mod analyse;
 mod optimise;
 mod reproduce;
+mod plugins;
 mod svg;
 mod sweep;
 
@@ -35,6 +36,8 @@ enum Command {
     /// The paper's results (Tables 2-3, Figures 5-9) on the embedded default case: report.md,
     /// results.json and SVG plots.
     Reproduce(reproduce::ReproduceArgs),
+    /// The objective and sampler strategies: built in, or loaded from plugin libraries.
+    Plugins(plugins::PluginsArgs),
 }
 
 /// The design and the settings every command shares.
@@ -206,6 +209,7 @@ fn main() -> ExitCode {
         Command::Robust(args) => optimise::run_robust(&args),
         Command::Pareto(args) => optimise::run_pareto(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Plugins(args) => plugins::run(&args),
     };
     match result {
         Ok(code) => code,
