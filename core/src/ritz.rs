@@ -9,7 +9,7 @@
 use faer::Mat;
 
 use crate::basis::SpanwiseBasis;
-use crate::laminate::Laminate;
+use crate::laminate::{Bending, Laminate};
 use crate::quadrature::gauss_legendre;
 
 /// The spanwise functions tabulated at the Gauss points, shared by every design of a setting.
@@ -82,12 +82,38 @@ pub fn stiffness_matrix(
     chord: f64,
     e: &mut Mat<f64>,
 ) {
+    stiffness_matrix_with(quad, span, chord, |xi| laminate.bending_at(xi), e);
+}
+
+/// [`stiffness_matrix`] for any bending stiffness distribution `bending(xi)` =
+/// `[D11, D12, D22, D16, D26, D66]` at xi = x / s (for example D(x) interpolated between
+/// stations). E is linear in D: the assembly is the same quadrature as for a laminate.
+///
+/// ```
+/// use faer::Mat;
+/// use towsteer_core::{laminate::Laminate, ritz::{stiffness_matrix, stiffness_matrix_with, Quadrature}};
+/// use towsteer_core::{Design, Settings};
+/// let s = Settings::default();
+/// let quad = Quadrature::new(s.terms, s.gauss_points);
+/// let lam = Laminate::new(&s, &Design::c1());
+/// let (mut e1, mut e2) = (Mat::<f64>::zeros(24, 24), Mat::<f64>::zeros(24, 24));
+/// stiffness_matrix(&quad, &lam, s.span, s.chord, &mut e1);
+/// stiffness_matrix_with(&quad, s.span, s.chord, |xi| lam.bending_at(xi), &mut e2);
+/// assert_eq!(e1, e2);
+/// ```
+pub fn stiffness_matrix_with(
+    quad: &Quadrature,
+    span: f64,
+    chord: f64,
+    bending: impl Fn(f64) -> Bending,
+    e: &mut Mat<f64>,
+) {
     let m = quad.terms();
     let b = &quad.basis;
     let (s, c) = (span, chord);
     e.fill(0.0);
     for (p, (&xi, &w)) in b.points.iter().zip(&quad.weights).enumerate() {
-        let d = laminate.bending_at(xi);
+        let d = bending(xi);
         let (d11, d16, d66) = (d[0], d[3], d[5]);
         let f1 = &b.df[p * m..(p + 1) * m];
         let f2 = &b.d2f[p * m..(p + 1) * m];

@@ -1,0 +1,28 @@
+//! # towsteer-lp
+//!
+//! Lamination-parameter subproblems of the tow-steered plate, solved with the Clarabel conic
+//! solver:
+//!
+//! * [`region`]: the exact feasible region of the bending lamination parameters
+//!   (zeta9..zeta12) as a positive-semidefinite cone, and the projection onto it;
+//! * [`stations`]: D(x) interpolated between lamination parameters at K spanwise stations (E
+//!   affine in them), with flutter and divergence speeds and their gradients from eigenvalue
+//!   sensitivities;
+//! * [`optimise`]: the continuous optimum of the instability speed by sequential convex
+//!   programming (trust-region subproblems solved by Clarabel);
+//! * [`retrieve`]: the fibre angles whose lamination parameters best match a continuous optimum.
+//!
+//! This crate links OpenBLAS (for Clarabel's PSD cone); the core and the C library do not.
+#![warn(missing_docs)]
+#![allow(clippy::needless_range_loop)]
+
+extern crate openblas_src;
+
+mod conic;
+pub mod error;
+pub mod optimise;
+pub mod region;
+pub mod retrieve;
+pub mod stations;
+
+pub use error::LpError;
