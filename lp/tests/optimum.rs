@@ -1,0 +1,67 @@
+//! The continuous optimum bounds the tow-steered designs (issue 7, "what it must show" 3).
+//!
+//! Reference: the best T0/T1 design of C1 = [0/-45/45]s is T0 = -13.84, T1 = 62.83 with a
+//! converged instability (flutter) speed of 40.543 m/s (MODEL.md section 8, two independent
+//! implementations). The lamination-parameter space contains every tow path, so its optimum
+//! must be at least that; the SCP starts from that design's parameters at the stations and
+//! never accepts a step that lowers the speed.
+
+use towsteer_core::{Design, PlateModel, Settings};
+use towsteer_lp::optimise::{maximise_instability_speed, ScpOptions};
+use towsteer_lp::region::{contains, from_array};
+use towsteer_lp::retrieve::retrieve_tow_angles;
+use towsteer_lp::stations::StationModel;
+
+const DIRECT_OPTIMUM: f64 = 40.543; // MODEL.md section 8, C1 steered.
+
+#[test]
+fn continuous_optimum_is_at_least_the_best_tow_path_and_retrieval_is_analysed() {
+    let plate = PlateModel::new(Settings::default()).unwrap();
+    let layup = [0.0, -45.0, 45.0];
+    let st = StationModel::new(&plate, &layup, 5).unwrap();
+    let start = st.sample(&Design::new(layup.to_vec(), -13.84, 62.83));
+    let opt = maximise_instability_speed(&st, &start, &ScpOptions::default()).unwrap();
+    println!("{opt:#?}");
+    assert!(opt.instability_speed >= opt.start_speed);
+    assert!(
+        opt.instability_speed >= DIRECT_OPTIMUM,
+        "continuous optimum {} below the best T0/T1 design {DIRECT_OPTIMUM}",
+        opt.instability_speed
+    );
+    for z in &opt.stations {
+        assert!(contains(&from_array(*z), 1e-6), "station {z:?} infeasible");
+    }
+    // The reported speed is the core's analysis of the reported parameters.
+    let lp: Vec<_> = opt.stations.iter().map(|z| from_array(*z)).collect();
+    let r = st.analyse(&lp).unwrap();
+    assert!((r.instability_speed().unwrap() - opt.instability_speed).abs() < 1e-9);
+
+    let back = retrieve_tow_angles(&plate, &st, &layup, &lp).unwrap();
+    println!("{back:#?}");
+    let check = plate
+        .analyse(&Design::new(layup.to_vec(), back.t0, back.t1))
+        .unwrap();
+    assert_eq!(check.instability_speed().unwrap(), back.instability_speed);
+    // Retrieval is a relaxation's rounding: its true speed cannot beat the bound.
+    assert!(back.instability_speed <= opt.instability_speed + 1e-6);
+}
+
+#[test]
+fn retrieval_recovers_a_tow_path_from_its_own_parameters() {
+    let plate = PlateModel::new(Settings::default()).unwrap();
+    let layup = [0.0, -45.0, 45.0];
+    let st = StationModel::new(&plate, &layup, 9).unwrap();
+    let lp = st.sample(&Design::new(layup.to_vec(), -13.84, 62.83));
+    let back = retrieve_tow_angles(&plate, &st, &layup, &lp).unwrap();
+    // Piecewise-linear interpolation between 9 stations leaves a small mismatch, so the
+    // recovered angles are close, not exact.
+    assert!((back.t0 + 13.84).abs() < 1.0, "{back:?}");
+    assert!((back.t1 - 62.83).abs() < 1.0, "{back:?}");
+}
+
+#[test]
+fn too_few_stations_are_rejected() {
+    let plate = PlateModel::new(Settings::default()).unwrap();
+    let err = StationModel::new(&plate, &[0.0], 1).unwrap_err();
+    assert!(err.to_string().contains("stations"), "{err}");
+}
