@@ -5,7 +5,8 @@
 //! (shared by every ply). The mismatch is the least-squares sum over `samples` evenly spaced
 //! spanwise points of |zeta(xi; T0, T1) - zeta*(xi)|^2, zeta* the interpolated continuous
 //! optimum. It is not convex: a grid over (T0, T1) in [-90, 90]^2 finds the basin and
-//! Levenberg-Marquardt refines the best grid points.
+//! Levenberg-Marquardt refines the best grid points. [`retrieve_ply_tow_angles`] then frees a
+//! pair (T0_k, T1_k) per half-stack ply, refined by Levenberg-Marquardt from the shared one.
 
 use serde::Serialize;
 use towsteer_core::laminate::{Laminate, LaminationParameters};
@@ -24,6 +25,9 @@ pub struct Retrieved {
     pub t0: f64,
     /// Tow angle at the tip (degrees).
     pub t1: f64,
+    /// Per-ply tow angles [T0_k, T1_k] (degrees) when retrieved per ply (then `t0`, `t1` are
+    /// the shared start they were refined from).
+    pub ply_tow: Option<Vec<[f64; 2]>>,
     /// Root-mean-square lamination-parameter mismatch per sample point and component.
     pub rms_mismatch: f64,
     /// The true instability speed of the design (m/s, `PlateModel::analyse`); the ceiling when
@@ -38,14 +42,8 @@ pub struct Retrieved {
 /// Spanwise sample points of the mismatch.
 const SAMPLES: usize = 41;
 
-fn residuals(
-    model: &StationModel,
-    layup: &[f64],
-    target: &[LaminationParameters],
-    t0: f64,
-    t1: f64,
-) -> Vec<f64> {
-    let lam = Laminate::new(model.settings(), &Design::new(layup.to_vec(), t0, t1));
+fn residuals(model: &StationModel, design: &Design, target: &[LaminationParameters]) -> Vec<f64> {
+    let lam = Laminate::new(model.settings(), design);
     let mut r = Vec::with_capacity(4 * target.len());
     for (s, goal) in target.iter().enumerate() {
         let xi = s as f64 / (target.len() - 1) as f64;
@@ -61,51 +59,74 @@ fn cost(r: &[f64]) -> f64 {
     r.iter().map(|v| v * v).sum()
 }
 
-/// Levenberg-Marquardt on (T0, T1) in degrees from `x`.
-fn refine(
-    model: &StationModel,
-    layup: &[f64],
-    target: &[LaminationParameters],
-    mut x: [f64; 2],
-) -> ([f64; 2], f64) {
-    let mut r = residuals(model, layup, target, x[0], x[1]);
+/// Solves the small dense system a x = b (n x n, row-major) by Gaussian elimination with
+/// partial pivoting; `None` when singular.
+fn solve_dense(mut a: Vec<f64>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let n = b.len();
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs()))?;
+        if a[p * n + c].abs() < 1e-300 {
+            return None;
+        }
+        for k in 0..n {
+            a.swap(c * n + k, p * n + k);
+        }
+        b.swap(c, p);
+        for i in c + 1..n {
+            let f = a[i * n + c] / a[c * n + c];
+            for k in c..n {
+                a[i * n + k] -= f * a[c * n + k];
+            }
+            b[i] -= f * b[c];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|k| a[i * n + k] * x[k]).sum();
+        x[i] = (b[i] - s) / a[i * n + i];
+    }
+    Some(x)
+}
+
+/// Levenberg-Marquardt on the angles x (degrees) of the residual function `res`, from `x`.
+fn refine(res: &dyn Fn(&[f64]) -> Vec<f64>, mut x: Vec<f64>) -> (Vec<f64>, f64) {
+    let nx = x.len();
+    let mut r = res(&x);
     let mut f = cost(&r);
     let mut mu = 1e-3;
     let h = 1e-5;
-    for _ in 0..100 {
-        // Central-difference Jacobian (two columns).
-        let mut jac = [vec![0.0; r.len()], vec![0.0; r.len()]];
-        for c in 0..2 {
-            let (mut xp, mut xm) = (x, x);
-            xp[c] += h;
-            xm[c] -= h;
-            let rp = residuals(model, layup, target, xp[0], xp[1]);
-            let rm = residuals(model, layup, target, xm[0], xm[1]);
-            for i in 0..r.len() {
-                jac[c][i] = (rp[i] - rm[i]) / (2.0 * h);
-            }
-        }
+    for _ in 0..200 {
+        // Central-difference Jacobian, one column per angle.
+        let jac: Vec<Vec<f64>> = (0..nx)
+            .map(|c| {
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[c] += h;
+                xm[c] -= h;
+                let (rp, rm) = (res(&xp), res(&xm));
+                rp.iter().zip(&rm).map(|(p, m)| (p - m) / (2.0 * h)).collect()
+            })
+            .collect();
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
-        let (a11, a12, a22) = (
-            dot(&jac[0], &jac[0]),
-            dot(&jac[0], &jac[1]),
-            dot(&jac[1], &jac[1]),
-        );
-        let (g1, g2) = (dot(&jac[0], &r), dot(&jac[1], &r));
+        let jtj: Vec<f64> = (0..nx * nx)
+            .map(|k| dot(&jac[k / nx], &jac[k % nx]))
+            .collect();
+        let jtr: Vec<f64> = (0..nx).map(|c| -dot(&jac[c], &r)).collect();
         let mut improved = false;
         for _ in 0..30 {
-            let (b11, b22) = (a11 * (1.0 + mu), a22 * (1.0 + mu));
-            let det = b11 * b22 - a12 * a12;
-            if det.abs() < 1e-300 {
+            let mut a = jtj.clone();
+            for i in 0..nx {
+                a[i * nx + i] *= 1.0 + mu;
+                a[i * nx + i] += 1e-12;
+            }
+            let Some(d) = solve_dense(a, jtr.clone()) else {
                 mu *= 10.0;
                 continue;
-            }
-            let d = [-(b22 * g1 - a12 * g2) / det, -(b11 * g2 - a12 * g1) / det];
-            let xn = [x[0] + d[0], x[1] + d[1]];
-            let rn = residuals(model, layup, target, xn[0], xn[1]);
+            };
+            let xn: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + b).collect();
+            let rn = res(&xn);
             let fnew = cost(&rn);
             if fnew < f {
-                let small = (d[0].abs() + d[1].abs()) < 1e-9;
+                let small = d.iter().map(|v| v.abs()).sum::<f64>() < 1e-9;
                 x = xn;
                 r = rn;
                 f = fnew;
@@ -122,15 +143,11 @@ fn refine(
     (x, f)
 }
 
-/// The T0, T1 (shared by every ply of `layup`) whose lamination parameters best match the
-/// continuous optimum `stations` (interpolated by `model`), and the design's true speeds from
-/// `plate`.
-pub fn retrieve_tow_angles(
-    plate: &PlateModel,
+fn checked_target(
     model: &StationModel,
     layup: &[f64],
     stations: &[LaminationParameters],
-) -> Result<Retrieved, LpError> {
+) -> Result<Vec<LaminationParameters>, LpError> {
     Design::new(layup.to_vec(), 0.0, 0.0)
         .validate()
         .map_err(towsteer_core::Error::from)?;
@@ -141,39 +158,96 @@ pub fn retrieve_tow_angles(
             value: stations.len() as f64,
         });
     }
-    let target: Vec<LaminationParameters> = (0..SAMPLES)
+    Ok((0..SAMPLES)
         .map(|s| model.interpolate(stations, s as f64 / (SAMPLES - 1) as f64))
-        .collect();
-    // Grid over one period of the angles (180 degrees) in 7.5-degree steps.
-    let grid: Vec<f64> = (0..24).map(|i| -90.0 + 7.5 * i as f64).collect();
-    let mut starts: Vec<(f64, [f64; 2])> = Vec::new();
-    for &t0 in &grid {
-        for &t1 in &grid {
-            starts.push((cost(&residuals(model, layup, &target, t0, t1)), [t0, t1]));
-        }
-    }
-    starts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut best = ([0.0, 0.0], f64::INFINITY);
-    for &(_, x0) in starts.iter().take(8) {
-        let (x, f) = refine(model, layup, &target, x0);
-        if f < best.1 {
-            best = (x, f);
-        }
-    }
-    let ([mut t0, mut t1], f) = best;
-    // One period: shift both by the same multiple of 180 degrees so that T0 is in [-90, 90).
+        .collect())
+}
+
+/// Shifts a tow path by a multiple of 180 degrees (which changes no fibre direction) so that
+/// its root angle is in [-90, 90).
+fn normalise(t0: f64, t1: f64) -> (f64, f64) {
     let shift = 180.0 * ((t0 + 90.0) / 180.0).floor();
-    t0 -= shift;
-    t1 -= shift;
-    let design = Design::new(layup.to_vec(), t0, t1);
-    let r = plate.analyse(&design)?;
+    (t0 - shift, t1 - shift)
+}
+
+fn analysed(
+    plate: &PlateModel,
+    design: &Design,
+    t0: f64,
+    t1: f64,
+    f: f64,
+) -> Result<Retrieved, LpError> {
+    let r = plate.analyse(design)?;
     Ok(Retrieved {
-        layup: layup.to_vec(),
+        layup: design.layup.clone(),
         t0,
         t1,
+        ply_tow: design.ply_tow.clone(),
         rms_mismatch: (f / (4 * SAMPLES) as f64).sqrt(),
         instability_speed: r.instability_speed().unwrap_or(r.v_max),
         flutter_speed: r.flutter.map(|f| f.speed),
         divergence_speed: r.divergence_speed,
     })
+}
+
+/// The T0, T1 (shared by every ply of `layup`) whose lamination parameters best match the
+/// continuous optimum `stations` (interpolated by `model`), and the design's true speeds from
+/// `plate`.
+pub fn retrieve_tow_angles(
+    plate: &PlateModel,
+    model: &StationModel,
+    layup: &[f64],
+    stations: &[LaminationParameters],
+) -> Result<Retrieved, LpError> {
+    let target = checked_target(model, layup, stations)?;
+    let res = |x: &[f64]| residuals(model, &Design::new(layup.to_vec(), x[0], x[1]), &target);
+    // Grid over one period of the angles (180 degrees) in 7.5-degree steps.
+    let grid: Vec<f64> = (0..24).map(|i| -90.0 + 7.5 * i as f64).collect();
+    let mut starts: Vec<(f64, [f64; 2])> = Vec::new();
+    for &t0 in &grid {
+        for &t1 in &grid {
+            starts.push((cost(&res(&[t0, t1])), [t0, t1]));
+        }
+    }
+    starts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut best = (vec![0.0, 0.0], f64::INFINITY);
+    for &(_, x0) in starts.iter().take(8) {
+        let (x, f) = refine(&res, x0.to_vec());
+        if f < best.1 {
+            best = (x, f);
+        }
+    }
+    let (x, f) = best;
+    let (t0, t1) = normalise(x[0], x[1]);
+    analysed(plate, &Design::new(layup.to_vec(), t0, t1), t0, t1, f)
+}
+
+/// Per-ply retrieval: a pair (T0_k, T1_k) for every half-stack ply of `layup`, least-squares
+/// matched to the continuous optimum, refined from the shared retrieval (so its mismatch is
+/// never larger), and the design's true speeds.
+pub fn retrieve_ply_tow_angles(
+    plate: &PlateModel,
+    model: &StationModel,
+    layup: &[f64],
+    stations: &[LaminationParameters],
+) -> Result<Retrieved, LpError> {
+    let shared = retrieve_tow_angles(plate, model, layup, stations)?;
+    let target = checked_target(model, layup, stations)?;
+    let design = |x: &[f64]| {
+        Design::with_ply_tow(
+            layup.to_vec(),
+            x.chunks(2).map(|p| [p[0], p[1]]).collect(),
+        )
+    };
+    let res = |x: &[f64]| residuals(model, &design(x), &target);
+    let x0: Vec<f64> = layup.iter().flat_map(|_| [shared.t0, shared.t1]).collect();
+    let (x, f) = refine(&res, x0);
+    let x: Vec<f64> = x
+        .chunks(2)
+        .flat_map(|p| {
+            let (a, b) = normalise(p[0], p[1]);
+            [a, b]
+        })
+        .collect();
+    analysed(plate, &design(&x), shared.t0, shared.t1, f)
 }

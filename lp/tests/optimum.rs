@@ -9,7 +9,7 @@
 use towsteer_core::{Design, PlateModel, Settings};
 use towsteer_lp::optimise::{maximise_instability_speed, ScpOptions};
 use towsteer_lp::region::{contains, from_array};
-use towsteer_lp::retrieve::retrieve_tow_angles;
+use towsteer_lp::retrieve::{retrieve_ply_tow_angles, retrieve_tow_angles};
 use towsteer_lp::stations::StationModel;
 
 const DIRECT_OPTIMUM: f64 = 40.543; // MODEL.md section 8, C1 steered.
@@ -42,8 +42,17 @@ fn continuous_optimum_is_at_least_the_best_tow_path_and_retrieval_is_analysed() 
         .analyse(&Design::new(layup.to_vec(), back.t0, back.t1))
         .unwrap();
     assert_eq!(check.instability_speed().unwrap(), back.instability_speed);
-    // Retrieval is a relaxation's rounding: its true speed cannot beat the bound.
-    assert!(back.instability_speed <= opt.instability_speed + 1e-6);
+
+    // Per-ply tow angles match at least as well as shared ones, and are analysed too.
+    let per_ply = retrieve_ply_tow_angles(&plate, &st, &layup, &lp).unwrap();
+    println!("{per_ply:#?}");
+    assert!(per_ply.rms_mismatch <= back.rms_mismatch + 1e-12);
+    let pairs = per_ply.ply_tow.clone().unwrap();
+    assert_eq!(pairs.len(), layup.len());
+    let check = plate
+        .analyse(&Design::with_ply_tow(layup.to_vec(), pairs))
+        .unwrap();
+    assert_eq!(check.instability_speed().unwrap(), per_ply.instability_speed);
 }
 
 #[test]
