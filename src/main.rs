@@ -1,6 +1,7 @@
 //! `towsteer`: aeroelastic tailoring of tow-steered composite plates from the command line.
 
 mod analyse;
+mod lp_optimise;
 mod svg;
 mod sweep;
 
@@ -24,6 +25,9 @@ enum Command {
     Analyse(AnalyseArgs),
     /// V-g / V-f sweep of a design: CSV of frequency and damping per mode per speed, and an SVG plot.
     Sweep(SweepArgs),
+    /// Continuous lamination-parameter optimum (an upper bound), the fibre angles retrieved from
+    /// it with their true speed, and the direct T0/T1 optimum.
+    LpOptimise(lp_optimise::LpOptimiseArgs),
 }
 
 /// The design and the settings every command shares.
@@ -191,6 +195,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyse(args) => analyse::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::LpOptimise(args) => lp_optimise::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -2,9 +2,7 @@
 //! into a value (solved, solved with a warning) or an error naming the status.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
 use crate::error::LpError;
 
@@ -37,7 +35,10 @@ fn csc(m: usize, n: usize, t: &[(usize, usize, f64)]) -> CscMatrix<f64> {
 
 /// What a termination status means here: `Ok(None)` solved, `Ok(Some(warning))` solved to
 /// reduced accuracy, `Err` no usable solution.
-pub(crate) fn classify(problem: &'static str, status: SolverStatus) -> Result<Option<String>, LpError> {
+pub(crate) fn classify(
+    problem: &'static str,
+    status: SolverStatus,
+) -> Result<Option<String>, LpError> {
     match status {
         SolverStatus::Solved => Ok(None),
         SolverStatus::AlmostSolved => Ok(Some(format!(

@@ -251,7 +251,8 @@ fn subproblem(
             prob.b.push(r);
         }
     }
-    prob.cones.push(SupportedConeT::NonnegativeConeT(prob.b.len()));
+    prob.cones
+        .push(SupportedConeT::NonnegativeConeT(prob.b.len()));
     for (k, p) in x.iter().enumerate() {
         push_region_cone(&mut prob, 4 * k, p);
     }

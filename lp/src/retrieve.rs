@@ -103,7 +103,10 @@ fn refine(res: &dyn Fn(&[f64]) -> Vec<f64>, mut x: Vec<f64>) -> (Vec<f64>, f64) 
                 xp[c] += h;
                 xm[c] -= h;
                 let (rp, rm) = (res(&xp), res(&xm));
-                rp.iter().zip(&rm).map(|(p, m)| (p - m) / (2.0 * h)).collect()
+                rp.iter()
+                    .zip(&rm)
+                    .map(|(p, m)| (p - m) / (2.0 * h))
+                    .collect()
             })
             .collect();
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
@@ -234,10 +237,7 @@ pub fn retrieve_ply_tow_angles(
     let shared = retrieve_tow_angles(plate, model, layup, stations)?;
     let target = checked_target(model, layup, stations)?;
     let design = |x: &[f64]| {
-        Design::with_ply_tow(
-            layup.to_vec(),
-            x.chunks(2).map(|p| [p[0], p[1]]).collect(),
-        )
+        Design::with_ply_tow(layup.to_vec(), x.chunks(2).map(|p| [p[0], p[1]]).collect())
     };
     let res = |x: &[f64]| residuals(model, &design(x), &target);
     let x0: Vec<f64> = layup.iter().flat_map(|_| [shared.t0, shared.t1]).collect();

@@ -190,7 +190,10 @@ impl StationModel {
             });
         }
         for (k, p) in lp.iter().enumerate() {
-            for (name, v) in ["zeta9", "zeta10", "zeta11", "zeta12"].iter().zip(to_array(p)) {
+            for (name, v) in ["zeta9", "zeta10", "zeta11", "zeta12"]
+                .iter()
+                .zip(to_array(p))
+            {
                 if !v.is_finite() {
                     return Err(LpError::NotFinite {
                         name: format!("{name} of station {k}"),

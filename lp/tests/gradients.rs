@@ -27,7 +27,10 @@ fn check(design: Design, stations: usize) {
     let st = StationModel::new(&plate, &design.layup, stations).unwrap();
     let lp = st.sample(&design);
     let ev = st.evaluate(&lp).unwrap();
-    let gf = ev.flutter_gradient.clone().expect("flutter below the ceiling");
+    let gf = ev
+        .flutter_gradient
+        .clone()
+        .expect("flutter below the ceiling");
     let gd = ev
         .divergence_gradient
         .clone()
@@ -39,8 +42,14 @@ fn check(design: Design, stations: usize) {
         let rp = st.analyse(&perturbed(&lp, i, hf)).unwrap();
         let rm = st.analyse(&perturbed(&lp, i, -hf)).unwrap();
         let (fp, fm) = (rp.flutter.unwrap(), rm.flutter.unwrap());
-        assert_eq!(fp.mode, f0.mode, "mode switch at component {i}: not away from a crossing");
-        assert_eq!(fm.mode, f0.mode, "mode switch at component {i}: not away from a crossing");
+        assert_eq!(
+            fp.mode, f0.mode,
+            "mode switch at component {i}: not away from a crossing"
+        );
+        assert_eq!(
+            fm.mode, f0.mode,
+            "mode switch at component {i}: not away from a crossing"
+        );
         fd_f.push((fp.speed - fm.speed) / (2.0 * hf));
         let rp = st.analyse(&perturbed(&lp, i, hd)).unwrap();
         let rm = st.analyse(&perturbed(&lp, i, -hd)).unwrap();

@@ -52,7 +52,10 @@ fn continuous_optimum_is_at_least_the_best_tow_path_and_retrieval_is_analysed() 
     let check = plate
         .analyse(&Design::with_ply_tow(layup.to_vec(), pairs))
         .unwrap();
-    assert_eq!(check.instability_speed().unwrap(), per_ply.instability_speed);
+    assert_eq!(
+        check.instability_speed().unwrap(),
+        per_ply.instability_speed
+    );
 }
 
 #[test]

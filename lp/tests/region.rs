@@ -68,7 +68,10 @@ fn ten_thousand_random_six_ply_stacks_lie_inside() {
         );
         let lam = Laminate::new(&settings, &design);
         let lp = lam.lamination_parameters_at(rng.random_range(0.0..1.0));
-        assert!(contains(&lp, 1e-12), "laminate {design:?} -> {lp:?} outside");
+        assert!(
+            contains(&lp, 1e-12),
+            "laminate {design:?} -> {lp:?} outside"
+        );
         assert!(toeplitz_determinant(&lp) >= -1e-12);
     }
     // Six plies give at most six distinct angles: the smallest eigenvalue is >= 0, and some
@@ -164,7 +167,10 @@ fn the_issues_scalar_form_agrees_with_the_cone() {
         let a = faer::Mat::from_fn(6, 6, |i, j| r[i][j]);
         let det_r = a.determinant();
         let det = toeplitz_determinant(&lp);
-        assert!((det * det - det_r).abs() < 1e-10, "{z:?}: {det}^2 vs {det_r}");
+        assert!(
+            (det * det - det_r).abs() < 1e-10,
+            "{z:?}: {det}^2 vs {det_r}"
+        );
     }
     assert_eq!(disagreements, 0);
 }
@@ -197,7 +203,11 @@ fn check_kkt(p: [f64; 4], tol: f64) {
         e[j] = 1.0;
         let rj = embedding(&from_array(e));
         let tr: f64 = (0..6)
-            .map(|a| (0..6).map(|b| (rj[a][b] - r0[a][b]) * pr.dual[b][a]).sum::<f64>())
+            .map(|a| {
+                (0..6)
+                    .map(|b| (rj[a][b] - r0[a][b]) * pr.dual[b][a])
+                    .sum::<f64>()
+            })
             .sum();
         assert!(
             (z[j] - p[j] - tr).abs() < tol,

@@ -1,0 +1,67 @@
+//! `towsteer lp-optimise`: the JSON report of issue 7 and clear errors for bad input.
+//!
+//! Reference: the best T0/T1 design of C1 = [0/-45/45]s flutters at 40.543 m/s (MODEL.md
+//! section 8); the continuous lamination-parameter optimum starts from the direct optimum and
+//! must be at least that.
+
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn towsteer(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_towsteer"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+#[test]
+fn json_report_has_continuous_retrieved_and_direct() {
+    let o = towsteer(&[
+        "lp-optimise",
+        "--layup",
+        "0,-45,45",
+        "--stations",
+        "4",
+        "--json",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let continuous = v["continuous"]["instability_speed"].as_f64().unwrap();
+    let stations = v["continuous"]["lamination_parameters"].as_array().unwrap();
+    assert_eq!(stations.len(), 4);
+    for s in stations {
+        for key in ["xi", "zeta9", "zeta10", "zeta11", "zeta12"] {
+            assert!(s[key].is_f64(), "{key} missing in {s}");
+        }
+    }
+    let retrieved = &v["retrieved"];
+    assert_eq!(retrieved["layup"], serde_json::json!([0.0, -45.0, 45.0]));
+    for key in ["t0", "t1", "instability_speed"] {
+        assert!(retrieved[key].is_f64(), "retrieved.{key} missing");
+    }
+    let direct = v["direct"]["instability_speed"].as_f64().unwrap();
+    assert!(v["direct"]["t0"].is_f64() && v["direct"]["t1"].is_f64());
+    // DE with the paper's budget lands near the reference optimum.
+    assert!(direct > 39.5, "direct optimum {direct}");
+    assert!(
+        continuous >= direct.min(40.543) - 1e-9,
+        "{continuous} < {direct}"
+    );
+}
+
+#[test]
+fn bad_station_count_is_rejected_with_its_value() {
+    let o = towsteer(&["lp-optimise", "--stations", "1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--stations") && err.contains('1'), "{err}");
+}
+
+#[test]
+fn bad_layup_is_rejected() {
+    let o = towsteer(&["lp-optimise", "--layup", "0,x"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("'x'"));
+}
