@@ -8,7 +8,7 @@ use clap::Args;
 use serde::Serialize;
 use towsteer_core::{Design, PlateModel};
 use towsteer_lp::optimise::{maximise_instability_speed, ContinuousOptimum, ScpOptions};
-use towsteer_lp::retrieve::{retrieve_tow_angles, Retrieved};
+use towsteer_lp::retrieve::{retrieve_ply_tow_angles, retrieve_tow_angles, Retrieved};
 use towsteer_lp::stations::StationModel;
 use towsteer_lp::LpError;
 use towsteer_optim::{optimise_tow_angles, DeOptions, OptimError, TowOptimum};
@@ -82,6 +82,16 @@ struct RetrievedReport {
 }
 
 #[derive(Debug, Serialize)]
+struct PerPlyReport {
+    layup: Vec<f64>,
+    ply_tow: Vec<[f64; 2]>,
+    instability_speed: f64,
+    flutter_speed: Option<f64>,
+    divergence_speed: Option<f64>,
+    rms_mismatch: f64,
+}
+
+#[derive(Debug, Serialize)]
 struct Direct {
     t0: f64,
     t1: f64,
@@ -98,6 +108,7 @@ struct Report {
     v_max: f64,
     continuous: Continuous,
     retrieved: RetrievedReport,
+    retrieved_per_ply: PerPlyReport,
     direct: Direct,
     warnings: Vec<String>,
 }
@@ -106,6 +117,7 @@ fn report(
     st: &StationModel,
     opt: ContinuousOptimum,
     back: Retrieved,
+    per_ply: Retrieved,
     direct: TowOptimum,
 ) -> Report {
     Report {
@@ -139,6 +151,14 @@ fn report(
             flutter_speed: back.flutter_speed,
             divergence_speed: back.divergence_speed,
             rms_mismatch: back.rms_mismatch,
+        },
+        retrieved_per_ply: PerPlyReport {
+            layup: per_ply.layup,
+            ply_tow: per_ply.ply_tow.unwrap_or_default(),
+            instability_speed: per_ply.instability_speed,
+            flutter_speed: per_ply.flutter_speed,
+            divergence_speed: per_ply.divergence_speed,
+            rms_mismatch: per_ply.rms_mismatch,
         },
         direct: Direct {
             t0: direct.t0,
@@ -189,6 +209,19 @@ fn table(r: &Report) -> String {
         speeds(b.flutter_speed, b.divergence_speed, r.v_max),
         b.rms_mismatch
     );
+    let p = &r.retrieved_per_ply;
+    let pairs: Vec<String> = p
+        .ply_tow
+        .iter()
+        .map(|[a, b]| format!("{a:.2}/{b:.2}"))
+        .collect();
+    out += &format!(
+        "per ply       T0/T1 = {} deg: {:.3} m/s ({}; rms mismatch {:.4})\n",
+        pairs.join(", "),
+        p.instability_speed,
+        speeds(p.flutter_speed, p.divergence_speed, r.v_max),
+        p.rms_mismatch
+    );
     let d = &r.direct;
     out += &format!(
         "direct T0/T1  T0 = {:.2} deg, T1 = {:.2} deg: {:.3} m/s ({}; {} evaluations)\n",
@@ -235,7 +268,8 @@ pub fn run(args: &LpOptimiseArgs) -> Result<ExitCode, Failure> {
         .map(|z| towsteer_lp::region::from_array(*z))
         .collect();
     let back = retrieve_tow_angles(&plate, &st, &layup, &lp).map_err(lp_failure)?;
-    let r = report(&st, opt, back, direct);
+    let per_ply = retrieve_ply_tow_angles(&plate, &st, &layup, &lp).map_err(lp_failure)?;
+    let r = report(&st, opt, back, per_ply, direct);
     for w in &r.warnings {
         eprintln!("warning: {w}");
     }

@@ -41,6 +41,9 @@ fn json_report_has_continuous_retrieved_and_direct() {
     for key in ["t0", "t1", "instability_speed"] {
         assert!(retrieved[key].is_f64(), "retrieved.{key} missing");
     }
+    let per_ply = &v["retrieved_per_ply"];
+    assert_eq!(per_ply["ply_tow"].as_array().unwrap().len(), 3);
+    assert!(per_ply["instability_speed"].is_f64());
     let direct = v["direct"]["instability_speed"].as_f64().unwrap();
     assert!(v["direct"]["t0"].is_f64() && v["direct"]["t1"].is_f64());
     // DE with the paper's budget lands near the reference optimum.

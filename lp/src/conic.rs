@@ -33,8 +33,10 @@ fn csc(m: usize, n: usize, t: &[(usize, usize, f64)]) -> CscMatrix<f64> {
     CscMatrix::new_from_triplets(m, n, i, j, v)
 }
 
-/// What a termination status means here: `Ok(None)` solved, `Ok(Some(warning))` solved to
-/// reduced accuracy, `Err` no usable solution.
+/// What a termination status means here: `Ok(None)` for `Solved`; `Ok(Some(warning))` for
+/// `AlmostSolved` (a solution to reduced accuracy, used with a warning that says so); `Err`
+/// naming the status for everything else: (almost) primal or dual infeasible (a certificate,
+/// not a solution), `MaxIterations`, `MaxTime`, `NumericalError`, `InsufficientProgress`.
 pub(crate) fn classify(
     problem: &'static str,
     status: SolverStatus,
@@ -74,5 +76,49 @@ impl ConicProblem {
             z: sol.z.clone(),
             warning,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statuses_are_values_warnings_or_errors_naming_the_status() {
+        assert_eq!(classify("p", SolverStatus::Solved), Ok(None));
+        let w = classify("p", SolverStatus::AlmostSolved).unwrap().unwrap();
+        assert!(
+            w.contains("AlmostSolved") && w.contains("reduced accuracy"),
+            "{w}"
+        );
+        for (status, name) in [
+            (SolverStatus::PrimalInfeasible, "PrimalInfeasible"),
+            (
+                SolverStatus::AlmostPrimalInfeasible,
+                "AlmostPrimalInfeasible",
+            ),
+            (SolverStatus::DualInfeasible, "DualInfeasible"),
+            (SolverStatus::MaxIterations, "MaxIterations"),
+            (SolverStatus::NumericalError, "NumericalError"),
+            (SolverStatus::InsufficientProgress, "InsufficientProgress"),
+        ] {
+            let e = classify("p", status).unwrap_err().to_string();
+            assert!(e.contains(name), "{e}");
+        }
+    }
+
+    #[test]
+    fn an_infeasible_problem_is_an_error_naming_the_status() {
+        // x >= 1 and x <= 0: s = b - A x >= 0 with rows -x <= -1, x <= 0.
+        let prob = ConicProblem {
+            n: 1,
+            p: vec![],
+            q: vec![1.0],
+            a: vec![(0, 0, -1.0), (1, 0, 1.0)],
+            b: vec![-1.0, 0.0],
+            cones: vec![SupportedConeT::NonnegativeConeT(2)],
+        };
+        let e = prob.solve("test").unwrap_err().to_string();
+        assert!(e.contains("PrimalInfeasible") && e.contains("test"), "{e}");
     }
 }
