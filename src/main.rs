@@ -4,6 +4,7 @@ mod analyse;
 mod optimise;
 mod reproduce;
 mod plugins;
+mod lp_optimise;
 mod svg;
 mod sweep;
 
@@ -38,6 +39,9 @@ enum Command {
     Reproduce(reproduce::ReproduceArgs),
     /// The objective and sampler strategies: built in, or loaded from plugin libraries.
     Plugins(plugins::PluginsArgs),
+    /// Continuous lamination-parameter optimum (an upper bound), the fibre angles retrieved from
+    /// it with their true speed, and the direct T0/T1 optimum.
+    LpOptimise(lp_optimise::LpOptimiseArgs),
 }
 
 /// The design and the settings every command shares.
@@ -210,6 +214,7 @@ fn main() -> ExitCode {
         Command::Pareto(args) => optimise::run_pareto(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Plugins(args) => plugins::run(&args),
+        Command::LpOptimise(args) => lp_optimise::run(&args),
     };
     match result {
         Ok(code) => code,
