@@ -44,13 +44,7 @@ pub struct PluginArgs {
 impl PluginArgs {
     /// The built-in strategies plus those of the plugin directories.
     pub fn registry(&self) -> Result<Registry, Failure> {
-        let reg = Registry::with_builtins();
-        reg.load_env().map_err(|e| Failure::input(e.to_string()))?;
-        for dir in &self.plugin_dirs {
-            reg.load_dir(dir)
-                .map_err(|e| Failure::input(e.to_string()))?;
-        }
-        Ok(reg)
+        crate::plugins::registry(&self.plugin_dirs)
     }
 }
 
