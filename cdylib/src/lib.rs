@@ -32,6 +32,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use towsteer_core::response::{Discretisation, TimeResponse};
 use towsteer_core::{stability, AeroelasticSystem, Design, PlateModel, Settings};
 
+pub mod fmi;
+
 /// Major version of the library (TOWSTEER_VERSION_MAJOR in the header).
 pub const TOWSTEER_VERSION_MAJOR: u32 = 0;
 /// Minor version of the library.
@@ -312,8 +314,11 @@ pub struct TsModel {
 
 impl TsModel {
     fn new() -> Result<Self, Failure> {
-        let settings = Settings::default();
-        let design = Design::c1();
+        Self::with(Settings::default(), Design::c1())
+    }
+
+    /// A model of `settings` and `design` (both valid), at rest, airspeed 0.
+    fn with(settings: Settings, design: Design) -> Result<Self, Failure> {
         let built = Built::new(&settings, &design)?;
         let n = built.response.state_dim();
         Ok(Self {
