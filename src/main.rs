@@ -1,6 +1,7 @@
 //! `towsteer`: aeroelastic tailoring of tow-steered composite plates from the command line.
 
 mod analyse;
+mod fmu;
 mod svg;
 mod sweep;
 
@@ -24,6 +25,8 @@ enum Command {
     Analyse(AnalyseArgs),
     /// V-g / V-f sweep of a design: CSV of frequency and damping per mode per speed, and an SVG plot.
     Sweep(SweepArgs),
+    /// Write an FMI 2.0 co-simulation FMU of a design (PATH.fmu).
+    ExportFmu(fmu::ExportFmuArgs),
 }
 
 /// The design and the settings every command shares.
@@ -191,6 +194,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyse(args) => analyse::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::ExportFmu(args) => fmu::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,298 @@
+//! `towsteer export-fmu`: writes an FMI 2.0 co-simulation FMU of a design, a zip archive of
+//!
+//! - `modelDescription.xml` (from `towsteer::fmi::model_description`, the same crate as the
+//!   binary, so the variables and their value references agree);
+//! - `binaries/linux64/towsteer.so`: the shared library `libtowsteer.so` of the `towsteer-capi`
+//!   crate, which exports both the `ts_*` API and the 34 FMI 2.0 functions;
+//! - `resources/model.json`: the design and settings, read by fmi2Instantiate (its GUID is a
+//!   hash of this file and of the library version);
+//! - `documentation/index.html`.
+//!
+//! The library is found with `--library`, else in the executable's `deps/` directory (where
+//! cargo puts it when it builds this tool: `towsteer-capi` is a dependency), next to the
+//! executable, or in `../lib/`.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::Args;
+use towsteer::fmi::{self, FmuResources};
+use towsteer_core::PlateModel;
+use zip::write::SimpleFileOptions;
+use zip::CompressionMethod;
+
+use crate::{DesignArgs, Failure};
+
+/// Arguments of `towsteer export-fmu`.
+#[derive(Debug, Args)]
+pub struct ExportFmuArgs {
+    /// The .fmu file to write (its directory is created if needed).
+    path: PathBuf,
+    #[command(flatten)]
+    design: DesignArgs,
+    /// The libtowsteer.so to pack (default: the one in this executable's deps/ directory, else
+    /// next to it, else in ../lib/).
+    #[arg(long)]
+    library: Option<PathBuf>,
+}
+
+const LIBRARY_NAME: &str = "libtowsteer.so";
+
+/// The candidate locations of the library, in search order.
+fn library_candidates() -> Vec<PathBuf> {
+    let Ok(exe) = std::env::current_exe() else {
+        return Vec::new();
+    };
+    let Some(dir) = exe.parent() else {
+        return Vec::new();
+    };
+    // deps/ first: cargo rebuilds it with this executable, whereas the copy next to it is
+    // only refreshed by builds that name towsteer-capi itself.
+    vec![
+        dir.join("deps").join(LIBRARY_NAME),
+        dir.join(LIBRARY_NAME),
+        dir.join("..").join("lib").join(LIBRARY_NAME),
+    ]
+}
+
+/// Whether `bytes` are a 64-bit little-endian ELF shared library: type ET_DYN and, unlike a
+/// position-independent executable, no PT_INTERP program header.
+fn is_shared_library(bytes: &[u8]) -> bool {
+    let u16_at = |o: usize| {
+        bytes
+            .get(o..o + 2)
+            .map(|b| u16::from_le_bytes([b[0], b[1]]))
+    };
+    let u32_at = |o: usize| {
+        bytes
+            .get(o..o + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    let u64_at = |o: usize| {
+        bytes
+            .get(o..o + 8)
+            .and_then(|b| b.try_into().ok())
+            .map(u64::from_le_bytes)
+    };
+    const ET_DYN: u16 = 3;
+    const PT_INTERP: u32 = 3;
+    if !bytes.starts_with(b"\x7fELF\x02\x01") || u16_at(16) != Some(ET_DYN) {
+        return false;
+    }
+    let (Some(phoff), Some(phentsize), Some(phnum)) = (u64_at(32), u16_at(54), u16_at(56)) else {
+        return false;
+    };
+    (0..phnum as usize).all(|i| {
+        let at = phoff as usize + i * phentsize as usize;
+        u32_at(at).is_some_and(|t| t != PT_INTERP)
+    })
+}
+
+/// Reads the library and checks that it is a shared library naming the FMI functions.
+fn read_library(path: &Path) -> Result<Vec<u8>, Failure> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| Failure::input(format!("cannot read --library {}: {e}", path.display())))?;
+    let names_fmi = bytes.windows(12).any(|w| w == b"\0fmi2DoStep\0");
+    if !is_shared_library(&bytes) || !names_fmi {
+        return Err(Failure::input(format!(
+            "{} is not a towsteer shared library with the FMI 2.0 functions (expected an ELF \
+             libtowsteer.so from `cargo build --release -p towsteer-capi`)",
+            path.display()
+        )));
+    }
+    Ok(bytes)
+}
+
+fn find_library(explicit: Option<&Path>) -> Result<(PathBuf, Vec<u8>), Failure> {
+    if let Some(p) = explicit {
+        return Ok((p.to_path_buf(), read_library(p)?));
+    }
+    let candidates = library_candidates();
+    for p in &candidates {
+        if p.is_file() {
+            return Ok((p.clone(), read_library(p)?));
+        }
+    }
+    let searched: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
+    Err(Failure::input(format!(
+        "cannot find {LIBRARY_NAME} (searched: {}); build it with `cargo build --release -p \
+         towsteer-capi` or pass --library PATH",
+        if searched.is_empty() {
+            "nothing: the executable's directory is unknown".to_string()
+        } else {
+            searched.join(", ")
+        }
+    )))
+}
+
+/// Days since 1970-01-01 to (year, month, day), proleptic Gregorian (H. Hinnant's
+/// civil_from_days).
+fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (yoe + era * 400 + i64::from(m <= 2), m, d)
+}
+
+/// The current UTC time as an xs:dateTime, e.g. 2026-12-14T17:05:00Z.
+fn now_utc() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs() as i64);
+    let (y, m, d) = civil_from_days(secs.div_euclid(86_400));
+    let s = secs.rem_euclid(86_400);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        s / 3600,
+        s / 60 % 60,
+        s % 60
+    )
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn speed(v: Option<f64>, v_max: f64) -> String {
+    v.map_or_else(
+        || format!("none below {v_max} m/s"),
+        |v| format!("{v:.3} m/s"),
+    )
+}
+
+/// `documentation/index.html`: what the FMU models, its variables and how it steps.
+fn documentation(res: &FmuResources, flutter: Option<f64>, divergence: Option<f64>) -> String {
+    let d = &res.design;
+    let layup: Vec<String> = d.layup.iter().map(|a| format!("{a}")).collect();
+    let mut rows = String::new();
+    for v in fmi::variables(res) {
+        let causality = match v.causality {
+            fmi::Causality::Parameter => "parameter (fixed)",
+            fmi::Causality::Input => "input",
+            fmi::Causality::Output => "output",
+        };
+        rows += &format!(
+            "<tr><td><code>{}</code></td><td>{}</td><td>{causality}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            v.name,
+            v.vr,
+            v.unit,
+            v.start.map_or(String::new(), |s| format!("{s}")),
+            html_escape(&v.description)
+        );
+    }
+    let v_max = res.settings.v_max;
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>towsteer FMU</title></head>
+<body>
+<h1>towsteer: tow-steered composite plate, FMI 2.0 co-simulation</h1>
+<p>A cantilevered, symmetric, variable-angle-tow composite plate (semi-span {span} m, chord
+{chord} m) with the layup [{layup}]s, tow angles T0 = {t0} deg at the root and T1 = {t1} deg at
+the tip, modelled with {terms} spanwise Rayleigh-Ritz terms and strip-theory quasi-steady
+aerodynamics: A q'' + rho V B q' + (rho V<sup>2</sup> C + E) q = -rho V w<sub>g</sub> G.</p>
+<p>Flutter speed {flutter}; divergence speed {divergence} (at the start value of the air
+density).</p>
+<h2>Stepping</h2>
+<p>The inputs are held over each communication step and <code>fmi2DoStep</code> advances the
+state by the exact zero-order-hold discretisation of the linear system over that step (one
+matrix exponential, computed anew whenever the airspeed or the step size changes, so variable
+communication step sizes are exact too). The plate starts at rest in the static shape of a tip
+point load that gives <code>initial_tip_deflection</code>.</p>
+<p>The parameters are fixed: set them before <code>fmi2ExitInitializationMode</code>. Calls
+that break the FMI 2.0 state machine, unknown value references and non-finite or out-of-range
+values return fmi2Error and log the reason (category logStatusError). FMU states can be saved,
+restored and serialised. Directional derivatives, input and output derivatives and
+asynchronous steps are not provided.</p>
+<h2>Variables</h2>
+<table border="1" cellpadding="3">
+<tr><th>name</th><th>value reference</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>
+{rows}</table>
+<p>Generated by towsteer {version}.</p>
+</body></html>
+"#,
+        span = res.settings.span,
+        chord = res.settings.chord,
+        layup = layup.join("/"),
+        t0 = d.t0,
+        t1 = d.t1,
+        terms = res.settings.terms,
+        flutter = speed(flutter, v_max),
+        divergence = speed(divergence, v_max),
+        version = env!("CARGO_PKG_VERSION"),
+    )
+}
+
+fn write_zip(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<(), Failure> {
+    let io = |e: std::io::Error| Failure::run(format!("cannot write {}: {e}", path.display()));
+    let zerr =
+        |e: zip::result::ZipError| Failure::run(format!("cannot write {}: {e}", path.display()));
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let file = std::fs::File::create(path).map_err(io)?;
+    let mut zip = zip::ZipWriter::new(file);
+    for (name, bytes, mode) in entries {
+        let options = SimpleFileOptions::default()
+            .compression_method(CompressionMethod::Deflated)
+            .unix_permissions(*mode);
+        zip.start_file(*name, options).map_err(zerr)?;
+        zip.write_all(bytes).map_err(io)?;
+    }
+    zip.finish().map_err(zerr)?;
+    Ok(())
+}
+
+/// Runs the command.
+pub fn run(args: &ExportFmuArgs) -> Result<ExitCode, Failure> {
+    let (settings, design) = args.design.resolve()?;
+    let (library_path, library) = find_library(args.library.as_deref())?;
+    let model = PlateModel::new(settings.clone())?;
+    let result = model.analyse(&design)?;
+    let res = FmuResources::new(design, settings);
+    let json = res.to_json();
+    let xml = fmi::model_description(&res, &now_utc());
+    let html = documentation(
+        &res,
+        result.flutter.map(|f| f.speed),
+        result.divergence_speed,
+    );
+    let binary = format!("binaries/linux64/{}.so", fmi::MODEL_IDENTIFIER);
+    let resource = format!("resources/{}", fmi::RESOURCE_FILE);
+    write_zip(
+        &args.path,
+        &[
+            ("modelDescription.xml", xml.as_bytes(), 0o644),
+            (&binary, &library, 0o755),
+            (&resource, json.as_bytes(), 0o644),
+            ("documentation/index.html", html.as_bytes(), 0o644),
+        ],
+    )?;
+    println!(
+        "wrote {} (guid {}, {} from {})",
+        args.path.display(),
+        fmi::guid(&json),
+        binary,
+        library_path.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::civil_from_days;
+
+    #[test]
+    fn civil_dates() {
+        assert_eq!(civil_from_days(0), (1970, 1, 1));
+        assert_eq!(civil_from_days(11_016), (2000, 2, 29));
+        assert_eq!(civil_from_days(20_801), (2026, 12, 14));
+    }
+}

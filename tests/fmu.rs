@@ -1,0 +1,400 @@
+//! The FMI 2.0 co-simulation FMU of `towsteer export-fmu`, checked by FMPy (validation,
+//! `simulate_fmu`, the low-level `FMU2Slave` API) and `nm -D`.
+//!
+//! FMPy is provisioned on first use into a virtual environment `target/fmpy-venv`
+//! (`python3 -m venv` + `pip install fmpy==0.3.32`). Without it the FMPy tests are skipped with
+//! a note, except when `CI` is set: then they fail.
+//!
+//! References: the C1 flutter speed 31.149 m/s (MODEL.md section 8); the growth rate at 35 m/s
+//! is the largest real part of the eigenvalues of the physical state matrix S(V) (paper Eq. 20)
+//! computed here with faer, independently of the balanced modal form the FMU steps.
+
+use std::collections::BTreeSet;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+use serde_json::Value;
+use towsteer_core::{Design, PlateModel, Settings};
+
+const FMPY: &str = "fmpy==0.3.32";
+
+fn target_dir() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .parent()
+        .expect("CARGO_TARGET_TMPDIR is target/tmp")
+        .to_path_buf()
+}
+
+fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn has_fmpy(python: &Path) -> bool {
+    Command::new(python)
+        .args(["-c", "import fmpy, numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// The venv's python with FMPy, creating the venv and installing FMPy if needed; the reason
+/// when that is impossible.
+fn provision() -> Result<PathBuf, String> {
+    let venv = target_dir().join("fmpy-venv");
+    let python = venv.join("bin").join("python");
+    if has_fmpy(&python) {
+        return Ok(python);
+    }
+    let run = |cmd: &mut Command, what: &str| -> Result<(), String> {
+        let out = cmd
+            .output()
+            .map_err(|e| format!("{what}: cannot run: {e}"))?;
+        if out.status.success() {
+            Ok(())
+        } else {
+            Err(format!(
+                "{what} failed ({}):\n{}{}",
+                out.status,
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            ))
+        }
+    };
+    if !python.exists() {
+        run(
+            Command::new("python3").arg("-m").arg("venv").arg(&venv),
+            "python3 -m venv target/fmpy-venv",
+        )?;
+    }
+    eprintln!("installing {FMPY} into {}", venv.display());
+    run(
+        Command::new(&python).args(["-m", "pip", "install", "--quiet", FMPY]),
+        "pip install fmpy",
+    )?;
+    if has_fmpy(&python) {
+        Ok(python)
+    } else {
+        Err(format!("{FMPY} installed but `import fmpy` fails"))
+    }
+}
+
+/// The python with FMPy, or None (skip) outside CI.
+fn python() -> Option<PathBuf> {
+    static PYTHON: OnceLock<Result<PathBuf, String>> = OnceLock::new();
+    match PYTHON.get_or_init(provision) {
+        Ok(p) => Some(p.clone()),
+        Err(e) if std::env::var_os("CI").is_some() => {
+            panic!("FMPy is required when CI is set, and could not be provisioned: {e}")
+        }
+        Err(e) => {
+            eprintln!("skipping this FMPy test: {e}");
+            None
+        }
+    }
+}
+
+/// The C1 FMU, exported once per test run by the `towsteer` binary of this build, which finds
+/// the libtowsteer.so that cargo built with it.
+fn c1_fmu() -> PathBuf {
+    static FMU: OnceLock<PathBuf> = OnceLock::new();
+    FMU.get_or_init(|| {
+        let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu");
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("c1.fmu");
+        let out = Command::new(env!("CARGO_BIN_EXE_towsteer"))
+            .arg("export-fmu")
+            .arg(&path)
+            .args(["--layup", "0,-45,45"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "export-fmu failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        path
+    })
+    .clone()
+}
+
+/// Runs a Python script with the FMPy python and returns the JSON after its "RESULT " line.
+fn run_python(python: &Path, args: &[&Path]) -> Value {
+    let out = Command::new(python).args(args).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "{args:?} failed ({}):\n{stdout}\n{stderr}",
+        out.status
+    );
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("RESULT "))
+        .unwrap_or_else(|| panic!("no RESULT line in:\n{stdout}\n{stderr}"));
+    serde_json::from_str(line).unwrap()
+}
+
+fn checks(python: &Path, command: &str) -> Value {
+    let script = workspace().join("tests/fmu/fmpy_checks.py");
+    run_python(python, &[&script, Path::new(command), &c1_fmu()])
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"))
+}
+
+fn unzip(fmu: &Path, name: &str) -> Vec<u8> {
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+    let mut entry = archive.by_name(name).unwrap();
+    let mut bytes = Vec::new();
+    entry.read_to_end(&mut bytes).unwrap();
+    bytes
+}
+
+#[test]
+fn the_archive_holds_the_fmi_files_deflated() {
+    let fmu = c1_fmu();
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let names: BTreeSet<String> = archive.file_names().map(String::from).collect();
+    for name in [
+        "modelDescription.xml",
+        "binaries/linux64/towsteer.so",
+        "resources/model.json",
+        "documentation/index.html",
+    ] {
+        assert!(names.contains(name), "{name} missing from {names:?}");
+        let entry = archive.by_name(name).unwrap();
+        assert_eq!(
+            entry.compression(),
+            zip::CompressionMethod::Deflated,
+            "{name}"
+        );
+    }
+    let xml = String::from_utf8(unzip(&fmu, "modelDescription.xml")).unwrap();
+    for needle in [
+        "fmiVersion=\"2.0\"",
+        "modelIdentifier=\"towsteer\"",
+        "canHandleVariableCommunicationStepSize=\"true\"",
+        "<DefaultExperiment",
+        "<Unit name=\"m/s\">",
+        "name=\"ply3_deg\"",
+    ] {
+        assert!(
+            xml.contains(needle),
+            "{needle} missing from the model description"
+        );
+    }
+    // The GUID of the description is the one the binary expects from the resources.
+    let json = String::from_utf8(unzip(&fmu, "resources/model.json")).unwrap();
+    let guid = towsteer::fmi::guid(&json);
+    assert!(xml.contains(&format!("guid=\"{guid}\"")), "{guid}");
+}
+
+#[test]
+fn nm_lists_the_34_fmi_functions() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-nm");
+    std::fs::create_dir_all(&dir).unwrap();
+    let so = dir.join("towsteer.so");
+    std::fs::write(&so, unzip(&c1_fmu(), "binaries/linux64/towsteer.so")).unwrap();
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(&so)
+        .output()
+        .expect("nm (binutils) runs");
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    let exported: BTreeSet<&str> = text
+        .lines()
+        .filter_map(|l| match l.split_whitespace().collect::<Vec<_>>()[..] {
+            [_, "T", name] if name.starts_with("fmi2") => Some(name),
+            _ => None,
+        })
+        .collect();
+    let expected: BTreeSet<&str> = towsteer::fmi::EXPORTS.into_iter().collect();
+    assert_eq!(expected.len(), 34);
+    assert_eq!(exported, expected);
+    // The ts_* C API is in the same library.
+    assert!(text.contains(" T ts_model_step"));
+}
+
+#[test]
+fn export_fmu_errors_name_the_problem() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-errors");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_towsteer"))
+            .arg("export-fmu")
+            .arg(dir.join("x.fmu"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--library", "/nonexistent/libtowsteer.so"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("/nonexistent/libtowsteer.so"), "{err}");
+    let o = run(&["--library", env!("CARGO_BIN_EXE_towsteer")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a towsteer shared library"));
+    let o = run(&["--layup", "0,x"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("'x' is not a ply angle"));
+    let o = run(&["--terms", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("terms"));
+}
+
+#[test]
+fn fmpy_validation_reports_no_problem() {
+    let Some(py) = python() else { return };
+    let r = checks(&py, "validate");
+    assert_eq!(r["problems"], Value::Array(vec![]), "{r}");
+}
+
+/// The largest real part of the eigenvalues of S(V) of C1 (faer, physical coordinates).
+fn growth_rate(speed: f64) -> f64 {
+    let model = PlateModel::new(Settings::default()).unwrap();
+    let s = model.system(&Design::c1()).unwrap().state_matrix(speed);
+    s.eigenvalues()
+        .unwrap()
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+#[test]
+fn fmpy_simulates_decay_growth_and_the_flutter_onset() {
+    let Some(py) = python() else { return };
+    let r = checks(&py, "simulate");
+    println!("{r}");
+
+    // 25 m/s, below the flutter speed: the 1 mm tip deflection decays.
+    let d = &r["decay25"];
+    assert!((num(&d["initial"]) - 1e-3).abs() < 1e-12, "{d}");
+    assert!(
+        num(&d["peak_last_0_5s"]) < 0.1 * num(&d["peak_first_0_1s"]),
+        "{d}"
+    );
+    assert!(num(&d["log_slope"]) < 0.0, "{d}");
+    // The outputs of the stability analysis: MODEL.md section 8 (C1: 31.149, 75.63 m/s).
+    assert!((num(&d["flutter_speed"]) - 31.149).abs() < 0.02, "{d}");
+    assert!((num(&d["divergence_speed"]) - 75.63).abs() < 0.05, "{d}");
+
+    // 35 m/s: growth at the rate of the unstable eigenvalue of S(V), within 1 %.
+    let g = &r["grow35"];
+    let sigma = growth_rate(35.0);
+    assert!(sigma > 0.0);
+    let slope = num(&g["log_slope"]);
+    assert!(
+        (slope - sigma).abs() < 0.01 * sigma,
+        "envelope slope {slope} 1/s vs Re(lambda) {sigma} 1/s"
+    );
+    let fmu_sigma = num(&g["max_growth_rate"]);
+    // The FMU's margin uses the balanced modal form; S(V) in physical coordinates has entries
+    // spanning about 1e8, and its eigenvalues agree to about 3e-5 here.
+    assert!(
+        (fmu_sigma - sigma).abs() < 1e-4 * sigma,
+        "{fmu_sigma} vs {sigma}"
+    );
+
+    // Ramp 20 -> 40 m/s: the airspeed input arrives, the margin output crosses zero at the
+    // flutter speed, the envelope of the tip deflection falls until after the onset and then
+    // grows, and the growth rate measured from it extrapolates to zero at the onset (see
+    // fmpy_checks.py); 0.3 m/s is 1 %.
+    let p = &r["ramp"];
+    assert!((num(&p["airspeed_first"]) - 20.0).abs() < 1e-9, "{p}");
+    // The last sample holds the input of the last step, set at T - h: 40 - 0.002 m/s.
+    assert!((num(&p["airspeed_last"]) - 40.0).abs() < 0.01, "{p}");
+    assert!((num(&p["damping_zero_speed"]) - 31.149).abs() < 0.01, "{p}");
+    assert!(num(&p["envelope_min"]) < num(&p["envelope_start"]), "{p}");
+    assert!(num(&p["envelope_end"]) > num(&p["envelope_min"]), "{p}");
+    let turn = num(&p["envelope_min_speed"]);
+    assert!(
+        (31.149..34.0).contains(&turn),
+        "envelope minimum at {turn} m/s"
+    );
+    assert!(num(&p["peaks_fitted"]) >= 50.0, "{p}");
+    let onset = num(&p["onset_speed"]);
+    assert!((onset - 31.149).abs() < 0.3, "onset at {onset} m/s");
+}
+
+#[test]
+fn wrong_call_sequences_give_fmi2error_with_a_logged_message() {
+    let Some(py) = python() else { return };
+    let r = checks(&py, "misuse");
+    let cases = &r["cases"];
+    let expect_error = |name: &str, needle: &str| {
+        let c = &cases[name];
+        assert_eq!(c["status"], 3, "{name}: {c}");
+        let logged = c["messages"].as_array().unwrap();
+        assert!(
+            logged.iter().any(|m| m["status"] == 3
+                && m["category"] == "logStatusError"
+                && m["message"].as_str().unwrap().contains(needle)),
+            "{name}: no logged error containing {needle:?}: {c}"
+        );
+    };
+    let expect_ok = |name: &str| assert_eq!(cases[name]["status"], 0, "{name}: {cases}");
+    expect_error(
+        "doStep_before_initialisation",
+        "fmi2DoStep is not allowed in the state instantiated",
+    );
+    expect_error("enter_initialisation_in_error_state", "call fmi2Reset");
+    expect_ok("reset_after_error");
+    expect_ok("doStep_after_reset");
+    expect_error("unknown_value_reference", "unknown value reference 999");
+    expect_error(
+        "nan_input",
+        "airspeed (value reference 4) must be a finite number, got NaN",
+    );
+    expect_error(
+        "negative_step",
+        "communicationStepSize must be positive and finite, got -0.001",
+    );
+    expect_error("wrong_communication_point", "currentCommunicationPoint 0.5");
+    expect_error(
+        "fixed_parameter_in_step_mode",
+        "T0_deg (value reference 0) is a fixed parameter",
+    );
+    expect_error("negative_airspeed", "airspeed must be zero or positive");
+    expect_error(
+        "unsupported_directional_derivative",
+        "providesDirectionalDerivative",
+    );
+    expect_ok("doStep_after_unsupported");
+    let w = &cases["wrong_guid"];
+    assert_eq!(w["instantiated"], false, "{w}");
+    assert!(w["messages"][0]["message"]
+        .as_str()
+        .unwrap()
+        .contains("does not match the GUID"));
+
+    // Restored and deserialised states continue bit for bit.
+    let s = &r["state"];
+    assert_eq!(s["first"], s["again"], "{s}");
+    assert_eq!(s["first"], s["via_serial"], "{s}");
+    // Variable steps are exact: 0.25 s in steps of 1, 3, 2, 4 ms equals 250 steps of 1 ms.
+    let v = &r["variable_step"];
+    let (a, b) = (num(&v["variable"]), num(&v["uniform"]));
+    assert!((a - b).abs() < 1e-10 * b.abs().max(1e-6), "{v}");
+}
+
+#[test]
+fn the_python_example_runs() {
+    let Some(py) = python() else { return };
+    let script = workspace().join("examples/python/simulate_fmu.py");
+    let out = Command::new(&py)
+        .arg(&script)
+        .arg(c1_fmu())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("flutter speed 31.149 m/s"), "{stdout}");
+    assert!(stdout.contains("25 m/s: decays"), "{stdout}");
+    assert!(stdout.contains("35 m/s: grows"), "{stdout}");
+}
