@@ -1318,7 +1318,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
         if !start_time.is_finite() {
             return Err(fail(format!("startTime must be finite, got {start_time}")));
         }
-        if stop_time_defined != 0 && !(stop_time >= start_time) {
+        if stop_time_defined != 0 && (stop_time.is_nan() || stop_time < start_time) {
             return Err(fail(format!(
                 "stopTime {stop_time} is before startTime {start_time}"
             )));
