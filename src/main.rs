@@ -5,6 +5,7 @@ mod optimise;
 mod reproduce;
 mod plugins;
 mod lp_optimise;
+mod fmu;
 mod svg;
 mod sweep;
 
@@ -42,6 +43,8 @@ enum Command {
     /// Continuous lamination-parameter optimum (an upper bound), the fibre angles retrieved from
     /// it with their true speed, and the direct T0/T1 optimum.
     LpOptimise(lp_optimise::LpOptimiseArgs),
+    /// Write an FMI 2.0 co-simulation FMU of a design (PATH.fmu).
+    ExportFmu(fmu::ExportFmuArgs),
 }
 
 /// The design and the settings every command shares.
@@ -215,6 +218,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Plugins(args) => plugins::run(&args),
         Command::LpOptimise(args) => lp_optimise::run(&args),
+        Command::ExportFmu(args) => fmu::run(&args),
     };
     match result {
         Ok(code) => code,
