@@ -76,7 +76,7 @@ fn ten_thousand_random_six_ply_stacks_lie_inside() {
     }
     // Six plies give at most six distinct angles: the smallest eigenvalue is >= 0, and some
     // stacks come close to the boundary.
-    assert!(worst >= -1e-12 && worst < 0.05, "worst margin {worst}");
+    assert!((-1e-12..0.05).contains(&worst), "worst margin {worst}");
 }
 
 #[test]
