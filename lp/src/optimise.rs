@@ -4,10 +4,12 @@
 //! Each iteration linearises the flutter and divergence speeds at the current point x (their
 //! gradients from [`crate::stations`]) and solves, with Clarabel,
 //!
+//! ```text
 //!     maximise t  over (d, t)
 //!     subject to t <= V_f(x) + g_f . d,  t <= V_d(x) + g_d . d   (the speeds below the ceiling),
 //!                |d_i| <= r                                    (trust region),
 //!                T(zeta_k + d_k) >= 0 for every station k      (the region, exactly).
+//! ```
 //!
 //! The step is taken when the true instability speed (the core's full analysis) increases; the
 //! radius r grows when the linear model predicted the gain well and shrinks when it did not.
