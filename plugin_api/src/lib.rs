@@ -45,7 +45,7 @@ mod host;
 pub mod builtin;
 
 #[cfg(feature = "host")]
-pub use host::{PluginObjective, PluginSampler, Registry};
+pub use host::{PluginObjective, PluginSampler, Registry, PLUGIN_PATH_VAR};
 
 /// The stability of one design, as strategies see it. `#[repr(C)]` so that the same record
 /// crosses the plugin boundary unchanged.

@@ -9,7 +9,10 @@ mod sobol;
 
 pub use lhs::LatinHypercube;
 pub use monte_carlo::{ChachaRounds, MonteCarlo};
-pub use objectives::{InstabilitySpeed, MeanAndVariation, MeanEffective, Reliability, Variation};
+pub use objectives::{
+    mean_effective, variation, InstabilitySpeed, MeanAndVariation, MeanEffective, Reliability,
+    Variation,
+};
 pub use sobol::{Scramble, Sobol, SOBOL_MAX_DIMS};
 
 use rand_chacha::rand_core::RngCore;
