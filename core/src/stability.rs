@@ -9,8 +9,10 @@
 //!    trusted only when the eigenvalues found account for the whole spectrum (sum lambda = tr S
 //!    and sum lambda^2 = tr S^2 of the 2K x 2K state matrix) and each branch converged to the
 //!    eigenvalue its own prediction points at; otherwise all eigenvalues of the state matrix are
-//!    computed ([`crate::eig`]) and matched to the predictions. A step is halved when the matching
-//!    is ambiguous or the trapezoid consistency of a branch near the boundary is out of tolerance.
+//!    computed ([`crate::eig`]) and matched to the predictions. A step is rejected and shortened
+//!    when the matching is ambiguous or the trapezoid consistency of a branch near the boundary is
+//!    out of tolerance; tracking alone rejects such a step, without the dense solve. Both errors
+//!    are third order in the step, so the next step is sized from the last one's errors.
 //! 2. **Candidates**: on each accepted step the margin m(V) = Re lambda + zeta_req |lambda| of each
 //!    branch is a cubic Hermite interpolant (values and derivatives at both ends). A sign change
 //!    is a crossing candidate; every interior local maximum that comes within a margin of zero is
@@ -628,22 +630,46 @@ fn flutter(
         speeds += 1;
         // Cheap path: follow every branch from its prediction, verified by the trace
         // identities. Global path: all eigenvalues of the scanning state matrix, matched to the
-        // branches; needed whenever real roots exist or the cheap path cannot vouch for itself.
-        let tracked = if 2 * alive.len() + real_roots.len() == 2 * k {
-            track(&scan, &branches, &alive, &real_roots, vb, step, ws)
-        } else {
-            None
-        };
+        // branches; needed whenever real roots appear or vanish or the cheap path cannot vouch
+        // for itself.
+        let tracking = (2 * alive.len() + real_roots.len() == 2 * k)
+            .then(|| track(&scan, &branches, &alive, &real_roots, vb, step, ws));
+        // Shorten without the dense solve a step that tracking shows too long: the dense path
+        // judges the step by the same predictions (it would find the same roots, and more, near
+        // them) and by the same trapezoid tolerance on the branches that did converge.
+        if let (true, Some(t)) = (can_refine, &tracking) {
+            let ratio = match t.verdict {
+                Verdict::Ambiguous => t.worst / AMBIGUOUS,
+                Verdict::Unverified => {
+                    trapezoid_error(&branches, &t.states, step, zeta, opts.hump_margin)
+                        / opts.step_tolerance
+                }
+                Verdict::Verified => 0.0,
+            };
+            if ratio > 1.0 {
+                h = step * shrink(ratio);
+                continue;
+            }
+        }
         let mut failed = false;
         let mut found: Vec<C64> = Vec::new();
         let mut unmatched_found: Vec<usize> = Vec::new();
         let mut new_real: Vec<Eigenpair> = Vec::new();
-        let new_states: Vec<(usize, Eigenpair)> = match tracked {
-            Some((states, reals)) => {
+        let worst_match;
+        let new_states: Vec<(usize, Eigenpair)> = match tracking {
+            Some(Tracking {
+                states,
+                reals,
+                verdict: Verdict::Verified,
+                worst,
+            }) => {
                 new_real = reals;
+                worst_match = worst;
                 states
             }
-            None => {
+            other => {
+                // Branches tracking did follow keep their states where the dense solve agrees.
+                let mut known = other.map_or(Vec::new(), |t| t.states);
                 let count = scan.oscillatory_eigenvalues(vb, ws)?;
                 found = ws.eigs[..count].to_vec();
                 let reals: Vec<C64> = ws.eigs[count..count + ws.real_count].to_vec();
@@ -670,12 +696,19 @@ fn flutter(
                     .iter()
                     .all(|&j| near_real(found[j]));
                 if can_refine && !(matching.unambiguous && orderly) {
-                    h = 0.5 * step;
+                    h = step * shrink(matching.worst / AMBIGUOUS);
                     continue;
                 }
+                worst_match = matching.worst;
                 unmatched_found = matching.unmatched_found.clone();
                 let mut states = Vec::with_capacity(matching.pairs.len());
                 for &(b, j) in &matching.pairs {
+                    if let Some(i) = known.iter().position(|(kb, p)| {
+                        *kb == b && mag(p.lambda - found[j]) <= 1e-7 * mag(found[j])
+                    }) {
+                        states.push(known.swap_remove(i));
+                        continue;
+                    }
                     let prev = branches[b].last();
                     let (mut x, mut y) = (prev.x.clone(), prev.y.clone());
                     match scan.refine(vb, found[j], &mut x, &mut y, ws) {
@@ -699,32 +732,9 @@ fn flutter(
                 states
             }
         };
-        // Worst relative trapezoid residual of a branch that matters: one whose interpolated
-        // margin comes near the boundary. Far below it, interpolation errors cannot hide a
-        // crossing and only the matching (checked above) counts.
-        let mut max_err: f64 = 0.0;
-        for (b, state) in &new_states {
-            let prev = branches[*b].last();
-            if near_real(prev.lambda) {
-                continue;
-            }
-            let scale = prev.lambda.norm();
-            let res =
-                (state.lambda - prev.lambda - 0.5 * step * (prev.dlambda + state.dlambda)) / scale;
-            let (ma, da) = prev.margin(zeta);
-            let (mb, db) = state.margin(zeta);
-            let top = hermite_maxima(ma, da, mb, db, step)
-                .iter()
-                .map(|p| p.1)
-                .fold(ma.max(mb), f64::max);
-            let distance = -top / scale - opts.hump_margin;
-            let err = res.re.abs().max(0.02 * res.im.abs());
-            if err > 0.25 * distance {
-                max_err = max_err.max(err);
-            }
-        }
+        let max_err = trapezoid_error(&branches, &new_states, step, zeta, opts.hump_margin);
         if can_refine && (failed || max_err > opts.step_tolerance) {
-            h = 0.5 * step;
+            h = step * shrink(max_err / opts.step_tolerance);
             continue;
         }
         // Accept the step [v, vb] and collect the candidates on it.
@@ -780,20 +790,97 @@ fn flutter(
             }
         }
         v = vb;
-        h = if max_err < 0.25 * opts.step_tolerance {
-            (2.0 * step).min(opts.max_step)
-        } else {
-            step
-        };
+        // Both the trapezoid residual and the prediction error that the matching measures are
+        // third order in the step: aim the next step at a fraction of either limit.
+        let ratio = (max_err / opts.step_tolerance).max(worst_match / AMBIGUOUS);
+        h = (step * grow(ratio)).clamp(opts.min_step, opts.max_step);
     }
     Ok((best, speeds))
 }
 
-/// What [`track`] returns: the followed branches (index, new state) and the real roots.
-type Tracked = (Vec<(usize, Eigenpair)>, Vec<Eigenpair>);
+/// A match is ambiguous when its distance exceeds this fraction of the distance to the nearest
+/// other candidate (see [`match_branches`]).
+const AMBIGUOUS: f64 = 0.5;
+
+/// The fraction of the step limits (trapezoid tolerance, matching ambiguity) that the next step
+/// aims at.
+const STEP_TARGET: f64 = 0.3;
+
+/// Factor for the next step after an accepted one whose error was `ratio` times its limit, for an
+/// error third order in the step.
+fn grow(ratio: f64) -> f64 {
+    (STEP_TARGET / ratio).cbrt().clamp(0.5, 2.0)
+}
+
+/// Factor for the retried step after a rejected one whose error was `ratio` (> 1) times its limit.
+fn shrink(ratio: f64) -> f64 {
+    if ratio.is_finite() {
+        (STEP_TARGET / ratio).cbrt().clamp(0.25, 0.5)
+    } else {
+        0.5
+    }
+}
+
+/// Worst relative trapezoid residual |lambda_b - lambda_a - h (lambda'_a + lambda'_b) / 2| /
+/// |lambda_a| over the branches that matter: those whose interpolated margin comes near the
+/// boundary. Far below it, interpolation errors cannot hide a crossing and only the matching
+/// counts.
+fn trapezoid_error(
+    branches: &[Branch],
+    states: &[(usize, Eigenpair)],
+    step: f64,
+    zeta: f64,
+    hump_margin: f64,
+) -> f64 {
+    let mut max_err: f64 = 0.0;
+    for (b, state) in states {
+        let prev = branches[*b].last();
+        if near_real(prev.lambda) {
+            continue;
+        }
+        let scale = prev.lambda.norm();
+        let res =
+            (state.lambda - prev.lambda - 0.5 * step * (prev.dlambda + state.dlambda)) / scale;
+        let (ma, da) = prev.margin(zeta);
+        let (mb, db) = state.margin(zeta);
+        let top = hermite_maxima(ma, da, mb, db, step)
+            .iter()
+            .map(|p| p.1)
+            .fold(ma.max(mb), f64::max);
+        let distance = -top / scale - hump_margin;
+        let err = res.re.abs().max(0.02 * res.im.abs());
+        if err > 0.25 * distance {
+            max_err = max_err.max(err);
+        }
+    }
+    max_err
+}
+
+/// What [`track`] makes of a step.
+enum Verdict {
+    /// Every branch and real root followed, and the whole spectrum accounted for.
+    Verified,
+    /// The roots found cannot be matched unambiguously to the predictions: the step is too long
+    /// for them.
+    Ambiguous,
+    /// Tracking cannot vouch for the step: a branch left the oscillatory roots, an iteration
+    /// failed, a branch converged to another's root or the trace identities do not close.
+    Unverified,
+}
+
+/// The outcome of [`track`].
+struct Tracking {
+    /// The branches whose iteration converged to an oscillatory root, with their new states.
+    states: Vec<(usize, Eigenpair)>,
+    /// The real roots followed (complete only when verified).
+    reals: Vec<Eigenpair>,
+    verdict: Verdict,
+    /// [`Matching::worst`] of the roots found (infinite when they were not matched).
+    worst: f64,
+}
 
 /// Follows every live branch and every real root of the scanning model to `vb` by
-/// Rayleigh-quotient iteration from its prediction. Accepted only when every branch converged to
+/// Rayleigh-quotient iteration from its prediction. Verified only when every branch converged to
 /// the eigenvalue its own prediction points at, the real roots stayed real, and the eigenvalues
 /// found account for the whole spectrum: sum lambda = tr S and sum lambda^2 = tr S^2 of the
 /// 2k x 2k state matrix (a branch that slipped onto another's eigenvalue breaks both identities).
@@ -805,48 +892,66 @@ fn track(
     vb: f64,
     step: f64,
     ws: &mut Workspace,
-) -> Option<Tracked> {
+) -> Tracking {
     let k = scan.k;
     let mut states = Vec::with_capacity(alive.len());
+    let mut complete = true;
     for &b in alive {
         let prev = branches[b].last();
         let (mut x, mut y) = (prev.x.clone(), prev.y.clone());
         let sigma = branches[b].predict(step);
-        let (lambda, dlambda) = scan.refine(vb, sigma, &mut x, &mut y, ws).ok()?;
-        if lambda.im <= 1e-7 * lambda.norm() {
-            return None;
+        match scan.refine(vb, sigma, &mut x, &mut y, ws) {
+            Ok((lambda, dlambda)) if lambda.im > 1e-7 * lambda.norm() => states.push((
+                b,
+                Eigenpair {
+                    speed: vb,
+                    lambda,
+                    dlambda,
+                    x,
+                    y,
+                },
+            )),
+            _ => complete = false,
         }
-        states.push((
-            b,
-            Eigenpair {
-                speed: vb,
-                lambda,
-                dlambda,
-                x,
-                y,
-            },
-        ));
+    }
+    let unverified = |states| Tracking {
+        states,
+        reals: Vec::new(),
+        verdict: Verdict::Unverified,
+        worst: f64::INFINITY,
+    };
+    if !complete {
+        return unverified(states);
     }
     let mut reals = Vec::with_capacity(real_roots.len());
     for r in real_roots {
         let (mut x, mut y) = (r.x.clone(), r.y.clone());
         let sigma = C64::new((r.lambda + step * r.dlambda).re, 0.0);
-        let (lambda, dlambda) = scan.refine(vb, sigma, &mut x, &mut y, ws).ok()?;
-        if lambda.im.abs() > 1e-9 * lambda.norm() {
-            return None;
+        match scan.refine(vb, sigma, &mut x, &mut y, ws) {
+            Ok((lambda, dlambda)) if lambda.im.abs() <= 1e-9 * lambda.norm() => {
+                reals.push(Eigenpair {
+                    speed: vb,
+                    lambda,
+                    dlambda,
+                    x,
+                    y,
+                })
+            }
+            _ => return unverified(states),
         }
-        reals.push(Eigenpair {
-            speed: vb,
-            lambda,
-            dlambda,
-            x,
-            y,
-        });
     }
     let found: Vec<C64> = states.iter().map(|(_, p)| p.lambda).collect();
     let matching = match_branches(branches, alive, &found, step);
-    if !matching.unambiguous || matching.pairs.iter().any(|&(b, j)| alive[j] != b) {
-        return None;
+    if !matching.unambiguous {
+        return Tracking {
+            states,
+            reals: Vec::new(),
+            verdict: Verdict::Ambiguous,
+            worst: matching.worst,
+        };
+    }
+    if matching.pairs.iter().any(|&(b, j)| alive[j] != b) {
+        return unverified(states);
     }
     // Trace identities of S = [0, W; -K W^-1, -D] with K = rho V^2 Ct + Omega^2, D = rho V Bt:
     // tr S = -tr D, tr S^2 = -2 tr K + tr D^2.
@@ -874,7 +979,7 @@ fn track(
         a2 += l * l;
     }
     if (s1 - tr1).abs() > 1e-6 * a1 || (s2 - tr2).abs() > 1e-6 * a2 {
-        return None;
+        return unverified(states);
     }
     // Distinct real roots: two trackers on one root would leave another unaccounted for only if
     // the sums conspired; reject outright.
@@ -883,11 +988,16 @@ fn track(
             if (reals[i].lambda - reals[j].lambda).norm()
                 <= 1e-9 * reals[i].lambda.norm().max(1e-300)
             {
-                return None;
+                return unverified(states);
             }
         }
     }
-    Some((states, reals))
+    Tracking {
+        states,
+        reals,
+        verdict: Verdict::Verified,
+        worst: matching.worst,
+    }
 }
 
 struct Matching {
@@ -895,6 +1005,10 @@ struct Matching {
     unmatched_branches: Vec<usize>,
     unmatched_found: Vec<usize>,
     unambiguous: bool,
+    /// Largest ratio of a match's distance to the distance of the nearest other candidate (other
+    /// root for its prediction, other prediction for its root), over the oscillatory matches;
+    /// the matching is ambiguous when it exceeds [`AMBIGUOUS`].
+    worst: f64,
 }
 
 /// Greedy nearest-prediction assignment of the eigenvalues `found` at V + h to the live branches.
@@ -910,7 +1024,7 @@ fn match_branches(branches: &[Branch], alive: &[usize], found: &[C64], h: f64) -
     let mut used_p = vec![false; preds.len()];
     let mut used_f = vec![false; found.len()];
     let mut pairs = Vec::new();
-    let mut unambiguous = true;
+    let mut worst: f64 = 0.0;
     for &(d, i, j) in &dist {
         if used_p[i] || used_f[j] {
             continue;
@@ -935,9 +1049,8 @@ fn match_branches(branches: &[Branch], alive: &[usize], found: &[C64], h: f64) -
             .filter(|&(ii, _)| ii != i)
             .map(|(_, p)| mag(p - found[j]))
             .fold(f64::INFINITY, f64::min);
-        if d > 0.5 * other_f.min(other_p) {
-            unambiguous = false;
-        }
+        let ratio = d / other_f.min(other_p);
+        worst = worst.max(if ratio.is_nan() { f64::INFINITY } else { ratio });
     }
     Matching {
         pairs,
@@ -946,7 +1059,8 @@ fn match_branches(branches: &[Branch], alive: &[usize], found: &[C64], h: f64) -
             .map(|i| alive[i])
             .collect(),
         unmatched_found: (0..found.len()).filter(|&j| !used_f[j]).collect(),
-        unambiguous,
+        unambiguous: worst <= AMBIGUOUS,
+        worst,
     }
 }
 
