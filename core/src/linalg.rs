@@ -97,6 +97,43 @@ mod tests {
     }
 }
 
+/// y = A x for a real k x k matrix A given by its transpose `at` (row-major, so that the columns
+/// of A are its rows) and a complex x in split form (`xr`, `xi`); overwrites the first k entries
+/// of `yr`, `yi`. Column by column, so that the inner loop vectorises.
+pub fn real_times_split(
+    at: &[f64],
+    k: usize,
+    xr: &[f64],
+    xi: &[f64],
+    yr: &mut [f64],
+    yi: &mut [f64],
+) {
+    // As for [`SplitLu::factor`]: the scanning model's order unrolled.
+    match k {
+        8 => fixed::real_times::<8>(at, xr, xi, yr, yi),
+        k => real_times_split_n(at, k, xr, xi, yr, yi),
+    }
+}
+
+fn real_times_split_n(
+    at: &[f64],
+    k: usize,
+    xr: &[f64],
+    xi: &[f64],
+    yr: &mut [f64],
+    yi: &mut [f64],
+) {
+    let (yr, yi) = (&mut yr[..k], &mut yi[..k]);
+    yr.fill(0.0);
+    yi.fill(0.0);
+    for ((col, &a), &b) in at[..k * k].chunks_exact(k).zip(&xr[..k]).zip(&xi[..k]) {
+        for ((r, i), &c) in yr.iter_mut().zip(yi.iter_mut()).zip(col) {
+            *r += c * a;
+            *i += c * b;
+        }
+    }
+}
+
 /// A complex n x n matrix stored as separate row-major real and imaginary parts, factorised in
 /// place by [`SplitLu::factor`]: the split layout lets the row updates vectorise.
 #[derive(Debug, Clone, Default)]
@@ -105,6 +142,9 @@ pub struct SplitLu {
     re: Vec<f64>,
     im: Vec<f64>,
     piv: Vec<usize>,
+    /// Reciprocals of the pivots (real, imaginary parts).
+    inv_re: Vec<f64>,
+    inv_im: Vec<f64>,
 }
 
 impl SplitLu {
@@ -115,6 +155,8 @@ impl SplitLu {
             re: vec![0.0; capacity * capacity],
             im: vec![0.0; capacity * capacity],
             piv: vec![0; capacity],
+            inv_re: vec![0.0; capacity],
+            inv_im: vec![0.0; capacity],
         }
     }
 
@@ -128,7 +170,15 @@ impl SplitLu {
     /// magnitude are replaced by `tiny`, so that inverse iteration at an exact eigenvalue still works:
     /// the solve then returns a vector dominated by the null direction.
     pub fn factor(&mut self, tiny: f64) {
-        let n = self.n;
+        // The scanning model's order gets a copy with the order known to the compiler (fully
+        // unrolled); every other order takes the general loop.
+        match self.n {
+            8 => fixed::factor::<8>(self, tiny),
+            n => self.factor_n(n, tiny),
+        }
+    }
+
+    fn factor_n(&mut self, n: usize, tiny: f64) {
         let (re, im) = (&mut self.re[..n * n], &mut self.im[..n * n]);
         for k in 0..n {
             let mut p = k;
@@ -142,16 +192,18 @@ impl SplitLu {
             }
             self.piv[k] = p;
             if p != k {
-                for j in 0..n {
-                    re.swap(k * n + j, p * n + j);
-                    im.swap(k * n + j, p * n + j);
-                }
+                let (top, bottom) = re.split_at_mut(p * n);
+                top[k * n..(k + 1) * n].swap_with_slice(&mut bottom[..n]);
+                let (top, bottom) = im.split_at_mut(p * n);
+                top[k * n..(k + 1) * n].swap_with_slice(&mut bottom[..n]);
             }
             if best < tiny * tiny {
                 re[k * n + k] = tiny;
                 im[k * n + k] = 0.0;
             }
             let inv = Complex64::new(re[k * n + k], im[k * n + k]).inv();
+            self.inv_re[k] = inv.re;
+            self.inv_im[k] = inv.im;
             let (rtop, rbot) = re.split_at_mut((k + 1) * n);
             let (itop, ibot) = im.split_at_mut((k + 1) * n);
             let (ur, ui) = (
@@ -165,13 +217,97 @@ impl SplitLu {
                 if f.re == 0.0 && f.im == 0.0 {
                     continue;
                 }
-                let (tr, ti) = (&mut rr[k + 1..], &mut ri[k + 1..]);
-                for j in 0..tr.len() {
-                    let (a, b) = (ur[j], ui[j]);
-                    tr[j] -= f.re * a - f.im * b;
-                    ti[j] -= f.re * b + f.im * a;
+                let row = rr[k + 1..].iter_mut().zip(ri[k + 1..].iter_mut());
+                for ((a, b), (&c, &d)) in row.zip(ur.iter().zip(ui)) {
+                    *a -= f.re * c - f.im * d;
+                    *b -= f.re * d + f.im * c;
                 }
             }
+        }
+    }
+
+    /// Solves A x = b in place with the factors, for b in split form (the first n entries of
+    /// `br`, `bi`).
+    pub fn solve_split(&self, br: &mut [f64], bi: &mut [f64]) {
+        match self.n {
+            8 => fixed::solve::<8>(self, br, bi),
+            n => self.solve_split_n(n, br, bi),
+        }
+    }
+
+    fn solve_split_n(&self, n: usize, br: &mut [f64], bi: &mut [f64]) {
+        let (br, bi) = (&mut br[..n], &mut bi[..n]);
+        for k in 0..n {
+            br.swap(k, self.piv[k]);
+            bi.swap(k, self.piv[k]);
+        }
+        // L (unit lower) forward, row by row.
+        for i in 1..n {
+            let (lr, li) = (&self.re[i * n..i * n + i], &self.im[i * n..i * n + i]);
+            let (mut sr, mut si) = (br[i], bi[i]);
+            for ((&a, &b), (&xr, &xi)) in lr.iter().zip(li).zip(br[..i].iter().zip(&bi[..i])) {
+                sr -= a * xr - b * xi;
+                si -= a * xi + b * xr;
+            }
+            br[i] = sr;
+            bi[i] = si;
+        }
+        // U backward.
+        for i in (0..n).rev() {
+            let row = i * n + i + 1..(i + 1) * n;
+            let (ur, ui) = (&self.re[row.clone()], &self.im[row]);
+            let (mut sr, mut si) = (br[i], bi[i]);
+            for ((&a, &b), (&xr, &xi)) in
+                ur.iter().zip(ui).zip(br[i + 1..].iter().zip(&bi[i + 1..]))
+            {
+                sr -= a * xr - b * xi;
+                si -= a * xi + b * xr;
+            }
+            let (pr, pi) = (self.inv_re[i], self.inv_im[i]);
+            br[i] = sr * pr - si * pi;
+            bi[i] = sr * pi + si * pr;
+        }
+    }
+
+    /// Solves A^H y = b in place with the factors, for b in split form (the first n entries of
+    /// `br`, `bi`). Both triangular solves run along the rows of the factors.
+    pub fn solve_adjoint_split(&self, br: &mut [f64], bi: &mut [f64]) {
+        match self.n {
+            8 => fixed::solve_adjoint::<8>(self, br, bi),
+            n => self.solve_adjoint_split_n(n, br, bi),
+        }
+    }
+
+    fn solve_adjoint_split_n(&self, n: usize, br: &mut [f64], bi: &mut [f64]) {
+        let (br, bi) = (&mut br[..n], &mut bi[..n]);
+        // U^H z = b: z_i = b_i / conj(u_ii), then b_j -= conj(u_ij) z_i for j > i.
+        for i in 0..n {
+            let (sr, si) = (br[i], bi[i]);
+            let (pr, pi) = (self.inv_re[i], -self.inv_im[i]);
+            let (zr, zi) = (sr * pr - si * pi, sr * pi + si * pr);
+            br[i] = zr;
+            bi[i] = zi;
+            let row = i * n + i + 1..(i + 1) * n;
+            let (ur, ui) = (&self.re[row.clone()], &self.im[row]);
+            let rest = br[i + 1..].iter_mut().zip(bi[i + 1..].iter_mut());
+            for ((r, im), (&a, &b)) in rest.zip(ur.iter().zip(ui)) {
+                *r -= a * zr + b * zi;
+                *im -= a * zi - b * zr;
+            }
+        }
+        // L^H w = z (unit diagonal): z_j -= conj(l_ij) w_i for j < i.
+        for i in (1..n).rev() {
+            let (wr, wi) = (br[i], bi[i]);
+            let (lr, li) = (&self.re[i * n..i * n + i], &self.im[i * n..i * n + i]);
+            let rest = br[..i].iter_mut().zip(bi[..i].iter_mut());
+            for ((r, im), (&a, &b)) in rest.zip(lr.iter().zip(li)) {
+                *r -= a * wr + b * wi;
+                *im -= a * wi - b * wr;
+            }
+        }
+        for k in (0..n).rev() {
+            br.swap(k, self.piv[k]);
+            bi.swap(k, self.piv[k]);
         }
     }
 
@@ -223,11 +359,153 @@ impl SplitLu {
     }
 }
 
+/// The kernels of [`SplitLu`] and [`real_times_split`] for an order N known to the compiler
+/// (the scanning model's), with loops of constant length that it unrolls: at order 8 the general
+/// loops spend more on their own control than on arithmetic. The factorisation updates whole
+/// rows against a copy of the pivot row that is zero up to the pivot, so that every update has
+/// length N.
+mod fixed {
+    use super::SplitLu;
+    use num_complex::Complex64;
+
+    pub(super) fn real_times<const N: usize>(
+        at: &[f64],
+        xr: &[f64],
+        xi: &[f64],
+        yr: &mut [f64],
+        yi: &mut [f64],
+    ) {
+        let at = &at[..N * N];
+        let (mut accr, mut acci) = ([0.0; N], [0.0; N]);
+        for j in 0..N {
+            let (a, b) = (xr[j], xi[j]);
+            for i in 0..N {
+                accr[i] += at[j * N + i] * a;
+                acci[i] += at[j * N + i] * b;
+            }
+        }
+        yr[..N].copy_from_slice(&accr);
+        yi[..N].copy_from_slice(&acci);
+    }
+
+    pub(super) fn factor<const N: usize>(lu: &mut SplitLu, tiny: f64) {
+        let (re, im) = (&mut lu.re[..N * N], &mut lu.im[..N * N]);
+        for k in 0..N {
+            let mut p = k;
+            let mut best = re[k * N + k] * re[k * N + k] + im[k * N + k] * im[k * N + k];
+            for i in k + 1..N {
+                let v = re[i * N + k] * re[i * N + k] + im[i * N + k] * im[i * N + k];
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            lu.piv[k] = p;
+            if p != k {
+                for j in 0..N {
+                    re.swap(k * N + j, p * N + j);
+                    im.swap(k * N + j, p * N + j);
+                }
+            }
+            if best < tiny * tiny {
+                re[k * N + k] = tiny;
+                im[k * N + k] = 0.0;
+            }
+            let inv = Complex64::new(re[k * N + k], im[k * N + k]).inv();
+            lu.inv_re[k] = inv.re;
+            lu.inv_im[k] = inv.im;
+            let (mut ur, mut ui) = ([0.0; N], [0.0; N]);
+            for j in k + 1..N {
+                ur[j] = re[k * N + j];
+                ui[j] = im[k * N + j];
+            }
+            for i in k + 1..N {
+                let f = Complex64::new(re[i * N + k], im[i * N + k]) * inv;
+                if f.re == 0.0 && f.im == 0.0 {
+                    re[i * N + k] = f.re;
+                    im[i * N + k] = f.im;
+                    continue;
+                }
+                let rr: &mut [f64; N] = (&mut re[i * N..(i + 1) * N]).try_into().expect("N");
+                for j in 0..N {
+                    rr[j] -= f.re * ur[j] - f.im * ui[j];
+                }
+                rr[k] = f.re;
+                let ri: &mut [f64; N] = (&mut im[i * N..(i + 1) * N]).try_into().expect("N");
+                for j in 0..N {
+                    ri[j] -= f.re * ui[j] + f.im * ur[j];
+                }
+                ri[k] = f.im;
+            }
+        }
+    }
+
+    pub(super) fn solve<const N: usize>(lu: &SplitLu, br: &mut [f64], bi: &mut [f64]) {
+        let (re, im) = (&lu.re[..N * N], &lu.im[..N * N]);
+        let (br, bi) = (&mut br[..N], &mut bi[..N]);
+        for k in 0..N {
+            br.swap(k, lu.piv[k]);
+            bi.swap(k, lu.piv[k]);
+        }
+        for i in 1..N {
+            let (mut sr, mut si) = (br[i], bi[i]);
+            for j in 0..i {
+                let (a, b) = (re[i * N + j], im[i * N + j]);
+                sr -= a * br[j] - b * bi[j];
+                si -= a * bi[j] + b * br[j];
+            }
+            br[i] = sr;
+            bi[i] = si;
+        }
+        for i in (0..N).rev() {
+            let (mut sr, mut si) = (br[i], bi[i]);
+            for j in i + 1..N {
+                let (a, b) = (re[i * N + j], im[i * N + j]);
+                sr -= a * br[j] - b * bi[j];
+                si -= a * bi[j] + b * br[j];
+            }
+            let (pr, pi) = (lu.inv_re[i], lu.inv_im[i]);
+            br[i] = sr * pr - si * pi;
+            bi[i] = sr * pi + si * pr;
+        }
+    }
+
+    pub(super) fn solve_adjoint<const N: usize>(lu: &SplitLu, br: &mut [f64], bi: &mut [f64]) {
+        let (re, im) = (&lu.re[..N * N], &lu.im[..N * N]);
+        let (br, bi) = (&mut br[..N], &mut bi[..N]);
+        for i in 0..N {
+            let (sr, si) = (br[i], bi[i]);
+            let (pr, pi) = (lu.inv_re[i], -lu.inv_im[i]);
+            let (zr, zi) = (sr * pr - si * pi, sr * pi + si * pr);
+            br[i] = zr;
+            bi[i] = zi;
+            for j in i + 1..N {
+                let (a, b) = (re[i * N + j], im[i * N + j]);
+                br[j] -= a * zr + b * zi;
+                bi[j] -= a * zi - b * zr;
+            }
+        }
+        for i in (1..N).rev() {
+            let (wr, wi) = (br[i], bi[i]);
+            for j in 0..i {
+                let (a, b) = (re[i * N + j], im[i * N + j]);
+                br[j] -= a * wr + b * wi;
+                bi[j] -= a * wi - b * wr;
+            }
+        }
+        for k in (0..N).rev() {
+            br.swap(k, lu.piv[k]);
+            bi.swap(k, lu.piv[k]);
+        }
+    }
+}
+
 #[cfg(test)]
 mod split_tests {
     use super::*;
 
-    /// A x = b and A^H y = b are solved backward stably: residual <= 1e-13 |A| |x|.
+    /// A x = b and A^H y = b are solved backward stably: residual <= 1e-13 |A| |x|, at the
+    /// orders of the general loops and of the fixed-order kernels (8).
     #[test]
     fn split_lu_solves_and_adjoint_solves() {
         let mut seed = 99u64;
@@ -250,6 +528,30 @@ mod split_tests {
             let (mut x, mut y) = (b.clone(), b.clone());
             s.solve(&mut x);
             s.solve_adjoint(&mut y);
+            // The split-form solves (general and fixed-order kernels) agree with them.
+            let split = |z: &[Complex64]| -> (Vec<f64>, Vec<f64>) {
+                (
+                    z.iter().map(|v| v.re).collect(),
+                    z.iter().map(|v| v.im).collect(),
+                )
+            };
+            let (mut xr, mut xi) = split(&b);
+            let (mut yr, mut yi) = split(&b);
+            s.solve_split(&mut xr, &mut xi);
+            s.solve_adjoint_split(&mut yr, &mut yi);
+            for i in 0..n {
+                assert!((Complex64::new(xr[i], xi[i]) - x[i]).norm() <= 1e-13 * norm(&x));
+                assert!((Complex64::new(yr[i], yi[i]) - y[i]).norm() <= 1e-13 * norm(&y));
+            }
+            // A real matrix (the real part of a) times a split vector, against the direct sum.
+            let at: Vec<f64> = (0..n * n).map(|k| a[(k % n) * n + k / n].re).collect();
+            let (br, bi) = split(&b);
+            let (mut pr, mut pi) = (vec![0.0; n], vec![0.0; n]);
+            real_times_split(&at, n, &br, &bi, &mut pr, &mut pi);
+            for i in 0..n {
+                let direct: Complex64 = (0..n).map(|j| a[i * n + j].re * b[j]).sum();
+                assert!((Complex64::new(pr[i], pi[i]) - direct).norm() <= 1e-14 * n as f64);
+            }
             let anorm = a.iter().map(|z| z.norm()).fold(0.0, f64::max) * n as f64;
             for i in 0..n {
                 let (mut ax, mut ahy) = (Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0));

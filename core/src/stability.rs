@@ -152,18 +152,51 @@ impl Eigenpair {
     }
 }
 
+/// A complex vector in split form (real and imaginary parts apart), so that its products with
+/// real matrices vectorise.
+#[derive(Debug, Clone, Default)]
+struct SplitVec {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl SplitVec {
+    fn new(n: usize) -> Self {
+        Self {
+            re: vec![0.0; n],
+            im: vec![0.0; n],
+        }
+    }
+
+    fn load(&mut self, z: &[C64]) {
+        for ((r, i), v) in self.re.iter_mut().zip(self.im.iter_mut()).zip(z) {
+            *r = v.re;
+            *i = v.im;
+        }
+    }
+
+    fn store(&self, z: &mut [C64]) {
+        for ((r, i), v) in self.re.iter().zip(&self.im).zip(z) {
+            *v = C64::new(*r, *i);
+        }
+    }
+}
+
 /// Buffers reused across speeds.
 struct Workspace {
     lu: linalg::SplitLu,
-    t: Vec<C64>,
-    s: Vec<C64>,
     state: Vec<f64>,
     eig: EigWorkspace,
     eigs: Vec<C64>,
-    /// rho V Bt and rho V^2 Ct + Omega^2 on the leading `prepared.1` modes at speed `prepared.0`.
-    bv: Vec<f64>,
-    kv: Vec<f64>,
-    prepared: (f64, usize),
+    /// Right and left vectors of a Rayleigh-quotient iteration, the right-hand sides
+    /// Q'(sigma) x and Q'(sigma)^H y, and the products Bt x, Bt^T y, Ct x.
+    x: SplitVec,
+    y: SplitVec,
+    t: SplitVec,
+    s: SplitVec,
+    bx: SplitVec,
+    by: SplitVec,
+    cx: SplitVec,
     /// Real roots found by the last [`Qep::oscillatory_eigenvalues`], stored after the oscillatory ones.
     real_count: usize,
 }
@@ -172,17 +205,51 @@ impl Workspace {
     fn new(n: usize) -> Self {
         Self {
             lu: linalg::SplitLu::new(n),
-            t: vec![ZERO; n],
-            s: vec![ZERO; n],
             state: vec![0.0; 4 * n * n],
             eig: EigWorkspace::new(2 * n),
             eigs: vec![ZERO; 2 * n],
-            bv: vec![0.0; n * n],
-            kv: vec![0.0; n * n],
-            prepared: (f64::NAN, 0),
+            x: SplitVec::new(n),
+            y: SplitVec::new(n),
+            t: SplitVec::new(n),
+            s: SplitVec::new(n),
+            bx: SplitVec::new(n),
+            by: SplitVec::new(n),
+            cx: SplitVec::new(n),
             real_count: 0,
         }
     }
+}
+
+/// y^H x of split vectors.
+#[inline]
+fn dot(y: &SplitVec, x: &SplitVec, k: usize) -> C64 {
+    let (mut re, mut im) = (0.0, 0.0);
+    for j in 0..k {
+        let (yr, yi, xr, xi) = (y.re[j], y.im[j], x.re[j], x.im[j]);
+        re += yr * xr + yi * xi;
+        im += yr * xi - yi * xr;
+    }
+    C64::new(re, im)
+}
+
+/// Scales the first k entries of `x` to unit Euclidean norm and returns the norm it had.
+#[inline]
+fn normalize(x: &mut SplitVec, k: usize) -> f64 {
+    let (re, im) = (&mut x.re[..k], &mut x.im[..k]);
+    let nrm = re
+        .iter()
+        .zip(im.iter())
+        .map(|(r, i)| r * r + i * i)
+        .sum::<f64>()
+        .sqrt();
+    if nrm > 0.0 && nrm.is_finite() {
+        let inv = 1.0 / nrm;
+        for (r, i) in re.iter_mut().zip(im.iter_mut()) {
+            *r *= inv;
+            *i *= inv;
+        }
+    }
+    nrm
 }
 
 /// The quadratic eigenproblem Q(lambda) = lambda^2 I + lambda rho V Bt + rho V^2 Ct + Omega^2 on
@@ -193,15 +260,65 @@ struct Qep<'a> {
     /// Relative size of a Rayleigh-quotient correction after which the updated eigenvalue is
     /// accepted (its error is then of the order of the cube of this).
     accept: f64,
+    /// The leading k x k blocks of Bt and Ct (row-major) and their transposes, so that products
+    /// with either side run along contiguous rows.
+    bt: Vec<f64>,
+    ct: Vec<f64>,
+    bt_t: Vec<f64>,
+    ct_t: Vec<f64>,
+    /// Infinity norms of the blocks and the largest |omega^2|: a bound on the norm of Q.
+    bt_norm: f64,
+    ct_norm: f64,
+    omega2_max: f64,
+    /// tr Bt, tr Ct, sum omega^2 and tr Bt^2 of the blocks, for the trace identities.
+    traces: [f64; 4],
 }
 
-impl Qep<'_> {
-    fn bt(&self, i: usize, j: usize) -> f64 {
-        self.sys.b[i * self.sys.n + j]
-    }
-
-    fn ct(&self, i: usize, j: usize) -> f64 {
-        self.sys.c[i * self.sys.n + j]
+impl<'a> Qep<'a> {
+    fn new(sys: &'a ModalSystem, k: usize, accept: f64) -> Self {
+        let n = sys.n;
+        let block = |m: &[f64], transpose: bool| -> Vec<f64> {
+            let mut out = vec![0.0; k * k];
+            for i in 0..k {
+                for j in 0..k {
+                    let (r, c) = if transpose { (j, i) } else { (i, j) };
+                    out[i * k + j] = m[r * n + c];
+                }
+            }
+            out
+        };
+        let (bt, ct) = (block(&sys.b, false), block(&sys.c, false));
+        let inf_norm = |m: &[f64]| {
+            m.chunks_exact(k)
+                .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        let omega2 = &sys.omega2[..k];
+        let mut tr_bt2 = 0.0;
+        for i in 0..k {
+            for j in 0..k {
+                tr_bt2 += bt[i * k + j] * bt[j * k + i];
+            }
+        }
+        let traces = [
+            (0..k).map(|i| bt[i * k + i]).sum(),
+            (0..k).map(|i| ct[i * k + i]).sum(),
+            omega2.iter().sum(),
+            tr_bt2,
+        ];
+        Self {
+            sys,
+            k,
+            accept,
+            bt_norm: inf_norm(&bt),
+            ct_norm: inf_norm(&ct),
+            omega2_max: omega2.iter().map(|w| w.abs()).fold(0.0, f64::max),
+            bt_t: block(&sys.b, true),
+            ct_t: block(&sys.c, true),
+            bt,
+            ct,
+            traces,
+        }
     }
 
     /// All oscillatory eigenvalues (Im > 0) at speed `v`, into `ws.eigs[..count]`.
@@ -215,12 +332,12 @@ impl Qep<'_> {
         for i in 0..k {
             s[i * n2 + k + i] = w[i];
             for j in 0..k {
-                let mut kij = rho * v * v * self.ct(i, j);
+                let mut kij = rho * v * v * self.ct[i * k + j];
                 if i == j {
                     kij += self.sys.omega2[i];
                 }
                 s[(k + i) * n2 + j] = -kij / w[j];
-                s[(k + i) * n2 + k + j] = -rho * v * self.bt(i, j);
+                s[(k + i) * n2 + k + j] = -rho * v * self.bt[i * k + j];
             }
         }
         eig::eigenvalues(s, n2, &mut ws.eigs[..n2], &mut ws.eig)?;
@@ -241,50 +358,45 @@ impl Qep<'_> {
         Ok(count)
     }
 
-    /// Tabulates rho V Bt and rho V^2 Ct + Omega^2 on the leading k modes at speed `v`.
-    fn prepare(&self, v: f64, ws: &mut Workspace) {
-        let k = self.k;
-        if ws.prepared == (v, k) {
-            return;
-        }
-        let rho = self.sys.rho;
-        for i in 0..k {
-            for j in 0..k {
-                ws.bv[i * k + j] = rho * v * self.bt(i, j);
-                ws.kv[i * k + j] = rho * v * v * self.ct(i, j);
-            }
-            ws.kv[i * k + i] += self.sys.omega2[i];
-        }
-        ws.prepared = (v, k);
+    /// tr S and tr S^2 of the 2k x 2k state matrix S = [0, W; -K W^-1, -D] at speed `v`, with
+    /// K = rho V^2 Ct + Omega^2 and D = rho V Bt: tr S = -tr D, tr S^2 = -2 tr K + tr D^2.
+    fn state_traces(&self, v: f64) -> (f64, f64) {
+        let rv = self.sys.rho * v;
+        let [bt, ct, om2, bt2] = self.traces;
+        (-rv * bt, -2.0 * (rv * v * ct + om2) + rv * rv * bt2)
     }
 
-    /// Q(sigma) = sigma^2 I + sigma rho V Bt + rho V^2 Ct + Omega^2 into `ws.lu` (after
-    /// [`Qep::prepare`]); returns its infinity norm.
-    fn form(&self, sigma: C64, ws: &mut Workspace) -> f64 {
+    /// Q(sigma) = sigma^2 I + sigma rho V Bt + rho V^2 Ct + Omega^2 at speed `v` into `ws.lu`;
+    /// returns a bound on its infinity norm.
+    fn form(&self, v: f64, sigma: C64, ws: &mut Workspace) -> f64 {
         let k = self.k;
-        let mut nrm: f64 = 0.0;
+        let rv = self.sys.rho * v;
+        let (br, bi, c) = (sigma.re * rv, sigma.im * rv, rv * v);
         let s2 = sigma * sigma;
         let (qr, qi) = ws.lu.parts_mut(k);
-        for i in 0..k {
-            let (brow, krow) = (&ws.bv[i * k..(i + 1) * k], &ws.kv[i * k..(i + 1) * k]);
-            let (rrow, irow) = (&mut qr[i * k..(i + 1) * k], &mut qi[i * k..(i + 1) * k]);
-            let mut row = 0.0;
-            for j in 0..k {
-                rrow[j] = sigma.re * brow[j] + krow[j];
-                irow[j] = sigma.im * brow[j];
+        let rows = qr.chunks_exact_mut(k).zip(qi.chunks_exact_mut(k));
+        for (i, ((rrow, irow), (brow, crow))) in rows
+            .zip(self.bt.chunks_exact(k).zip(self.ct.chunks_exact(k)))
+            .enumerate()
+        {
+            for (((r, im), b), cc) in rrow.iter_mut().zip(irow.iter_mut()).zip(brow).zip(crow) {
+                *r = br * b + c * cc;
+                *im = bi * b;
             }
-            rrow[i] += s2.re;
+            rrow[i] += s2.re + self.sys.omega2[i];
             irow[i] += s2.im;
-            for j in 0..k {
-                row += rrow[j].abs() + irow[j].abs();
-            }
-            nrm = nrm.max(row);
         }
-        nrm
+        let r = mag(sigma);
+        r * r + self.omega2_max + rv * r * self.bt_norm + rv * v * self.ct_norm
     }
 
     /// Two-sided Rayleigh-quotient iteration from `sigma` with starting vectors `x`, `y`
     /// (length k, overwritten with the eigenvectors). Returns (lambda, dlambda/dV).
+    ///
+    /// Each step solves Q(sigma) x' = Q'(sigma) x and Q(sigma)^H y' = Q'(sigma)^H y and moves
+    /// sigma to the root nearest it of the Rayleigh functional y'^H Q(lambda) x' = 0, expanded
+    /// about sigma: y'^H Q(sigma) x' + mu y'^H Q'(sigma) x' + mu^2 y'^H x' = 0 with
+    /// lambda = sigma + mu, where Q(sigma) x' is the right-hand side already at hand.
     fn refine(
         &self,
         v: f64,
@@ -294,61 +406,79 @@ impl Qep<'_> {
         ws: &mut Workspace,
     ) -> Result<(C64, C64), NumericalError> {
         let k = self.k;
-        self.prepare(v, ws);
+        let rv = self.sys.rho * v;
+        ws.x.load(x);
+        ws.y.load(y);
+        linalg::real_times_split(
+            &self.bt_t,
+            k,
+            &ws.x.re,
+            &ws.x.im,
+            &mut ws.bx.re,
+            &mut ws.bx.im,
+        );
+        linalg::real_times_split(
+            &self.bt,
+            k,
+            &ws.y.re,
+            &ws.y.im,
+            &mut ws.by.re,
+            &mut ws.by.im,
+        );
         let mut converged = false;
         for _ in 0..12 {
-            let nrm = self.form(sigma, ws);
-            ws.lu.factor(1e-15 * nrm.max(1e-300));
-            // t = Q'(sigma) x, s = Q'(sigma)^H y with Q' = 2 sigma I + rho V Bt.
-            for i in 0..k {
-                let brow = &ws.bv[i * k..(i + 1) * k];
-                let mut ti = 2.0 * sigma * x[i];
-                for j in 0..k {
-                    ti += brow[j] * x[j];
-                }
-                ws.t[i] = ti;
-                ws.s[i] = 2.0 * sigma.conj() * y[i];
-            }
+            // t = Q'(sigma) x = 2 sigma x + rho V Bt x, s = Q'(sigma)^H y = 2 conj(sigma) y + rho V Bt^T y.
+            let (s2r, s2i) = (2.0 * sigma.re, 2.0 * sigma.im);
             for j in 0..k {
-                let brow = &ws.bv[j * k..(j + 1) * k];
-                let yj = y[j];
-                for i in 0..k {
-                    ws.s[i] += brow[i] * yj;
-                }
+                let (xr, xi, yr, yi) = (ws.x.re[j], ws.x.im[j], ws.y.re[j], ws.y.im[j]);
+                ws.t.re[j] = s2r * xr - s2i * xi + rv * ws.bx.re[j];
+                ws.t.im[j] = s2r * xi + s2i * xr + rv * ws.bx.im[j];
+                ws.s.re[j] = s2r * yr + s2i * yi + rv * ws.by.re[j];
+                ws.s.im[j] = s2r * yi - s2i * yr + rv * ws.by.im[j];
             }
-            ws.lu.solve(&mut ws.t[..k]);
-            ws.lu.solve_adjoint(&mut ws.s[..k]);
-            x.copy_from_slice(&ws.t[..k]);
-            y.copy_from_slice(&ws.s[..k]);
-            linalg::normalize(x);
-            linalg::normalize(y);
-            // Rayleigh functional: y^H Q(lambda) x = a2 lambda^2 + a1 lambda + a0 = 0.
-            let (mut a2, mut a1, mut a0) = (ZERO, ZERO, ZERO);
-            for i in 0..k {
-                let (brow, krow) = (&ws.bv[i * k..(i + 1) * k], &ws.kv[i * k..(i + 1) * k]);
-                let (mut bx, mut kx) = (ZERO, ZERO);
-                for j in 0..k {
-                    bx += brow[j] * x[j];
-                    kx += krow[j] * x[j];
-                }
-                let yi = y[i].conj();
-                a2 += yi * x[i];
-                a1 += yi * bx;
-                a0 += yi * kx;
-            }
-            let lambda = nearest_root(a2, a1, a0, sigma);
-            if !lambda.re.is_finite() || !lambda.im.is_finite() {
+            let nrm = self.form(v, sigma, ws);
+            ws.lu.factor(1e-15 * nrm.max(1e-300));
+            ws.x.re[..k].copy_from_slice(&ws.t.re[..k]);
+            ws.x.im[..k].copy_from_slice(&ws.t.im[..k]);
+            ws.y.re[..k].copy_from_slice(&ws.s.re[..k]);
+            ws.y.im[..k].copy_from_slice(&ws.s.im[..k]);
+            ws.lu.solve_split(&mut ws.x.re[..k], &mut ws.x.im[..k]);
+            ws.lu
+                .solve_adjoint_split(&mut ws.y.re[..k], &mut ws.y.im[..k]);
+            let nx = normalize(&mut ws.x, k);
+            normalize(&mut ws.y, k);
+            linalg::real_times_split(
+                &self.bt_t,
+                k,
+                &ws.x.re,
+                &ws.x.im,
+                &mut ws.bx.re,
+                &mut ws.bx.im,
+            );
+            // Q(sigma) x' = t / |x'| (the solve), Q'(sigma) x' = 2 sigma x' + rho V Bt x'.
+            let c0 = dot(&ws.y, &ws.t, k) / nx;
+            let c2 = dot(&ws.y, &ws.x, k);
+            let c1 = 2.0 * sigma * c2 + rv * dot(&ws.y, &ws.bx, k);
+            let mu = nearest_root(c2, c1, c0, ZERO);
+            if !mu.re.is_finite() || !mu.im.is_finite() {
                 break;
             }
-            let delta = mag(lambda - sigma);
-            sigma = lambda;
+            sigma += mu;
             // The iteration converges cubically: once a correction is 1e-6 of the eigenvalue the
             // updated value is exact to round-off (the vectors, from the previous shift, carry a
             // relative error of that order, which only enters dlambda/dV).
-            if delta <= self.accept * mag(sigma).max(1e-12) {
+            if mag(mu) <= self.accept * mag(sigma).max(1e-12) {
                 converged = true;
                 break;
             }
+            linalg::real_times_split(
+                &self.bt,
+                k,
+                &ws.y.re,
+                &ws.y.im,
+                &mut ws.by.re,
+                &mut ws.by.im,
+            );
         }
         if !converged {
             return Err(NumericalError::Refinement {
@@ -357,24 +487,29 @@ impl Qep<'_> {
                 im: sigma.im,
             });
         }
-        Ok((sigma, self.derivative(v, sigma, x, y)))
+        ws.x.store(x);
+        ws.y.store(y);
+        Ok((sigma, self.derivative(v, sigma, ws)))
     }
 
-    /// dlambda/dV = -y^H (lambda rho Bt + 2 rho V Ct) x / y^H (2 lambda I + rho V Bt) x.
-    fn derivative(&self, v: f64, lambda: C64, x: &[C64], y: &[C64]) -> C64 {
+    /// dlambda/dV = -y^H (lambda rho Bt + 2 rho V Ct) x / y^H (2 lambda I + rho V Bt) x for the
+    /// vectors of the last [`Qep::refine`] (with `ws.bx` = Bt x).
+    fn derivative(&self, v: f64, lambda: C64, ws: &mut Workspace) -> C64 {
         let k = self.k;
         let rho = self.sys.rho;
-        let (mut num, mut den) = (ZERO, ZERO);
-        for i in 0..k {
-            let yi = y[i].conj();
-            let (mut bx, mut cx) = (ZERO, ZERO);
-            for j in 0..k {
-                bx += self.bt(i, j) * x[j];
-                cx += self.ct(i, j) * x[j];
-            }
-            num += yi * (lambda * rho * bx + 2.0 * rho * v * cx);
-            den += yi * (2.0 * lambda * x[i] + rho * v * bx);
-        }
+        linalg::real_times_split(
+            &self.ct_t,
+            k,
+            &ws.x.re,
+            &ws.x.im,
+            &mut ws.cx.re,
+            &mut ws.cx.im,
+        );
+        let ybx = dot(&ws.y, &ws.bx, k);
+        let ycx = dot(&ws.y, &ws.cx, k);
+        let yx = dot(&ws.y, &ws.x, k);
+        let num = rho * (lambda * ybx + 2.0 * v * ycx);
+        let den = 2.0 * lambda * yx + rho * v * ybx;
         -num / den
     }
 
@@ -408,7 +543,7 @@ impl Qep<'_> {
                 Eigenpair {
                     speed: 0.0,
                     lambda: C64::new(0.0, self.sys.omega2[m].sqrt()),
-                    dlambda: C64::new(-0.5 * self.sys.rho * self.bt(m, m), 0.0),
+                    dlambda: C64::new(-0.5 * self.sys.rho * self.bt[m * self.k + m], 0.0),
                     x: e.clone(),
                     y: e,
                 }
@@ -594,16 +729,8 @@ fn flutter(
     };
     // The scan only locates candidates: eigenvalues to ~1e-7 suffice. Confirmation on the full
     // model converges to round-off.
-    let scan = Qep {
-        sys,
-        k,
-        accept: 1e-3,
-    };
-    let full = Qep {
-        sys,
-        k: n,
-        accept: 1e-6,
-    };
+    let scan = Qep::new(sys, k, 1e-3);
+    let full = Qep::new(sys, n, 1e-6);
     let zeta = opts.damping_required;
     let mut branches: Vec<Branch> = scan
         .at_rest()
@@ -893,7 +1020,6 @@ fn track(
     step: f64,
     ws: &mut Workspace,
 ) -> Tracking {
-    let k = scan.k;
     let mut states = Vec::with_capacity(alive.len());
     let mut complete = true;
     for &b in alive {
@@ -953,17 +1079,7 @@ fn track(
     if matching.pairs.iter().any(|&(b, j)| alive[j] != b) {
         return unverified(states);
     }
-    // Trace identities of S = [0, W; -K W^-1, -D] with K = rho V^2 Ct + Omega^2, D = rho V Bt:
-    // tr S = -tr D, tr S^2 = -2 tr K + tr D^2.
-    scan.prepare(vb, ws);
-    let (mut tr1, mut tr2) = (0.0, 0.0);
-    for i in 0..k {
-        tr1 -= ws.bv[i * k + i];
-        tr2 -= 2.0 * ws.kv[i * k + i];
-        for j in 0..k {
-            tr2 += ws.bv[i * k + j] * ws.bv[j * k + i];
-        }
-    }
+    let (tr1, tr2) = scan.state_traces(vb);
     let (mut s1, mut s2, mut a1, mut a2) = (0.0, 0.0, 0.0, 0.0);
     for l in &found {
         s1 += 2.0 * l.re;
@@ -1319,11 +1435,7 @@ pub struct SweepPoint {
 /// between the requested speeds where the matching would be ambiguous).
 pub fn sweep(sys: &ModalSystem, speeds: &[f64]) -> Result<Vec<SweepPoint>, NumericalError> {
     let n = sys.n;
-    let qep = Qep {
-        sys,
-        k: n,
-        accept: 1e-6,
-    };
+    let qep = Qep::new(sys, n, 1e-6);
     let mut ws = Workspace::new(n);
     let mut branches: Vec<Branch> = qep
         .at_rest()
@@ -1461,16 +1573,8 @@ mod discrepancy {
                 vec![-45.0, 45.0, 45.0]
             };
             let modal = model.modal(&Design::new(layup, rnd(), rnd())).unwrap();
-            let red = Qep {
-                sys: &modal,
-                k,
-                accept: 1e-6,
-            };
-            let full = Qep {
-                sys: &modal,
-                k: modal.n,
-                accept: 1e-6,
-            };
+            let red = Qep::new(&modal, k, 1e-6);
+            let full = Qep::new(&modal, modal.n, 1e-6);
             let mut ws = Workspace::new(modal.n);
             let mut states = red.at_rest();
             for step in 1..=12 {
