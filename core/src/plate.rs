@@ -1,8 +1,10 @@
 //! The tow-steered plate: settings + design -> aeroelastic system -> stability.
 
 use faer::Mat;
+use num_complex::Complex64;
 
 use crate::aero::StripTheory;
+use crate::eig;
 use crate::error::{Error, NumericalError};
 use crate::laminate::Laminate;
 use crate::linalg;
@@ -31,6 +33,9 @@ pub struct PlateModel {
     unit_chol: Vec<f64>,
     b: Mat<f64>,
     c: Mat<f64>,
+    /// The columns of C that are not identically zero (the twist terms: strip theory has no
+    /// lift from plunge displacement), on which divergence is solved.
+    c_columns: Vec<usize>,
 }
 
 impl PlateModel {
@@ -46,6 +51,10 @@ impl PlateModel {
             }
         })?;
         let (b, c) = Self::strip(&settings).matrices(&quad);
+        let n = 2 * settings.terms;
+        let c_columns = (0..n)
+            .filter(|&j| (0..n).any(|i| c[(i, j)] != 0.0))
+            .collect();
         Ok(Self {
             settings,
             quad,
@@ -53,6 +62,7 @@ impl PlateModel {
             unit_chol,
             b,
             c,
+            c_columns,
         })
     }
 
@@ -121,11 +131,15 @@ impl PlateModel {
     /// The modal form of a design's system (the cached Cholesky factor of the mass is reused).
     pub fn modal(&self, design: &Design) -> Result<ModalSystem, Error> {
         let e = self.stiffness(design)?;
+        self.modal_of(design, &e)
+    }
+
+    fn modal_of(&self, design: &Design, e: &Mat<f64>) -> Result<ModalSystem, Error> {
         let scale = self.settings.surface_density(design.plies()).sqrt();
         let l: Vec<f64> = self.unit_chol.iter().map(|v| v * scale).collect();
         Ok(ModalSystem::with_cholesky(
             &l,
-            &row_major(&e),
+            &row_major(e),
             &self.b,
             &self.c,
             self.settings.air_density,
@@ -134,8 +148,56 @@ impl PlateModel {
 
     /// Flutter, divergence and natural frequencies of a design.
     pub fn analyse(&self, design: &Design) -> Result<StabilityResult, Error> {
-        let modal = self.modal(design)?;
-        Ok(stability::analyse(&modal, &self.stability_options())?)
+        let e = self.stiffness(design)?;
+        let modal = self.modal_of(design, &e)?;
+        let opts = self.stability_options();
+        Ok(match self.divergence(&e, opts.v_max)? {
+            Some(divergence_speed) => {
+                stability::analyse_with_divergence(&modal, &opts, divergence_speed)?
+            }
+            None => stability::analyse(&modal, &opts)?,
+        })
+    }
+
+    /// Divergence on the columns S of C that are not zero, or `None` when that is no smaller
+    /// than the whole problem: with C = C_S P_S^T, the nonzero eigenvalues mu = 1 / (rho V^2) of
+    /// -E^-1 C are those of the |S| x |S| matrix -(E^-1 C_S)_S (rows S), a half-size eigen solve
+    /// for strip theory, whose C has no plunge columns. The result is the one of
+    /// [`stability::divergence_speed`] on the modal form, by a cheaper route.
+    fn divergence(&self, e: &Mat<f64>, v_max: f64) -> Result<Option<Option<f64>>, Error> {
+        let n = self.dofs();
+        let cols = &self.c_columns;
+        let m = cols.len();
+        if m == n {
+            return Ok(None);
+        }
+        let mut l = row_major(e);
+        if linalg::cholesky(&mut l, n).is_err() {
+            return Ok(None);
+        }
+        // X = E^-1 C_S (n x m) by the Cholesky factor of E.
+        let mut x = vec![0.0; n * m];
+        for i in 0..n {
+            for (k, &j) in cols.iter().enumerate() {
+                x[i * m + k] = self.c[(i, j)];
+            }
+        }
+        linalg::solve_lower(&l, n, &mut x, m);
+        linalg::solve_lower_transpose(&l, n, &mut x, m);
+        let mut g = vec![0.0; m * m];
+        for (r, &i) in cols.iter().enumerate() {
+            for k in 0..m {
+                g[r * m + k] = -x[i * m + k];
+            }
+        }
+        let mut mu = vec![Complex64::new(0.0, 0.0); m];
+        eig::eigenvalues(&mut g, m, &mut mu, &mut eig::EigWorkspace::new(m))
+            .map_err(NumericalError::from)?;
+        Ok(Some(stability::divergence_from_eigenvalues(
+            &mu,
+            self.settings.air_density,
+            v_max,
+        )))
     }
 }
 
@@ -193,5 +255,56 @@ impl PlateModel {
             t[m + k] = tip.value(0, k) / self.settings.chord;
         }
         (w, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The half-size divergence route of [`PlateModel::analyse`] (the nonzero columns of C) gives
+    /// the divergence speed of the full eigen solve on the modal form
+    /// ([`stability::divergence_speed`]), for random steered designs, at M = 6, 12 and 20, to
+    /// 1e-9 relative; and C has exactly the M plunge columns zero.
+    #[test]
+    fn divergence_on_the_twist_columns_equals_the_full_solve() {
+        let mut seed = 4321u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 180.0 - 90.0
+        };
+        for terms in [6, 12, 20] {
+            let model = PlateModel::new(Settings {
+                terms,
+                v_max: 400.0,
+                ..Settings::default()
+            })
+            .unwrap();
+            assert_eq!(model.c_columns, (terms..2 * terms).collect::<Vec<_>>());
+            let mut found = 0;
+            for case in 0..12 {
+                let layup = if case % 2 == 0 {
+                    vec![0.0, -45.0, 45.0]
+                } else {
+                    vec![15.0, 15.0, 0.0]
+                };
+                let design = Design::new(layup, rnd(), rnd());
+                let e = model.stiffness(&design).unwrap();
+                let cheap = model.divergence(&e, 400.0).unwrap().unwrap();
+                let modal = model.modal(&design).unwrap();
+                let full = stability::divergence_speed(&modal, 400.0).unwrap();
+                match (cheap, full) {
+                    (Some(a), Some(b)) => {
+                        found += 1;
+                        assert!((a - b).abs() <= 1e-9 * b, "M = {terms}: {a} vs {b}");
+                    }
+                    (None, None) => {}
+                    other => panic!("M = {terms}, {design:?}: {other:?}"),
+                }
+            }
+            assert!(found >= 4, "M = {terms}: only {found} designs diverge");
+        }
     }
 }

@@ -665,6 +665,25 @@ pub fn analyse(
 ) -> Result<StabilityResult, NumericalError> {
     let mut ws = Workspace::new(sys.n);
     let divergence_speed = divergence(sys, opts.v_max, &mut ws)?;
+    analyse_flutter(sys, opts, divergence_speed, ws)
+}
+
+/// [`analyse`] with the divergence speed computed by the caller (by an equivalent but cheaper
+/// route that knows the structure of C).
+pub(crate) fn analyse_with_divergence(
+    sys: &ModalSystem,
+    opts: &StabilityOptions,
+    divergence_speed: Option<f64>,
+) -> Result<StabilityResult, NumericalError> {
+    analyse_flutter(sys, opts, divergence_speed, Workspace::new(sys.n))
+}
+
+fn analyse_flutter(
+    sys: &ModalSystem,
+    opts: &StabilityOptions,
+    divergence_speed: Option<f64>,
+    mut ws: Workspace,
+) -> Result<StabilityResult, NumericalError> {
     let (flutter, scan_speeds) = flutter(sys, opts, &mut ws)?;
     Ok(StabilityResult {
         flutter,
@@ -694,17 +713,23 @@ fn divergence(
         }
     }
     eig::eigenvalues(m, n, &mut ws.eigs[..n], &mut ws.eig)?;
-    let scale = ws.eigs[..n].iter().map(|z| z.norm()).fold(0.0, f64::max);
-    let mu_max = ws.eigs[..n]
+    Ok(divergence_from_eigenvalues(&ws.eigs[..n], sys.rho, v_max))
+}
+
+/// The divergence speed below `v_max` from the eigenvalues mu = 1 / (rho V^2) of the divergence
+/// problem: V_div = 1 / sqrt(rho max mu) over the real positive mu.
+pub(crate) fn divergence_from_eigenvalues(mu: &[C64], rho: f64, v_max: f64) -> Option<f64> {
+    let scale = mu.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let mu_max = mu
         .iter()
         .filter(|z| z.im.abs() <= 1e-9 * scale && z.re > 0.0)
         .map(|z| z.re)
         .fold(0.0, f64::max);
     if mu_max <= 0.0 {
-        return Ok(None);
+        return None;
     }
-    let v = 1.0 / (sys.rho * mu_max).sqrt();
-    Ok((v <= v_max).then_some(v))
+    let v = 1.0 / (rho * mu_max).sqrt();
+    (v <= v_max).then_some(v)
 }
 
 /// Damping ratio above which a branch is treated as about to become (or just born from) a
