@@ -9,8 +9,10 @@
 //!    trusted only when the eigenvalues found account for the whole spectrum (sum lambda = tr S
 //!    and sum lambda^2 = tr S^2 of the 2K x 2K state matrix) and each branch converged to the
 //!    eigenvalue its own prediction points at; otherwise all eigenvalues of the state matrix are
-//!    computed ([`crate::eig`]) and matched to the predictions. A step is halved when the matching
-//!    is ambiguous or the trapezoid consistency of a branch near the boundary is out of tolerance.
+//!    computed ([`crate::eig`]) and matched to the predictions. A step is rejected and shortened
+//!    when the matching is ambiguous or the trapezoid consistency of a branch near the boundary is
+//!    out of tolerance; tracking alone rejects such a step, without the dense solve. Both errors
+//!    are third order in the step, so the next step is sized from the last one's errors.
 //! 2. **Candidates**: on each accepted step the margin m(V) = Re lambda + zeta_req |lambda| of each
 //!    branch is a cubic Hermite interpolant (values and derivatives at both ends). A sign change
 //!    is a crossing candidate; every interior local maximum that comes within a margin of zero is
@@ -150,18 +152,51 @@ impl Eigenpair {
     }
 }
 
+/// A complex vector in split form (real and imaginary parts apart), so that its products with
+/// real matrices vectorise.
+#[derive(Debug, Clone, Default)]
+struct SplitVec {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl SplitVec {
+    fn new(n: usize) -> Self {
+        Self {
+            re: vec![0.0; n],
+            im: vec![0.0; n],
+        }
+    }
+
+    fn load(&mut self, z: &[C64]) {
+        for ((r, i), v) in self.re.iter_mut().zip(self.im.iter_mut()).zip(z) {
+            *r = v.re;
+            *i = v.im;
+        }
+    }
+
+    fn store(&self, z: &mut [C64]) {
+        for ((r, i), v) in self.re.iter().zip(&self.im).zip(z) {
+            *v = C64::new(*r, *i);
+        }
+    }
+}
+
 /// Buffers reused across speeds.
 struct Workspace {
     lu: linalg::SplitLu,
-    t: Vec<C64>,
-    s: Vec<C64>,
     state: Vec<f64>,
     eig: EigWorkspace,
     eigs: Vec<C64>,
-    /// rho V Bt and rho V^2 Ct + Omega^2 on the leading `prepared.1` modes at speed `prepared.0`.
-    bv: Vec<f64>,
-    kv: Vec<f64>,
-    prepared: (f64, usize),
+    /// Right and left vectors of a Rayleigh-quotient iteration, the right-hand sides
+    /// Q'(sigma) x and Q'(sigma)^H y, and the products Bt x, Bt^T y, Ct x.
+    x: SplitVec,
+    y: SplitVec,
+    t: SplitVec,
+    s: SplitVec,
+    bx: SplitVec,
+    by: SplitVec,
+    cx: SplitVec,
     /// Real roots found by the last [`Qep::oscillatory_eigenvalues`], stored after the oscillatory ones.
     real_count: usize,
 }
@@ -170,17 +205,51 @@ impl Workspace {
     fn new(n: usize) -> Self {
         Self {
             lu: linalg::SplitLu::new(n),
-            t: vec![ZERO; n],
-            s: vec![ZERO; n],
             state: vec![0.0; 4 * n * n],
             eig: EigWorkspace::new(2 * n),
             eigs: vec![ZERO; 2 * n],
-            bv: vec![0.0; n * n],
-            kv: vec![0.0; n * n],
-            prepared: (f64::NAN, 0),
+            x: SplitVec::new(n),
+            y: SplitVec::new(n),
+            t: SplitVec::new(n),
+            s: SplitVec::new(n),
+            bx: SplitVec::new(n),
+            by: SplitVec::new(n),
+            cx: SplitVec::new(n),
             real_count: 0,
         }
     }
+}
+
+/// y^H x of split vectors.
+#[inline]
+fn dot(y: &SplitVec, x: &SplitVec, k: usize) -> C64 {
+    let (mut re, mut im) = (0.0, 0.0);
+    for j in 0..k {
+        let (yr, yi, xr, xi) = (y.re[j], y.im[j], x.re[j], x.im[j]);
+        re += yr * xr + yi * xi;
+        im += yr * xi - yi * xr;
+    }
+    C64::new(re, im)
+}
+
+/// Scales the first k entries of `x` to unit Euclidean norm and returns the norm it had.
+#[inline]
+fn normalize(x: &mut SplitVec, k: usize) -> f64 {
+    let (re, im) = (&mut x.re[..k], &mut x.im[..k]);
+    let nrm = re
+        .iter()
+        .zip(im.iter())
+        .map(|(r, i)| r * r + i * i)
+        .sum::<f64>()
+        .sqrt();
+    if nrm > 0.0 && nrm.is_finite() {
+        let inv = 1.0 / nrm;
+        for (r, i) in re.iter_mut().zip(im.iter_mut()) {
+            *r *= inv;
+            *i *= inv;
+        }
+    }
+    nrm
 }
 
 /// The quadratic eigenproblem Q(lambda) = lambda^2 I + lambda rho V Bt + rho V^2 Ct + Omega^2 on
@@ -191,15 +260,65 @@ struct Qep<'a> {
     /// Relative size of a Rayleigh-quotient correction after which the updated eigenvalue is
     /// accepted (its error is then of the order of the cube of this).
     accept: f64,
+    /// The leading k x k blocks of Bt and Ct (row-major) and their transposes, so that products
+    /// with either side run along contiguous rows.
+    bt: Vec<f64>,
+    ct: Vec<f64>,
+    bt_t: Vec<f64>,
+    ct_t: Vec<f64>,
+    /// Infinity norms of the blocks and the largest |omega^2|: a bound on the norm of Q.
+    bt_norm: f64,
+    ct_norm: f64,
+    omega2_max: f64,
+    /// tr Bt, tr Ct, sum omega^2 and tr Bt^2 of the blocks, for the trace identities.
+    traces: [f64; 4],
 }
 
-impl Qep<'_> {
-    fn bt(&self, i: usize, j: usize) -> f64 {
-        self.sys.b[i * self.sys.n + j]
-    }
-
-    fn ct(&self, i: usize, j: usize) -> f64 {
-        self.sys.c[i * self.sys.n + j]
+impl<'a> Qep<'a> {
+    fn new(sys: &'a ModalSystem, k: usize, accept: f64) -> Self {
+        let n = sys.n;
+        let block = |m: &[f64], transpose: bool| -> Vec<f64> {
+            let mut out = vec![0.0; k * k];
+            for i in 0..k {
+                for j in 0..k {
+                    let (r, c) = if transpose { (j, i) } else { (i, j) };
+                    out[i * k + j] = m[r * n + c];
+                }
+            }
+            out
+        };
+        let (bt, ct) = (block(&sys.b, false), block(&sys.c, false));
+        let inf_norm = |m: &[f64]| {
+            m.chunks_exact(k)
+                .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        let omega2 = &sys.omega2[..k];
+        let mut tr_bt2 = 0.0;
+        for i in 0..k {
+            for j in 0..k {
+                tr_bt2 += bt[i * k + j] * bt[j * k + i];
+            }
+        }
+        let traces = [
+            (0..k).map(|i| bt[i * k + i]).sum(),
+            (0..k).map(|i| ct[i * k + i]).sum(),
+            omega2.iter().sum(),
+            tr_bt2,
+        ];
+        Self {
+            sys,
+            k,
+            accept,
+            bt_norm: inf_norm(&bt),
+            ct_norm: inf_norm(&ct),
+            omega2_max: omega2.iter().map(|w| w.abs()).fold(0.0, f64::max),
+            bt_t: block(&sys.b, true),
+            ct_t: block(&sys.c, true),
+            bt,
+            ct,
+            traces,
+        }
     }
 
     /// All oscillatory eigenvalues (Im > 0) at speed `v`, into `ws.eigs[..count]`.
@@ -213,12 +332,12 @@ impl Qep<'_> {
         for i in 0..k {
             s[i * n2 + k + i] = w[i];
             for j in 0..k {
-                let mut kij = rho * v * v * self.ct(i, j);
+                let mut kij = rho * v * v * self.ct[i * k + j];
                 if i == j {
                     kij += self.sys.omega2[i];
                 }
                 s[(k + i) * n2 + j] = -kij / w[j];
-                s[(k + i) * n2 + k + j] = -rho * v * self.bt(i, j);
+                s[(k + i) * n2 + k + j] = -rho * v * self.bt[i * k + j];
             }
         }
         eig::eigenvalues(s, n2, &mut ws.eigs[..n2], &mut ws.eig)?;
@@ -239,50 +358,45 @@ impl Qep<'_> {
         Ok(count)
     }
 
-    /// Tabulates rho V Bt and rho V^2 Ct + Omega^2 on the leading k modes at speed `v`.
-    fn prepare(&self, v: f64, ws: &mut Workspace) {
-        let k = self.k;
-        if ws.prepared == (v, k) {
-            return;
-        }
-        let rho = self.sys.rho;
-        for i in 0..k {
-            for j in 0..k {
-                ws.bv[i * k + j] = rho * v * self.bt(i, j);
-                ws.kv[i * k + j] = rho * v * v * self.ct(i, j);
-            }
-            ws.kv[i * k + i] += self.sys.omega2[i];
-        }
-        ws.prepared = (v, k);
+    /// tr S and tr S^2 of the 2k x 2k state matrix S = [0, W; -K W^-1, -D] at speed `v`, with
+    /// K = rho V^2 Ct + Omega^2 and D = rho V Bt: tr S = -tr D, tr S^2 = -2 tr K + tr D^2.
+    fn state_traces(&self, v: f64) -> (f64, f64) {
+        let rv = self.sys.rho * v;
+        let [bt, ct, om2, bt2] = self.traces;
+        (-rv * bt, -2.0 * (rv * v * ct + om2) + rv * rv * bt2)
     }
 
-    /// Q(sigma) = sigma^2 I + sigma rho V Bt + rho V^2 Ct + Omega^2 into `ws.lu` (after
-    /// [`Qep::prepare`]); returns its infinity norm.
-    fn form(&self, sigma: C64, ws: &mut Workspace) -> f64 {
+    /// Q(sigma) = sigma^2 I + sigma rho V Bt + rho V^2 Ct + Omega^2 at speed `v` into `ws.lu`;
+    /// returns a bound on its infinity norm.
+    fn form(&self, v: f64, sigma: C64, ws: &mut Workspace) -> f64 {
         let k = self.k;
-        let mut nrm: f64 = 0.0;
+        let rv = self.sys.rho * v;
+        let (br, bi, c) = (sigma.re * rv, sigma.im * rv, rv * v);
         let s2 = sigma * sigma;
         let (qr, qi) = ws.lu.parts_mut(k);
-        for i in 0..k {
-            let (brow, krow) = (&ws.bv[i * k..(i + 1) * k], &ws.kv[i * k..(i + 1) * k]);
-            let (rrow, irow) = (&mut qr[i * k..(i + 1) * k], &mut qi[i * k..(i + 1) * k]);
-            let mut row = 0.0;
-            for j in 0..k {
-                rrow[j] = sigma.re * brow[j] + krow[j];
-                irow[j] = sigma.im * brow[j];
+        let rows = qr.chunks_exact_mut(k).zip(qi.chunks_exact_mut(k));
+        for (i, ((rrow, irow), (brow, crow))) in rows
+            .zip(self.bt.chunks_exact(k).zip(self.ct.chunks_exact(k)))
+            .enumerate()
+        {
+            for (((r, im), b), cc) in rrow.iter_mut().zip(irow.iter_mut()).zip(brow).zip(crow) {
+                *r = br * b + c * cc;
+                *im = bi * b;
             }
-            rrow[i] += s2.re;
+            rrow[i] += s2.re + self.sys.omega2[i];
             irow[i] += s2.im;
-            for j in 0..k {
-                row += rrow[j].abs() + irow[j].abs();
-            }
-            nrm = nrm.max(row);
         }
-        nrm
+        let r = mag(sigma);
+        r * r + self.omega2_max + rv * r * self.bt_norm + rv * v * self.ct_norm
     }
 
     /// Two-sided Rayleigh-quotient iteration from `sigma` with starting vectors `x`, `y`
     /// (length k, overwritten with the eigenvectors). Returns (lambda, dlambda/dV).
+    ///
+    /// Each step solves Q(sigma) x' = Q'(sigma) x and Q(sigma)^H y' = Q'(sigma)^H y and moves
+    /// sigma to the root nearest it of the Rayleigh functional y'^H Q(lambda) x' = 0, expanded
+    /// about sigma: y'^H Q(sigma) x' + mu y'^H Q'(sigma) x' + mu^2 y'^H x' = 0 with
+    /// lambda = sigma + mu, where Q(sigma) x' is the right-hand side already at hand.
     fn refine(
         &self,
         v: f64,
@@ -292,61 +406,79 @@ impl Qep<'_> {
         ws: &mut Workspace,
     ) -> Result<(C64, C64), NumericalError> {
         let k = self.k;
-        self.prepare(v, ws);
+        let rv = self.sys.rho * v;
+        ws.x.load(x);
+        ws.y.load(y);
+        linalg::real_times_split(
+            &self.bt_t,
+            k,
+            &ws.x.re,
+            &ws.x.im,
+            &mut ws.bx.re,
+            &mut ws.bx.im,
+        );
+        linalg::real_times_split(
+            &self.bt,
+            k,
+            &ws.y.re,
+            &ws.y.im,
+            &mut ws.by.re,
+            &mut ws.by.im,
+        );
         let mut converged = false;
         for _ in 0..12 {
-            let nrm = self.form(sigma, ws);
-            ws.lu.factor(1e-15 * nrm.max(1e-300));
-            // t = Q'(sigma) x, s = Q'(sigma)^H y with Q' = 2 sigma I + rho V Bt.
-            for i in 0..k {
-                let brow = &ws.bv[i * k..(i + 1) * k];
-                let mut ti = 2.0 * sigma * x[i];
-                for j in 0..k {
-                    ti += brow[j] * x[j];
-                }
-                ws.t[i] = ti;
-                ws.s[i] = 2.0 * sigma.conj() * y[i];
-            }
+            // t = Q'(sigma) x = 2 sigma x + rho V Bt x, s = Q'(sigma)^H y = 2 conj(sigma) y + rho V Bt^T y.
+            let (s2r, s2i) = (2.0 * sigma.re, 2.0 * sigma.im);
             for j in 0..k {
-                let brow = &ws.bv[j * k..(j + 1) * k];
-                let yj = y[j];
-                for i in 0..k {
-                    ws.s[i] += brow[i] * yj;
-                }
+                let (xr, xi, yr, yi) = (ws.x.re[j], ws.x.im[j], ws.y.re[j], ws.y.im[j]);
+                ws.t.re[j] = s2r * xr - s2i * xi + rv * ws.bx.re[j];
+                ws.t.im[j] = s2r * xi + s2i * xr + rv * ws.bx.im[j];
+                ws.s.re[j] = s2r * yr + s2i * yi + rv * ws.by.re[j];
+                ws.s.im[j] = s2r * yi - s2i * yr + rv * ws.by.im[j];
             }
-            ws.lu.solve(&mut ws.t[..k]);
-            ws.lu.solve_adjoint(&mut ws.s[..k]);
-            x.copy_from_slice(&ws.t[..k]);
-            y.copy_from_slice(&ws.s[..k]);
-            linalg::normalize(x);
-            linalg::normalize(y);
-            // Rayleigh functional: y^H Q(lambda) x = a2 lambda^2 + a1 lambda + a0 = 0.
-            let (mut a2, mut a1, mut a0) = (ZERO, ZERO, ZERO);
-            for i in 0..k {
-                let (brow, krow) = (&ws.bv[i * k..(i + 1) * k], &ws.kv[i * k..(i + 1) * k]);
-                let (mut bx, mut kx) = (ZERO, ZERO);
-                for j in 0..k {
-                    bx += brow[j] * x[j];
-                    kx += krow[j] * x[j];
-                }
-                let yi = y[i].conj();
-                a2 += yi * x[i];
-                a1 += yi * bx;
-                a0 += yi * kx;
-            }
-            let lambda = nearest_root(a2, a1, a0, sigma);
-            if !lambda.re.is_finite() || !lambda.im.is_finite() {
+            let nrm = self.form(v, sigma, ws);
+            ws.lu.factor(1e-15 * nrm.max(1e-300));
+            ws.x.re[..k].copy_from_slice(&ws.t.re[..k]);
+            ws.x.im[..k].copy_from_slice(&ws.t.im[..k]);
+            ws.y.re[..k].copy_from_slice(&ws.s.re[..k]);
+            ws.y.im[..k].copy_from_slice(&ws.s.im[..k]);
+            ws.lu.solve_split(&mut ws.x.re[..k], &mut ws.x.im[..k]);
+            ws.lu
+                .solve_adjoint_split(&mut ws.y.re[..k], &mut ws.y.im[..k]);
+            let nx = normalize(&mut ws.x, k);
+            normalize(&mut ws.y, k);
+            linalg::real_times_split(
+                &self.bt_t,
+                k,
+                &ws.x.re,
+                &ws.x.im,
+                &mut ws.bx.re,
+                &mut ws.bx.im,
+            );
+            // Q(sigma) x' = t / |x'| (the solve), Q'(sigma) x' = 2 sigma x' + rho V Bt x'.
+            let c0 = dot(&ws.y, &ws.t, k) / nx;
+            let c2 = dot(&ws.y, &ws.x, k);
+            let c1 = 2.0 * sigma * c2 + rv * dot(&ws.y, &ws.bx, k);
+            let mu = nearest_root(c2, c1, c0, ZERO);
+            if !mu.re.is_finite() || !mu.im.is_finite() {
                 break;
             }
-            let delta = mag(lambda - sigma);
-            sigma = lambda;
+            sigma += mu;
             // The iteration converges cubically: once a correction is 1e-6 of the eigenvalue the
             // updated value is exact to round-off (the vectors, from the previous shift, carry a
             // relative error of that order, which only enters dlambda/dV).
-            if delta <= self.accept * mag(sigma).max(1e-12) {
+            if mag(mu) <= self.accept * mag(sigma).max(1e-12) {
                 converged = true;
                 break;
             }
+            linalg::real_times_split(
+                &self.bt,
+                k,
+                &ws.y.re,
+                &ws.y.im,
+                &mut ws.by.re,
+                &mut ws.by.im,
+            );
         }
         if !converged {
             return Err(NumericalError::Refinement {
@@ -355,24 +487,29 @@ impl Qep<'_> {
                 im: sigma.im,
             });
         }
-        Ok((sigma, self.derivative(v, sigma, x, y)))
+        ws.x.store(x);
+        ws.y.store(y);
+        Ok((sigma, self.derivative(v, sigma, ws)))
     }
 
-    /// dlambda/dV = -y^H (lambda rho Bt + 2 rho V Ct) x / y^H (2 lambda I + rho V Bt) x.
-    fn derivative(&self, v: f64, lambda: C64, x: &[C64], y: &[C64]) -> C64 {
+    /// dlambda/dV = -y^H (lambda rho Bt + 2 rho V Ct) x / y^H (2 lambda I + rho V Bt) x for the
+    /// vectors of the last [`Qep::refine`] (with `ws.bx` = Bt x).
+    fn derivative(&self, v: f64, lambda: C64, ws: &mut Workspace) -> C64 {
         let k = self.k;
         let rho = self.sys.rho;
-        let (mut num, mut den) = (ZERO, ZERO);
-        for i in 0..k {
-            let yi = y[i].conj();
-            let (mut bx, mut cx) = (ZERO, ZERO);
-            for j in 0..k {
-                bx += self.bt(i, j) * x[j];
-                cx += self.ct(i, j) * x[j];
-            }
-            num += yi * (lambda * rho * bx + 2.0 * rho * v * cx);
-            den += yi * (2.0 * lambda * x[i] + rho * v * bx);
-        }
+        linalg::real_times_split(
+            &self.ct_t,
+            k,
+            &ws.x.re,
+            &ws.x.im,
+            &mut ws.cx.re,
+            &mut ws.cx.im,
+        );
+        let ybx = dot(&ws.y, &ws.bx, k);
+        let ycx = dot(&ws.y, &ws.cx, k);
+        let yx = dot(&ws.y, &ws.x, k);
+        let num = rho * (lambda * ybx + 2.0 * v * ycx);
+        let den = 2.0 * lambda * yx + rho * v * ybx;
         -num / den
     }
 
@@ -406,7 +543,7 @@ impl Qep<'_> {
                 Eigenpair {
                     speed: 0.0,
                     lambda: C64::new(0.0, self.sys.omega2[m].sqrt()),
-                    dlambda: C64::new(-0.5 * self.sys.rho * self.bt(m, m), 0.0),
+                    dlambda: C64::new(-0.5 * self.sys.rho * self.bt[m * self.k + m], 0.0),
                     x: e.clone(),
                     y: e,
                 }
@@ -528,6 +665,25 @@ pub fn analyse(
 ) -> Result<StabilityResult, NumericalError> {
     let mut ws = Workspace::new(sys.n);
     let divergence_speed = divergence(sys, opts.v_max, &mut ws)?;
+    analyse_flutter(sys, opts, divergence_speed, ws)
+}
+
+/// [`analyse`] with the divergence speed computed by the caller (by an equivalent but cheaper
+/// route that knows the structure of C).
+pub(crate) fn analyse_with_divergence(
+    sys: &ModalSystem,
+    opts: &StabilityOptions,
+    divergence_speed: Option<f64>,
+) -> Result<StabilityResult, NumericalError> {
+    analyse_flutter(sys, opts, divergence_speed, Workspace::new(sys.n))
+}
+
+fn analyse_flutter(
+    sys: &ModalSystem,
+    opts: &StabilityOptions,
+    divergence_speed: Option<f64>,
+    mut ws: Workspace,
+) -> Result<StabilityResult, NumericalError> {
     let (flutter, scan_speeds) = flutter(sys, opts, &mut ws)?;
     Ok(StabilityResult {
         flutter,
@@ -557,17 +713,23 @@ fn divergence(
         }
     }
     eig::eigenvalues(m, n, &mut ws.eigs[..n], &mut ws.eig)?;
-    let scale = ws.eigs[..n].iter().map(|z| z.norm()).fold(0.0, f64::max);
-    let mu_max = ws.eigs[..n]
+    Ok(divergence_from_eigenvalues(&ws.eigs[..n], sys.rho, v_max))
+}
+
+/// The divergence speed below `v_max` from the eigenvalues mu = 1 / (rho V^2) of the divergence
+/// problem: V_div = 1 / sqrt(rho max mu) over the real positive mu.
+pub(crate) fn divergence_from_eigenvalues(mu: &[C64], rho: f64, v_max: f64) -> Option<f64> {
+    let scale = mu.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let mu_max = mu
         .iter()
         .filter(|z| z.im.abs() <= 1e-9 * scale && z.re > 0.0)
         .map(|z| z.re)
         .fold(0.0, f64::max);
     if mu_max <= 0.0 {
-        return Ok(None);
+        return None;
     }
-    let v = 1.0 / (sys.rho * mu_max).sqrt();
-    Ok((v <= v_max).then_some(v))
+    let v = 1.0 / (rho * mu_max).sqrt();
+    (v <= v_max).then_some(v)
 }
 
 /// Damping ratio above which a branch is treated as about to become (or just born from) a
@@ -592,16 +754,8 @@ fn flutter(
     };
     // The scan only locates candidates: eigenvalues to ~1e-7 suffice. Confirmation on the full
     // model converges to round-off.
-    let scan = Qep {
-        sys,
-        k,
-        accept: 1e-3,
-    };
-    let full = Qep {
-        sys,
-        k: n,
-        accept: 1e-6,
-    };
+    let scan = Qep::new(sys, k, 1e-3);
+    let full = Qep::new(sys, n, 1e-6);
     let zeta = opts.damping_required;
     let mut branches: Vec<Branch> = scan
         .at_rest()
@@ -628,22 +782,46 @@ fn flutter(
         speeds += 1;
         // Cheap path: follow every branch from its prediction, verified by the trace
         // identities. Global path: all eigenvalues of the scanning state matrix, matched to the
-        // branches; needed whenever real roots exist or the cheap path cannot vouch for itself.
-        let tracked = if 2 * alive.len() + real_roots.len() == 2 * k {
-            track(&scan, &branches, &alive, &real_roots, vb, step, ws)
-        } else {
-            None
-        };
+        // branches; needed whenever real roots appear or vanish or the cheap path cannot vouch
+        // for itself.
+        let tracking = (2 * alive.len() + real_roots.len() == 2 * k)
+            .then(|| track(&scan, &branches, &alive, &real_roots, vb, step, ws));
+        // Shorten without the dense solve a step that tracking shows too long: the dense path
+        // judges the step by the same predictions (it would find the same roots, and more, near
+        // them) and by the same trapezoid tolerance on the branches that did converge.
+        if let (true, Some(t)) = (can_refine, &tracking) {
+            let ratio = match t.verdict {
+                Verdict::Ambiguous => t.worst / AMBIGUOUS,
+                Verdict::Unverified => {
+                    trapezoid_error(&branches, &t.states, step, zeta, opts.hump_margin)
+                        / opts.step_tolerance
+                }
+                Verdict::Verified => 0.0,
+            };
+            if ratio > 1.0 {
+                h = step * shrink(ratio);
+                continue;
+            }
+        }
         let mut failed = false;
         let mut found: Vec<C64> = Vec::new();
         let mut unmatched_found: Vec<usize> = Vec::new();
         let mut new_real: Vec<Eigenpair> = Vec::new();
-        let new_states: Vec<(usize, Eigenpair)> = match tracked {
-            Some((states, reals)) => {
+        let worst_match;
+        let new_states: Vec<(usize, Eigenpair)> = match tracking {
+            Some(Tracking {
+                states,
+                reals,
+                verdict: Verdict::Verified,
+                worst,
+            }) => {
                 new_real = reals;
+                worst_match = worst;
                 states
             }
-            None => {
+            other => {
+                // Branches tracking did follow keep their states where the dense solve agrees.
+                let mut known = other.map_or(Vec::new(), |t| t.states);
                 let count = scan.oscillatory_eigenvalues(vb, ws)?;
                 found = ws.eigs[..count].to_vec();
                 let reals: Vec<C64> = ws.eigs[count..count + ws.real_count].to_vec();
@@ -670,12 +848,19 @@ fn flutter(
                     .iter()
                     .all(|&j| near_real(found[j]));
                 if can_refine && !(matching.unambiguous && orderly) {
-                    h = 0.5 * step;
+                    h = step * shrink(matching.worst / AMBIGUOUS);
                     continue;
                 }
+                worst_match = matching.worst;
                 unmatched_found = matching.unmatched_found.clone();
                 let mut states = Vec::with_capacity(matching.pairs.len());
                 for &(b, j) in &matching.pairs {
+                    if let Some(i) = known.iter().position(|(kb, p)| {
+                        *kb == b && mag(p.lambda - found[j]) <= 1e-7 * mag(found[j])
+                    }) {
+                        states.push(known.swap_remove(i));
+                        continue;
+                    }
                     let prev = branches[b].last();
                     let (mut x, mut y) = (prev.x.clone(), prev.y.clone());
                     match scan.refine(vb, found[j], &mut x, &mut y, ws) {
@@ -699,32 +884,9 @@ fn flutter(
                 states
             }
         };
-        // Worst relative trapezoid residual of a branch that matters: one whose interpolated
-        // margin comes near the boundary. Far below it, interpolation errors cannot hide a
-        // crossing and only the matching (checked above) counts.
-        let mut max_err: f64 = 0.0;
-        for (b, state) in &new_states {
-            let prev = branches[*b].last();
-            if near_real(prev.lambda) {
-                continue;
-            }
-            let scale = prev.lambda.norm();
-            let res =
-                (state.lambda - prev.lambda - 0.5 * step * (prev.dlambda + state.dlambda)) / scale;
-            let (ma, da) = prev.margin(zeta);
-            let (mb, db) = state.margin(zeta);
-            let top = hermite_maxima(ma, da, mb, db, step)
-                .iter()
-                .map(|p| p.1)
-                .fold(ma.max(mb), f64::max);
-            let distance = -top / scale - opts.hump_margin;
-            let err = res.re.abs().max(0.02 * res.im.abs());
-            if err > 0.25 * distance {
-                max_err = max_err.max(err);
-            }
-        }
+        let max_err = trapezoid_error(&branches, &new_states, step, zeta, opts.hump_margin);
         if can_refine && (failed || max_err > opts.step_tolerance) {
-            h = 0.5 * step;
+            h = step * shrink(max_err / opts.step_tolerance);
             continue;
         }
         // Accept the step [v, vb] and collect the candidates on it.
@@ -780,20 +942,97 @@ fn flutter(
             }
         }
         v = vb;
-        h = if max_err < 0.25 * opts.step_tolerance {
-            (2.0 * step).min(opts.max_step)
-        } else {
-            step
-        };
+        // Both the trapezoid residual and the prediction error that the matching measures are
+        // third order in the step: aim the next step at a fraction of either limit.
+        let ratio = (max_err / opts.step_tolerance).max(worst_match / AMBIGUOUS);
+        h = (step * grow(ratio)).clamp(opts.min_step, opts.max_step);
     }
     Ok((best, speeds))
 }
 
-/// What [`track`] returns: the followed branches (index, new state) and the real roots.
-type Tracked = (Vec<(usize, Eigenpair)>, Vec<Eigenpair>);
+/// A match is ambiguous when its distance exceeds this fraction of the distance to the nearest
+/// other candidate (see [`match_branches`]).
+const AMBIGUOUS: f64 = 0.5;
+
+/// The fraction of the step limits (trapezoid tolerance, matching ambiguity) that the next step
+/// aims at.
+const STEP_TARGET: f64 = 0.3;
+
+/// Factor for the next step after an accepted one whose error was `ratio` times its limit, for an
+/// error third order in the step.
+fn grow(ratio: f64) -> f64 {
+    (STEP_TARGET / ratio).cbrt().clamp(0.5, 2.0)
+}
+
+/// Factor for the retried step after a rejected one whose error was `ratio` (> 1) times its limit.
+fn shrink(ratio: f64) -> f64 {
+    if ratio.is_finite() {
+        (STEP_TARGET / ratio).cbrt().clamp(0.25, 0.5)
+    } else {
+        0.5
+    }
+}
+
+/// Worst relative trapezoid residual |lambda_b - lambda_a - h (lambda'_a + lambda'_b) / 2| /
+/// |lambda_a| over the branches that matter: those whose interpolated margin comes near the
+/// boundary. Far below it, interpolation errors cannot hide a crossing and only the matching
+/// counts.
+fn trapezoid_error(
+    branches: &[Branch],
+    states: &[(usize, Eigenpair)],
+    step: f64,
+    zeta: f64,
+    hump_margin: f64,
+) -> f64 {
+    let mut max_err: f64 = 0.0;
+    for (b, state) in states {
+        let prev = branches[*b].last();
+        if near_real(prev.lambda) {
+            continue;
+        }
+        let scale = prev.lambda.norm();
+        let res =
+            (state.lambda - prev.lambda - 0.5 * step * (prev.dlambda + state.dlambda)) / scale;
+        let (ma, da) = prev.margin(zeta);
+        let (mb, db) = state.margin(zeta);
+        let top = hermite_maxima(ma, da, mb, db, step)
+            .iter()
+            .map(|p| p.1)
+            .fold(ma.max(mb), f64::max);
+        let distance = -top / scale - hump_margin;
+        let err = res.re.abs().max(0.02 * res.im.abs());
+        if err > 0.25 * distance {
+            max_err = max_err.max(err);
+        }
+    }
+    max_err
+}
+
+/// What [`track`] makes of a step.
+enum Verdict {
+    /// Every branch and real root followed, and the whole spectrum accounted for.
+    Verified,
+    /// The roots found cannot be matched unambiguously to the predictions: the step is too long
+    /// for them.
+    Ambiguous,
+    /// Tracking cannot vouch for the step: a branch left the oscillatory roots, an iteration
+    /// failed, a branch converged to another's root or the trace identities do not close.
+    Unverified,
+}
+
+/// The outcome of [`track`].
+struct Tracking {
+    /// The branches whose iteration converged to an oscillatory root, with their new states.
+    states: Vec<(usize, Eigenpair)>,
+    /// The real roots followed (complete only when verified).
+    reals: Vec<Eigenpair>,
+    verdict: Verdict,
+    /// [`Matching::worst`] of the roots found (infinite when they were not matched).
+    worst: f64,
+}
 
 /// Follows every live branch and every real root of the scanning model to `vb` by
-/// Rayleigh-quotient iteration from its prediction. Accepted only when every branch converged to
+/// Rayleigh-quotient iteration from its prediction. Verified only when every branch converged to
 /// the eigenvalue its own prediction points at, the real roots stayed real, and the eigenvalues
 /// found account for the whole spectrum: sum lambda = tr S and sum lambda^2 = tr S^2 of the
 /// 2k x 2k state matrix (a branch that slipped onto another's eigenvalue breaks both identities).
@@ -805,60 +1044,67 @@ fn track(
     vb: f64,
     step: f64,
     ws: &mut Workspace,
-) -> Option<Tracked> {
-    let k = scan.k;
+) -> Tracking {
     let mut states = Vec::with_capacity(alive.len());
+    let mut complete = true;
     for &b in alive {
         let prev = branches[b].last();
         let (mut x, mut y) = (prev.x.clone(), prev.y.clone());
         let sigma = branches[b].predict(step);
-        let (lambda, dlambda) = scan.refine(vb, sigma, &mut x, &mut y, ws).ok()?;
-        if lambda.im <= 1e-7 * lambda.norm() {
-            return None;
+        match scan.refine(vb, sigma, &mut x, &mut y, ws) {
+            Ok((lambda, dlambda)) if lambda.im > 1e-7 * lambda.norm() => states.push((
+                b,
+                Eigenpair {
+                    speed: vb,
+                    lambda,
+                    dlambda,
+                    x,
+                    y,
+                },
+            )),
+            _ => complete = false,
         }
-        states.push((
-            b,
-            Eigenpair {
-                speed: vb,
-                lambda,
-                dlambda,
-                x,
-                y,
-            },
-        ));
+    }
+    let unverified = |states| Tracking {
+        states,
+        reals: Vec::new(),
+        verdict: Verdict::Unverified,
+        worst: f64::INFINITY,
+    };
+    if !complete {
+        return unverified(states);
     }
     let mut reals = Vec::with_capacity(real_roots.len());
     for r in real_roots {
         let (mut x, mut y) = (r.x.clone(), r.y.clone());
         let sigma = C64::new((r.lambda + step * r.dlambda).re, 0.0);
-        let (lambda, dlambda) = scan.refine(vb, sigma, &mut x, &mut y, ws).ok()?;
-        if lambda.im.abs() > 1e-9 * lambda.norm() {
-            return None;
+        match scan.refine(vb, sigma, &mut x, &mut y, ws) {
+            Ok((lambda, dlambda)) if lambda.im.abs() <= 1e-9 * lambda.norm() => {
+                reals.push(Eigenpair {
+                    speed: vb,
+                    lambda,
+                    dlambda,
+                    x,
+                    y,
+                })
+            }
+            _ => return unverified(states),
         }
-        reals.push(Eigenpair {
-            speed: vb,
-            lambda,
-            dlambda,
-            x,
-            y,
-        });
     }
     let found: Vec<C64> = states.iter().map(|(_, p)| p.lambda).collect();
     let matching = match_branches(branches, alive, &found, step);
-    if !matching.unambiguous || matching.pairs.iter().any(|&(b, j)| alive[j] != b) {
-        return None;
+    if !matching.unambiguous {
+        return Tracking {
+            states,
+            reals: Vec::new(),
+            verdict: Verdict::Ambiguous,
+            worst: matching.worst,
+        };
     }
-    // Trace identities of S = [0, W; -K W^-1, -D] with K = rho V^2 Ct + Omega^2, D = rho V Bt:
-    // tr S = -tr D, tr S^2 = -2 tr K + tr D^2.
-    scan.prepare(vb, ws);
-    let (mut tr1, mut tr2) = (0.0, 0.0);
-    for i in 0..k {
-        tr1 -= ws.bv[i * k + i];
-        tr2 -= 2.0 * ws.kv[i * k + i];
-        for j in 0..k {
-            tr2 += ws.bv[i * k + j] * ws.bv[j * k + i];
-        }
+    if matching.pairs.iter().any(|&(b, j)| alive[j] != b) {
+        return unverified(states);
     }
+    let (tr1, tr2) = scan.state_traces(vb);
     let (mut s1, mut s2, mut a1, mut a2) = (0.0, 0.0, 0.0, 0.0);
     for l in &found {
         s1 += 2.0 * l.re;
@@ -874,7 +1120,7 @@ fn track(
         a2 += l * l;
     }
     if (s1 - tr1).abs() > 1e-6 * a1 || (s2 - tr2).abs() > 1e-6 * a2 {
-        return None;
+        return unverified(states);
     }
     // Distinct real roots: two trackers on one root would leave another unaccounted for only if
     // the sums conspired; reject outright.
@@ -883,11 +1129,16 @@ fn track(
             if (reals[i].lambda - reals[j].lambda).norm()
                 <= 1e-9 * reals[i].lambda.norm().max(1e-300)
             {
-                return None;
+                return unverified(states);
             }
         }
     }
-    Some((states, reals))
+    Tracking {
+        states,
+        reals,
+        verdict: Verdict::Verified,
+        worst: matching.worst,
+    }
 }
 
 struct Matching {
@@ -895,6 +1146,10 @@ struct Matching {
     unmatched_branches: Vec<usize>,
     unmatched_found: Vec<usize>,
     unambiguous: bool,
+    /// Largest ratio of a match's distance to the distance of the nearest other candidate (other
+    /// root for its prediction, other prediction for its root), over the oscillatory matches;
+    /// the matching is ambiguous when it exceeds [`AMBIGUOUS`].
+    worst: f64,
 }
 
 /// Greedy nearest-prediction assignment of the eigenvalues `found` at V + h to the live branches.
@@ -910,7 +1165,7 @@ fn match_branches(branches: &[Branch], alive: &[usize], found: &[C64], h: f64) -
     let mut used_p = vec![false; preds.len()];
     let mut used_f = vec![false; found.len()];
     let mut pairs = Vec::new();
-    let mut unambiguous = true;
+    let mut worst: f64 = 0.0;
     for &(d, i, j) in &dist {
         if used_p[i] || used_f[j] {
             continue;
@@ -935,9 +1190,8 @@ fn match_branches(branches: &[Branch], alive: &[usize], found: &[C64], h: f64) -
             .filter(|&(ii, _)| ii != i)
             .map(|(_, p)| mag(p - found[j]))
             .fold(f64::INFINITY, f64::min);
-        if d > 0.5 * other_f.min(other_p) {
-            unambiguous = false;
-        }
+        let ratio = d / other_f.min(other_p);
+        worst = worst.max(if ratio.is_nan() { f64::INFINITY } else { ratio });
     }
     Matching {
         pairs,
@@ -946,7 +1200,8 @@ fn match_branches(branches: &[Branch], alive: &[usize], found: &[C64], h: f64) -
             .map(|i| alive[i])
             .collect(),
         unmatched_found: (0..found.len()).filter(|&j| !used_f[j]).collect(),
-        unambiguous,
+        unambiguous: worst <= AMBIGUOUS,
+        worst,
     }
 }
 
@@ -1205,11 +1460,7 @@ pub struct SweepPoint {
 /// between the requested speeds where the matching would be ambiguous).
 pub fn sweep(sys: &ModalSystem, speeds: &[f64]) -> Result<Vec<SweepPoint>, NumericalError> {
     let n = sys.n;
-    let qep = Qep {
-        sys,
-        k: n,
-        accept: 1e-6,
-    };
+    let qep = Qep::new(sys, n, 1e-6);
     let mut ws = Workspace::new(n);
     let mut branches: Vec<Branch> = qep
         .at_rest()
@@ -1347,16 +1598,8 @@ mod discrepancy {
                 vec![-45.0, 45.0, 45.0]
             };
             let modal = model.modal(&Design::new(layup, rnd(), rnd())).unwrap();
-            let red = Qep {
-                sys: &modal,
-                k,
-                accept: 1e-6,
-            };
-            let full = Qep {
-                sys: &modal,
-                k: modal.n,
-                accept: 1e-6,
-            };
+            let red = Qep::new(&modal, k, 1e-6);
+            let full = Qep::new(&modal, modal.n, 1e-6);
             let mut ws = Workspace::new(modal.n);
             let mut states = red.at_rest();
             for step in 1..=12 {
