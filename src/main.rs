@@ -1,11 +1,11 @@
 //! `towsteer`: aeroelastic tailoring of tow-steered composite plates from the command line.
 
 mod analyse;
-mod optimise;
-mod reproduce;
-mod plugins;
-mod lp_optimise;
 mod fmu;
+mod lp_optimise;
+mod optimise;
+mod plugins;
+mod reproduce;
 mod svg;
 mod sweep;
 
