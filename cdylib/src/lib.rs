@@ -424,9 +424,13 @@ impl TsModel {
     }
 
     fn evaluate(&mut self) -> Result<TsStability, Failure> {
-        let modal = self.built.response.modal();
-        let r = stability::analyse(modal, &self.built.plate.stability_options())
-            .map_err(|e| Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string()))?;
+        // The same route as the core's `PlateModel::analyse`, so both report the same digits.
+        let r = self.built.plate.analyse(&self.design).map_err(|e| match e {
+            towsteer_core::Error::Numerical(e) => {
+                Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string())
+            }
+            other => Failure::from(other),
+        })?;
         let inf = f64::INFINITY;
         let mut out = TsStability {
             flutter_speed: r.flutter.map_or(inf, |f| f.speed),
@@ -451,7 +455,7 @@ impl TsModel {
             out.n_natural_frequencies += 1;
         }
         // The margin at the current airspeed: every root of the full model.
-        let m = stability::margin(modal, self.airspeed)
+        let m = stability::margin(self.built.response.modal(), self.airspeed)
             .map_err(|e| Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string()))?;
         out.min_damping_ratio = m.min_damping_ratio;
         out.max_growth_rate = m.max_growth_rate;
