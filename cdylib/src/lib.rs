@@ -425,12 +425,16 @@ impl TsModel {
 
     fn evaluate(&mut self) -> Result<TsStability, Failure> {
         // The same route as the core's `PlateModel::analyse`, so both report the same digits.
-        let r = self.built.plate.analyse(&self.design).map_err(|e| match e {
-            towsteer_core::Error::Numerical(e) => {
-                Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string())
-            }
-            other => Failure::from(other),
-        })?;
+        let r = self
+            .built
+            .plate
+            .analyse(&self.design)
+            .map_err(|e| match e {
+                towsteer_core::Error::Numerical(e) => {
+                    Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string())
+                }
+                other => Failure::from(other),
+            })?;
         let inf = f64::INFINITY;
         let mut out = TsStability {
             flutter_speed: r.flutter.map_or(inf, |f| f.speed),
