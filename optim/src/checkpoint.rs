@@ -18,6 +18,14 @@ fn fail(path: &Path, message: impl ToString) -> OptimError {
     }
 }
 
+/// The error for a checkpoint written by another problem or with other options.
+pub(crate) fn mismatch(path: &Path) -> OptimError {
+    fail(
+        path,
+        "was written by a run with other options or another problem; remove it or drop --resume",
+    )
+}
+
 /// Writes `contents` to `path` atomically.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), OptimError> {
     let dir = match path.parent() {

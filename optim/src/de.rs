@@ -166,7 +166,8 @@ pub struct Checkpointing<'a> {
     pub fingerprint: &'a str,
 }
 
-fn distinct(rng: &mut ChaCha8Rng, n: usize, exclude: usize, count: usize) -> [usize; 3] {
+/// `count` (at most 3) distinct indices in 0..n other than `exclude`.
+pub(crate) fn distinct(rng: &mut ChaCha8Rng, n: usize, exclude: usize, count: usize) -> [usize; 3] {
     let mut r = [usize::MAX; 3];
     for k in 0..count {
         loop {
@@ -178,6 +179,59 @@ fn distinct(rng: &mut ChaCha8Rng, n: usize, exclude: usize, count: usize) -> [us
         }
     }
     r
+}
+
+/// `np` points drawn uniformly in the box.
+pub(crate) fn initial_population(
+    rng: &mut ChaCha8Rng,
+    bounds: &[(f64, f64)],
+    np: usize,
+) -> Vec<Vec<f64>> {
+    (0..np)
+        .map(|_| {
+            bounds
+                .iter()
+                .map(|&(lo, hi)| lo + (hi - lo) * rng.random::<f64>())
+                .collect()
+        })
+        .collect()
+}
+
+/// The binomial-crossover trial of `x` with the mutant base + F (a - b): coordinate jrand and
+/// each other one with probability CR come from the mutant, brought back into the box by
+/// `handling`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn binomial_trial(
+    rng: &mut ChaCha8Rng,
+    x: &[f64],
+    [base, a, b]: [&[f64]; 3],
+    f: f64,
+    cr: f64,
+    bounds: &[(f64, f64)],
+    handling: BoundHandling,
+) -> Vec<f64> {
+    let jrand = rng.random_range(0..bounds.len());
+    let mut u = x.to_vec();
+    for (j, &(lo, hi)) in bounds.iter().enumerate() {
+        if j == jrand || rng.random::<f64>() < cr {
+            let mut v = base[j] + f * (a[j] - b[j]);
+            if v < lo || v > hi {
+                v = match handling {
+                    BoundHandling::Reflect => {
+                        let m = if v < lo { 2.0 * lo - v } else { 2.0 * hi - v };
+                        if (lo..=hi).contains(&m) {
+                            m
+                        } else {
+                            lo + (hi - lo) * rng.random::<f64>()
+                        }
+                    }
+                    BoundHandling::Random => lo + (hi - lo) * rng.random::<f64>(),
+                };
+            }
+            u[j] = v;
+        }
+    }
+    u
 }
 
 fn best_index(costs: &[f64]) -> usize {
@@ -215,25 +269,18 @@ pub fn run(
     }
     let sense = senses[0];
     let bounds = problem.bounds().to_vec();
-    let d = bounds.len();
     let np = options.population;
 
     let resumed = match checkpointing {
         Some(c) if c.resume && c.path.exists() => {
             let s: DeState = checkpoint::load(c.path)?;
-            if s.fingerprint != c.fingerprint
-                || s.options.population != np
-                || s.options.seed != options.seed
-                || s.options.strategy != options.strategy
-                || s.options.jde != options.jde
-                || s.options.f != options.f
-                || s.options.cr != options.cr
-                || s.options.bounds != options.bounds
-            {
-                return Err(OptimError::Checkpoint {
-                    path: c.path.display().to_string(),
-                    message: "was written by a run with other options or another problem; remove it or drop --resume".into(),
-                });
+            // Everything but the number of generations must match.
+            let same = DeOptions {
+                generations: options.generations,
+                ..s.options
+            } == *options;
+            if s.fingerprint != c.fingerprint || !same {
+                return Err(checkpoint::mismatch(c.path));
             }
             Some(s)
         }
@@ -244,14 +291,7 @@ pub fn run(
         Some(s) => s,
         None => {
             let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-            let population: Vec<Vec<f64>> = (0..np)
-                .map(|_| {
-                    bounds
-                        .iter()
-                        .map(|&(lo, hi)| lo + (hi - lo) * rng.random::<f64>())
-                        .collect()
-                })
-                .collect();
+            let population = initial_population(&mut rng, &bounds, np);
             let values = problem.evaluate(&population)?;
             let c: Vec<f64> = values.iter().map(|v| costs(v, &senses)[0]).collect();
             let best = c[best_index(&c)];
@@ -305,28 +345,15 @@ pub fn run(
                 DeStrategy::Rand1Bin => (r[0], r[1], r[2]),
                 DeStrategy::Best1Bin => (best, r[0], r[1]),
             };
-            let jrand = rng.random_range(0..d);
-            let mut u = p[i].clone();
-            for j in 0..d {
-                if j == jrand || rng.random::<f64>() < cr {
-                    let (lo, hi) = bounds[j];
-                    let mut v = p[base][j] + f * (p[a][j] - p[b][j]);
-                    if v < lo || v > hi {
-                        v = match options.bounds {
-                            BoundHandling::Reflect => {
-                                let m = if v < lo { 2.0 * lo - v } else { 2.0 * hi - v };
-                                if (lo..=hi).contains(&m) {
-                                    m
-                                } else {
-                                    lo + (hi - lo) * rng.random::<f64>()
-                                }
-                            }
-                            BoundHandling::Random => lo + (hi - lo) * rng.random::<f64>(),
-                        };
-                    }
-                    u[j] = v;
-                }
-            }
+            let u = binomial_trial(
+                &mut rng,
+                &p[i],
+                [&p[base], &p[a], &p[b]],
+                f,
+                cr,
+                &bounds,
+                options.bounds,
+            );
             trials.push(u);
             trial_f.push(f);
             trial_cr.push(cr);

@@ -5,13 +5,15 @@
 
 use std::path::Path;
 
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use towsteer_plugin_api::Sense;
 
 use crate::checkpoint::{self, RngState};
-use crate::de::{Checkpointing, Observer};
+use crate::de::{
+    binomial_trial, distinct, initial_population, BoundHandling, Checkpointing, Observer,
+};
 use crate::error::OptimError;
 use crate::problem::{costs, Problem};
 
@@ -303,7 +305,6 @@ pub fn run(
     let objectives = problem.objectives();
     let senses: Vec<Sense> = objectives.iter().map(|o| o.1).collect();
     let bounds = problem.bounds().to_vec();
-    let d = bounds.len();
     let np = options.population;
 
     let resumed = match checkpointing {
@@ -314,10 +315,7 @@ pub fn run(
                 ..s.options
             } == *options;
             if s.fingerprint != c.fingerprint || !same {
-                return Err(OptimError::Checkpoint {
-                    path: c.path.display().to_string(),
-                    message: "was written by a run with other options or another problem; remove it or drop --resume".into(),
-                });
+                return Err(checkpoint::mismatch(c.path));
             }
             Some(s)
         }
@@ -327,14 +325,7 @@ pub fn run(
         Some(s) => s,
         None => {
             let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-            let xs: Vec<Vec<f64>> = (0..np)
-                .map(|_| {
-                    bounds
-                        .iter()
-                        .map(|&(lo, hi)| lo + (hi - lo) * rng.random::<f64>())
-                        .collect()
-                })
-                .collect();
+            let xs = initial_population(&mut rng, &bounds, np);
             let values = problem.evaluate(&xs)?;
             let mut archive = Vec::new();
             for (x, v) in xs.iter().zip(&values) {
@@ -365,33 +356,16 @@ pub fn run(
         let mut trials = Vec::with_capacity(n);
         for i in 0..n {
             let p = &state.population;
-            let mut r = [0usize; 3];
-            for k in 0..3 {
-                loop {
-                    let c = rng.random_range(0..n);
-                    if c != i && !r[..k].contains(&c) {
-                        r[k] = c;
-                        break;
-                    }
-                }
-            }
-            let jrand = rng.random_range(0..d);
-            let mut u = p[i].0.clone();
-            for j in 0..d {
-                if j == jrand || rng.random::<f64>() < options.cr {
-                    let (lo, hi) = bounds[j];
-                    let mut v = p[r[0]].0[j] + options.f * (p[r[1]].0[j] - p[r[2]].0[j]);
-                    if v < lo || v > hi {
-                        let m = if v < lo { 2.0 * lo - v } else { 2.0 * hi - v };
-                        v = if (lo..=hi).contains(&m) {
-                            m
-                        } else {
-                            lo + (hi - lo) * rng.random::<f64>()
-                        };
-                    }
-                    u[j] = v;
-                }
-            }
+            let r = distinct(&mut rng, n, i, 3);
+            let u = binomial_trial(
+                &mut rng,
+                &p[i].0,
+                [&p[r[0]].0, &p[r[1]].0, &p[r[2]].0],
+                options.f,
+                options.cr,
+                &bounds,
+                BoundHandling::Reflect,
+            );
             trials.push(u);
         }
         let values = problem.evaluate(&trials)?;
