@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 
@@ -289,7 +289,7 @@ pub fn optimum(
     objective_name: &str,
     objective: Arc<dyn Objective>,
     perturbations: Vec<[f64; 2]>,
-    checkpoint: Option<(&Path, bool, String)>,
+    checkpoint: Option<Checkpointing<'_>>,
     label: &str,
 ) -> Result<OptimumReport, Failure> {
     let (lo, hi) = bounds;
@@ -308,12 +308,7 @@ pub fn optimum(
     let n_samples = perturbations.len();
     let problem = DesignProblem::new(space, &evaluator, vec![objective], perturbations)?;
     let bar = progress(options.generations, label);
-    let ck = checkpoint.as_ref().map(|(p, resume, f)| Checkpointing {
-        path: p,
-        resume: *resume,
-        fingerprint: f,
-    });
-    let r = de::run(&problem, options, ck, &mut |done, _, _| {
+    let r = de::run(&problem, options, checkpoint, &mut |done, _, _| {
         bar.set_position(done as u64);
         true
     })?;
@@ -402,10 +397,11 @@ pub fn run_optimise(args: &OptimiseArgs) -> Result<ExitCode, Failure> {
         args.sampler,
         args.amplitude
     );
-    let ck = args
-        .checkpoint
-        .as_deref()
-        .map(|p| (p, args.resume, fingerprint));
+    let ck = args.checkpoint.as_deref().map(|path| Checkpointing {
+        path,
+        resume: args.resume,
+        fingerprint: &fingerprint,
+    });
     let report = optimum(
         &model,
         &design,
@@ -609,7 +605,7 @@ pub fn front(
     sampler: &str,
     robust: &RobustOptions,
     reference: [f64; 2],
-    checkpoint: Option<(&Path, bool, String)>,
+    checkpoint: Option<Checkpointing<'_>>,
     label: &str,
 ) -> Result<FrontReport, Failure> {
     let perturbations = perturbations(reg, sampler, robust)?;
@@ -624,12 +620,7 @@ pub fn front(
         perturbations,
     )?;
     let bar = progress(options.generations, label);
-    let ck = checkpoint.as_ref().map(|(p, resume, f)| Checkpointing {
-        path: p,
-        resume: *resume,
-        fingerprint: f,
-    });
-    let r = pareto::run(&problem, options, ck, &mut |done, _, _| {
+    let r = pareto::run(&problem, options, checkpoint, &mut |done, _, _| {
         bar.set_position(done as u64);
         true
     })?;
@@ -706,10 +697,11 @@ pub fn run_pareto(args: &ParetoArgs) -> Result<ExitCode, Failure> {
         "pareto {:?} {:?} samples={} sampler={} amplitude={}",
         design.layup, settings, robust.samples, args.sampling.sampler, robust.amplitude
     );
-    let ck = args
-        .checkpoint
-        .as_deref()
-        .map(|p| (p, args.resume, fingerprint));
+    let ck = args.checkpoint.as_deref().map(|path| Checkpointing {
+        path,
+        resume: args.resume,
+        fingerprint: &fingerprint,
+    });
     let r = front(
         &model,
         &reg,
