@@ -132,7 +132,7 @@ pub struct Eigenpair {
 impl Eigenpair {
     /// The margin m = Re lambda + zeta |lambda| and its speed derivative.
     fn margin(&self, zeta: f64) -> (f64, f64) {
-        let r = self.lambda.norm();
+        let r = mag(self.lambda);
         let dr = if r > 0.0 {
             (self.lambda.conj() * self.dlambda).re / r
         } else {
@@ -143,7 +143,7 @@ impl Eigenpair {
 
     /// Damping ratio zeta = -Re lambda / |lambda|.
     pub fn damping_ratio(&self) -> f64 {
-        -self.lambda.re / self.lambda.norm()
+        -self.lambda.re / mag(self.lambda)
     }
 
     /// Frequency Im lambda / 2 pi (Hz).
@@ -345,9 +345,9 @@ impl<'a> Qep<'a> {
         let mut osc = Vec::with_capacity(k);
         let mut real = Vec::new();
         for &l in &ws.eigs[..n2] {
-            if l.im > 1e-7 * l.norm() {
+            if l.im > 1e-7 * mag(l) {
                 osc.push(l);
-            } else if l.im == 0.0 || l.im.abs() <= 1e-7 * l.norm() {
+            } else if l.im == 0.0 || l.im.abs() <= 1e-7 * mag(l) {
                 real.push(C64::new(l.re, 0.0));
             }
         }
@@ -562,12 +562,27 @@ fn resized(v: &[C64], k: usize) -> Vec<C64> {
     out
 }
 
+/// The principal square root, algebraically (`Complex::sqrt` goes through the polar form: a
+/// hypot, an atan2 and a sincos).
+fn csqrt(z: C64) -> C64 {
+    let r = z.norm();
+    if r == 0.0 {
+        return ZERO;
+    }
+    let t = (0.5 * (r + z.re.abs())).sqrt();
+    if z.re >= 0.0 {
+        C64::new(t, 0.5 * z.im / t)
+    } else {
+        C64::new(0.5 * z.im.abs() / t, t.copysign(z.im))
+    }
+}
+
 /// The root of a2 z^2 + a1 z + a0 nearest to `sigma`.
 fn nearest_root(a2: C64, a1: C64, a0: C64, sigma: C64) -> C64 {
     if a2.norm() <= 1e-300 {
         return -a0 / a1;
     }
-    let disc = (a1 * a1 - 4.0 * a2 * a0).sqrt();
+    let disc = csqrt(a1 * a1 - 4.0 * a2 * a0);
     // Stable pair of roots.
     let q = if (a1.conj() * disc).re >= 0.0 {
         -0.5 * (a1 + disc)
@@ -576,7 +591,7 @@ fn nearest_root(a2: C64, a1: C64, a0: C64, sigma: C64) -> C64 {
     };
     let r1 = q / a2;
     let r2 = if q.norm() > 0.0 { a0 / q } else { r1 };
-    if (r1 - sigma).norm() <= (r2 - sigma).norm() {
+    if mag(r1 - sigma) <= mag(r2 - sigma) {
         r1
     } else {
         r2
@@ -737,7 +752,7 @@ pub(crate) fn divergence_from_eigenvalues(mu: &[C64], rho: f64, v_max: f64) -> O
 const NEAR_REAL_DAMPING: f64 = 0.9;
 
 fn near_real(lambda: C64) -> bool {
-    -lambda.re > NEAR_REAL_DAMPING * lambda.norm()
+    -lambda.re > NEAR_REAL_DAMPING * mag(lambda)
 }
 
 /// The lowest flutter point below the ceiling, and the number of scan speeds.
@@ -772,6 +787,8 @@ fn flutter(
     let mut best: Option<FlutterPoint> = None;
     // Real roots of the scanning model at the last accepted speed (none at rest).
     let mut real_roots: Vec<Eigenpair> = Vec::new();
+    // The branch that failed the trapezoid test of the last rejected step, if any.
+    let mut last_failure: Option<usize> = None;
     while v < opts.v_max && best.is_none() {
         let vb = (v + h).min(opts.v_max);
         let step = vb - v;
@@ -784,18 +801,26 @@ fn flutter(
         // identities. Global path: all eigenvalues of the scanning state matrix, matched to the
         // branches; needed whenever real roots appear or vanish or the cheap path cannot vouch
         // for itself.
+        let limit = StepLimit {
+            enforced: can_refine,
+            tolerance: opts.step_tolerance,
+            zeta,
+            hump_margin: opts.hump_margin,
+            first: last_failure,
+        };
         let tracking = (2 * alive.len() + real_roots.len() == 2 * k)
-            .then(|| track(&scan, &branches, &alive, &real_roots, vb, step, ws));
+            .then(|| track(&scan, &branches, &alive, &real_roots, vb, step, &limit, ws));
         // Shorten without the dense solve a step that tracking shows too long: the dense path
         // judges the step by the same predictions (it would find the same roots, and more, near
         // them) and by the same trapezoid tolerance on the branches that did converge.
         if let (true, Some(t)) = (can_refine, &tracking) {
             let ratio = match t.verdict {
                 Verdict::Ambiguous => t.worst / AMBIGUOUS,
-                Verdict::Unverified => {
-                    trapezoid_error(&branches, &t.states, step, zeta, opts.hump_margin)
-                        / opts.step_tolerance
+                Verdict::TooLong => {
+                    last_failure = t.failed;
+                    t.worst
                 }
+                Verdict::Unverified => trapezoid_test(&branches, &t.states, step, &limit).ratio,
                 Verdict::Verified => 0.0,
             };
             if ratio > 1.0 {
@@ -814,6 +839,7 @@ fn flutter(
                 reals,
                 verdict: Verdict::Verified,
                 worst,
+                ..
             }) => {
                 new_real = reals;
                 worst_match = worst;
@@ -884,9 +910,10 @@ fn flutter(
                 states
             }
         };
-        let max_err = trapezoid_error(&branches, &new_states, step, zeta, opts.hump_margin);
-        if can_refine && (failed || max_err > opts.step_tolerance) {
-            h = step * shrink(max_err / opts.step_tolerance);
+        let test = trapezoid_test(&branches, &new_states, step, &limit);
+        if can_refine && (failed || test.ratio > 1.0) {
+            last_failure = test.branch;
+            h = step * shrink(test.ratio);
             continue;
         }
         // Accept the step [v, vb] and collect the candidates on it.
@@ -897,8 +924,8 @@ fn flutter(
             let prev = branches[b].last();
             let (ma, da) = prev.margin(zeta);
             let (mb, db) = state.margin(zeta);
-            let scale = prev.lambda.norm().max(state.lambda.norm());
-            let margin = (opts.hump_margin + 4.0 * max_err) * scale;
+            let scale = mag(prev.lambda).max(mag(state.lambda));
+            let margin = (opts.hump_margin + 4.0 * test.residual) * scale;
             // At rest every branch sits on the boundary (m = 0 for zeta = 0) and leaves it.
             let below = ma < 0.0 || (prev.speed == 0.0 && ma <= 0.0 && da < 0.0);
             let crossing = below && mb >= 0.0;
@@ -944,7 +971,7 @@ fn flutter(
         v = vb;
         // Both the trapezoid residual and the prediction error that the matching measures are
         // third order in the step: aim the next step at a fraction of either limit.
-        let ratio = (max_err / opts.step_tolerance).max(worst_match / AMBIGUOUS);
+        let ratio = test.ratio.max(worst_match / AMBIGUOUS);
         h = (step * grow(ratio)).clamp(opts.min_step, opts.max_step);
     }
     Ok((best, speeds))
@@ -973,39 +1000,68 @@ fn shrink(ratio: f64) -> f64 {
     }
 }
 
-/// Worst relative trapezoid residual |lambda_b - lambda_a - h (lambda'_a + lambda'_b) / 2| /
-/// |lambda_a| over the branches that matter: those whose interpolated margin comes near the
-/// boundary. Far below it, interpolation errors cannot hide a crossing and only the matching
-/// counts.
-fn trapezoid_error(
+/// The trapezoid test of a step over its branches.
+struct TrapezoidTest {
+    /// The worst [`branch_trapezoid_ratio`]: the step is too long when it exceeds 1.
+    ratio: f64,
+    /// The branch that has it.
+    branch: Option<usize>,
+    /// The largest residual of a branch that matters (near the boundary).
+    residual: f64,
+}
+
+fn trapezoid_test(
     branches: &[Branch],
     states: &[(usize, Eigenpair)],
     step: f64,
-    zeta: f64,
-    hump_margin: f64,
-) -> f64 {
-    let mut max_err: f64 = 0.0;
+    limit: &StepLimit,
+) -> TrapezoidTest {
+    let mut test = TrapezoidTest {
+        ratio: 0.0,
+        branch: None,
+        residual: 0.0,
+    };
     for (b, state) in states {
-        let prev = branches[*b].last();
-        if near_real(prev.lambda) {
-            continue;
+        let (ratio, residual) = branch_trapezoid_ratio(branches[*b].last(), state, step, limit);
+        if ratio > test.ratio {
+            test.ratio = ratio;
+            test.branch = Some(*b);
         }
-        let scale = prev.lambda.norm();
-        let res =
-            (state.lambda - prev.lambda - 0.5 * step * (prev.dlambda + state.dlambda)) / scale;
-        let (ma, da) = prev.margin(zeta);
-        let (mb, db) = state.margin(zeta);
-        let top = hermite_maxima(ma, da, mb, db, step)
-            .iter()
-            .map(|p| p.1)
-            .fold(ma.max(mb), f64::max);
-        let distance = -top / scale - hump_margin;
-        let err = res.re.abs().max(0.02 * res.im.abs());
-        if err > 0.25 * distance {
-            max_err = max_err.max(err);
-        }
+        test.residual = test.residual.max(residual);
     }
-    max_err
+    test
+}
+
+/// The relative trapezoid residual |lambda_b - lambda_a - h (lambda'_a + lambda'_b) / 2| /
+/// |lambda_a| of one branch's step from `prev` to `state`, over what it may be: the tolerance,
+/// or a quarter of the branch's distance from the boundary if that is more (far below it,
+/// interpolation errors cannot hide a crossing and only the matching counts). Returns that ratio
+/// and the residual if the branch matters (comes within four residuals of the boundary), else 0.
+/// Both are 0 for a branch next to the real axis.
+fn branch_trapezoid_ratio(
+    prev: &Eigenpair,
+    state: &Eigenpair,
+    step: f64,
+    limit: &StepLimit,
+) -> (f64, f64) {
+    if near_real(prev.lambda) {
+        return (0.0, 0.0);
+    }
+    let scale = mag(prev.lambda);
+    let res = (state.lambda - prev.lambda - 0.5 * step * (prev.dlambda + state.dlambda)) / scale;
+    let (ma, da) = prev.margin(limit.zeta);
+    let (mb, db) = state.margin(limit.zeta);
+    let top = hermite_maxima(ma, da, mb, db, step)
+        .iter()
+        .map(|p| p.1)
+        .fold(ma.max(mb), f64::max);
+    let distance = -top / scale - limit.hump_margin;
+    let err = res.re.abs().max(0.02 * res.im.abs());
+    let matters = err > 0.25 * distance;
+    (
+        err / limit.tolerance.max(0.25 * distance),
+        if matters { err } else { 0.0 },
+    )
 }
 
 /// What [`track`] makes of a step.
@@ -1018,6 +1074,21 @@ enum Verdict {
     /// Tracking cannot vouch for the step: a branch left the oscillatory roots, an iteration
     /// failed, a branch converged to another's root or the trace identities do not close.
     Unverified,
+    /// A branch's trapezoid residual exceeds the tolerance: the step is too long, whatever
+    /// the rest of the spectrum does (tracking stops at that branch).
+    TooLong,
+}
+
+/// The trapezoid test that [`track`] applies to each branch as it goes, so that a step that
+/// will be rejected is rejected after the branch that fails it rather than after all of them.
+struct StepLimit {
+    /// Whether a step may still be rejected (it is longer than the smallest step).
+    enforced: bool,
+    tolerance: f64,
+    zeta: f64,
+    hump_margin: f64,
+    /// The branch to follow first: the one that failed the last rejected step.
+    first: Option<usize>,
 }
 
 /// The outcome of [`track`].
@@ -1027,8 +1098,11 @@ struct Tracking {
     /// The real roots followed (complete only when verified).
     reals: Vec<Eigenpair>,
     verdict: Verdict,
-    /// [`Matching::worst`] of the roots found (infinite when they were not matched).
+    /// [`Matching::worst`] of the roots found (infinite when they were not matched); for
+    /// [`Verdict::TooLong`], the failing [`branch_trapezoid_ratio`].
     worst: f64,
+    /// For [`Verdict::TooLong`], the branch that failed.
+    failed: Option<usize>,
 }
 
 /// Follows every live branch and every real root of the scanning model to `vb` by
@@ -1043,33 +1117,53 @@ fn track(
     real_roots: &[Eigenpair],
     vb: f64,
     step: f64,
+    limit: &StepLimit,
     ws: &mut Workspace,
 ) -> Tracking {
     let mut states = Vec::with_capacity(alive.len());
     let mut complete = true;
-    for &b in alive {
+    let first = limit.first.filter(|b| alive.contains(b));
+    let order = first
+        .into_iter()
+        .chain(alive.iter().copied().filter(|&b| Some(b) != first));
+    for b in order {
         let prev = branches[b].last();
         let (mut x, mut y) = (prev.x.clone(), prev.y.clone());
         let sigma = branches[b].predict(step);
         match scan.refine(vb, sigma, &mut x, &mut y, ws) {
-            Ok((lambda, dlambda)) if lambda.im > 1e-7 * lambda.norm() => states.push((
-                b,
-                Eigenpair {
+            Ok((lambda, dlambda)) if lambda.im > 1e-7 * mag(lambda) => {
+                let state = Eigenpair {
                     speed: vb,
                     lambda,
                     dlambda,
                     x,
                     y,
-                },
-            )),
+                };
+                if limit.enforced {
+                    let (ratio, _) = branch_trapezoid_ratio(prev, &state, step, limit);
+                    if ratio > 1.0 {
+                        return Tracking {
+                            states,
+                            reals: Vec::new(),
+                            verdict: Verdict::TooLong,
+                            worst: ratio,
+                            failed: Some(b),
+                        };
+                    }
+                }
+                states.push((b, state));
+            }
             _ => complete = false,
         }
     }
+    // In the order of `alive`, whichever branch went first.
+    states.sort_by_key(|(b, _)| *b);
     let unverified = |states| Tracking {
         states,
         reals: Vec::new(),
         verdict: Verdict::Unverified,
         worst: f64::INFINITY,
+        failed: None,
     };
     if !complete {
         return unverified(states);
@@ -1079,7 +1173,7 @@ fn track(
         let (mut x, mut y) = (r.x.clone(), r.y.clone());
         let sigma = C64::new((r.lambda + step * r.dlambda).re, 0.0);
         match scan.refine(vb, sigma, &mut x, &mut y, ws) {
-            Ok((lambda, dlambda)) if lambda.im.abs() <= 1e-9 * lambda.norm() => {
+            Ok((lambda, dlambda)) if lambda.im.abs() <= 1e-9 * mag(lambda) => {
                 reals.push(Eigenpair {
                     speed: vb,
                     lambda,
@@ -1099,6 +1193,7 @@ fn track(
             reals: Vec::new(),
             verdict: Verdict::Ambiguous,
             worst: matching.worst,
+            failed: None,
         };
     }
     if matching.pairs.iter().any(|&(b, j)| alive[j] != b) {
@@ -1109,7 +1204,7 @@ fn track(
     for l in &found {
         s1 += 2.0 * l.re;
         s2 += 2.0 * (l * l).re;
-        a1 += 2.0 * l.norm();
+        a1 += 2.0 * mag(*l);
         a2 += 2.0 * l.norm_sqr();
     }
     for r in &reals {
@@ -1138,6 +1233,7 @@ fn track(
         reals,
         verdict: Verdict::Verified,
         worst: matching.worst,
+        failed: None,
     }
 }
 
@@ -1565,6 +1661,28 @@ mod tests {
         let (a2, a1, a0) = (C64::new(1.0, 0.0), C64::new(-3.0, 0.0), C64::new(2.0, 0.0));
         assert!((nearest_root(a2, a1, a0, C64::new(1.9, 0.1)) - 2.0).norm() < 1e-14);
         assert!((nearest_root(a2, a1, a0, C64::new(0.9, 0.1)) - 1.0).norm() < 1e-14);
+    }
+
+    #[test]
+    fn algebraic_square_root_is_the_principal_one() {
+        for z in [
+            C64::new(3.0, 4.0),
+            C64::new(-3.0, 4.0),
+            C64::new(-3.0, -4.0),
+            C64::new(3.0, -4.0),
+            C64::new(-2.0, 0.0),
+            C64::new(2.0, 0.0),
+            C64::new(0.0, -1e-5),
+            C64::new(-1e6, 1e-9),
+            ZERO,
+        ] {
+            let (ours, polar) = (csqrt(z), z.sqrt());
+            assert!(
+                (ours - polar).norm() <= 1e-15 * polar.norm(),
+                "{z}: {ours} vs {polar}"
+            );
+            assert!((ours * ours - z).norm() <= 1e-15 * z.norm(), "{z}");
+        }
     }
 }
 
