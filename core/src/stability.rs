@@ -802,6 +802,8 @@ fn flutter(
         // branches; needed whenever real roots appear or vanish or the cheap path cannot vouch
         // for itself.
         let limit = StepLimit {
+            speed: vb,
+            step,
             enforced: can_refine,
             tolerance: opts.step_tolerance,
             zeta,
@@ -809,7 +811,7 @@ fn flutter(
             first: last_failure,
         };
         let tracking = (2 * alive.len() + real_roots.len() == 2 * k)
-            .then(|| track(&scan, &branches, &alive, &real_roots, vb, step, &limit, ws));
+            .then(|| track(&scan, &branches, &alive, &real_roots, &limit, ws));
         // Shorten without the dense solve a step that tracking shows too long: the dense path
         // judges the step by the same predictions (it would find the same roots, and more, near
         // them) and by the same trapezoid tolerance on the branches that did converge.
@@ -820,7 +822,7 @@ fn flutter(
                     last_failure = t.failed;
                     t.worst
                 }
-                Verdict::Unverified => trapezoid_test(&branches, &t.states, step, &limit).ratio,
+                Verdict::Unverified => trapezoid_test(&branches, &t.states, &limit).ratio,
                 Verdict::Verified => 0.0,
             };
             if ratio > 1.0 {
@@ -910,7 +912,7 @@ fn flutter(
                 states
             }
         };
-        let test = trapezoid_test(&branches, &new_states, step, &limit);
+        let test = trapezoid_test(&branches, &new_states, &limit);
         if can_refine && (failed || test.ratio > 1.0) {
             last_failure = test.branch;
             h = step * shrink(test.ratio);
@@ -1013,7 +1015,6 @@ struct TrapezoidTest {
 fn trapezoid_test(
     branches: &[Branch],
     states: &[(usize, Eigenpair)],
-    step: f64,
     limit: &StepLimit,
 ) -> TrapezoidTest {
     let mut test = TrapezoidTest {
@@ -1022,7 +1023,7 @@ fn trapezoid_test(
         residual: 0.0,
     };
     for (b, state) in states {
-        let (ratio, residual) = branch_trapezoid_ratio(branches[*b].last(), state, step, limit);
+        let (ratio, residual) = branch_trapezoid_ratio(branches[*b].last(), state, limit);
         if ratio > test.ratio {
             test.ratio = ratio;
             test.branch = Some(*b);
@@ -1038,12 +1039,8 @@ fn trapezoid_test(
 /// interpolation errors cannot hide a crossing and only the matching counts). Returns that ratio
 /// and the residual if the branch matters (comes within four residuals of the boundary), else 0.
 /// Both are 0 for a branch next to the real axis.
-fn branch_trapezoid_ratio(
-    prev: &Eigenpair,
-    state: &Eigenpair,
-    step: f64,
-    limit: &StepLimit,
-) -> (f64, f64) {
+fn branch_trapezoid_ratio(prev: &Eigenpair, state: &Eigenpair, limit: &StepLimit) -> (f64, f64) {
+    let step = limit.step;
     if near_real(prev.lambda) {
         return (0.0, 0.0);
     }
@@ -1082,6 +1079,9 @@ enum Verdict {
 /// The trapezoid test that [`track`] applies to each branch as it goes, so that a step that
 /// will be rejected is rejected after the branch that fails it rather than after all of them.
 struct StepLimit {
+    /// The step: from `speed - step` to `speed`.
+    speed: f64,
+    step: f64,
     /// Whether a step may still be rejected (it is longer than the smallest step).
     enforced: bool,
     tolerance: f64,
@@ -1115,11 +1115,10 @@ fn track(
     branches: &[Branch],
     alive: &[usize],
     real_roots: &[Eigenpair],
-    vb: f64,
-    step: f64,
     limit: &StepLimit,
     ws: &mut Workspace,
 ) -> Tracking {
+    let (vb, step) = (limit.speed, limit.step);
     let mut states = Vec::with_capacity(alive.len());
     let mut complete = true;
     let first = limit.first.filter(|b| alive.contains(b));
@@ -1140,7 +1139,7 @@ fn track(
                     y,
                 };
                 if limit.enforced {
-                    let (ratio, _) = branch_trapezoid_ratio(prev, &state, step, limit);
+                    let (ratio, _) = branch_trapezoid_ratio(prev, &state, limit);
                     if ratio > 1.0 {
                         return Tracking {
                             states,
