@@ -1,6 +1,7 @@
 //! Small dense kernels on row-major slices for the hot loops: real Cholesky and complex LU
 //! with partial pivoting. They allocate nothing; callers own the buffers.
 
+use multiversion::multiversion;
 use num_complex::Complex64;
 
 /// In-place Cholesky factor A = L L^T of the n x n row-major SPD matrix `a`; the lower
@@ -67,6 +68,23 @@ pub fn solve_lower_transpose(l: &[f64], n: usize, b: &mut [f64], m: usize) {
     }
 }
 
+/// Zeroes the upper halves of the vector registers (`vzeroupper`) where the CPU has AVX.
+///
+/// faer's kernels run with AVX and can return with the upper halves of the YMM registers
+/// still set. Until they are cleared, every legacy SSE instruction, which is all of this
+/// crate's own code in a portable build, carries a false dependency on them: measured here, the
+/// stiffness assembly ran 4x slower after a faer eigen solve than before it. Call this after
+/// faer in a hot path, and on entry to one.
+#[inline]
+pub fn clear_upper_vector_state() {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: `vzeroupper` needs AVX, which was detected just above. It only zeroes bits
+        // 128 and up of the vector registers, which the compiler treats as clobbered by it.
+        unsafe { std::arch::x86_64::_mm256_zeroupper() }
+    }
+}
+
 /// Euclidean norm of a complex vector.
 pub fn norm(x: &[Complex64]) -> f64 {
     x.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt()
@@ -115,6 +133,7 @@ pub fn real_times_split(
     }
 }
 
+#[multiversion(targets("x86_64+avx2+fma"))]
 fn real_times_split_n(
     at: &[f64],
     k: usize,
@@ -173,57 +192,28 @@ impl SplitLu {
         // The scanning model's order gets a copy with the order known to the compiler (fully
         // unrolled); every other order takes the general loop.
         match self.n {
-            8 => fixed::factor::<8>(self, tiny),
+            8 => factor_8(
+                &mut self.re,
+                &mut self.im,
+                &mut self.piv,
+                &mut self.inv_re,
+                &mut self.inv_im,
+                tiny,
+            ),
             n => self.factor_n(n, tiny),
         }
     }
 
     fn factor_n(&mut self, n: usize, tiny: f64) {
-        let (re, im) = (&mut self.re[..n * n], &mut self.im[..n * n]);
-        for k in 0..n {
-            let mut p = k;
-            let mut best = re[k * n + k] * re[k * n + k] + im[k * n + k] * im[k * n + k];
-            for i in k + 1..n {
-                let v = re[i * n + k] * re[i * n + k] + im[i * n + k] * im[i * n + k];
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            self.piv[k] = p;
-            if p != k {
-                let (top, bottom) = re.split_at_mut(p * n);
-                top[k * n..(k + 1) * n].swap_with_slice(&mut bottom[..n]);
-                let (top, bottom) = im.split_at_mut(p * n);
-                top[k * n..(k + 1) * n].swap_with_slice(&mut bottom[..n]);
-            }
-            if best < tiny * tiny {
-                re[k * n + k] = tiny;
-                im[k * n + k] = 0.0;
-            }
-            let inv = Complex64::new(re[k * n + k], im[k * n + k]).inv();
-            self.inv_re[k] = inv.re;
-            self.inv_im[k] = inv.im;
-            let (rtop, rbot) = re.split_at_mut((k + 1) * n);
-            let (itop, ibot) = im.split_at_mut((k + 1) * n);
-            let (ur, ui) = (
-                &rtop[k * n + k + 1..(k + 1) * n],
-                &itop[k * n + k + 1..(k + 1) * n],
-            );
-            for (rr, ri) in rbot.chunks_exact_mut(n).zip(ibot.chunks_exact_mut(n)) {
-                let f = Complex64::new(rr[k], ri[k]) * inv;
-                rr[k] = f.re;
-                ri[k] = f.im;
-                if f.re == 0.0 && f.im == 0.0 {
-                    continue;
-                }
-                let row = rr[k + 1..].iter_mut().zip(ri[k + 1..].iter_mut());
-                for ((a, b), (&c, &d)) in row.zip(ur.iter().zip(ui)) {
-                    *a -= f.re * c - f.im * d;
-                    *b -= f.re * d + f.im * c;
-                }
-            }
-        }
+        factor_general(
+            &mut self.re[..n * n],
+            &mut self.im[..n * n],
+            n,
+            &mut self.piv[..n],
+            &mut self.inv_re[..n],
+            &mut self.inv_im[..n],
+            tiny,
+        );
     }
 
     /// Solves A x = b in place with the factors, for b in split form (the first n entries of
@@ -236,37 +226,7 @@ impl SplitLu {
     }
 
     fn solve_split_n(&self, n: usize, br: &mut [f64], bi: &mut [f64]) {
-        let (br, bi) = (&mut br[..n], &mut bi[..n]);
-        for k in 0..n {
-            br.swap(k, self.piv[k]);
-            bi.swap(k, self.piv[k]);
-        }
-        // L (unit lower) forward, row by row.
-        for i in 1..n {
-            let (lr, li) = (&self.re[i * n..i * n + i], &self.im[i * n..i * n + i]);
-            let (mut sr, mut si) = (br[i], bi[i]);
-            for ((&a, &b), (&xr, &xi)) in lr.iter().zip(li).zip(br[..i].iter().zip(&bi[..i])) {
-                sr -= a * xr - b * xi;
-                si -= a * xi + b * xr;
-            }
-            br[i] = sr;
-            bi[i] = si;
-        }
-        // U backward.
-        for i in (0..n).rev() {
-            let row = i * n + i + 1..(i + 1) * n;
-            let (ur, ui) = (&self.re[row.clone()], &self.im[row]);
-            let (mut sr, mut si) = (br[i], bi[i]);
-            for ((&a, &b), (&xr, &xi)) in
-                ur.iter().zip(ui).zip(br[i + 1..].iter().zip(&bi[i + 1..]))
-            {
-                sr -= a * xr - b * xi;
-                si -= a * xi + b * xr;
-            }
-            let (pr, pi) = (self.inv_re[i], self.inv_im[i]);
-            br[i] = sr * pr - si * pi;
-            bi[i] = sr * pi + si * pr;
-        }
+        solve_general(self, n, br, bi);
     }
 
     /// Solves A^H y = b in place with the factors, for b in split form (the first n entries of
@@ -274,40 +234,7 @@ impl SplitLu {
     pub fn solve_adjoint_split(&self, br: &mut [f64], bi: &mut [f64]) {
         match self.n {
             8 => fixed::solve_adjoint::<8>(self, br, bi),
-            n => self.solve_adjoint_split_n(n, br, bi),
-        }
-    }
-
-    fn solve_adjoint_split_n(&self, n: usize, br: &mut [f64], bi: &mut [f64]) {
-        let (br, bi) = (&mut br[..n], &mut bi[..n]);
-        // U^H z = b: z_i = b_i / conj(u_ii), then b_j -= conj(u_ij) z_i for j > i.
-        for i in 0..n {
-            let (sr, si) = (br[i], bi[i]);
-            let (pr, pi) = (self.inv_re[i], -self.inv_im[i]);
-            let (zr, zi) = (sr * pr - si * pi, sr * pi + si * pr);
-            br[i] = zr;
-            bi[i] = zi;
-            let row = i * n + i + 1..(i + 1) * n;
-            let (ur, ui) = (&self.re[row.clone()], &self.im[row]);
-            let rest = br[i + 1..].iter_mut().zip(bi[i + 1..].iter_mut());
-            for ((r, im), (&a, &b)) in rest.zip(ur.iter().zip(ui)) {
-                *r -= a * zr + b * zi;
-                *im -= a * zi - b * zr;
-            }
-        }
-        // L^H w = z (unit diagonal): z_j -= conj(l_ij) w_i for j < i.
-        for i in (1..n).rev() {
-            let (wr, wi) = (br[i], bi[i]);
-            let (lr, li) = (&self.re[i * n..i * n + i], &self.im[i * n..i * n + i]);
-            let rest = br[..i].iter_mut().zip(bi[..i].iter_mut());
-            for ((r, im), (&a, &b)) in rest.zip(lr.iter().zip(li)) {
-                *r -= a * wr + b * wi;
-                *im -= a * wi - b * wr;
-            }
-        }
-        for k in (0..n).rev() {
-            br.swap(k, self.piv[k]);
-            bi.swap(k, self.piv[k]);
+            n => solve_adjoint_general(self, n, br, bi),
         }
     }
 
@@ -359,15 +286,212 @@ impl SplitLu {
     }
 }
 
-/// The kernels of [`SplitLu`] and [`real_times_split`] for an order N known to the compiler
+/// [`SplitLu::solve_split`] at any order, compiled also for AVX2 (as [`factor_general`]).
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn solve_general(lu: &SplitLu, n: usize, br: &mut [f64], bi: &mut [f64]) {
+    let (br, bi) = (&mut br[..n], &mut bi[..n]);
+    for k in 0..n {
+        br.swap(k, lu.piv[k]);
+        bi.swap(k, lu.piv[k]);
+    }
+    // L (unit lower) forward, row by row.
+    for i in 1..n {
+        let (lr, li) = (&lu.re[i * n..i * n + i], &lu.im[i * n..i * n + i]);
+        let (mut sr, mut si) = (br[i], bi[i]);
+        for ((&a, &b), (&xr, &xi)) in lr.iter().zip(li).zip(br[..i].iter().zip(&bi[..i])) {
+            sr -= a * xr - b * xi;
+            si -= a * xi + b * xr;
+        }
+        br[i] = sr;
+        bi[i] = si;
+    }
+    // U backward.
+    for i in (0..n).rev() {
+        let row = i * n + i + 1..(i + 1) * n;
+        let (ur, ui) = (&lu.re[row.clone()], &lu.im[row]);
+        let (mut sr, mut si) = (br[i], bi[i]);
+        for ((&a, &b), (&xr, &xi)) in ur.iter().zip(ui).zip(br[i + 1..].iter().zip(&bi[i + 1..])) {
+            sr -= a * xr - b * xi;
+            si -= a * xi + b * xr;
+        }
+        let (pr, pi) = (lu.inv_re[i], lu.inv_im[i]);
+        br[i] = sr * pr - si * pi;
+        bi[i] = sr * pi + si * pr;
+    }
+}
+
+/// [`SplitLu::solve_adjoint_split`] at any order, compiled also for AVX2.
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn solve_adjoint_general(lu: &SplitLu, n: usize, br: &mut [f64], bi: &mut [f64]) {
+    let (br, bi) = (&mut br[..n], &mut bi[..n]);
+    // U^H z = b: z_i = b_i / conj(u_ii), then b_j -= conj(u_ij) z_i for j > i.
+    for i in 0..n {
+        let (sr, si) = (br[i], bi[i]);
+        let (pr, pi) = (lu.inv_re[i], -lu.inv_im[i]);
+        let (zr, zi) = (sr * pr - si * pi, sr * pi + si * pr);
+        br[i] = zr;
+        bi[i] = zi;
+        let row = i * n + i + 1..(i + 1) * n;
+        let (ur, ui) = (&lu.re[row.clone()], &lu.im[row]);
+        let rest = br[i + 1..].iter_mut().zip(bi[i + 1..].iter_mut());
+        for ((r, im), (&a, &b)) in rest.zip(ur.iter().zip(ui)) {
+            *r -= a * zr + b * zi;
+            *im -= a * zi - b * zr;
+        }
+    }
+    // L^H w = z (unit diagonal): z_j -= conj(l_ij) w_i for j < i.
+    for i in (1..n).rev() {
+        let (wr, wi) = (br[i], bi[i]);
+        let (lr, li) = (&lu.re[i * n..i * n + i], &lu.im[i * n..i * n + i]);
+        let rest = br[..i].iter_mut().zip(bi[..i].iter_mut());
+        for ((r, im), (&a, &b)) in rest.zip(lr.iter().zip(li)) {
+            *r -= a * wr + b * wi;
+            *im -= a * wi - b * wr;
+        }
+    }
+    for k in (0..n).rev() {
+        br.swap(k, lu.piv[k]);
+        bi.swap(k, lu.piv[k]);
+    }
+}
+
+/// LU with partial pivoting of the n x n split matrix (`re`, `im`), in place: the kernel of
+/// [`SplitLu::factor`]. Compiled also for AVX2 and chosen at run time; the arithmetic is the
+/// same element by element in both (no fused multiply-adds, no reordering), so both give
+/// identical factors.
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn factor_general(
+    re: &mut [f64],
+    im: &mut [f64],
+    n: usize,
+    piv: &mut [usize],
+    inv_re: &mut [f64],
+    inv_im: &mut [f64],
+    tiny: f64,
+) {
+    factor_kernel(re, im, n, piv, inv_re, inv_im, tiny);
+}
+
+/// [`factor_general`] at order 8 (the scanning model's), with the order known to the compiler.
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn factor_8(
+    re: &mut [f64],
+    im: &mut [f64],
+    piv: &mut [usize],
+    inv_re: &mut [f64],
+    inv_im: &mut [f64],
+    tiny: f64,
+) {
+    factor_kernel(re, im, 8, piv, inv_re, inv_im, tiny);
+}
+
+/// Lanes of the row updates: rows of an order that is a multiple of this are updated in whole
+/// groups (see [`factor_kernel`]).
+const LANES: usize = 4;
+
+#[inline(always)]
+fn factor_kernel(
+    re: &mut [f64],
+    im: &mut [f64],
+    n: usize,
+    piv: &mut [usize],
+    inv_re: &mut [f64],
+    inv_im: &mut [f64],
+    tiny: f64,
+) {
+    let (re, im) = (&mut re[..n * n], &mut im[..n * n]);
+    // The pivot row from the group that holds column k + 1 on, zero up to column k: the update
+    // of a row below then runs over whole groups of LANES columns and leaves its multipliers
+    // (columns up to k) as they are, x - (f 0 - g 0) being x.
+    let grouped = n.is_multiple_of(LANES);
+    let (mut ur, mut ui) = ([0.0; 64], [0.0; 64]);
+    let grouped = grouped && n <= 64;
+    for k in 0..n {
+        let mut p = k;
+        let mut best = re[k * n + k] * re[k * n + k] + im[k * n + k] * im[k * n + k];
+        for i in k + 1..n {
+            let v = re[i * n + k] * re[i * n + k] + im[i * n + k] * im[i * n + k];
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        piv[k] = p;
+        if p != k {
+            let (top, bottom) = re.split_at_mut(p * n);
+            top[k * n..(k + 1) * n].swap_with_slice(&mut bottom[..n]);
+            let (top, bottom) = im.split_at_mut(p * n);
+            top[k * n..(k + 1) * n].swap_with_slice(&mut bottom[..n]);
+        }
+        if best < tiny * tiny {
+            re[k * n + k] = tiny;
+            im[k * n + k] = 0.0;
+        }
+        let inv = Complex64::new(re[k * n + k], im[k * n + k]).inv();
+        inv_re[k] = inv.re;
+        inv_im[k] = inv.im;
+        let (rtop, rbot) = re.split_at_mut((k + 1) * n);
+        let (itop, ibot) = im.split_at_mut((k + 1) * n);
+        if grouped {
+            let j0 = (k + 1) / LANES * LANES;
+            for j in j0..n {
+                let keep = j > k;
+                ur[j] = if keep { rtop[k * n + j] } else { 0.0 };
+                ui[j] = if keep { itop[k * n + j] } else { 0.0 };
+            }
+            let (urc, _) = ur[j0..n].as_chunks::<LANES>();
+            let (uic, _) = ui[j0..n].as_chunks::<LANES>();
+            let groups = urc.len();
+            for (rrow, irow) in rbot.chunks_exact_mut(n).zip(ibot.chunks_exact_mut(n)) {
+                let f = Complex64::new(rrow[k], irow[k]) * inv;
+                if f.re != 0.0 || f.im != 0.0 {
+                    let (rrc, _) = rrow[j0..].as_chunks_mut::<LANES>();
+                    let (ric, _) = irow[j0..].as_chunks_mut::<LANES>();
+                    let (rrc, ric) = (&mut rrc[..groups], &mut ric[..groups]);
+                    for g in 0..groups {
+                        let (rr, ri, cr, ci) = (&mut rrc[g], &mut ric[g], &urc[g], &uic[g]);
+                        for l in 0..LANES {
+                            let (c, d) = (cr[l], ci[l]);
+                            rr[l] -= f.re * c - f.im * d;
+                            ri[l] -= f.re * d + f.im * c;
+                        }
+                    }
+                }
+                rrow[k] = f.re;
+                irow[k] = f.im;
+            }
+        } else {
+            let len = n - k - 1;
+            let ur = &rtop[k * n + k + 1..][..len];
+            let ui = &itop[k * n + k + 1..][..len];
+            for (rrow, irow) in rbot.chunks_exact_mut(n).zip(ibot.chunks_exact_mut(n)) {
+                let f = Complex64::new(rrow[k], irow[k]) * inv;
+                rrow[k] = f.re;
+                irow[k] = f.im;
+                if f.re == 0.0 && f.im == 0.0 {
+                    continue;
+                }
+                let rr = &mut rrow[k + 1..][..len];
+                let ri = &mut irow[k + 1..][..len];
+                for j in 0..len {
+                    let (c, d) = (ur[j], ui[j]);
+                    rr[j] -= f.re * c - f.im * d;
+                    ri[j] -= f.re * d + f.im * c;
+                }
+            }
+        }
+    }
+}
+
+/// The solves of [`SplitLu`] and [`real_times_split`] for an order N known to the compiler
 /// (the scanning model's), with loops of constant length that it unrolls: at order 8 the general
-/// loops spend more on their own control than on arithmetic. The factorisation updates whole
-/// rows against a copy of the pivot row that is zero up to the pivot, so that every update has
-/// length N.
+/// loops spend more on their own control than on arithmetic. Compiled also for AVX2 and chosen
+/// at run time, with the same arithmetic.
 mod fixed {
     use super::SplitLu;
-    use num_complex::Complex64;
+    use multiversion::multiversion;
 
+    #[multiversion(targets("x86_64+avx2+fma"))]
     pub(super) fn real_times<const N: usize>(
         at: &[f64],
         xr: &[f64],
@@ -388,58 +512,7 @@ mod fixed {
         yi[..N].copy_from_slice(&acci);
     }
 
-    pub(super) fn factor<const N: usize>(lu: &mut SplitLu, tiny: f64) {
-        let (re, im) = (&mut lu.re[..N * N], &mut lu.im[..N * N]);
-        for k in 0..N {
-            let mut p = k;
-            let mut best = re[k * N + k] * re[k * N + k] + im[k * N + k] * im[k * N + k];
-            for i in k + 1..N {
-                let v = re[i * N + k] * re[i * N + k] + im[i * N + k] * im[i * N + k];
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            lu.piv[k] = p;
-            if p != k {
-                for j in 0..N {
-                    re.swap(k * N + j, p * N + j);
-                    im.swap(k * N + j, p * N + j);
-                }
-            }
-            if best < tiny * tiny {
-                re[k * N + k] = tiny;
-                im[k * N + k] = 0.0;
-            }
-            let inv = Complex64::new(re[k * N + k], im[k * N + k]).inv();
-            lu.inv_re[k] = inv.re;
-            lu.inv_im[k] = inv.im;
-            let (mut ur, mut ui) = ([0.0; N], [0.0; N]);
-            for j in k + 1..N {
-                ur[j] = re[k * N + j];
-                ui[j] = im[k * N + j];
-            }
-            for i in k + 1..N {
-                let f = Complex64::new(re[i * N + k], im[i * N + k]) * inv;
-                if f.re == 0.0 && f.im == 0.0 {
-                    re[i * N + k] = f.re;
-                    im[i * N + k] = f.im;
-                    continue;
-                }
-                let rr: &mut [f64; N] = (&mut re[i * N..(i + 1) * N]).try_into().expect("N");
-                for j in 0..N {
-                    rr[j] -= f.re * ur[j] - f.im * ui[j];
-                }
-                rr[k] = f.re;
-                let ri: &mut [f64; N] = (&mut im[i * N..(i + 1) * N]).try_into().expect("N");
-                for j in 0..N {
-                    ri[j] -= f.re * ui[j] + f.im * ur[j];
-                }
-                ri[k] = f.im;
-            }
-        }
-    }
-
+    #[multiversion(targets("x86_64+avx2+fma"))]
     pub(super) fn solve<const N: usize>(lu: &SplitLu, br: &mut [f64], bi: &mut [f64]) {
         let (re, im) = (&lu.re[..N * N], &lu.im[..N * N]);
         let (br, bi) = (&mut br[..N], &mut bi[..N]);
@@ -470,6 +543,7 @@ mod fixed {
         }
     }
 
+    #[multiversion(targets("x86_64+avx2+fma"))]
     pub(super) fn solve_adjoint<const N: usize>(lu: &SplitLu, br: &mut [f64], bi: &mut [f64]) {
         let (re, im) = (&lu.re[..N * N], &lu.im[..N * N]);
         let (br, bi) = (&mut br[..N], &mut bi[..N]);

@@ -148,6 +148,8 @@ impl PlateModel {
 
     /// Flutter, divergence and natural frequencies of a design.
     pub fn analyse(&self, design: &Design) -> Result<StabilityResult, Error> {
+        // The caller may have left AVX state behind (see the function).
+        linalg::clear_upper_vector_state();
         let e = self.stiffness(design)?;
         let modal = self.modal_of(design, &e)?;
         let opts = self.stability_options();

@@ -146,7 +146,7 @@ pub fn expm(a: &[f64], n: usize) -> Result<Vec<f64>, ResponseError> {
     let a2 = matmul(&a1, &a1, n);
     let a4 = matmul(&a2, &a2, n);
     let a6 = matmul(&a4, &a2, n);
-    let eye = |i: usize| if i % (n + 1) == 0 { 1.0 } else { 0.0 };
+    let eye = |i: usize| if i.is_multiple_of(n + 1) { 1.0 } else { 0.0 };
     let comb = |c6: f64, c4: f64, c2: f64| -> Vec<f64> {
         (0..n * n)
             .map(|i| c6 * a6[i] + c4 * a4[i] + c2 * a2[i])

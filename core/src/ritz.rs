@@ -111,7 +111,11 @@ pub fn stiffness_matrix_with(
     let m = quad.terms();
     let b = &quad.basis;
     let (s, c) = (span, chord);
-    e.fill(0.0);
+    // The three distinct integrals, accumulated row-major so that the inner loops run along
+    // contiguous rows: int D11 f_k'' f_l'', int D16 f_k'' f_l', int D66 f_k' f_l' (weighted).
+    let mut bend = vec![0.0; m * m];
+    let mut couple = vec![0.0; m * m];
+    let mut shear = vec![0.0; m * m];
     for (p, (&xi, &w)) in b.points.iter().zip(&quad.weights).enumerate() {
         let d = bending(xi);
         let (d11, d16, d66) = (d[0], d[3], d[5]);
@@ -120,20 +124,26 @@ pub fn stiffness_matrix_with(
         let w11 = w * d11 / (s * s * s);
         let w16 = w * 2.0 * d16 / (s * s);
         let w66 = w * 4.0 * d66 / (c * s);
-        for k in 0..m {
-            let (a11, a16) = (w11 * f2[k], w16 * f2[k]);
-            let a66 = w66 * f1[k];
+        let rows = bend
+            .chunks_exact_mut(m)
+            .zip(couple.chunks_exact_mut(m))
+            .zip(shear.chunks_exact_mut(m));
+        for (((rb, rc), rs), (&f2k, &f1k)) in rows.zip(f2.iter().zip(f1)) {
+            let (a11, a16, a66) = (w11 * f2k, w16 * f2k, w66 * f1k);
             for l in 0..m {
-                let bend = a11 * f2[l];
-                e[(k, l)] += c * bend;
-                e[(k, m + l)] += a16 * f1[l];
-                e[(m + k, m + l)] += c / 12.0 * bend + a66 * f1[l];
+                rb[l] += a11 * f2[l];
+                rc[l] += a16 * f1[l];
+                rs[l] += a66 * f1[l];
             }
         }
     }
     for k in 0..m {
         for l in 0..m {
-            e[(m + l, k)] = e[(k, m + l)];
+            let kl = k * m + l;
+            e[(k, l)] = c * bend[kl];
+            e[(k, m + l)] = couple[kl];
+            e[(m + l, k)] = couple[kl];
+            e[(m + k, m + l)] = c / 12.0 * bend[kl] + shear[kl];
         }
     }
 }

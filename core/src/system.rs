@@ -256,10 +256,12 @@ impl ModalSystem {
             let t = phi.transpose() * m * &phi;
             row_major(&t)
         };
+        let (b, c) = (project(b), project(c));
+        linalg::clear_upper_vector_state();
         Ok(Self {
             n,
-            b: project(b),
-            c: project(c),
+            b,
+            c,
             omega2,
             phi,
             rho,
