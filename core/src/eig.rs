@@ -342,6 +342,7 @@ fn reflector_small(x: [f64; 3], nr: usize) -> (f64, [f64; 3], f64) {
 /// Householder reduction to upper Hessenberg form (LAPACK `dgehd2`), in place,
 /// row-major. Only the Hessenberg part is meaningful afterwards (entries below
 /// the subdiagonal are set to zero).
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn hessenberg(a: &mut [f64], n: usize, v: &mut [f64], w: &mut [f64]) {
     for k in 0..n.saturating_sub(2) {
         let m = n - k - 1;
@@ -516,6 +517,7 @@ fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (Complex64, Complex6
 
 /// Francis double-shift QR iteration on an upper Hessenberg matrix, eigenvalues
 /// only (LAPACK `dlahqr` with `wantt = wantz = false`). Requires `n >= 1`.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn hqr(h: &mut [f64], n: usize, out: &mut [Complex64]) -> Result<(), NoConvergence> {
     const KEXSH: usize = 10;
     const DAT1: f64 = 0.75;

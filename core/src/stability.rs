@@ -201,11 +201,21 @@ struct Workspace {
     real_count: usize,
 }
 
+/// The first `len` entries of `buf`, grown to that on first use (the dense buffer of a
+/// [`Workspace`]: the scan only needs its own small state matrix, most evaluations nothing
+/// larger, so it is not allocated at full size up front).
+fn grown(buf: &mut Vec<f64>, len: usize) -> &mut [f64] {
+    if buf.len() < len {
+        buf.resize(len, 0.0);
+    }
+    &mut buf[..len]
+}
+
 impl Workspace {
     fn new(n: usize) -> Self {
         Self {
             lu: linalg::SplitLu::new(n),
-            state: vec![0.0; 4 * n * n],
+            state: Vec::new(),
             eig: EigWorkspace::new(2 * n),
             eigs: vec![ZERO; 2 * n],
             x: SplitVec::new(n),
@@ -327,7 +337,7 @@ impl<'a> Qep<'a> {
         let n2 = 2 * k;
         let rho = self.sys.rho;
         let w = self.sys.balancing();
-        let s = &mut ws.state[..n2 * n2];
+        let s = grown(&mut ws.state, n2 * n2);
         s.fill(0.0);
         for i in 0..k {
             s[i * n2 + k + i] = w[i];
@@ -721,7 +731,7 @@ fn divergence(
 ) -> Result<Option<f64>, NumericalError> {
     let n = sys.n;
     let w = sys.balancing();
-    let m = &mut ws.state[..n * n];
+    let m = grown(&mut ws.state, n * n);
     for i in 0..n {
         for j in 0..n {
             m[i * n + j] = -sys.c[i * n + j] / (w[i] * w[j]);
@@ -1250,21 +1260,32 @@ struct Matching {
 /// Greedy nearest-prediction assignment of the eigenvalues `found` at V + h to the live branches.
 fn match_branches(branches: &[Branch], alive: &[usize], found: &[C64], h: f64) -> Matching {
     let preds: Vec<C64> = alive.iter().map(|&b| branches[b].predict(h)).collect();
-    let mut dist: Vec<(f64, usize, usize)> = Vec::with_capacity(preds.len() * found.len());
-    for (i, p) in preds.iter().enumerate() {
-        for (j, f) in found.iter().enumerate() {
-            dist.push((mag(p - f), i, j));
+    let (np, nf) = (preds.len(), found.len());
+    // dist[i * nf + j]: prediction i to root j.
+    let mut dist: Vec<f64> = Vec::with_capacity(np * nf);
+    for p in &preds {
+        for f in found {
+            dist.push(mag(p - f));
         }
     }
-    dist.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut used_p = vec![false; preds.len()];
-    let mut used_f = vec![false; found.len()];
+    let mut used_p = vec![false; np];
+    let mut used_f = vec![false; nf];
     let mut pairs = Vec::new();
     let mut worst: f64 = 0.0;
-    for &(d, i, j) in &dist {
-        if used_p[i] || used_f[j] {
-            continue;
+    // Pairs in increasing distance (ties in index order), each taken if both ends are free.
+    loop {
+        let mut next: Option<(f64, usize, usize)> = None;
+        for i in (0..np).filter(|&i| !used_p[i]) {
+            for j in (0..nf).filter(|&j| !used_f[j]) {
+                let d = dist[i * nf + j];
+                if next.is_none_or(|(best, _, _)| d.total_cmp(&best).is_lt()) {
+                    next = Some((d, i, j));
+                }
+            }
         }
+        let Some((d, i, j)) = next else {
+            break;
+        };
         used_p[i] = true;
         used_f[j] = true;
         pairs.push((alive[i], j));
@@ -1273,17 +1294,13 @@ fn match_branches(branches: &[Branch], alive: &[usize], found: &[C64], h: f64) -
         }
         // The match must be clearly closer than any other candidate for this prediction, and
         // the prediction clearly closer to it than any other prediction.
-        let other_f = found
-            .iter()
-            .enumerate()
-            .filter(|&(jj, _)| jj != j)
-            .map(|(_, f)| mag(preds[i] - f))
+        let other_f = (0..nf)
+            .filter(|&jj| jj != j)
+            .map(|jj| dist[i * nf + jj])
             .fold(f64::INFINITY, f64::min);
-        let other_p = preds
-            .iter()
-            .enumerate()
-            .filter(|&(ii, _)| ii != i)
-            .map(|(_, p)| mag(p - found[j]))
+        let other_p = (0..np)
+            .filter(|&ii| ii != i)
+            .map(|ii| dist[ii * nf + j])
             .fold(f64::INFINITY, f64::min);
         let ratio = d / other_f.min(other_p);
         worst = worst.max(if ratio.is_nan() { f64::INFINITY } else { ratio });
@@ -1511,7 +1528,7 @@ pub fn margin(sys: &ModalSystem, v: f64) -> Result<Margin, NumericalError> {
     let n = sys.n;
     let mut ws = Workspace::new(n);
     let s = sys.state_matrix(v, n);
-    let a = &mut ws.state[..4 * n * n];
+    let a = grown(&mut ws.state, 4 * n * n);
     for i in 0..2 * n {
         for j in 0..2 * n {
             a[i * 2 * n + j] = s[(i, j)];
