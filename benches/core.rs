@@ -95,5 +95,44 @@ fn eigen(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, evaluate, batch, eigen);
+/// The complex LU kernels of the Rayleigh-quotient iterations at the scanning model's order (8)
+/// and the full model's (24): factorisation, and a solve plus an adjoint solve.
+fn kernels(c: &mut Criterion) {
+    use towsteer_core::linalg::SplitLu;
+    let mut seed = 99u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut g = c.benchmark_group("lu");
+    for n in [8, 24] {
+        let (ar, ai): (Vec<f64>, Vec<f64>) = (0..n * n).map(|_| (rnd(), rnd())).unzip();
+        let (br, bi): (Vec<f64>, Vec<f64>) = (0..n).map(|_| (rnd(), rnd())).unzip();
+        let mut lu = SplitLu::new(n);
+        g.bench_with_input(BenchmarkId::new("factor", n), &n, |b, _| {
+            b.iter(|| {
+                let (r, i) = lu.parts_mut(n);
+                r.copy_from_slice(&ar);
+                i.copy_from_slice(&ai);
+                lu.factor(1e-300);
+                black_box(&lu);
+            })
+        });
+        let (mut xr, mut xi) = (br.clone(), bi.clone());
+        g.bench_with_input(BenchmarkId::new("solve_and_adjoint", n), &n, |b, _| {
+            b.iter(|| {
+                xr.copy_from_slice(&br);
+                xi.copy_from_slice(&bi);
+                lu.solve_split(&mut xr, &mut xi);
+                lu.solve_adjoint_split(&mut xr, &mut xi);
+                black_box((&xr, &xi));
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, evaluate, batch, eigen, kernels);
 criterion_main!(benches);

@@ -251,10 +251,24 @@ fn fmpy_validation_reports_no_problem() {
     assert_eq!(r["problems"], Value::Array(vec![]), "{r}");
 }
 
-/// The largest real part of the eigenvalues of S(V) of C1 (faer, physical coordinates).
+/// The largest real part of the eigenvalues of S(V) of C1.
 fn growth_rate(speed: f64) -> f64 {
     let model = PlateModel::new(Settings::default()).unwrap();
-    let s = model.system(&Design::c1()).unwrap().state_matrix(speed);
+    // faer's eigen solver on the balanced modal state matrix, which is similar to S(V) of paper
+    // Eq. 20. S(V) itself, in physical coordinates, has entries spanning about 1e8 and carries
+    // about 1e-4 relative noise in this eigenvalue, which moves with the last bits of E.
+    let modal = model.modal(&Design::c1()).unwrap();
+    let s = modal.state_matrix(speed, modal.n);
+    let balanced = max_real_part(&s);
+    let physical = max_real_part(&model.system(&Design::c1()).unwrap().state_matrix(speed));
+    assert!(
+        (physical - balanced).abs() < 1e-3 * balanced.abs(),
+        "{physical} vs {balanced}"
+    );
+    balanced
+}
+
+fn max_real_part(s: &faer::Mat<f64>) -> f64 {
     s.eigenvalues()
         .unwrap()
         .iter()
@@ -289,11 +303,10 @@ fn fmpy_simulates_decay_growth_and_the_flutter_onset() {
         (slope - sigma).abs() < 0.01 * sigma,
         "envelope slope {slope} 1/s vs Re(lambda) {sigma} 1/s"
     );
+    // The FMU's margin output: the core's own eigen solver on the same balanced form.
     let fmu_sigma = num(&g["max_growth_rate"]);
-    // The FMU's margin uses the balanced modal form; S(V) in physical coordinates has entries
-    // spanning about 1e8, and its eigenvalues agree to about 3e-5 here.
     assert!(
-        (fmu_sigma - sigma).abs() < 1e-4 * sigma,
+        (fmu_sigma - sigma).abs() < 1e-8 * sigma,
         "{fmu_sigma} vs {sigma}"
     );
 
