@@ -262,6 +262,22 @@ fn normalize(x: &mut SplitVec, k: usize) -> f64 {
     nrm
 }
 
+/// When a Rayleigh-quotient iteration may stop.
+#[derive(Debug, Clone, Copy)]
+enum Accept {
+    /// Once a correction is below the model's relative tolerance: the eigenvalue is then exact
+    /// to round-off.
+    Converged,
+    /// Also once a correction is below [`SIDE_CERTAIN`] of the margin m = Re lambda + zeta |lambda|
+    /// (zeta given): the side of the boundary the root is on is then certain, the iteration
+    /// converging much faster than its last correction. For the points of a confirmation march,
+    /// which only bracket the crossing that Newton's method then locates to round-off.
+    SideOf(f64),
+}
+
+/// See [`Accept::SideOf`].
+const SIDE_CERTAIN: f64 = 0.1;
+
 /// The quadratic eigenproblem Q(lambda) = lambda^2 I + lambda rho V Bt + rho V^2 Ct + Omega^2 on
 /// the leading `k` modes of a modal system.
 struct Qep<'a> {
@@ -410,9 +426,22 @@ impl<'a> Qep<'a> {
     fn refine(
         &self,
         v: f64,
+        sigma: C64,
+        x: &mut [C64],
+        y: &mut [C64],
+        ws: &mut Workspace,
+    ) -> Result<(C64, C64), NumericalError> {
+        self.refine_until(v, sigma, x, y, Accept::Converged, ws)
+    }
+
+    /// [`Qep::refine`] with a choice of when to stop.
+    fn refine_until(
+        &self,
+        v: f64,
         mut sigma: C64,
         x: &mut [C64],
         y: &mut [C64],
+        accept: Accept,
         ws: &mut Workspace,
     ) -> Result<(C64, C64), NumericalError> {
         let k = self.k;
@@ -481,6 +510,13 @@ impl<'a> Qep<'a> {
                 converged = true;
                 break;
             }
+            if let Accept::SideOf(zeta) = accept {
+                let margin = sigma.re + zeta * mag(sigma);
+                if mag(mu) * (1.0 + zeta) <= SIDE_CERTAIN * margin.abs() {
+                    converged = true;
+                    break;
+                }
+            }
             linalg::real_times_split(
                 &self.bt,
                 k,
@@ -531,10 +567,21 @@ impl<'a> Qep<'a> {
         guess: &Eigenpair,
         ws: &mut Workspace,
     ) -> Result<Eigenpair, NumericalError> {
+        self.follow_until(v, guess, Accept::Converged, ws)
+    }
+
+    /// [`Qep::follow`] with a choice of when to stop.
+    fn follow_until(
+        &self,
+        v: f64,
+        guess: &Eigenpair,
+        accept: Accept,
+        ws: &mut Workspace,
+    ) -> Result<Eigenpair, NumericalError> {
         let mut x = resized(&guess.x, self.k);
         let mut y = resized(&guess.y, self.k);
         let sigma = guess.lambda + (v - guess.speed) * guess.dlambda;
-        let (lambda, dlambda) = self.refine(v, sigma, &mut x, &mut y, ws)?;
+        let (lambda, dlambda) = self.refine_until(v, sigma, &mut x, &mut y, accept, ws)?;
         Ok(Eigenpair {
             speed: v,
             lambda,
@@ -1334,13 +1381,14 @@ fn confirm(
     };
     // A start below the boundary on the full model: walk back along the scan history.
     let mut ia = ia;
-    let mut prev = full.follow(branch.history[ia].speed, &branch.history[ia], ws)?;
+    let side = Accept::SideOf(zeta);
+    let mut prev = full.follow_until(branch.history[ia].speed, &branch.history[ia], side, ws)?;
     while !below(&prev) {
         if ia == 0 {
             return Ok(None);
         }
         ia -= 1;
-        prev = full.follow(branch.history[ia].speed, &branch.history[ia], ws)?;
+        prev = full.follow_until(branch.history[ia].speed, &branch.history[ia], side, ws)?;
     }
     let h = branch.history[ia + 1].speed - branch.history[ia].speed;
     // March forward: first through the scan's own speeds, then by Newton-limited steps.
@@ -1363,7 +1411,7 @@ fn confirm(
         } else {
             &prev
         };
-        let p = full.follow(v, start, ws)?;
+        let p = full.follow_until(v, start, side, ws)?;
         let (mp, dp) = p.margin(zeta);
         if mp >= 0.0 {
             return crossing(full, prev, p, zeta, ws).map(Some);
