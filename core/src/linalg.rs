@@ -372,7 +372,10 @@ fn factor_general(
     factor_kernel(re, im, n, piv, inv_re, inv_im, tiny);
 }
 
-/// [`factor_general`] at order 8 (the scanning model's), with the order known to the compiler.
+/// [`factor_general`] at order 8 (the scanning model's), on the matrix copied into local rows
+/// of 8 so that the compiler knows every length: each row update is two vector operations per
+/// part against a copy of the pivot row that is zero up to the pivot (x - (f 0 - g 0) is x), the
+/// same arithmetic as [`factor_kernel`].
 #[multiversion(targets("x86_64+avx2+fma"))]
 fn factor_8(
     re: &mut [f64],
@@ -382,7 +385,57 @@ fn factor_8(
     inv_im: &mut [f64],
     tiny: f64,
 ) {
-    factor_kernel(re, im, 8, piv, inv_re, inv_im, tiny);
+    const N: usize = 8;
+    let (mut ar, mut ai) = ([[0.0; N]; N], [[0.0; N]; N]);
+    for (i, (r, m)) in ar.iter_mut().zip(ai.iter_mut()).enumerate() {
+        r.copy_from_slice(&re[i * N..(i + 1) * N]);
+        m.copy_from_slice(&im[i * N..(i + 1) * N]);
+    }
+    let (piv, inv_re, inv_im) = (&mut piv[..N], &mut inv_re[..N], &mut inv_im[..N]);
+    for k in 0..N {
+        let mut p = k;
+        let mut best = ar[k][k] * ar[k][k] + ai[k][k] * ai[k][k];
+        for i in k + 1..N {
+            let v = ar[i][k] * ar[i][k] + ai[i][k] * ai[i][k];
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        piv[k] = p;
+        if p != k {
+            ar.swap(k, p);
+            ai.swap(k, p);
+        }
+        if best < tiny * tiny {
+            ar[k][k] = tiny;
+            ai[k][k] = 0.0;
+        }
+        let inv = Complex64::new(ar[k][k], ai[k][k]).inv();
+        inv_re[k] = inv.re;
+        inv_im[k] = inv.im;
+        let (mut ur, mut ui) = (ar[k], ai[k]);
+        for j in 0..=k {
+            ur[j] = 0.0;
+            ui[j] = 0.0;
+        }
+        for i in k + 1..N {
+            let f = Complex64::new(ar[i][k], ai[i][k]) * inv;
+            if f.re != 0.0 || f.im != 0.0 {
+                let (rr, ri) = (&mut ar[i], &mut ai[i]);
+                for j in 0..N {
+                    rr[j] -= f.re * ur[j] - f.im * ui[j];
+                    ri[j] -= f.re * ui[j] + f.im * ur[j];
+                }
+            }
+            ar[i][k] = f.re;
+            ai[i][k] = f.im;
+        }
+    }
+    for (i, (r, m)) in ar.iter().zip(ai.iter()).enumerate() {
+        re[i * N..(i + 1) * N].copy_from_slice(r);
+        im[i * N..(i + 1) * N].copy_from_slice(m);
+    }
 }
 
 /// Lanes of the row updates: rows of an order that is a multiple of this are updated in whole
