@@ -1,7 +1,7 @@
 //! Speed of the C ABI: `ts_model_step` at a fixed airspeed (the cached discretisation, one
 //! dense 48 x 48 mat-vec), `ts_model_evaluate` against the core doing the same work on the same
-//! design (C1 steered, T0 = -13.84, T1 = 62.83): `stability::analyse` and `stability::margin` at
-//! the current airspeed on the (cached) modal system; and the one-off discretisation.
+//! design (C1 steered, T0 = -13.84, T1 = 62.83): `PlateModel::analyse` and `stability::margin`
+//! at the current airspeed; and the one-off discretisation.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::ffi::CString;
@@ -45,10 +45,9 @@ fn capi(c: &mut Criterion) {
     let model = PlateModel::new(Settings::default()).unwrap();
     let d = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
     let modal = model.modal(&d).unwrap();
-    let opts = model.stability_options();
-    g.bench_function("core analyse + margin (same work)", |b| {
+    g.bench_function("core PlateModel::analyse + margin (same work)", |b| {
         b.iter(|| {
-            let r = stability::analyse(black_box(&modal), &opts).unwrap();
+            let r = model.analyse(black_box(&d)).unwrap();
             let m = stability::margin(&modal, 30.0).unwrap();
             black_box((r, m))
         })

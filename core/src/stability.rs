@@ -735,6 +735,8 @@ pub fn analyse(
     sys: &ModalSystem,
     opts: &StabilityOptions,
 ) -> Result<StabilityResult, NumericalError> {
+    // Callers may come straight from faer (see `linalg::clear_upper_vector_state`).
+    linalg::clear_upper_vector_state();
     let mut ws = Workspace::new(sys.n);
     let divergence_speed = divergence(sys, opts.v_max, &mut ws)?;
     analyse_flutter(sys, opts, divergence_speed, ws)
@@ -768,6 +770,7 @@ fn analyse_flutter(
 
 /// Divergence speed below `v_max`: the lowest V with det(Omega^2 + rho V^2 Ct) = 0.
 pub fn divergence_speed(sys: &ModalSystem, v_max: f64) -> Result<Option<f64>, NumericalError> {
+    linalg::clear_upper_vector_state();
     divergence(sys, v_max, &mut Workspace::new(sys.n))
 }
 
@@ -1573,6 +1576,7 @@ pub struct Margin {
 /// assert!(stability::margin(&modal, 35.0).unwrap().max_growth_rate > 0.0); // flutter at 31.15
 /// ```
 pub fn margin(sys: &ModalSystem, v: f64) -> Result<Margin, NumericalError> {
+    linalg::clear_upper_vector_state();
     let n = sys.n;
     let mut ws = Workspace::new(n);
     let s = sys.state_matrix(v, n);
@@ -1619,6 +1623,7 @@ pub struct SweepPoint {
 /// with mode tracking: each branch keeps its identity across speeds (adaptive substeps are taken
 /// between the requested speeds where the matching would be ambiguous).
 pub fn sweep(sys: &ModalSystem, speeds: &[f64]) -> Result<Vec<SweepPoint>, NumericalError> {
+    linalg::clear_upper_vector_state();
     let n = sys.n;
     let qep = Qep::new(sys, n, 1e-6);
     let mut ws = Workspace::new(n);
