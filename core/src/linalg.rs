@@ -355,27 +355,10 @@ fn solve_adjoint_general(lu: &SplitLu, n: usize, br: &mut [f64], bi: &mut [f64])
     }
 }
 
-/// LU with partial pivoting of the n x n split matrix (`re`, `im`), in place: the kernel of
-/// [`SplitLu::factor`]. Compiled also for AVX2 and chosen at run time; the arithmetic is the
-/// same element by element in both (no fused multiply-adds, no reordering), so both give
-/// identical factors.
-#[multiversion(targets("x86_64+avx2+fma"))]
-fn factor_general(
-    re: &mut [f64],
-    im: &mut [f64],
-    n: usize,
-    piv: &mut [usize],
-    inv_re: &mut [f64],
-    inv_im: &mut [f64],
-    tiny: f64,
-) {
-    factor_kernel(re, im, n, piv, inv_re, inv_im, tiny);
-}
-
 /// [`factor_general`] at order 8 (the scanning model's), on the matrix copied into local rows
 /// of 8 so that the compiler knows every length: each row update is two vector operations per
 /// part against a copy of the pivot row that is zero up to the pivot (x - (f 0 - g 0) is x), the
-/// same arithmetic as [`factor_kernel`].
+/// same arithmetic as [`factor_general`].
 #[multiversion(targets("x86_64+avx2+fma"))]
 fn factor_8(
     re: &mut [f64],
@@ -439,11 +422,15 @@ fn factor_8(
 }
 
 /// Lanes of the row updates: rows of an order that is a multiple of this are updated in whole
-/// groups (see [`factor_kernel`]).
+/// groups (see [`factor_general`]).
 const LANES: usize = 4;
 
-#[inline(always)]
-fn factor_kernel(
+/// LU with partial pivoting of the n x n split matrix (`re`, `im`), in place: the kernel of
+/// [`SplitLu::factor`]. Compiled also for AVX2 and chosen at run time; the arithmetic is the
+/// same element by element in both (no fused multiply-adds, no reordering), so both give
+/// identical factors.
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn factor_general(
     re: &mut [f64],
     im: &mut [f64],
     n: usize,
