@@ -63,6 +63,8 @@ impl ConicProblem {
             verbose: false,
             ..DefaultSettings::default()
         };
+        // Clarabel's PSD cone calls the Fortran-ABI routines of towsteer-lapack.
+        towsteer_lapack::link();
         let mut solver = DefaultSolver::new(&p, &self.q, &a, &self.b, &self.cones, settings)
             .map_err(|e| LpError::SolverSetup {
                 problem,

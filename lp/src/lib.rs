@@ -12,11 +12,10 @@
 //!   programming (trust-region subproblems solved by Clarabel);
 //! * [`retrieve`]: the fibre angles whose lamination parameters best match a continuous optimum.
 //!
-//! This crate links OpenBLAS (for Clarabel's PSD cone); the core and the C library do not.
+//! Clarabel's PSD cone calls eight BLAS/LAPACK routines through the Fortran ABI; the workspace
+//! crate `towsteer-lapack` provides them in pure Rust, so nothing links a system library.
 #![warn(missing_docs)]
 #![allow(clippy::needless_range_loop)]
-
-extern crate openblas_src;
 
 mod conic;
 pub mod error;
