@@ -1,4 +1,5 @@
 //! The provider against identities on random matrices (the sizes Clarabel's PSD cone uses, 3 to
+#![allow(clippy::needless_range_loop)]
 //! 6, and larger), against a naive triple loop for the products, and LAPACK's `info` codes for
 //! bad arguments, non-positive-definite input and the workspace queries.
 //!

@@ -33,22 +33,50 @@ fn csc(m: usize, n: usize, t: &[(usize, usize, f64)]) -> CscMatrix<f64> {
     CscMatrix::new_from_triplets(m, n, i, j, v)
 }
 
-/// What a termination status means here: `Ok(None)` for `Solved`; `Ok(Some(warning))` for
-/// `AlmostSolved` (a solution to reduced accuracy, used with a warning that says so); `Err`
-/// naming the status for everything else: (almost) primal or dual infeasible (a certificate,
-/// not a solution), `MaxIterations`, `MaxTime`, `NumericalError`, `InsufficientProgress`.
+/// The largest KKT residual (primal, dual, relative gap) at which an `AlmostSolved` answer is
+/// still used. Clarabel's full accuracy is 1e-8 on each; its reduced accuracy stops at about
+/// 1e-4, too loose for projections the tests check to 1e-6. Between 1e-8 and 1e-6 the answer
+/// is used and the report says so with the residuals.
+pub(crate) const ACCEPTED_RESIDUAL: f64 = 1e-6;
+
+/// The KKT residuals of a finished solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Residuals {
+    pub primal: f64,
+    pub dual: f64,
+    pub gap: f64,
+}
+
+impl Residuals {
+    /// Whether every residual is at most `bound` (a NaN residual is not).
+    fn within(&self, bound: f64) -> bool {
+        self.primal <= bound && self.dual <= bound && self.gap <= bound
+    }
+}
+
+/// What a termination status means here: `Ok(None)` for `Solved`; for `AlmostSolved`, the KKT
+/// residuals decide: `Ok(Some(warning))` (naming the status and the residuals) when every one is
+/// below [`ACCEPTED_RESIDUAL`], an error otherwise; `Err` naming the status for everything
+/// else: (almost) primal or dual infeasible (a certificate, not a solution), `MaxIterations`,
+/// `MaxTime`, `NumericalError`, `InsufficientProgress`.
 pub(crate) fn classify(
     problem: &'static str,
     status: SolverStatus,
+    residuals: Residuals,
 ) -> Result<Option<String>, LpError> {
+    let Residuals { primal, dual, gap } = residuals;
     match status {
         SolverStatus::Solved => Ok(None),
-        SolverStatus::AlmostSolved => Ok(Some(format!(
-            "Clarabel solved the {problem} problem only to reduced accuracy (status AlmostSolved)"
+        SolverStatus::AlmostSolved if residuals.within(ACCEPTED_RESIDUAL) => Ok(Some(format!(
+            "Clarabel solved the {problem} problem only to reduced accuracy (status AlmostSolved); \
+             used because its KKT residuals are below {ACCEPTED_RESIDUAL:e}: primal {primal:.1e}, \
+             dual {dual:.1e}, relative gap {gap:.1e}"
         ))),
         other => Err(LpError::SolverStatus {
             problem,
-            status: format!("{other:?}"),
+            status: format!(
+                "{other:?} (KKT residuals: primal {primal:.1e}, dual {dual:.1e}, relative gap {gap:.1e})"
+            ),
         }),
     }
 }
@@ -72,7 +100,13 @@ impl ConicProblem {
             })?;
         solver.solve();
         let sol = &solver.solution;
-        let warning = classify(problem, sol.status)?;
+        let info = &solver.info;
+        let residuals = Residuals {
+            primal: info.res_primal,
+            dual: info.res_dual,
+            gap: info.gap_rel,
+        };
+        let warning = classify(problem, sol.status, residuals)?;
         Ok(ConicSolution {
             x: sol.x.clone(),
             z: sol.z.clone(),
@@ -87,12 +121,31 @@ mod tests {
 
     #[test]
     fn statuses_are_values_warnings_or_errors_naming_the_status() {
-        assert_eq!(classify("p", SolverStatus::Solved), Ok(None));
-        let w = classify("p", SolverStatus::AlmostSolved).unwrap().unwrap();
+        let tight = Residuals {
+            primal: 1e-9,
+            dual: 2e-7,
+            gap: 1e-10,
+        };
+        let loose = Residuals {
+            dual: 3e-5,
+            ..tight
+        };
+        assert_eq!(classify("p", SolverStatus::Solved, tight), Ok(None));
+        let w = classify("p", SolverStatus::AlmostSolved, tight)
+            .unwrap()
+            .unwrap();
         assert!(
-            w.contains("AlmostSolved") && w.contains("reduced accuracy"),
+            w.contains("AlmostSolved") && w.contains("reduced accuracy") && w.contains("2.0e-7"),
             "{w}"
         );
+        // The residuals decide: reduced accuracy beyond the bound (or NaN) is an error.
+        let e = classify("p", SolverStatus::AlmostSolved, loose).unwrap_err();
+        assert!(e.to_string().contains("AlmostSolved") && e.to_string().contains("3.0e-5"));
+        let nan = Residuals {
+            gap: f64::NAN,
+            ..tight
+        };
+        assert!(classify("p", SolverStatus::AlmostSolved, nan).is_err());
         for (status, name) in [
             (SolverStatus::PrimalInfeasible, "PrimalInfeasible"),
             (
@@ -104,7 +157,7 @@ mod tests {
             (SolverStatus::NumericalError, "NumericalError"),
             (SolverStatus::InsufficientProgress, "InsufficientProgress"),
         ] {
-            let e = classify("p", status).unwrap_err().to_string();
+            let e = classify("p", status, tight).unwrap_err().to_string();
             assert!(e.contains(name), "{e}");
         }
     }

@@ -22,10 +22,18 @@
 //! region {T >= 0} is therefore exactly the closed convex hull of what laminates reach.
 //!
 //! *As a cone Clarabel accepts.* A Hermitian H = X + iY is positive semidefinite if and only
-//! if the real symmetric R = [[X, -Y], [Y, X]] is: for a complex vector u + iv,
-//! (u + iv)^H H (u + iv) = [u; v]^T R [u; v], and R's eigenvalues are H's, each twice. R is
-//! affine in (zeta9..zeta12), so the region is the 6 x 6 PSD cone (`PSDTriangleConeT(6)`)
-//! of an affine image: no approximation.
+//! if the real symmetric [[X, -Y], [Y, X]] is ([`embedding`]), but that 6 x 6 matrix has each
+//! eigenvalue of H twice: on the boundary of the region two eigenvalues reach zero at once, a
+//! degenerate cone on which Clarabel's interior-point iteration loses progress (it stopped at
+//! `AlmostSolved` or `InsufficientProgress` on some points, depending on the BLAS kernels of
+//! the CPU). T is also centro-Hermitian (J T J = conj T, J the exchange matrix), so it is
+//! unitarily similar to a real symmetric 3 x 3 matrix: with the unitary
+//! Q = [(e1 + e3)/sqrt 2, e2, i (e1 - e3)/sqrt 2],
+//! M = Q^H T Q = [[1 + zeta10, sqrt2 zeta9, zeta12], [sqrt2 zeta9, 1, sqrt2 zeta11],
+//!                [zeta12, sqrt2 zeta11, 1 - zeta10]]
+//! ([`real_form`]). M has exactly T's eigenvalues, is affine in (zeta9..zeta12) and
+//! det M = det T (the tests check both), so the region is the 3 x 3 PSD cone
+//! (`PSDTriangleConeT(3)`) of an affine image: no approximation, no repeated eigenvalues.
 //!
 //! *Scalar form (the check of the issue's paragraph).* All principal minors of T are
 //! nonnegative exactly when T >= 0: 1 - |z1|^2 >= 0, 1 - |z2|^2 >= 0 and
@@ -45,10 +53,12 @@ use crate::conic::{ConicProblem, ConicSolution};
 use crate::error::LpError;
 use clarabel::solver::SupportedConeT;
 
-/// Order of the real embedding of the 3 x 3 Hermitian Toeplitz matrix.
+/// Order of the real form M of the Toeplitz matrix T: the matrix of the region's cone.
+pub const ORDER: usize = 3;
+/// Length of Clarabel's vectorised upper triangle of the ORDER x ORDER symmetric matrix M.
+pub const SVEC: usize = ORDER * (ORDER + 1) / 2;
+/// Order of the real embedding [[X, -Y], [Y, X]] of T = X + iY.
 pub const EMBEDDING: usize = 6;
-/// Length of Clarabel's vectorised upper triangle of a 6 x 6 symmetric matrix.
-pub const SVEC: usize = EMBEDDING * (EMBEDDING + 1) / 2;
 
 /// The lamination parameters as an array `[zeta9, zeta10, zeta11, zeta12]`.
 pub fn to_array(lp: &LaminationParameters) -> [f64; 4] {
@@ -66,7 +76,7 @@ pub fn from_array(z: [f64; 4]) -> LaminationParameters {
 }
 
 /// The real 6 x 6 embedding R = [[X, -Y], [Y, X]] of the Toeplitz matrix T = X + iY of `lp`.
-/// The region is R >= 0.
+/// Equivalent to [`real_form`] (each eigenvalue twice).
 pub fn embedding(lp: &LaminationParameters) -> [[f64; EMBEDDING]; EMBEDDING] {
     let x = [
         [1.0, lp.z9, lp.z10],
@@ -90,29 +100,39 @@ pub fn embedding(lp: &LaminationParameters) -> [[f64; EMBEDDING]; EMBEDDING] {
     r
 }
 
+/// The real symmetric 3 x 3 form M = Q^H T Q of the Toeplitz matrix of `lp` (see the module
+/// documentation): the same eigenvalues as T, affine in the lamination parameters. The region
+/// is M >= 0.
+pub fn real_form(lp: &LaminationParameters) -> [[f64; ORDER]; ORDER] {
+    let r2 = std::f64::consts::SQRT_2;
+    [
+        [1.0 + lp.z10, r2 * lp.z9, lp.z12],
+        [r2 * lp.z9, 1.0, r2 * lp.z11],
+        [lp.z12, r2 * lp.z11, 1.0 - lp.z10],
+    ]
+}
+
 /// Clarabel's vectorisation of a symmetric matrix: the upper triangle by columns, off-diagonal
 /// entries scaled by sqrt 2 (so that svec(A) . svec(B) = trace(A B)).
-pub fn svec(m: &[[f64; EMBEDDING]; EMBEDDING]) -> [f64; SVEC] {
-    let mut out = [0.0; SVEC];
-    let mut k = 0;
-    for j in 0..EMBEDDING {
+pub fn svec<const N: usize>(m: &[[f64; N]; N]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(N * (N + 1) / 2);
+    for j in 0..N {
         for i in 0..=j {
-            out[k] = if i == j {
+            out.push(if i == j {
                 m[i][j]
             } else {
                 std::f64::consts::SQRT_2 * m[i][j]
-            };
-            k += 1;
+            });
         }
     }
     out
 }
 
-/// The symmetric matrix of a Clarabel vectorisation (the inverse of [`svec`]).
-pub fn unsvec(v: &[f64]) -> [[f64; EMBEDDING]; EMBEDDING] {
-    let mut m = [[0.0; EMBEDDING]; EMBEDDING];
+/// The symmetric N x N matrix of a Clarabel vectorisation (the inverse of [`svec`]).
+pub fn unsvec<const N: usize>(v: &[f64]) -> [[f64; N]; N] {
+    let mut m = [[0.0; N]; N];
     let mut k = 0;
-    for j in 0..EMBEDDING {
+    for j in 0..N {
         for i in 0..=j {
             let x = if i == j {
                 v[k]
@@ -127,9 +147,9 @@ pub fn unsvec(v: &[f64]) -> [[f64; EMBEDDING]; EMBEDDING] {
     m
 }
 
-/// The smallest eigenvalue of a symmetric 6 x 6 matrix.
-pub fn min_eigenvalue(m: &[[f64; EMBEDDING]; EMBEDDING]) -> f64 {
-    let a = Mat::from_fn(EMBEDDING, EMBEDDING, |i, j| m[i][j]);
+/// The smallest eigenvalue of a symmetric N x N matrix.
+pub fn min_eigenvalue<const N: usize>(m: &[[f64; N]; N]) -> f64 {
+    let a = Mat::from_fn(N, N, |i, j| m[i][j]);
     match a.self_adjoint_eigenvalues(Side::Lower) {
         Ok(ev) => ev.into_iter().fold(f64::INFINITY, f64::min),
         Err(_) => f64::NAN,
@@ -139,7 +159,7 @@ pub fn min_eigenvalue(m: &[[f64; EMBEDDING]; EMBEDDING]) -> f64 {
 /// The smallest eigenvalue of T(lp): nonnegative inside the region, negative outside, and its
 /// magnitude is the distance (in the spectral norm of T) to the boundary.
 pub fn margin(lp: &LaminationParameters) -> f64 {
-    min_eigenvalue(&embedding(lp))
+    min_eigenvalue(&real_form(lp))
 }
 
 /// Whether `lp` lies in the region, up to `tol` on the smallest eigenvalue of T.
@@ -155,15 +175,16 @@ pub fn toeplitz_determinant(lp: &LaminationParameters) -> f64 {
         + 4.0 * z9 * z11 * z12
 }
 
-/// The constant part R0 and the four coefficient matrices R_j of R(zeta) = R0 + sum_j zeta_j R_j,
+/// The constant part M0 and the four coefficient matrices M_j of M(zeta) = M0 + sum_j zeta_j M_j,
 /// each vectorised by [`svec`].
 pub(crate) fn affine_svec() -> ([f64; SVEC], [[f64; SVEC]; 4]) {
-    let r0 = svec(&embedding(&LaminationParameters::default()));
+    let r0: [f64; SVEC] =
+        std::array::from_fn(|k| svec(&real_form(&LaminationParameters::default()))[k]);
     let mut rj = [[0.0; SVEC]; 4];
     for (j, out) in rj.iter_mut().enumerate() {
         let mut z = [0.0; 4];
         z[j] = 1.0;
-        let r = svec(&embedding(&from_array(z)));
+        let r = svec(&real_form(&from_array(z)));
         for k in 0..SVEC {
             out[k] = r[k] - r0[k];
         }
@@ -171,12 +192,12 @@ pub(crate) fn affine_svec() -> ([f64; SVEC], [[f64; SVEC]; 4]) {
     (r0, rj)
 }
 
-/// Appends to `prob` the rows "R(base + x[col..col + 4]) in the PSD cone": s = svec(R(base))
-/// + sum_j x_(col+j) svec(R_j), i.e. b = svec(R(base)), A column col + j = -svec(R_j).
+/// Appends to `prob` the rows "M(base + x[col..col + 4]) in the PSD cone": s = svec(M(base))
+/// + sum_j x_(col+j) svec(M_j), i.e. b = svec(M(base)), A column col + j = -svec(M_j).
 pub(crate) fn push_region_cone(prob: &mut ConicProblem, col: usize, base: &LaminationParameters) {
     let (_, rj) = affine_svec();
     let row0 = prob.b.len();
-    prob.b.extend_from_slice(&svec(&embedding(base)));
+    prob.b.extend_from_slice(&svec(&real_form(base)));
     for (j, r) in rj.iter().enumerate() {
         for (k, &v) in r.iter().enumerate() {
             if v != 0.0 {
@@ -184,7 +205,7 @@ pub(crate) fn push_region_cone(prob: &mut ConicProblem, col: usize, base: &Lamin
             }
         }
     }
-    prob.cones.push(SupportedConeT::PSDTriangleConeT(EMBEDDING));
+    prob.cones.push(SupportedConeT::PSDTriangleConeT(ORDER));
 }
 
 /// The Euclidean projection of a point onto the region, with Clarabel's certificate.
@@ -192,9 +213,10 @@ pub(crate) fn push_region_cone(prob: &mut ConicProblem, col: usize, base: &Lamin
 pub struct Projection {
     /// The nearest feasible lamination parameters.
     pub point: LaminationParameters,
-    /// The dual matrix Z >= 0 of the constraint R(zeta) >= 0 (6 x 6). Optimality:
-    /// zeta* - p = sum_j trace(R_j Z) e_j (stationarity), Z >= 0, trace(R(zeta*) Z) = 0.
-    pub dual: [[f64; EMBEDDING]; EMBEDDING],
+    /// The dual matrix Z >= 0 of the constraint M(zeta) >= 0 (3 x 3, [`real_form`]).
+    /// Optimality: zeta* - p = sum_j trace(M_j Z) e_j (stationarity, M_j = M(e_j) - M(0)),
+    /// Z >= 0, trace(M(zeta*) Z) = 0.
+    pub dual: [[f64; ORDER]; ORDER],
     /// Set when Clarabel solved only to reduced accuracy.
     pub warning: Option<String>,
 }
@@ -215,7 +237,7 @@ fn check_finite(lp: &LaminationParameters, what: &str) -> Result<(), LpError> {
 }
 
 /// The nearest feasible lamination parameters to `p` (Euclidean distance in
-/// (zeta9, zeta10, zeta11, zeta12)): minimise 1/2 |zeta - p|^2 subject to R(zeta) >= 0, by
+/// (zeta9, zeta10, zeta11, zeta12)): minimise 1/2 |zeta - p|^2 subject to M(zeta) >= 0, by
 /// Clarabel.
 ///
 /// ```

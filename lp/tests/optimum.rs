@@ -23,6 +23,12 @@ fn continuous_optimum_is_at_least_the_best_tow_path_and_retrieval_is_analysed() 
     let opt = maximise_instability_speed(&st, &start, &ScpOptions::default()).unwrap();
     println!("{opt:#?}");
     assert!(opt.instability_speed >= opt.start_speed);
+    // Every trust-region subproblem reached Clarabel's full accuracy.
+    assert!(
+        opt.warnings.iter().all(|w| !w.contains("reduced accuracy")),
+        "{:?}",
+        opt.warnings
+    );
     assert!(
         opt.instability_speed >= DIRECT_OPTIMUM,
         "continuous optimum {} below the best T0/T1 design {DIRECT_OPTIMUM}",

@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use towsteer_core::laminate::{Laminate, LaminationParameters};
 use towsteer_core::{Design, Settings};
 use towsteer_lp::region::{
-    contains, embedding, from_array, margin, min_eigenvalue, project, svec, to_array,
+    contains, embedding, from_array, margin, min_eigenvalue, project, real_form, svec, to_array,
     toeplitz_determinant,
 };
 
@@ -176,6 +176,26 @@ fn the_issues_scalar_form_agrees_with_the_cone() {
 }
 
 #[test]
+fn the_real_form_has_the_eigenvalues_and_determinant_of_t() {
+    // M = Q^H T Q with Q unitary: the spectrum of T, which the 6 x 6 embedding has twice.
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for _ in 0..2000 {
+        let z: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.3..1.3));
+        let lp = from_array(z);
+        let m = real_form(&lp);
+        let em = faer::Mat::from_fn(3, 3, |i, j| m[i][j]);
+        let er = faer::Mat::from_fn(6, 6, |i, j| embedding(&lp)[i][j]);
+        let mut ev_m = em.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+        let ev_r = er.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+        ev_m.sort_by(f64::total_cmp);
+        for (k, pair) in ev_r.chunks(2).enumerate() {
+            assert!((pair[0] - ev_m[k]).abs() < 1e-12 && (pair[1] - ev_m[k]).abs() < 1e-12);
+        }
+        assert!((em.determinant() - toeplitz_determinant(&lp)).abs() < 1e-12);
+    }
+}
+
+#[test]
 fn svec_is_an_isometry() {
     let a = embedding(&from_array([0.1, -0.3, 0.4, 0.2]));
     let b = embedding(&from_array([-0.5, 0.2, 0.1, 0.6]));
@@ -196,15 +216,15 @@ fn check_kkt(p: [f64; 4], tol: f64) {
     assert!(contains(&pr.point, 1e-8), "projection of {p:?} infeasible");
     // Dual feasibility Z >= 0.
     assert!(min_eigenvalue(&pr.dual) >= -1e-8);
-    // Stationarity: z - p = sum_j trace(R_j Z) e_j, R_j = R(e_j) - R(0).
-    let r0 = embedding(&LaminationParameters::default());
+    // Stationarity: z - p = sum_j trace(M_j Z) e_j, M_j = M(e_j) - M(0).
+    let r0 = real_form(&LaminationParameters::default());
     for j in 0..4 {
         let mut e = [0.0; 4];
         e[j] = 1.0;
-        let rj = embedding(&from_array(e));
-        let tr: f64 = (0..6)
+        let rj = real_form(&from_array(e));
+        let tr: f64 = (0..3)
             .map(|a| {
-                (0..6)
+                (0..3)
                     .map(|b| (rj[a][b] - r0[a][b]) * pr.dual[b][a])
                     .sum::<f64>()
             })
@@ -216,9 +236,9 @@ fn check_kkt(p: [f64; 4], tol: f64) {
         );
     }
     // Complementarity trace(R(z) Z) = 0.
-    let rz = embedding(&pr.point);
-    let comp: f64 = (0..6)
-        .map(|a| (0..6).map(|b| rz[a][b] * pr.dual[b][a]).sum::<f64>())
+    let rz = real_form(&pr.point);
+    let comp: f64 = (0..3)
+        .map(|a| (0..3).map(|b| rz[a][b] * pr.dual[b][a]).sum::<f64>())
         .sum();
     assert!(comp.abs() < tol, "complementarity {comp}");
 }
