@@ -1,8 +1,6 @@
 //! Structural checks: mass and stiffness properties, the Euler-Bernoulli cantilever.
 
-mod common;
-
-use common::{default_model, rel};
+use crate::common::{default_model, rel};
 use towsteer_core::{Design, PlateModel, Settings};
 
 /// First bending frequency of a [0]6 plate against the Euler-Bernoulli cantilever

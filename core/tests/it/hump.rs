@@ -1,8 +1,6 @@
 //! Hump safety (MODEL.md section 6).
 
-mod common;
-
-use common::default_model;
+use crate::common::default_model;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use towsteer_core::{stability, Design};

@@ -1,9 +1,7 @@
 //! The optional required damping ratio: the flutter speed becomes the lowest speed at which an
 //! oscillatory branch's damping ratio, having exceeded zeta_req, falls back to it.
 
-mod common;
-
-use common::{analyse, default_model};
+use crate::common::{analyse, default_model};
 use towsteer_core::{Design, PlateModel, Settings};
 
 #[test]

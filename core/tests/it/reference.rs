@@ -3,9 +3,7 @@
 //! C1 and C2 flutter speeds (31.0 and 40.0 m/s, "Robust Optimization of the Aeroelastic
 //! Behavior of Tow Steered Composite Plates", Figure 5) to 1.5 %.
 
-mod common;
-
-use common::{analyse, default_model, rel};
+use crate::common::{analyse, default_model, rel};
 use towsteer_core::{PlateModel, Settings};
 
 struct Case {

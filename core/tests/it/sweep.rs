@@ -1,8 +1,6 @@
 //! V-g / V-f sweeps keep each branch's identity across speeds (mode tracking).
 
-mod common;
-
-use common::default_model;
+use crate::common::default_model;
 use towsteer_core::{stability, Design};
 
 /// Along a 0.5 m/s sweep of the C1 optimum to 60 m/s (through flutter at 40.5 and divergence

@@ -1,9 +1,7 @@
 //! Convergence in the number M of spanwise terms (MODEL.md section 4): M = 10, 12 and 16 agree
 //! to 1e-4 relative on C1 and C2, and large M gives no spurious roots.
 
-mod common;
-
-use common::rel;
+use crate::common::rel;
 use towsteer_core::{Design, PlateModel, Settings};
 
 fn speeds(terms: usize, design: &Design) -> (f64, Option<f64>, Vec<f64>) {

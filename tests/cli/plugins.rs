@@ -3,7 +3,7 @@
 //! and the same mean effective instability speed as the built-in `lhs` and `mean-effective`, bit
 //! for bit; `towsteer plugins` lists built-in and loaded strategies.
 
-#[path = "../plugin_api/tests/support/mod.rs"]
+#[path = "../../plugin_api/tests/it/support.rs"]
 mod support;
 
 use std::process::{Command, Output};

@@ -3,11 +3,9 @@
 //! entry symbol, a strategy returning an error, a strategy panicking, bad parameters), each a
 //! clear error after which the host keeps working.
 
-mod support;
-
 use std::path::PathBuf;
 
-use support::{compile_c_plugin, rust_plugin, scratch};
+use crate::support::{compile_c_plugin, rust_plugin, scratch};
 use towsteer_plugin_api::{Origin, PluginError, Registry, StabilitySample, StrategyKind};
 
 fn message(e: PluginError) -> String {

@@ -1,0 +1,5 @@
+//! towsteer-optim's integration tests, one binary: the optimisers on test functions and on the
+//! plate.
+
+mod plate;
+mod test_functions;
