@@ -723,6 +723,11 @@ mod tests {
             ("noise", noisy, "not a short decimal"),
             ("clipped", clipped, "leaves the canvas"),
             ("lined", lined, "has a line in the legend"),
+            (
+                "title",
+                vg_figure("T0 = -2.0049731234567891: V-g and V-f"),
+                "float noise",
+            ),
         ] {
             let p = check::problems(&svg);
             assert!(p.iter().any(|p| p.contains(needle)), "{what}: {p:#?}");

@@ -237,6 +237,16 @@ pub(crate) fn problems(svg: &str) -> Vec<String> {
             Err(err) => out.push(format!("text {:?}: {err}", e.text)),
         }
     }
+    for (e, _) in &texts {
+        // Float noise anywhere, such as a tow angle printed to all its digits in a title.
+        let noisy = e
+            .text
+            .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .any(|n| n.split_once('.').is_some_and(|(_, f)| f.len() >= 8));
+        if noisy {
+            out.push(format!("text {:?} prints a number to float noise", e.text));
+        }
+    }
     for (i, (a, ab)) in texts.iter().enumerate() {
         for (b, bb) in &texts[i + 1..] {
             if ab.overlaps(bb) {
