@@ -667,7 +667,7 @@ pub fn front_svg(title: &str, fronts: &[(&str, &FrontReport)]) -> String {
         title,
         "mean instability speed f_eff (m/s)",
         &[Panel {
-            y_label: "variation J".into(),
+            y_label: "variation J = mean |f_k - f_0| / f_0".into(),
             series,
             zero_line: false,
         }],

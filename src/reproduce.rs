@@ -18,7 +18,7 @@ use crate::optimise::{
     front, front_csv, front_svg, json, optimum, robustness, FrontMember, FrontReport,
     OptimumReport, PluginArgs, RobustReport,
 };
-use crate::svg::{figure, Panel, Series};
+use crate::svg::{degrees, figure, Panel, Series};
 use crate::sweep::{sweep_files, write_atomic};
 use crate::Failure;
 
@@ -161,7 +161,7 @@ fn quantile_svg(title: &str, curves: &[(String, &RobustReport)]) -> String {
         .collect();
     figure(
         title,
-        "fraction of perturbed samples",
+        "cumulative fraction of perturbed samples",
         &[Panel {
             y_label: "instability speed (m/s)".into(),
             series,
@@ -298,22 +298,30 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
             format!("fig7_{lower}_perturbed.svg"),
             quantile_svg(
                 &format!(
-                    "{}: instability speed under +-2 deg tow-angle perturbations (N = {samples})",
+                    "{}: instability speed under ±2° tow-angle perturbations (N = {samples})",
                     case.name
                 ),
                 &[
                     (
                         format!(
                             "paper det. {}/{}",
-                            case.paper_optimum.0, case.paper_optimum.1
+                            degrees(case.paper_optimum.0),
+                            degrees(case.paper_optimum.1)
                         ),
                         &t_det,
                     ),
                     (
-                        format!("paper rob. {}/{}", case.paper_robust.0, case.paper_robust.1),
+                        format!(
+                            "paper rob. {}/{}",
+                            degrees(case.paper_robust.0),
+                            degrees(case.paper_robust.1)
+                        ),
                         &t_rob,
                     ),
-                    (format!("our det. {:.2}/{:.2}", o.t0, o.t1), &t_ours),
+                    (
+                        format!("our det. {}/{}", degrees(o.t0), degrees(o.t1)),
+                        &t_ours,
+                    ),
                 ],
             ),
         ));

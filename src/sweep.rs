@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use towsteer_core::stability::{self, StabilityResult};
 use towsteer_core::{Design, PlateModel, Settings};
 
-use crate::svg::{figure, Panel, Series};
+use crate::svg::{degrees, figure, Panel, Series};
 use crate::{Failure, SweepArgs};
 
 /// Writes `contents` to `path` through a temporary file and a rename, so that a failure never
@@ -63,8 +63,8 @@ pub fn sweep_files(
     let title = format!(
         "[{}]s, T0 = {}, T1 = {}: V-g and V-f",
         layup.join("/"),
-        design.t0,
-        design.t1
+        degrees(design.t0),
+        degrees(design.t1)
     );
     let svg = figure(
         &title,
