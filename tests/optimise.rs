@@ -321,7 +321,8 @@ fn pareto_writes_the_front_and_its_plot() {
     let csv = std::fs::read_to_string(dir.join("front.csv")).unwrap();
     assert_eq!(csv.lines().count(), pts.len() + 1);
     let svg = std::fs::read_to_string(dir.join("pareto.svg")).unwrap();
-    assert_eq!(svg.matches("<circle").count(), pts.len());
+    // A circle per design and one in the legend.
+    assert_eq!(svg.matches("<circle").count(), pts.len() + 1);
     let saved: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("front.json")).unwrap()).unwrap();
     assert_eq!(saved, v);

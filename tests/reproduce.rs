@@ -5,6 +5,10 @@ use std::process::Command;
 
 use serde_json::Value;
 
+#[allow(dead_code)]
+#[path = "../src/svg.rs"]
+mod svg;
+
 fn f(v: &Value, path: &[&str]) -> f64 {
     let mut x = v;
     for k in path {
@@ -89,5 +93,8 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
             svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
             "{fig}"
         );
+        // Issue 12, item 4: tick labels, legends and text a reader can read.
+        let problems = svg::check::problems(&svg);
+        assert!(problems.is_empty(), "{fig}: {problems:#?}");
     }
 }
