@@ -99,7 +99,7 @@ const LEGEND_PITCH: f64 = 18.0;
 /// Marker size (px): circle radius, half the side of the square and so on.
 const MARKER: f64 = 3.5;
 /// At most this many intervals between ticks (at least 3 follow from the 1-2-5 steps).
-const MAX_INTERVALS: f64 = 7.0;
+const MAX_INTERVALS: f64 = 8.0;
 
 /// An upper bound of the width of `s` set in `font_size` px, from DejaVu Sans's advance widths
 /// rounded up by classes of characters (digits 0.636 em, 'O' 0.787, 'W' 0.989, 'r' 0.411).
@@ -518,6 +518,11 @@ mod tests {
             labels(31.5, 41.4),
             ["30", "32", "34", "36", "38", "40", "42"]
         );
+        // The damping of a sweep into divergence: 0.2 steps, not 0.5 over -1..1.
+        assert_eq!(
+            labels(-0.55, 0.95),
+            ["-0.6", "-0.4", "-0.2", "0.0", "0.2", "0.4", "0.6", "0.8", "1.0"]
+        );
         assert_eq!(
             labels(-3e-6, 2.1e-5),
             ["-5e-6", "0", "5e-6", "1e-5", "1.5e-5", "2e-5", "2.5e-5"]
@@ -530,7 +535,7 @@ mod tests {
             let t = Ticks::covering(lo, hi);
             let n = t.last - t.first;
             assert!(
-                t.lo() <= lo && t.hi() >= hi && (3..=7).contains(&n),
+                t.lo() <= lo && t.hi() >= hi && (3..=8).contains(&n),
                 "{lo} {hi} {t:?}"
             );
         }
