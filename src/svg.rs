@@ -98,8 +98,9 @@ const SWATCH_GAP: f64 = 8.0;
 const LEGEND_PITCH: f64 = 18.0;
 /// Marker size (px): circle radius, half the side of the square and so on.
 const MARKER: f64 = 3.5;
-/// At most this many intervals between ticks (at least 3 follow from the 1-2-5 steps).
-const MAX_INTERVALS: f64 = 8.0;
+/// Intervals between ticks: from 3 to 10, about 6 preferred.
+const INTERVALS: std::ops::RangeInclusive<i64> = 3..=10;
+const PREFERRED_INTERVALS: i64 = 6;
 
 /// An upper bound of the width of `s` set in `font_size` px, from DejaVu Sans's advance widths
 /// rounded up by classes of characters (digits 0.636 em, 'O' 0.787, 'W' 0.989, 'r' 0.411).
@@ -131,10 +132,11 @@ struct Ticks {
 }
 
 impl Ticks {
-    /// The finest 1-2-5 step whose ticks enclose `[lo, hi]` (finite, `lo < hi`) in at most
-    /// [`MAX_INTERVALS`] intervals.
+    /// The 1-2-5 step whose ticks enclose `[lo, hi]` (finite, `lo < hi`) with the least blank
+    /// axis beyond the data, in [`INTERVALS`] intervals: each interval away from
+    /// [`PREFERRED_INTERVALS`] counts as 2 % more blank.
     fn covering(lo: f64, hi: f64) -> Self {
-        let finest = ((hi - lo) / MAX_INTERVALS).log10().floor() as i32;
+        let finest = ((hi - lo) / *INTERVALS.end() as f64).log10().floor() as i32;
         let candidates = (finest..finest + 3).flat_map(|exponent| {
             [1, 2, 5].map(|mantissa| {
                 let step = Self::scaled(mantissa, exponent);
@@ -147,20 +149,24 @@ impl Ticks {
                 }
             })
         });
-        let mut coarsest = None;
-        for t in candidates {
-            if (t.last - t.first) as f64 <= MAX_INTERVALS {
-                return t;
-            }
-            coarsest = Some(t);
-        }
-        // Unreachable for finite input: the coarsest step is wider than the range.
-        coarsest.unwrap_or(Self {
-            first: 0,
-            last: 1,
-            mantissa: 1,
-            exponent: 0,
-        })
+        let score = |t: &Self| {
+            let n = t.last - t.first;
+            (hi - lo) / (t.hi() - t.lo()) - 0.02 * (n - PREFERRED_INTERVALS).abs() as f64
+        };
+        let usable: Vec<Self> = candidates.collect();
+        usable
+            .iter()
+            .filter(|t| INTERVALS.contains(&(t.last - t.first)))
+            .max_by(|a, b| score(a).total_cmp(&score(b)))
+            // Unreachable for finite input: some 1-2-5 step in the three decades fits.
+            .or(usable.last())
+            .copied()
+            .unwrap_or(Self {
+                first: 0,
+                last: 1,
+                mantissa: 1,
+                exponent: 0,
+            })
     }
 
     /// `n * 10^exponent`, correctly rounded also for negative exponents.
@@ -506,9 +512,15 @@ mod tests {
             labels(0.005, 0.995),
             ["0.0", "0.2", "0.4", "0.6", "0.8", "1.0"]
         );
+        // 0.01 steps fill the axis (0.02 would leave -0.035..0.048 on -0.04..0.06).
         assert_eq!(
             labels(-0.035, 0.048),
-            ["-0.04", "-0.02", "0.00", "0.02", "0.04", "0.06"]
+            ["-0.04", "-0.03", "-0.02", "-0.01", "0.00", "0.01", "0.02", "0.03", "0.04", "0.05"]
+        );
+        // The front of Figure 8 with its 4 % margin: 2s, not 25..45 by 5.
+        assert_eq!(
+            labels(29.46, 44.04),
+            ["28", "30", "32", "34", "36", "38", "40", "42", "44", "46"]
         );
         assert_eq!(
             labels(1.6, 127.0),
@@ -535,7 +547,7 @@ mod tests {
             let t = Ticks::covering(lo, hi);
             let n = t.last - t.first;
             assert!(
-                t.lo() <= lo && t.hi() >= hi && (3..=8).contains(&n),
+                t.lo() <= lo && t.hi() >= hi && INTERVALS.contains(&n),
                 "{lo} {hi} {t:?}"
             );
         }

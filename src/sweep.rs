@@ -71,7 +71,7 @@ pub fn sweep_files(
         "airspeed V (m/s)",
         &[
             Panel {
-                y_label: "damping ratio".into(),
+                y_label: "damping ratio (< 0: unstable)".into(),
                 series: series(|v| v.1),
                 zero_line: true,
             },
