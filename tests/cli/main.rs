@@ -1,7 +1,13 @@
 //! The command-line tool's integration tests, one binary: every command as a user runs it
 //! (analyse, sweep, optimise, robust, pareto, reproduce, lp-optimise, export-fmu, plugins).
 
+// The SVG module of the tool, for its read-back check of the figures (`svg::check`).
+#[allow(dead_code)]
+#[path = "../../src/svg.rs"]
+mod svg;
+
 mod cli;
+mod figures;
 mod fmu;
 mod lp_optimise;
 mod optimise;

@@ -5,9 +5,7 @@ use std::process::Command;
 
 use serde_json::Value;
 
-#[allow(dead_code)]
-#[path = "../src/svg.rs"]
-mod svg;
+use crate::svg;
 
 fn f(v: &Value, path: &[&str]) -> f64 {
     let mut x = v;

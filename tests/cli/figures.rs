@@ -5,9 +5,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-#[allow(dead_code)]
-#[path = "../src/svg.rs"]
-mod svg;
+use crate::svg;
 
 fn run_in(name: &str, args: &[&str]) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
