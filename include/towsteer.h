@@ -104,7 +104,7 @@ const char *ts_version(void);
 // stays valid until the next failing call on the same thread; copy it to keep it. Never NULL.
 const char *ts_last_error_message(void);
 
-// A new model: the paper's plate (MODEL.md section 1) with the C1 layup [0/-45/45]s,
+// A new model: the paper's plate (docs/model.md section 1) with the C1 layup [0/-45/45]s,
 // T0 = T1 = 0, default settings (12 spanwise terms, 64 Gauss points, v_max 150 m/s), airspeed 0,
 // gust velocity 0 and the state at rest. Returns NULL on failure (see ts_last_error_message).
 // Free it with ts_model_free.

@@ -483,10 +483,10 @@ fn report_md(r: &Results) -> String {
     let _ = writeln!(s, "# towsteer reproduce: the paper's results\n");
     let _ = writeln!(
         s,
-        "Model: MODEL.md sections 1-6 at the default settings (M = {} Ritz terms, {} Gauss points, \
+        "Model: docs/model.md sections 1-6 at the default settings (M = {} Ritz terms, {} Gauss points, \
          v_max = {} m/s). Seed {}, {} perturbed samples per design by the `{}` sampler, \
          amplitude +-2 deg on T0 and T1. Paper values in parentheses. The paper's own numbers \
-         are less converged (about M = 5-6, MODEL.md section 8) and within 1.5 % of converged ones.\n",
+         are less converged (about M = 5-6, docs/model.md section 8) and within 1.5 % of converged ones.\n",
         r.settings.terms, r.settings.gauss_points, r.settings.v_max, r.seed, r.samples, r.sampler
     );
     let _ = writeln!(s, "## Baselines (Figure 5)\n");

@@ -1,4 +1,4 @@
-//! Convergence in the number M of spanwise terms (MODEL.md section 4): M = 10, 12 and 16 agree
+//! Convergence in the number M of spanwise terms (docs/model.md section 4): M = 10, 12 and 16 agree
 //! to 1e-4 relative on C1 and C2, and large M gives no spurious roots.
 
 mod common;

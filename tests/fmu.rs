@@ -5,7 +5,7 @@
 //! (`python3 -m venv` + `pip install fmpy==0.3.32`). Without it the FMPy tests are skipped with
 //! a note, except when `CI` is set: then they fail.
 //!
-//! References: the C1 flutter speed 31.149 m/s (MODEL.md section 8); the growth rate at 35 m/s
+//! References: the C1 flutter speed 31.149 m/s (docs/model.md section 8); the growth rate at 35 m/s
 //! is the largest real part of the eigenvalues of the physical state matrix S(V) (paper Eq. 20)
 //! computed here with faer, independently of the balanced modal form the FMU steps.
 
@@ -290,7 +290,7 @@ fn fmpy_simulates_decay_growth_and_the_flutter_onset() {
         "{d}"
     );
     assert!(num(&d["log_slope"]) < 0.0, "{d}");
-    // The outputs of the stability analysis: MODEL.md section 8 (C1: 31.149, 75.63 m/s).
+    // The outputs of the stability analysis: docs/model.md section 8 (C1: 31.149, 75.63 m/s).
     assert!((num(&d["flutter_speed"]) - 31.149).abs() < 0.02, "{d}");
     assert!((num(&d["divergence_speed"]) - 75.63).abs() < 0.05, "{d}");
 

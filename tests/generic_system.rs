@@ -1,6 +1,6 @@
 //! The generic entry: user-supplied A, B, C, E. Reference: the Wright & Cooper binary flexible
 //! wing (Introduction to Aircraft Aeroelasticity and Loads, the binary flutter model; values of
-//! MODEL.md section 8): flutter 154.35 m/s at 8.12 Hz, divergence 273.3 m/s.
+//! docs/model.md section 8): flutter 154.35 m/s at 8.12 Hz, divergence 273.3 m/s.
 
 use faer::Mat;
 use towsteer_core::{stability, AeroelasticSystem, StabilityOptions, SystemError};
@@ -54,7 +54,7 @@ fn brute_force_flutter(
     None
 }
 
-/// MODEL.md section 8: flutter 154.35 m/s at 8.12 Hz, divergence 273.3 m/s (tolerance 0.05 %);
+/// docs/model.md section 8: flutter 154.35 m/s at 8.12 Hz, divergence 273.3 m/s (tolerance 0.05 %);
 /// the solver's flutter speed also agrees with an independent brute-force sweep (faer, 0.01 m/s
 /// grid; numpy gives 154.36 m/s, 8.121 Hz on the same grid).
 #[test]

@@ -1,4 +1,4 @@
-//! Hump safety (MODEL.md section 6).
+//! Hump safety (docs/model.md section 6).
 
 mod common;
 
@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use towsteer_core::{stability, Design};
 
 /// [0/-45/45]s with T0 = -11.062, T1 = 61.581: Re(lambda) > 0 only on 34.40..34.95 m/s
-/// (MODEL.md section 6); a sampled sweep that steps over that window reports 41.5 m/s.
+/// (docs/model.md section 6); a sampled sweep that steps over that window reports 41.5 m/s.
 #[test]
 fn hump_case_gives_34_40() {
     let model = default_model();

@@ -1,4 +1,4 @@
-//! Laminate identities (MODEL.md section 3).
+//! Laminate identities (docs/model.md section 3).
 
 use approx::assert_relative_eq;
 use proptest::prelude::*;
@@ -87,7 +87,7 @@ fn equal_per_ply_tow_is_the_shared_tow() {
     assert_ne!(shared.bending_at(0.5), different.bending_at(0.5));
 }
 
-/// The D66 erratum of MODEL.md section 3: for 0-degree plies D66 = h^3/12 G12 (the paper's
+/// The D66 erratum of docs/model.md section 3: for 0-degree plies D66 = h^3/12 G12 (the paper's
 /// Eq. 12 would give h^3/12 (G12 + 2 U3)).
 #[test]
 fn d66_of_unidirectional_plies_is_the_shear_modulus() {

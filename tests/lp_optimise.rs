@@ -1,6 +1,6 @@
 //! `towsteer lp-optimise`: the JSON report of issue 7 and clear errors for bad input.
 //!
-//! Reference: the best T0/T1 design of C1 = [0/-45/45]s flutters at 40.543 m/s (MODEL.md
+//! Reference: the best T0/T1 design of C1 = [0/-45/45]s flutters at 40.543 m/s (docs/model.md
 //! section 8); the continuous lamination-parameter optimum starts from the direct optimum and
 //! must be at least that.
 

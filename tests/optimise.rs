@@ -1,4 +1,4 @@
-//! `towsteer optimise`, `robust`, `pareto`: results against the paper (MODEL.md section 8,
+//! `towsteer optimise`, `robust`, `pareto`: results against the paper (docs/model.md section 8,
 //! paper Table 3), determinism across thread counts, checkpoint/resume, and bad input.
 
 use std::path::PathBuf;
@@ -194,7 +194,7 @@ fn killed_run_resumes_from_its_checkpoint_to_the_same_result() {
 
 /// Issue 6, item 2: paper Table 3 for its four designs, N = 100 Latin-hypercube samples, seed 1.
 /// The mean must agree within three standard errors of the sampling (std / sqrt(N)) plus the
-/// 1.5 % by which the paper's less-converged model differs (MODEL.md section 8). The extremes of
+/// 1.5 % by which the paper's less-converged model differs (docs/model.md section 8). The extremes of
 /// 100 samples are noisier: the paper's min must lie between our min and our 10th percentile
 /// (and its max between our 90th percentile and our max), widened by the same 1.5 %, i.e.
 /// where another sample set of the same size could have put it. J within 35 % where the paper's

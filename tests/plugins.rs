@@ -12,7 +12,7 @@ use serde_json::Value;
 use towsteer_core::{Design, PlateModel, Settings};
 use towsteer_plugin_api::{Objective, Registry, Sampler, StabilitySample};
 
-/// The robustness evaluation of MODEL.md section 7: `n` points of `sampler` in [0, 1)^2 mapped
+/// The robustness evaluation of docs/model.md section 7: `n` points of `sampler` in [0, 1)^2 mapped
 /// to T0 and T1 +- 2 degrees around the design, each analysed, and `objective` over the results.
 /// Returns the points and the objective values.
 fn robustness(

@@ -1,4 +1,4 @@
-//! The reference values of MODEL.md section 8 (two independent implementations, M = 12,
+//! The reference values of docs/model.md section 8 (two independent implementations, M = 12,
 //! 64 Gauss points, hump-safe detection) at the default setting, to 0.05 %; and the paper's
 //! C1 and C2 flutter speeds (31.0 and 40.0 m/s, "Robust Optimization of the Aeroelastic
 //! Behavior of Tow Steered Composite Plates", Figure 5) to 1.5 %.
@@ -124,7 +124,7 @@ fn model_md_section_8_table() {
 }
 
 /// C2 and the C2 optimum have no divergence below the 150 m/s ceiling; above it, the C2 optimum
-/// diverges at 202.09 m/s (MODEL.md section 8), and the ceiling is a setting.
+/// diverges at 202.09 m/s (docs/model.md section 8), and the ceiling is a setting.
 #[test]
 fn divergence_above_the_ceiling_is_none_and_found_with_a_higher_ceiling() {
     let high = PlateModel::new(Settings {

@@ -30,7 +30,7 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
     let cases = v["cases"].as_array().unwrap();
     assert_eq!(cases.len(), 2);
     let (c1, c2) = (&cases[0], &cases[1]);
-    // Baselines: MODEL.md section 8.
+    // Baselines: docs/model.md section 8.
     assert!((f(c1, &["baseline", "flutter_speed"]) - 31.149).abs() < 0.02);
     assert!((f(c2, &["baseline", "flutter_speed"]) - 39.470).abs() < 0.02);
     // Item 1: at the paper's budget (20 x 20) at least the converged speeds of the paper's optima.

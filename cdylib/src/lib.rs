@@ -17,7 +17,7 @@
 //!     let m = ts_model_new();
 //!     let mut s = std::mem::zeroed::<TsStability>();
 //!     assert_eq!(ts_model_evaluate(m, &mut s), TsStatus::TS_OK as i32);
-//!     assert!((s.flutter_speed - 31.149).abs() < 0.02); // MODEL.md section 8
+//!     assert!((s.flutter_speed - 31.149).abs() < 0.02); // docs/model.md section 8
 //!     let name = CString::new("span").unwrap();
 //!     assert_eq!(ts_model_set_parameter(m, name.as_ptr(), -1.0), TsStatus::TS_ERR_INVALID_VALUE as i32);
 //!     ts_model_free(m);
@@ -552,7 +552,7 @@ pub extern "C" fn ts_last_error_message() -> *const c_char {
         .unwrap_or(EMPTY.as_ptr().cast())
 }
 
-/// A new model: the paper's plate (MODEL.md section 1) with the C1 layup [0/-45/45]s,
+/// A new model: the paper's plate (docs/model.md section 1) with the C1 layup [0/-45/45]s,
 /// T0 = T1 = 0, default settings (12 spanwise terms, 64 Gauss points, v_max 150 m/s), airspeed 0,
 /// gust velocity 0 and the state at rest. Returns NULL on failure (see ts_last_error_message).
 /// Free it with ts_model_free.

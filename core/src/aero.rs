@@ -3,7 +3,7 @@
 //!
 //! With plunge z = sum Z_i q_i at the reference axis (Z_k0 = f_k, twist dofs give no plunge) and
 //! nose-up twist theta = sum Theta_i q_i (Theta_k1 = f_k / c), the virtual work
-//! dW = int (-dL dz + dM dtheta) dx gives (MODEL.md section 5)
+//! dW = int (-dL dz + dM dtheta) dx gives (docs/model.md section 5)
 //!
 //! B_ij = int [c a_w Z_i Z_j / 2 - c^2 e a_w Theta_i Z_j / 2 - c^3 M_thetadot Theta_i Theta_j / 8] dx,
 //! C_ij = int [c a_w Z_i Theta_j / 2 - c^2 e a_w Theta_i Theta_j / 2] dx,

@@ -2,7 +2,7 @@
 //!
 //! They span the same space as the paper's monomials xi^2 .. xi^{M+1} (Eq. 1) and satisfy the
 //! clamped conditions w = w_x = 0 at the root, but stay well conditioned for large M
-//! (MODEL.md section 4): the monomial mass matrix has cond ~ 1e13 at M = 8.
+//! (docs/model.md section 4): the monomial mass matrix has cond ~ 1e13 at M = 8.
 
 /// Values and first two derivatives (with respect to xi) of the M spanwise functions at a set
 /// of points, stored point-major: `f[g * m + k]` is f_k at point g.

@@ -180,7 +180,7 @@ impl Laminate {
         lp
     }
 
-    /// D from lamination parameters (paper Eq. 12 with the D66 erratum of MODEL.md section 3:
+    /// D from lamination parameters (paper Eq. 12 with the D66 erratum of docs/model.md section 3:
     /// D66 = h^3/12 (U5 - zeta10 U3)).
     pub fn bending_from_lp(&self, lp: &LaminationParameters) -> Bending {
         let Invariants { u1, u2, u3, u4, u5 } = self.inv;

@@ -2,7 +2,7 @@
 //!
 //! The aeroelastic model of a cantilevered, symmetric, variable-angle-tow composite plate of the
 //! paper "Robust Optimization of the Aeroelastic Behavior of Tow Steered Composite Plates", with
-//! the conventions and errata of the project's MODEL.md:
+//! the conventions and errata of the project's docs/model.md:
 //!
 //! material ([`laminate::Ply`]) -> laminate, tow path, lamination parameters, D(x)
 //! ([`laminate`]) -> Rayleigh-Ritz mass and stiffness ([`ritz`]) -> strip aerodynamics
@@ -14,7 +14,7 @@
 //! let model = PlateModel::new(Settings::default()).unwrap();
 //! let r = model.analyse(&Design::c1()).unwrap();
 //! let vf = r.flutter.unwrap().speed;
-//! assert!((vf - 31.149).abs() < 0.02); // MODEL.md section 8
+//! assert!((vf - 31.149).abs() < 0.02); // docs/model.md section 8
 //! ```
 #![warn(missing_docs)]
 // Dense kernels index several arrays with the same subscripts, as the formulas do.

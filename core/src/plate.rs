@@ -21,7 +21,7 @@ use crate::system::{row_major, AeroelasticSystem, ModalSystem};
 /// use towsteer_core::{Design, PlateModel, Settings};
 /// let model = PlateModel::new(Settings::default()).unwrap();
 /// let r = model.analyse(&Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83)).unwrap();
-/// assert!((r.instability_speed().unwrap() - 40.543).abs() < 0.02); // MODEL.md section 8
+/// assert!((r.instability_speed().unwrap() - 40.543).abs() < 0.02); // docs/model.md section 8
 /// ```
 #[derive(Debug, Clone)]
 pub struct PlateModel {
@@ -207,7 +207,7 @@ impl PlateModel {
     /// The gust forcing vector G of A q'' + rho V B q' + (rho V^2 C + E) q = -rho V w_g G for an
     /// upward vertical gust w_g (m/s), which raises the angle of attack by w_g / V:
     /// G_i = int_0^s [c a_w Z_i / 2 - c^2 e a_w Theta_i / 2] dx (the strip terms of the first
-    /// two terms of B, MODEL.md section 5), length 2M.
+    /// two terms of B, docs/model.md section 5), length 2M.
     ///
     /// ```
     /// use towsteer_core::{PlateModel, Settings};

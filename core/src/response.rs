@@ -395,7 +395,7 @@ impl TimeResponse {
         Discretisation::zero_order_hold(&s, &g, self.state_dim(), dt)
     }
 
-    /// Tip deflection (m, positive down, MODEL.md section 2) at the reference axis of state `z`.
+    /// Tip deflection (m, positive down, docs/model.md section 2) at the reference axis of state `z`.
     pub fn tip_deflection(&self, z: &[f64]) -> f64 {
         z.iter()
             .zip(&self.tip_deflection_row)

@@ -1,5 +1,5 @@
 //! Settings of the plate model and of the stability analysis, with the defaults of
-//! MODEL.md section 1, and the design (layup and tow path).
+//! docs/model.md section 1, and the design (layup and tow path).
 
 use serde::{Deserialize, Serialize};
 
@@ -7,7 +7,7 @@ use crate::error::SettingsError;
 
 /// Every physical and numerical setting of the plate model.
 ///
-/// The defaults are the plate, material and air of the paper (MODEL.md section 1) and the
+/// The defaults are the plate, material and air of the paper (docs/model.md section 1) and the
 /// converged numerical settings (M = 12 spanwise terms, 64 Gauss points).
 ///
 /// ```

@@ -1,4 +1,4 @@
-//! Flutter and divergence of A q'' + rho V B q' + (rho V^2 C + E) q = 0 (MODEL.md section 6).
+//! Flutter and divergence of A q'' + rho V B q' + (rho V^2 C + E) q = 0 (docs/model.md section 6).
 //!
 //! The algorithm keeps the answer exact while solving few eigenproblems:
 //!
@@ -728,7 +728,7 @@ fn hermite_maxima(m0: f64, d0: f64, m1: f64, d1: f64, h: f64) -> Vec<(f64, f64)>
 /// let model = PlateModel::new(Settings::default()).unwrap();
 /// let modal = model.system(&Design::c2()).unwrap().modal().unwrap();
 /// let r = stability::analyse(&modal, &stability::StabilityOptions::default()).unwrap();
-/// assert!((r.flutter.unwrap().speed - 39.470).abs() < 0.02); // MODEL.md section 8
+/// assert!((r.flutter.unwrap().speed - 39.470).abs() < 0.02); // docs/model.md section 8
 /// assert!(r.divergence_speed.is_none());
 /// ```
 pub fn analyse(

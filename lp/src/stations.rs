@@ -2,7 +2,7 @@
 //! the flutter and divergence speeds with their gradients from eigenvalue sensitivities.
 //!
 //! Stations sit at xi_k = k / (K - 1), k = 0..K-1 (root to tip). With hat functions h_k,
-//! D(xi) = sum_k h_k(xi) D(zeta_k), and D is affine in zeta (MODEL.md section 3), so
+//! D(xi) = sum_k h_k(xi) D(zeta_k), and D is affine in zeta (docs/model.md section 3), so
 //! E(zeta) = E_0 + sum_(k,j) zeta_kj E_kj with E_0 the stiffness of zeta = 0 and E_kj that of
 //! D = h_k(xi) (D(e_j) - D(0)). The parameters are ordered station-major,
 //! `[zeta9, zeta10, zeta11, zeta12]` per station.
@@ -44,7 +44,7 @@ type C64 = Complex64;
 /// // A straight-fibre laminate has the same parameters everywhere: interpolation is exact.
 /// let lp = st.sample(&Design::c1());
 /// let r = st.analyse(&lp).unwrap();
-/// assert!((r.flutter.unwrap().speed - 31.149).abs() < 0.02); // MODEL.md section 8
+/// assert!((r.flutter.unwrap().speed - 31.149).abs() < 0.02); // docs/model.md section 8
 /// ```
 #[derive(Debug, Clone)]
 pub struct StationModel {

@@ -70,7 +70,7 @@ fn check(design: Design, stations: usize) {
 
 #[test]
 fn gradients_of_the_straight_c1_laminate() {
-    // C1: flutter 31.149, divergence 75.63 m/s (MODEL.md section 8).
+    // C1: flutter 31.149, divergence 75.63 m/s (docs/model.md section 8).
     check(Design::c1(), 3);
 }
 

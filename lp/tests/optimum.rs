@@ -1,7 +1,7 @@
 //! The continuous optimum bounds the tow-steered designs (issue 7, "what it must show" 3).
 //!
 //! Reference: the best T0/T1 design of C1 = [0/-45/45]s is T0 = -13.84, T1 = 62.83 with a
-//! converged instability (flutter) speed of 40.543 m/s (MODEL.md section 8, two independent
+//! converged instability (flutter) speed of 40.543 m/s (docs/model.md section 8, two independent
 //! implementations). The lamination-parameter space contains every tow path, so its optimum
 //! must be at least that; the SCP starts from that design's parameters at the stations and
 //! never accepts a step that lowers the speed.
@@ -12,7 +12,7 @@ use towsteer_lp::region::{contains, from_array};
 use towsteer_lp::retrieve::{retrieve_ply_tow_angles, retrieve_tow_angles};
 use towsteer_lp::stations::StationModel;
 
-const DIRECT_OPTIMUM: f64 = 40.543; // MODEL.md section 8, C1 steered.
+const DIRECT_OPTIMUM: f64 = 40.543; // docs/model.md section 8, C1 steered.
 
 #[test]
 fn continuous_optimum_is_at_least_the_best_tow_path_and_retrieval_is_analysed() {

@@ -16,7 +16,7 @@ use towsteer_lp::region::{
 };
 
 /// Lamination parameters of a general (not necessarily symmetric) stack of equal plies, with
-/// the weights (u_k^3 - u_(k-1)^3) / 2 over u in [-1, 1] of MODEL.md section 3.
+/// the weights (u_k^3 - u_(k-1)^3) / 2 over u in [-1, 1] of docs/model.md section 3.
 fn stack_lp(angles_deg: &[f64]) -> LaminationParameters {
     let n = angles_deg.len();
     let mut z = [0.0; 4];

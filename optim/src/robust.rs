@@ -1,4 +1,4 @@
-//! Robustness of a design under tow-angle perturbations (paper Eqs. 22-24, MODEL.md section 7).
+//! Robustness of a design under tow-angle perturbations (paper Eqs. 22-24, docs/model.md section 7).
 
 use serde::{Deserialize, Serialize};
 use towsteer_plugin_api::{Sampler, StabilitySample};

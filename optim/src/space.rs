@@ -148,7 +148,7 @@ impl DesignSpace {
 }
 
 /// `design` with its tow angles perturbed by d0 (root) and d1 (tip) degrees, all plies alike
-/// (MODEL.md section 7).
+/// (docs/model.md section 7).
 pub fn perturb(design: &Design, d0: f64, d1: f64) -> Design {
     let mut d = design.clone();
     match d.ply_tow.as_mut() {

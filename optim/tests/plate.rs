@@ -1,4 +1,4 @@
-//! Optimisation of the paper's plates (MODEL.md section 8 references).
+//! Optimisation of the paper's plates (docs/model.md section 8 references).
 
 use std::sync::Arc;
 
@@ -28,7 +28,7 @@ fn model() -> PlateModel {
 }
 
 /// Issue 6, item 1: at the paper's budget (20 x 20) differential evolution reaches at least the
-/// converged speeds of the paper's optima (MODEL.md section 8: C1 steered 40.543 m/s at
+/// converged speeds of the paper's optima (docs/model.md section 8: C1 steered 40.543 m/s at
 /// -13.84/62.83, C2 steered 43.192 m/s at -12.0/13.69).
 #[test]
 fn paper_budget_reaches_the_papers_optima() {

@@ -5,7 +5,7 @@
  *   EXPECTED_S: text file "dim speed" then dim*dim entries of the Rust core's state matrix
  *   S(V) (row-major, %.17g), written by cdylib/tests/c_programs.rs.
  *
- * Reference values: MODEL.md section 8 (two independent implementations, M = 12,
+ * Reference values: docs/model.md section 8 (two independent implementations, M = 12,
  * 64 Gauss points): C1 [0/-45/45]s flutter 31.149 m/s, divergence 75.63 m/s;
  * C2 [-45/45/45]s flutter 39.470 m/s, no divergence below 150 m/s. Tolerance 0.05 %.
  */

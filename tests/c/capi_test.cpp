@@ -1,7 +1,7 @@
 // C++17 test of the towsteer C API (include/towsteer.h + libtowsteer.so only), with an RAII
 // handle. Usage: capi_test_cpp EXPECTED_S (the file of capi_test.c).
 //
-// Reference values: MODEL.md section 8 (M = 12, 64 Gauss points): C1 [0/-45/45]s flutter
+// Reference values: docs/model.md section 8 (M = 12, 64 Gauss points): C1 [0/-45/45]s flutter
 // 31.149 m/s, C2 [-45/45/45]s flutter 39.470 m/s. Tolerance 0.05 %.
 #include <cmath>
 #include <cstdio>

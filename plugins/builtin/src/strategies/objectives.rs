@@ -1,4 +1,4 @@
-//! Robustness objectives (paper Eqs. 22-24; MODEL.md section 7).
+//! Robustness objectives (paper Eqs. 22-24; docs/model.md section 7).
 
 use towsteer_plugin_api::export::Params;
 use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
