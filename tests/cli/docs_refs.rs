@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 /// This file: its examples of bad references are data, not references.
-const THIS_FILE: &str = "tests/docs_refs.rs";
+const THIS_FILE: &str = "tests/cli/docs_refs.rs";
 
 /// Names under which the specification and the build notes circulated before `docs/` existed.
 /// Spelled in pieces so that this file does not match itself.
