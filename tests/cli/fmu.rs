@@ -79,6 +79,16 @@ fn provision() -> Result<PathBuf, String> {
     }
 }
 
+/// Says on the terminal, past the test harness's capture of a passing test's output, that a
+/// check did not run, why, and how to enable it.
+fn loud_skip(check: &str, why: &str, enable: &str) {
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "\n*** SKIPPED: {check}: {why}. To run it: {enable}. ***\n"
+    );
+}
+
 /// The python with FMPy, or None (skip) outside CI.
 fn python() -> Option<PathBuf> {
     static PYTHON: OnceLock<Result<PathBuf, String>> = OnceLock::new();
@@ -88,7 +98,11 @@ fn python() -> Option<PathBuf> {
             panic!("FMPy is required when CI is set, and could not be provisioned: {e}")
         }
         Err(e) => {
-            eprintln!("skipping this FMPy test: {e}");
+            loud_skip(
+                "the FMPy checks of the FMU",
+                e,
+                "install Python 3 with venv and pip and allow access to PyPI (set CI=1 to make this an error)",
+            );
             None
         }
     }

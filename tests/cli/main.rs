@@ -7,6 +7,7 @@
 mod svg;
 
 mod cli;
+mod dependencies;
 mod docs_refs;
 mod figures;
 mod fmu;

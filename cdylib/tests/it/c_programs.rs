@@ -129,7 +129,11 @@ fn c_and_cpp_programs_pass() {
             std::env::var_os("CI").is_none(),
             "valgrind is required in CI (.ci/run installs it)"
         );
-        eprintln!("valgrind not found: skipped the valgrind run");
+        loud_skip(
+            "the C program under valgrind",
+            "valgrind is not installed",
+            "apt-get install valgrind (set CI=1 to make this an error)",
+        );
     }
 }
 
@@ -167,7 +171,11 @@ fn exported_state_matrix_is_the_cores() {
 fn c_example_builds_with_its_makefile_and_runs() {
     if !have("make") {
         assert!(std::env::var_os("CI").is_none(), "make is required in CI");
-        eprintln!("make not found: skipping the examples/c build");
+        loud_skip(
+            "the build of examples/c with its Makefile",
+            "make is not installed",
+            "apt-get install make (set CI=1 to make this an error)",
+        );
         return;
     }
     let lib = library_dir();
@@ -190,4 +198,14 @@ fn c_example_builds_with_its_makefile_and_runs() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{text}");
     assert!(text.contains("40.54"), "unexpected output:\n{text}");
+}
+
+/// Says on the terminal, past the test harness's capture of a passing test's output, that a
+/// check did not run, why, and how to enable it.
+fn loud_skip(check: &str, why: &str, enable: &str) {
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "\n*** SKIPPED: {check}: {why}. To run it: {enable}. ***\n"
+    );
 }

@@ -1,5 +1,5 @@
 //! A plugin whose strategies fail on purpose: the negative tests of `towsteer-plugin-api`
-//! (`tests/loading.rs`) check that each failure reaches the host as a clear error and that the
+//! (`plugin_api/tests/it/loading.rs`) check that each failure reaches the host as a clear error and that the
 //! host keeps running.
 
 use towsteer_plugin_api::export::{Factory, ParameterDef, Params, StrategyDef};
