@@ -219,3 +219,52 @@ impl Laminate {
         d
     }
 }
+
+/// The smallest radius of curvature (m) of a fibre whose angle varies linearly along the span
+/// from `root` to `tip` (radians, measured from +x toward +y), over a span `span` (m):
+/// `f64::INFINITY` for a straight fibre (root = tip).
+///
+/// A fibre path y(x) has dy/dx = tan theta(x), so its curvature is
+/// kappa = y'' / (1 + y'^2)^(3/2) = theta'(x) cos theta(x), with the constant
+/// theta' = (tip - root) / span. |cos theta| is largest (1) where the path passes through a
+/// multiple of pi (a fibre along the span), otherwise at an end of the span, so
+/// R_min = span / (|tip - root| max |cos theta|) (docs/model.md section 3).
+///
+/// ```
+/// use towsteer_core::laminate::min_steering_radius;
+/// // The paper's C1 optimum, 0-degree ply: T0 = -13.84, T1 = 62.83 deg over 0.3048 m passes
+/// // through 0 degrees, so R = s / |T1 - T0| = 0.228 m.
+/// let r = min_steering_radius((-13.84f64).to_radians(), 62.83f64.to_radians(), 0.3048);
+/// assert!((r - 0.3048 / (62.83f64 + 13.84).to_radians()).abs() < 1e-12);
+/// assert_eq!(min_steering_radius(0.3, 0.3, 0.3048), f64::INFINITY);
+/// ```
+pub fn min_steering_radius(root: f64, tip: f64, span: f64) -> f64 {
+    let turn = (tip - root).abs();
+    if turn == 0.0 {
+        return f64::INFINITY;
+    }
+    let (lo, hi) = (root.min(tip), root.max(tip));
+    // A multiple of pi inside [lo, hi]: the fibre is along the span there.
+    let along_span = (lo / std::f64::consts::PI).ceil() <= (hi / std::f64::consts::PI).floor();
+    let cos_max = if along_span {
+        1.0
+    } else {
+        root.cos().abs().max(tip.cos().abs())
+    };
+    span / (turn * cos_max)
+}
+
+/// The smallest steering radius (m) of each half-stack ply of `design` over the span `span`
+/// (m), outer ply first (a ply and its mirror image share their path): see
+/// [`min_steering_radius`]. `f64::INFINITY` for a straight-fibre ply.
+pub fn steering_radii(design: &Design, span: f64) -> Vec<f64> {
+    design
+        .layup
+        .iter()
+        .enumerate()
+        .map(|(k, angle)| {
+            let (t0, t1) = design.tow(k);
+            min_steering_radius((angle + t0).to_radians(), (angle + t1).to_radians(), span)
+        })
+        .collect()
+}

@@ -8,5 +8,6 @@ mod hump;
 mod laminate;
 mod margin;
 mod reference;
+mod steering;
 mod structure;
 mod sweep;
