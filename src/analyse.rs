@@ -7,6 +7,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{Map, Value};
+use towsteer_core::laminate::{min_steering_radius_of, steering_radii};
 use towsteer_core::{Design, PlateModel, Settings, StabilityResult};
 
 use crate::{AnalyseArgs, Failure};
@@ -25,10 +26,15 @@ pub struct Report {
     divergence_speed: Option<f64>,
     instability_speed: Option<f64>,
     natural_frequencies_hz: Vec<f64>,
+    /// Smallest radius of curvature of any fibre (m); null for straight fibres (infinite).
+    min_steering_radius: Option<f64>,
+    /// The smallest radius of each half-stack ply, outer first (m; null when straight).
+    steering_radii: Vec<Option<f64>>,
 }
 
 impl Report {
     fn new(design: &Design, settings: &Settings, r: &StabilityResult) -> Self {
+        let radii = steering_radii(design, settings.span);
         Self {
             layup: design.layup.clone(),
             t0: design.t0,
@@ -40,6 +46,11 @@ impl Report {
             divergence_speed: r.divergence_speed,
             instability_speed: r.instability_speed(),
             natural_frequencies_hz: r.natural_frequencies_hz.iter().take(8).copied().collect(),
+            min_steering_radius: min_steering_radius_of(design, settings.span),
+            steering_radii: radii
+                .into_iter()
+                .map(|r| r.is_finite().then_some(r))
+                .collect(),
         }
     }
 }
@@ -83,6 +94,10 @@ fn table(report: &Report) -> String {
         .map(|f| format!("{f:.3}"))
         .collect();
     out += &format!("frequencies   {} Hz\n", f.join(", "));
+    out += &format!(
+        "steering      {}\n",
+        crate::optimise::radius(report.min_steering_radius)
+    );
     out
 }
 

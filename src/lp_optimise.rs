@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use serde::Serialize;
+use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::{Design, PlateModel};
 use towsteer_lp::optimise::{maximise_instability_speed, ContinuousOptimum, ScpOptions};
 use towsteer_lp::retrieve::{retrieve_ply_tow_angles, retrieve_tow_angles, Retrieved};
@@ -13,6 +14,7 @@ use towsteer_lp::stations::StationModel;
 use towsteer_lp::LpError;
 use towsteer_optim::{optimise_tow_angles, DeOptions, OptimError, TowOptimum};
 
+use crate::optimise::radius;
 use crate::{parse_layup, Failure, SettingsArgs};
 
 /// Arguments of `towsteer lp-optimise`.
@@ -79,6 +81,8 @@ struct RetrievedReport {
     flutter_speed: Option<f64>,
     divergence_speed: Option<f64>,
     rms_mismatch: f64,
+    /// Smallest fibre radius of curvature (m), null when straight.
+    min_steering_radius: Option<f64>,
 }
 
 #[derive(Debug, Serialize)]
@@ -89,6 +93,8 @@ struct PerPlyReport {
     flutter_speed: Option<f64>,
     divergence_speed: Option<f64>,
     rms_mismatch: f64,
+    /// Smallest fibre radius of curvature (m), null when straight.
+    min_steering_radius: Option<f64>,
 }
 
 #[derive(Debug, Serialize)]
@@ -120,6 +126,12 @@ fn report(
     per_ply: Retrieved,
     direct: TowOptimum,
 ) -> Report {
+    let span = st.settings().span;
+    let shared = Design::new(back.layup.clone(), back.t0, back.t1);
+    let own = Design::with_ply_tow(
+        per_ply.layup.clone(),
+        per_ply.ply_tow.clone().unwrap_or_default(),
+    );
     Report {
         stations: st.stations(),
         terms: st.settings().terms,
@@ -151,6 +163,7 @@ fn report(
             flutter_speed: back.flutter_speed,
             divergence_speed: back.divergence_speed,
             rms_mismatch: back.rms_mismatch,
+            min_steering_radius: min_steering_radius_of(&shared, span),
         },
         retrieved_per_ply: PerPlyReport {
             layup: per_ply.layup,
@@ -159,6 +172,7 @@ fn report(
             flutter_speed: per_ply.flutter_speed,
             divergence_speed: per_ply.divergence_speed,
             rms_mismatch: per_ply.rms_mismatch,
+            min_steering_radius: min_steering_radius_of(&own, span),
         },
         direct: Direct {
             t0: direct.t0,
@@ -202,12 +216,13 @@ fn table(r: &Report) -> String {
     }
     let b = &r.retrieved;
     out += &format!(
-        "retrieved     T0 = {:.2} deg, T1 = {:.2} deg: {:.3} m/s ({}; rms mismatch {:.4})\n",
+        "retrieved     T0 = {:.2} deg, T1 = {:.2} deg: {:.3} m/s ({}; rms mismatch {:.4}; {})\n",
         b.t0,
         b.t1,
         b.instability_speed,
         speeds(b.flutter_speed, b.divergence_speed, r.v_max),
-        b.rms_mismatch
+        b.rms_mismatch,
+        radius(b.min_steering_radius)
     );
     let p = &r.retrieved_per_ply;
     let pairs: Vec<String> = p
@@ -216,11 +231,12 @@ fn table(r: &Report) -> String {
         .map(|[a, b]| format!("{a:.2}/{b:.2}"))
         .collect();
     out += &format!(
-        "per ply       T0/T1 = {} deg: {:.3} m/s ({}; rms mismatch {:.4})\n",
+        "per ply       T0/T1 = {} deg: {:.3} m/s ({}; rms mismatch {:.4}; {})\n",
         pairs.join(", "),
         p.instability_speed,
         speeds(p.flutter_speed, p.divergence_speed, r.v_max),
-        p.rms_mismatch
+        p.rms_mismatch,
+        radius(p.min_steering_radius)
     );
     let d = &r.direct;
     out += &format!(

@@ -10,6 +10,7 @@ use std::sync::Arc;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
+use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::{Design, PlateModel};
 use towsteer_optim::de::{self, BoundHandling, Checkpointing, DeOptions, DeStrategy};
 use towsteer_optim::evaluate::stability_sample;
@@ -264,6 +265,8 @@ pub struct OptimumReport {
     pub flutter_speed: Option<f64>,
     /// Divergence speed (m/s) or null.
     pub divergence_speed: Option<f64>,
+    /// Smallest radius of curvature of any fibre of the optimum (m), null when straight.
+    pub min_steering_radius: Option<f64>,
     /// Designs evaluated (each robust one counts once, its samples not included).
     pub evaluations: usize,
     /// Plate analyses run (designs x (1 + samples)).
@@ -325,6 +328,7 @@ pub fn optimum(
         instability_speed: a.instability_speed().unwrap_or(a.v_max),
         flutter_speed: a.flutter.map(|f| f.speed),
         divergence_speed: a.divergence_speed,
+        min_steering_radius: min_steering_radius_of(&design, model.settings().span),
         evaluations: r.evaluations,
         analyses: r.evaluations * (1 + n_samples),
         population: options.population,
@@ -332,6 +336,14 @@ pub fn optimum(
         seed: options.seed,
         history: r.history,
     })
+}
+
+/// The steering radius as the tables print it.
+pub fn radius(r: Option<f64>) -> String {
+    r.map_or_else(
+        || "straight fibres".to_string(),
+        |r| format!("min radius {r:.3} m"),
+    )
 }
 
 fn show(v: Option<f64>, v_max: f64) -> String {
@@ -437,6 +449,7 @@ fn print_optimum(r: &OptimumReport, v_max: f64) {
     println!("instability     {:.3} m/s", r.instability_speed);
     println!("flutter         {}", show(r.flutter_speed, v_max));
     println!("divergence      {}", show(r.divergence_speed, v_max));
+    println!("steering        {}", radius(r.min_steering_radius));
     println!(
         "evaluations     {} designs ({} x {} generations + initial), {} analyses, seed {}",
         r.evaluations, r.population, r.generations, r.analyses, r.seed
@@ -452,6 +465,8 @@ pub struct RobustReport {
     pub t1: f64,
     /// Nominal instability speed (m/s).
     pub nominal: f64,
+    /// Smallest radius of curvature of any fibre of the nominal design (m), null when straight.
+    pub min_steering_radius: Option<f64>,
     /// Mean instability speed over the samples, f_eff of Eq. 22 (m/s).
     pub mean: f64,
     /// Smallest (m/s).
@@ -509,6 +524,7 @@ pub fn robustness(
         t0: design.t0,
         t1: design.t1,
         nominal: s.nominal,
+        min_steering_radius: min_steering_radius_of(design, model.settings().span),
         mean: value("mean-effective")?,
         min: s.min,
         max: s.max,
@@ -539,6 +555,7 @@ pub fn run_robust(args: &RobustArgs) -> Result<ExitCode, Failure> {
         println!("min / max   {:.3} / {:.3} m/s", r.min, r.max);
         println!("std         {:.4} m/s", r.std);
         println!("J           {:.5}  (Eq. 24)", r.j);
+        println!("steering    {}", radius(r.min_steering_radius));
         println!(
             "samples     {} by {}, amplitude +-{} deg, seed {}{}",
             r.samples,
@@ -593,6 +610,8 @@ pub struct FrontMember {
     pub mean: f64,
     /// Variation J.
     pub j: f64,
+    /// Smallest radius of curvature of any fibre (m), null when straight.
+    pub min_steering_radius: Option<f64>,
 }
 
 /// The robust Pareto front of `base` (maximise mean-effective, minimise variation).
@@ -630,6 +649,10 @@ pub fn front(
         t1: p.x[1],
         mean: p.values[0],
         j: p.values[1],
+        min_steering_radius: min_steering_radius_of(
+            &problem.space().design(&p.x),
+            model.settings().span,
+        ),
     };
     let front: Vec<FrontMember> = r.front.iter().map(member).collect();
     let costs: Vec<[f64; 2]> = front.iter().map(|m| [-m.mean, m.j]).collect();

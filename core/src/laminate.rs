@@ -268,3 +268,12 @@ pub fn steering_radii(design: &Design, span: f64) -> Vec<f64> {
         })
         .collect()
 }
+
+/// The design's steering radius: the smallest of [`steering_radii`] (m), `None` when every
+/// fibre is straight.
+pub fn min_steering_radius_of(design: &Design, span: f64) -> Option<f64> {
+    let r = steering_radii(design, span)
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    r.is_finite().then_some(r)
+}

@@ -52,6 +52,51 @@ fn analyse_json_has_the_documented_fields() {
 }
 
 #[test]
+fn every_report_gives_the_steering_radius() {
+    // The C1 optimum passes through 0 degrees in its first ply: R = s / |T1 - T0| (docs/model.md
+    // section 3), 0.3048 m / 76.67 deg = 0.2278 m; the per-ply radii follow each ply's path.
+    let want = 0.3048 / 76.67f64.to_radians();
+    let o = towsteer(&[
+        "analyse", "--layup", "0,-45,45", "--t0", "-13.84", "--t1", "62.83", "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let r = v["min_steering_radius"].as_f64().unwrap();
+    assert!((r - want).abs() < 1e-12, "{r}");
+    let per_ply = v["steering_radii"].as_array().unwrap();
+    assert_eq!(per_ply.len(), 3);
+    assert!(per_ply.iter().all(|p| p.as_f64().unwrap() >= r));
+    // Straight fibres: null (an infinite radius), in JSON and in the table.
+    let o = towsteer(&["analyse", "--layup", "0,-45,45", "--json"]);
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert!(v["min_steering_radius"].is_null());
+    let o = towsteer(&[
+        "analyse", "--layup", "0,-45,45", "--t0", "-13.84", "--t1", "62.83",
+    ]);
+    assert!(
+        stdout(&o).contains("steering      min radius 0.228 m"),
+        "{}",
+        stdout(&o)
+    );
+    // robust reports the nominal design's.
+    let o = towsteer(&[
+        "robust",
+        "--layup",
+        "0,-45,45",
+        "--t0",
+        "-13.84",
+        "--t1",
+        "62.83",
+        "--samples",
+        "4",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert!((v["min_steering_radius"].as_f64().unwrap() - want).abs() < 1e-12);
+}
+
+#[test]
 fn analyse_reports_null_when_no_instability_below_the_ceiling() {
     let o = towsteer(&[
         "analyse",

@@ -44,6 +44,17 @@ fn json_report_has_continuous_retrieved_and_direct() {
     let per_ply = &v["retrieved_per_ply"];
     assert_eq!(per_ply["ply_tow"].as_array().unwrap().len(), 3);
     assert!(per_ply["instability_speed"].is_f64());
+    // Both retrievals carry their steering radius (docs/model.md section 3).
+    let shared = towsteer_core::Design::new(
+        vec![0.0, -45.0, 45.0],
+        retrieved["t0"].as_f64().unwrap(),
+        retrieved["t1"].as_f64().unwrap(),
+    );
+    assert_eq!(
+        retrieved["min_steering_radius"].as_f64(),
+        towsteer_core::laminate::min_steering_radius_of(&shared, 0.3048)
+    );
+    assert!(per_ply["min_steering_radius"].as_f64().unwrap() > 0.0);
     let direct = v["direct"]["instability_speed"].as_f64().unwrap();
     assert!(v["direct"]["t0"].is_f64() && v["direct"]["t1"].is_f64());
     // DE with the paper's budget lands near the reference optimum.

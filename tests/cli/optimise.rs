@@ -72,6 +72,8 @@ fn optimise_json_has_the_documented_fields() {
         "--json",
     ]));
     assert_eq!(f(&a, "instability_speed"), f(&v, "instability_speed"));
+    // And its steering radius (docs/model.md section 3), null when the optimum is straight.
+    assert_eq!(a["min_steering_radius"], v["min_steering_radius"]);
 }
 
 /// Issue 6, item 4: the same seed gives identical output on 1 and 2 threads (optimise, pareto).
@@ -307,6 +309,12 @@ fn pareto_writes_the_front_and_its_plot() {
         "--json",
     ]));
     let front = v["front"].as_array().unwrap();
+    for m in front {
+        // Every member carries the steering radius of its own tow path.
+        let d = towsteer_core::Design::new(vec![0.0, -45.0, 45.0], f(m, "t0"), f(m, "t1"));
+        let want = towsteer_core::laminate::min_steering_radius_of(&d, 0.3048);
+        assert_eq!(m["min_steering_radius"].as_f64(), want, "{m}");
+    }
     assert!(!front.is_empty());
     let pts: Vec<(f64, f64)> = front.iter().map(|m| (f(m, "mean"), f(m, "j"))).collect();
     for a in &pts {
