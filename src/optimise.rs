@@ -15,6 +15,7 @@ use towsteer_core::{Design, PlateModel};
 use towsteer_optim::de::{self, BoundHandling, Checkpointing, DeOptions, DeStrategy};
 use towsteer_optim::evaluate::stability_sample;
 use towsteer_optim::pareto::{self, hypervolume_2d, FrontPoint, ParetoOptions};
+use towsteer_optim::problem::MinRadius;
 use towsteer_optim::robust::{self, RobustOptions, RobustSummary};
 use towsteer_optim::{DesignProblem, DesignSpace, OptimError, RayonEvaluator, Variable};
 use towsteer_plugin_api::{Objective, Registry, Sampler, StabilitySample};
@@ -90,6 +91,10 @@ pub struct OptimiseArgs {
     /// Bounds of every tow angle, "LO,HI" in degrees.
     #[arg(long, default_value = "-90,90", allow_hyphen_values = true)]
     bounds: String,
+    /// Smallest admissible steering radius of any fibre (m), a constraint handled
+    /// feasibility-first (docs/model.md section 3). Default: none.
+    #[arg(long, allow_hyphen_values = true)]
+    min_radius: Option<f64>,
     /// Objective strategy (maximised or minimised as it declares), e.g. instability-speed, or
     /// mean-effective with --samples for a robust single-objective optimum.
     #[arg(long, default_value = "instability-speed")]
@@ -123,6 +128,10 @@ pub struct RobustArgs {
     design: DesignArgs,
     #[command(flatten)]
     sampling: SamplingArgs,
+    /// Smallest admissible steering radius (m): the report says whether the nominal design and
+    /// how many samples meet it.
+    #[arg(long, allow_hyphen_values = true)]
+    min_radius: Option<f64>,
     #[command(flatten)]
     plugins: PluginArgs,
     /// Print JSON instead of a table.
@@ -166,6 +175,10 @@ pub struct ParetoArgs {
     /// Output directory (created if needed): front.csv, front.json, pareto.svg.
     #[arg(long)]
     out: PathBuf,
+    /// Smallest admissible steering radius of any fibre (m), handled by constrained domination
+    /// (docs/model.md section 3). Default: none.
+    #[arg(long, allow_hyphen_values = true)]
+    min_radius: Option<f64>,
     /// Checkpoint file, written atomically after every generation.
     #[arg(long)]
     checkpoint: Option<PathBuf>,
@@ -267,6 +280,11 @@ pub struct OptimumReport {
     pub divergence_speed: Option<f64>,
     /// Smallest radius of curvature of any fibre of the optimum (m), null when straight.
     pub min_steering_radius: Option<f64>,
+    /// The steering-radius constraint (m), null when none was given.
+    pub min_radius: Option<f64>,
+    /// Whether the optimum lies on the constraint (its radius within 1 % of the bound); null
+    /// without a constraint.
+    pub min_radius_active: Option<bool>,
     /// Designs evaluated (each robust one counts once, its samples not included).
     pub evaluations: usize,
     /// Plate analyses run (designs x (1 + samples)).
@@ -281,22 +299,63 @@ pub struct OptimumReport {
     pub history: Vec<f64>,
 }
 
+/// What is searched: the variables (one T0/T1 pair, or one per ply), their bounds (degrees)
+/// and the steering-radius constraint.
+#[derive(Debug, Clone, Copy)]
+pub struct Search {
+    /// A T0/T1 pair per ply instead of one shared pair.
+    pub per_ply: bool,
+    /// Bounds of every tow angle (degrees).
+    pub bounds: (f64, f64),
+    /// The constraint on the steering radius, if any.
+    pub min_radius: Option<MinRadius>,
+}
+
+impl Search {
+    /// One shared T0/T1 pair in [-90, 90] degrees, unconstrained: the paper's problem.
+    pub fn paper() -> Self {
+        Self {
+            per_ply: false,
+            bounds: (-90.0, 90.0),
+            min_radius: None,
+        }
+    }
+}
+
+/// A relative margin within which a design "lies on" the steering-radius bound.
+const ACTIVE: f64 = 0.01;
+
+/// The constraint of `--min-radius`, checked (positive, finite metres), over the plate's span.
+pub fn min_radius(value: Option<f64>, model: &PlateModel) -> Result<Option<MinRadius>, Failure> {
+    value
+        .map(|r| MinRadius::new(r, model.settings().span).map_err(Failure::from))
+        .transpose()
+}
+
+/// The error when no design in the search space meets the steering-radius bound.
+fn infeasible(c: &MinRadius, best: &Design) -> Failure {
+    Failure::run(format!(
+        "no design within the bounds meets --min-radius {} m: the closest found has a steering radius of {} m (the constraint is infeasible here; widen the bounds or lower the radius)",
+        c.radius,
+        min_steering_radius_of(best, c.span).map_or("infinite".into(), |r| format!("{r:.4}"))
+    ))
+}
+
 /// Runs differential evolution on the tow angles of `base`.
 #[allow(clippy::too_many_arguments)]
 pub fn optimum(
     model: &PlateModel,
     base: &Design,
     options: &DeOptions,
-    per_ply: bool,
-    bounds: (f64, f64),
+    search: &Search,
     objective_name: &str,
     objective: Arc<dyn Objective>,
     perturbations: Vec<[f64; 2]>,
     checkpoint: Option<Checkpointing<'_>>,
     label: &str,
 ) -> Result<OptimumReport, Failure> {
-    let (lo, hi) = bounds;
-    let space = if per_ply {
+    let (lo, hi) = search.bounds;
+    let space = if search.per_ply {
         let vars = (0..base.layup.len())
             .flat_map(|k| [(Variable::PlyT0(k), lo, hi), (Variable::PlyT1(k), lo, hi)])
             .collect();
@@ -309,7 +368,8 @@ pub fn optimum(
     };
     let evaluator = RayonEvaluator::new(model.clone());
     let n_samples = perturbations.len();
-    let problem = DesignProblem::new(space, &evaluator, vec![objective], perturbations)?;
+    let problem = DesignProblem::new(space, &evaluator, vec![objective], perturbations)?
+        .with_min_radius(search.min_radius);
     let bar = progress(options.generations, label);
     let r = de::run(&problem, options, checkpoint, &mut |done, _, _| {
         bar.set_position(done as u64);
@@ -317,6 +377,9 @@ pub fn optimum(
     })?;
     bar.finish_and_clear();
     let design = problem.space().design(&r.x);
+    if let (Some(c), true) = (search.min_radius, r.violation > 0.0) {
+        return Err(infeasible(&c, &design));
+    }
     let a = model.analyse(&design)?;
     Ok(OptimumReport {
         layup: design.layup.clone(),
@@ -329,6 +392,8 @@ pub fn optimum(
         flutter_speed: a.flutter.map(|f| f.speed),
         divergence_speed: a.divergence_speed,
         min_steering_radius: min_steering_radius_of(&design, model.settings().span),
+        min_radius: search.min_radius.map(|c| c.radius),
+        min_radius_active: search.min_radius.map(|c| c.active(&design, ACTIVE)),
         evaluations: r.evaluations,
         analyses: r.evaluations * (1 + n_samples),
         population: options.population,
@@ -398,8 +463,13 @@ pub fn run_optimise(args: &OptimiseArgs) -> Result<ExitCode, Failure> {
         )));
     }
     let model = PlateModel::new(settings.clone())?;
+    let search = Search {
+        per_ply: args.per_ply,
+        bounds,
+        min_radius: min_radius(args.min_radius, &model)?,
+    };
     let fingerprint = format!(
-        "optimise {:?} {:?} per_ply={} bounds={:?} objective={} samples={} sampler={} amplitude={}",
+        "optimise {:?} {:?} per_ply={} bounds={:?} objective={} samples={} sampler={} amplitude={}{}",
         design.layup,
         settings,
         args.per_ply,
@@ -407,7 +477,8 @@ pub fn run_optimise(args: &OptimiseArgs) -> Result<ExitCode, Failure> {
         args.objective,
         samples,
         args.sampler,
-        args.amplitude
+        args.amplitude,
+        args.min_radius.map_or(String::new(), |r| format!(" min_radius={r}"))
     );
     let ck = args.checkpoint.as_deref().map(|path| Checkpointing {
         path,
@@ -418,8 +489,7 @@ pub fn run_optimise(args: &OptimiseArgs) -> Result<ExitCode, Failure> {
         &model,
         &design,
         &options,
-        args.per_ply,
-        bounds,
+        &search,
         &args.objective,
         obj,
         perturbations,
@@ -450,6 +520,16 @@ fn print_optimum(r: &OptimumReport, v_max: f64) {
     println!("flutter         {}", show(r.flutter_speed, v_max));
     println!("divergence      {}", show(r.divergence_speed, v_max));
     println!("steering        {}", radius(r.min_steering_radius));
+    if let (Some(bound), Some(active)) = (r.min_radius, r.min_radius_active) {
+        println!(
+            "constraint      min radius >= {bound} m: {}",
+            if active {
+                "active at the optimum"
+            } else {
+                "inactive"
+            }
+        );
+    }
     println!(
         "evaluations     {} designs ({} x {} generations + initial), {} analyses, seed {}",
         r.evaluations, r.population, r.generations, r.analyses, r.seed
@@ -467,6 +547,10 @@ pub struct RobustReport {
     pub nominal: f64,
     /// Smallest radius of curvature of any fibre of the nominal design (m), null when straight.
     pub min_steering_radius: Option<f64>,
+    /// With `--min-radius`: the bound (m), whether the nominal design meets it and how many of
+    /// the perturbed samples do.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_radius: Option<RadiusCheck>,
     /// Mean instability speed over the samples, f_eff of Eq. 22 (m/s).
     pub mean: f64,
     /// Smallest (m/s).
@@ -490,6 +574,17 @@ pub struct RobustReport {
     /// The instability speed of each sample, in sample order.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub sample_speeds: Vec<f64>,
+}
+
+/// Whether a design and its perturbed samples meet a steering-radius bound.
+#[derive(Debug, Clone, Serialize)]
+pub struct RadiusCheck {
+    /// The bound (m).
+    pub radius: f64,
+    /// Whether the nominal design meets it.
+    pub nominal_meets: bool,
+    /// How many perturbed samples meet it.
+    pub samples_meeting: usize,
 }
 
 /// The robustness of `design`: N perturbed analyses, mean (objective `mean-effective`) and J
@@ -525,6 +620,7 @@ pub fn robustness(
         t1: design.t1,
         nominal: s.nominal,
         min_steering_radius: min_steering_radius_of(design, model.settings().span),
+        min_radius: None,
         mean: value("mean-effective")?,
         min: s.min,
         max: s.max,
@@ -545,7 +641,20 @@ pub fn run_robust(args: &RobustArgs) -> Result<ExitCode, Failure> {
     let options = args.sampling.options()?;
     let reg = args.plugins.registry()?;
     let model = PlateModel::new(settings)?;
-    let r = robustness(&model, &reg, &design, &args.sampling.sampler, &options)?;
+    let mut r = robustness(&model, &reg, &design, &args.sampling.sampler, &options)?;
+    if let Some(c) = min_radius(args.min_radius, &model)? {
+        let samples = perturbations(&reg, &args.sampling.sampler, &options)?;
+        r.min_radius = Some(RadiusCheck {
+            radius: c.radius,
+            nominal_meets: c.violation(&design) == 0.0,
+            samples_meeting: samples
+                .iter()
+                .filter(|p| {
+                    c.violation(&towsteer_optim::space::perturb(&design, p[0], p[1])) == 0.0
+                })
+                .count(),
+        });
+    }
     if args.json {
         println!("{}", json(&r)?);
     } else {
@@ -556,6 +665,19 @@ pub fn run_robust(args: &RobustArgs) -> Result<ExitCode, Failure> {
         println!("std         {:.4} m/s", r.std);
         println!("J           {:.5}  (Eq. 24)", r.j);
         println!("steering    {}", radius(r.min_steering_radius));
+        if let Some(c) = &r.min_radius {
+            println!(
+                "constraint  min radius >= {} m: nominal {}, {} of {} samples meet it",
+                c.radius,
+                if c.nominal_meets {
+                    "meets it"
+                } else {
+                    "does not meet it"
+                },
+                c.samples_meeting,
+                r.samples
+            );
+        }
         println!(
             "samples     {} by {}, amplitude +-{} deg, seed {}{}",
             r.samples,
@@ -597,6 +719,10 @@ pub struct FrontReport {
     pub sampler: String,
     /// Seed.
     pub seed: u64,
+    /// The steering-radius constraint (m), null when none was given.
+    pub min_radius: Option<f64>,
+    /// Front members on the constraint (radius within 1 % of the bound).
+    pub min_radius_active_members: usize,
 }
 
 /// One member of a front.
@@ -624,6 +750,7 @@ pub fn front(
     sampler: &str,
     robust: &RobustOptions,
     reference: [f64; 2],
+    constraint: Option<MinRadius>,
     checkpoint: Option<Checkpointing<'_>>,
     label: &str,
 ) -> Result<FrontReport, Failure> {
@@ -637,7 +764,8 @@ pub fn front(
             objective(reg, "variation")?,
         ],
         perturbations,
-    )?;
+    )?
+    .with_min_radius(constraint);
     let bar = progress(options.generations, label);
     let r = pareto::run(&problem, options, checkpoint, &mut |done, _, _| {
         bar.set_position(done as u64);
@@ -655,6 +783,14 @@ pub fn front(
         ),
     };
     let front: Vec<FrontMember> = r.front.iter().map(member).collect();
+    if let (Some(c), true) = (constraint, front.is_empty()) {
+        return Err(infeasible(&c, base));
+    }
+    let active = r
+        .front
+        .iter()
+        .filter(|p| constraint.is_some_and(|c| c.active(&problem.space().design(&p.x), ACTIVE)))
+        .count();
     let costs: Vec<[f64; 2]> = front.iter().map(|m| [-m.mean, m.j]).collect();
     Ok(FrontReport {
         layup: base.layup.clone(),
@@ -668,6 +804,8 @@ pub fn front(
         samples: robust.samples,
         sampler: sampler.to_string(),
         seed: options.seed,
+        min_radius: constraint.map(|c| c.radius),
+        min_radius_active_members: active,
     })
 }
 
@@ -716,9 +854,16 @@ pub fn run_pareto(args: &ParetoArgs) -> Result<ExitCode, Failure> {
             args.out.display()
         ))
     })?;
+    let constraint = min_radius(args.min_radius, &model)?;
     let fingerprint = format!(
-        "pareto {:?} {:?} samples={} sampler={} amplitude={}",
-        design.layup, settings, robust.samples, args.sampling.sampler, robust.amplitude
+        "pareto {:?} {:?} samples={} sampler={} amplitude={}{}",
+        design.layup,
+        settings,
+        robust.samples,
+        args.sampling.sampler,
+        robust.amplitude,
+        args.min_radius
+            .map_or(String::new(), |r| format!(" min_radius={r}"))
     );
     let ck = args.checkpoint.as_deref().map(|path| Checkpointing {
         path,
@@ -733,6 +878,7 @@ pub fn run_pareto(args: &ParetoArgs) -> Result<ExitCode, Failure> {
         &args.sampling.sampler,
         &robust,
         [m, j],
+        constraint,
         ck,
         "pareto",
     )?;

@@ -16,7 +16,7 @@ use towsteer_optim::robust::RobustOptions;
 
 use crate::optimise::{
     front, front_csv, front_svg, json, optimum, robustness, FrontMember, FrontReport,
-    OptimumReport, PluginArgs, RobustReport,
+    OptimumReport, PluginArgs, RobustReport, Search,
 };
 use crate::svg::{degrees, figure, Panel, Series};
 use crate::sweep::{sweep_files, write_atomic};
@@ -234,8 +234,7 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
             &model,
             &base,
             &de,
-            false,
-            (-90.0, 90.0),
+            &Search::paper(),
             "instability-speed",
             instability.clone(),
             Vec::new(),
@@ -270,8 +269,7 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
                 &model,
                 &base,
                 &big,
-                false,
-                (-90.0, 90.0),
+                &Search::paper(),
                 "instability-speed",
                 instability.clone(),
                 Vec::new(),
@@ -340,6 +338,7 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
             &args.sampler,
             &robust,
             [0.0, 1.0],
+            None,
             None,
             &format!("{} Pareto", case.name),
         )?;

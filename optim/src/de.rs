@@ -13,7 +13,7 @@ use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
 use crate::checkpoint::{self, RngState};
 use crate::error::OptimError;
 use crate::evaluate::RayonEvaluator;
-use crate::problem::{costs, DesignProblem, Problem};
+use crate::problem::{costs, no_worse, DesignProblem, Problem};
 use crate::space::DesignSpace;
 
 /// The mutation scheme.
@@ -141,6 +141,9 @@ pub struct DeResult {
     pub history: Vec<f64>,
     /// False when the run was stopped by its observer before the last generation.
     pub finished: bool,
+    /// The best point's constraint violation ([`Problem::violation`]): 0 when it is feasible;
+    /// positive means no point found meets the constraints.
+    pub violation: f64,
 }
 
 /// Told after every generation; returns false to stop the run (the checkpoint is written first).
@@ -234,10 +237,17 @@ pub(crate) fn binomial_trial(
     u
 }
 
-fn best_index(costs: &[f64]) -> usize {
+/// The best member: the first of the least cost among the feasible ones, or of the least
+/// violation when none is feasible.
+fn best_index(costs: &[f64], violations: &[f64]) -> usize {
     let mut best = 0;
     for (i, &c) in costs.iter().enumerate() {
-        if c < costs[best] {
+        let strictly_better = if violations[i] == 0.0 && violations[best] == 0.0 {
+            c < costs[best]
+        } else {
+            violations[i] < violations[best]
+        };
+        if strictly_better {
             best = i;
         }
     }
@@ -294,7 +304,8 @@ pub fn run(
             let population = initial_population(&mut rng, &bounds, np);
             let values = problem.evaluate(&population)?;
             let c: Vec<f64> = values.iter().map(|v| costs(v, &senses)[0]).collect();
-            let best = c[best_index(&c)];
+            let viol: Vec<f64> = population.iter().map(|x| problem.violation(x)).collect();
+            let best = c[best_index(&c, &viol)];
             DeState {
                 fingerprint: checkpointing
                     .map(|c| c.fingerprint.to_string())
@@ -316,10 +327,15 @@ pub fn run(
         .unwrap_or(Path::new("checkpoint"));
     let mut rng = state.rng.restore(path_for_rng)?;
     let mut cost: Vec<f64> = state.values.iter().map(|v| costs(v, &senses)[0]).collect();
+    let mut violation: Vec<f64> = state
+        .population
+        .iter()
+        .map(|x| problem.violation(x))
+        .collect();
     let mut finished = true;
 
     while state.generation < options.generations {
-        let best = best_index(&cost);
+        let best = best_index(&cost, &violation);
         let mut trials = Vec::with_capacity(np);
         let mut trial_f = Vec::with_capacity(np);
         let mut trial_cr = Vec::with_capacity(np);
@@ -362,16 +378,18 @@ pub fn run(
         state.evaluations += np;
         for (i, (u, v)) in trials.into_iter().zip(values).enumerate() {
             let c = costs(&v, &senses)[0];
-            if c <= cost[i] {
+            let w = problem.violation(&u);
+            if no_worse(c, w, cost[i], violation[i]) {
                 state.population[i] = u;
                 state.values[i] = v;
                 cost[i] = c;
+                violation[i] = w;
                 state.f[i] = trial_f[i];
                 state.cr[i] = trial_cr[i];
             }
         }
         state.generation += 1;
-        let best = cost[best_index(&cost)];
+        let best = cost[best_index(&cost, &violation)];
         state.history.push(natural(best, sense));
         state.rng = RngState::of(&rng);
         if let Some(c) = checkpointing {
@@ -382,8 +400,9 @@ pub fn run(
             break;
         }
     }
-    let best = best_index(&cost);
+    let best = best_index(&cost, &violation);
     Ok(DeResult {
+        violation: violation[best],
         x: state.population[best].clone(),
         value: natural(cost[best], sense),
         evaluations: state.evaluations,

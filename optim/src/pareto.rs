@@ -54,16 +54,36 @@ pub fn dominates(a: &[f64], b: &[f64]) -> bool {
     a.iter().zip(b).all(|(x, y)| x <= y) && a.iter().zip(b).any(|(x, y)| x < y)
 }
 
+/// Constrained domination (Deb 2000): a feasible point (violation 0) dominates every
+/// infeasible one, of two infeasible points the smaller violation dominates, and two feasible
+/// points compare by [`dominates`].
+pub fn constrained_dominates(a: &[f64], viol_a: f64, b: &[f64], viol_b: f64) -> bool {
+    match (viol_a > 0.0, viol_b > 0.0) {
+        (false, false) => dominates(a, b),
+        (false, true) => true,
+        (true, false) => false,
+        (true, true) => viol_a < viol_b,
+    }
+}
+
 /// Fast non-dominated sorting (Deb et al. 2002): the indices of each front, best first.
 pub fn non_dominated_sort(costs: &[Vec<f64>]) -> Vec<Vec<usize>> {
+    non_dominated_sort_constrained(costs, &vec![0.0; costs.len()])
+}
+
+/// [`non_dominated_sort`] under [`constrained_dominates`], with each point's violation.
+pub fn non_dominated_sort_constrained(costs: &[Vec<f64>], violations: &[f64]) -> Vec<Vec<usize>> {
     let n = costs.len();
+    let dom = |i: usize, j: usize| {
+        constrained_dominates(&costs[i], violations[i], &costs[j], violations[j])
+    };
     let mut dominated_by = vec![0usize; n];
     let mut dominates_list = vec![Vec::new(); n];
     for i in 0..n {
         for j in 0..n {
-            if i != j && dominates(&costs[i], &costs[j]) {
+            if i != j && dom(i, j) {
                 dominates_list[i].push(j);
-            } else if i != j && dominates(&costs[j], &costs[i]) {
+            } else if i != j && dom(j, i) {
                 dominated_by[i] += 1;
             }
         }
@@ -202,6 +222,7 @@ pub struct ParetoState {
 
 fn truncate(
     pop: Vec<(Vec<f64>, Option<Vec<f64>>)>,
+    problem: &dyn Problem,
     senses: &[Sense],
     np: usize,
 ) -> Vec<(Vec<f64>, Option<Vec<f64>>)> {
@@ -209,8 +230,9 @@ fn truncate(
         return pop;
     }
     let c: Vec<Vec<f64>> = pop.iter().map(|p| costs(&p.1, senses)).collect();
+    let viol: Vec<f64> = pop.iter().map(|p| problem.violation(&p.0)).collect();
     let mut keep = Vec::with_capacity(np);
-    for front in non_dominated_sort(&c) {
+    for front in non_dominated_sort_constrained(&c, &viol) {
         if keep.len() + front.len() <= np {
             keep.extend(front);
         } else {
@@ -329,7 +351,7 @@ pub fn run(
             let values = problem.evaluate(&xs)?;
             let mut archive = Vec::new();
             for (x, v) in xs.iter().zip(&values) {
-                if let Some(v) = v {
+                if let Some(v) = v.as_ref().filter(|_| problem.violation(x) == 0.0) {
                     archive_insert(&mut archive, x.clone(), v.clone(), &senses);
                 }
             }
@@ -373,14 +395,26 @@ pub fn run(
         let mut next = Vec::with_capacity(2 * n);
         let mut extra = Vec::new();
         for (i, (u, v)) in trials.into_iter().zip(values).enumerate() {
-            if let Some(v) = &v {
+            let (wu, wx) = (
+                problem.violation(&u),
+                problem.violation(&state.population[i].0),
+            );
+            if let Some(v) = v.as_ref().filter(|_| wu == 0.0) {
                 archive_insert(&mut state.archive, u.clone(), v.clone(), &senses);
             }
             let cu = costs(&v, &senses);
             let cx = costs(&state.population[i].1, &senses);
-            if cu.iter().zip(&cx).all(|(a, b)| a <= b) {
+            // GDE3's selection under constrained domination: the trial replaces its parent
+            // when it is no worse (feasible and weakly better, or less infeasible), the parent
+            // stays when it dominates, and both go on otherwise.
+            let trial_no_worse = if wu == 0.0 && wx == 0.0 {
+                cu.iter().zip(&cx).all(|(a, b)| a <= b)
+            } else {
+                wu <= wx
+            };
+            if trial_no_worse {
                 next.push((u, v));
-            } else if dominates(&cx, &cu) {
+            } else if constrained_dominates(&cx, wx, &cu, wu) {
                 next.push(state.population[i].clone());
             } else {
                 next.push(state.population[i].clone());
@@ -388,7 +422,7 @@ pub fn run(
             }
         }
         next.extend(extra);
-        state.population = truncate(next, &senses, np);
+        state.population = truncate(next, problem, &senses, np);
         state.generation += 1;
         state.rng = RngState::of(&rng);
         if let Some(c) = checkpointing {

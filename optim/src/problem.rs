@@ -20,6 +20,64 @@ pub trait Problem: Sync {
     /// The objective values of each point, in order; `None` for a point that could not be
     /// evaluated (the optimisers rank it last). An `Err` aborts the run.
     fn evaluate(&self, xs: &[Vec<f64>]) -> Result<Vec<Option<Vec<f64>>>, OptimError>;
+
+    /// How far `x` violates the problem's constraints: 0 when it meets them all, positive
+    /// otherwise (larger is worse). The optimisers compare feasibility first (Deb's rules): a
+    /// feasible point beats an infeasible one, two infeasible points compare by violation, two
+    /// feasible ones by their objectives. Unconstrained problems keep the default, 0.
+    fn violation(&self, _x: &[f64]) -> f64 {
+        0.0
+    }
+}
+
+/// Feasibility-first "no worse than" of single-objective costs with violations (Deb 2000):
+/// both feasible: by cost; otherwise by violation.
+pub(crate) fn no_worse(cost_a: f64, viol_a: f64, cost_b: f64, viol_b: f64) -> bool {
+    if viol_a == 0.0 && viol_b == 0.0 {
+        cost_a <= cost_b
+    } else {
+        viol_a <= viol_b
+    }
+}
+
+/// A lower bound on the steering radius of every ply (docs/model.md section 3), the
+/// manufacturing constraint of fibre placement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinRadius {
+    /// Smallest admissible radius of curvature of a fibre (m).
+    pub radius: f64,
+    /// Semi-span of the plate (m), over which the tow angle varies.
+    pub span: f64,
+}
+
+impl MinRadius {
+    /// The constraint `min steering radius >= radius` over the span `span`; the radius must
+    /// be a positive finite length.
+    pub fn new(radius: f64, span: f64) -> Result<Self, OptimError> {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(OptimError::option(
+                "min-radius",
+                radius,
+                "a positive, finite radius in metres",
+            ));
+        }
+        Ok(Self { radius, span })
+    }
+
+    /// The relative violation max(0, 1 - R_design / R_min) of `design`: 0 when it meets the
+    /// bound, up to 1 for the tightest paths.
+    pub fn violation(&self, design: &Design) -> f64 {
+        match towsteer_core::laminate::min_steering_radius_of(design, self.span) {
+            Some(r) => (1.0 - r / self.radius).max(0.0),
+            None => 0.0,
+        }
+    }
+
+    /// Whether the bound is active at `design`: met, within `rel` of the bound.
+    pub fn active(&self, design: &Design, rel: f64) -> bool {
+        towsteer_core::laminate::min_steering_radius_of(design, self.span)
+            .is_some_and(|r| r >= self.radius * (1.0 - 1e-12) && r <= self.radius * (1.0 + rel))
+    }
 }
 
 /// Objective values turned into costs to minimise (maximised values negated); a point that
@@ -73,6 +131,7 @@ pub struct DesignProblem<'a> {
     objectives: Vec<Arc<dyn Objective>>,
     perturbations: Vec<[f64; 2]>,
     senses: Vec<(String, Sense)>,
+    min_radius: Option<MinRadius>,
 }
 
 impl<'a> DesignProblem<'a> {
@@ -98,7 +157,19 @@ impl<'a> DesignProblem<'a> {
             objectives,
             perturbations,
             senses,
+            min_radius: None,
         })
+    }
+
+    /// The problem with the steering-radius constraint `bound` on the nominal design.
+    pub fn with_min_radius(mut self, bound: Option<MinRadius>) -> Self {
+        self.min_radius = bound;
+        self
+    }
+
+    /// The steering-radius constraint, if any.
+    pub fn min_radius(&self) -> Option<MinRadius> {
+        self.min_radius
     }
 
     /// The design space.
@@ -150,6 +221,11 @@ impl Problem for DesignProblem<'_> {
 
     fn objectives(&self) -> Vec<(String, Sense)> {
         self.senses.clone()
+    }
+
+    fn violation(&self, x: &[f64]) -> f64 {
+        self.min_radius
+            .map_or(0.0, |c| c.violation(&self.space.design(x)))
     }
 
     fn evaluate(&self, xs: &[Vec<f64>]) -> Result<Vec<Option<Vec<f64>>>, OptimError> {

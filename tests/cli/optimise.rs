@@ -404,3 +404,84 @@ fn bad_optimisation_input_is_named() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("other options or another problem"));
 }
+
+/// Issue 16: `--min-radius` is a real constraint. Where it binds (the unconstrained C1 optimum
+/// turns its fibres at 0.228 m) the optimum lies on it, and every front member meets it.
+#[test]
+fn min_radius_is_honoured_and_active_where_it_binds() {
+    let v = json(&towsteer(&[
+        "optimise",
+        "--layup",
+        "0,-45,45",
+        "--min-radius",
+        "0.4",
+        "--pop",
+        "30",
+        "--gens",
+        "40",
+        "--jde",
+        "--json",
+    ]));
+    let r = f(&v, "min_steering_radius");
+    assert!(
+        (0.4..0.4 * 1.01).contains(&r),
+        "radius {r} not on the bound"
+    );
+    assert_eq!(v["min_radius"], 0.4);
+    assert_eq!(v["min_radius_active"], true);
+    // The constraint costs speed against the unconstrained optimum (41.09 m/s at this budget).
+    assert!(f(&v, "instability_speed") < 41.0, "{v}");
+
+    let dir = scratch("pareto-min-radius");
+    let p = json(&towsteer(&[
+        "pareto",
+        "--layup",
+        "0,-45,45",
+        "--min-radius",
+        "0.5",
+        "--pop",
+        "8",
+        "--gens",
+        "3",
+        "--samples",
+        "10",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]));
+    assert_eq!(p["min_radius"], 0.5);
+    for m in p["front"].as_array().unwrap() {
+        let r = m["min_steering_radius"].as_f64().unwrap_or(f64::INFINITY);
+        assert!(r >= 0.5, "front member below the bound: {m}");
+    }
+
+    let q = json(&towsteer(&[
+        "robust",
+        "--layup",
+        "0,-45,45",
+        "--t0",
+        "-13.84",
+        "--t1",
+        "62.83",
+        "--samples",
+        "8",
+        "--min-radius",
+        "0.2",
+        "--json",
+    ]));
+    assert_eq!(q["min_radius"]["nominal_meets"], true);
+    assert!(q["min_radius"]["samples_meeting"].as_u64().unwrap() <= 8);
+}
+
+#[test]
+fn a_bad_min_radius_is_rejected_with_its_value() {
+    for bad in ["0", "-0.3", "nan", "inf"] {
+        let o = towsteer(&["optimise", "--layup", "0,-45,45", "--min-radius", bad]);
+        assert_eq!(o.status.code(), Some(2), "--min-radius {bad}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("min-radius") && err.contains("positive"),
+            "{err}"
+        );
+    }
+}

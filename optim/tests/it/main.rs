@@ -1,5 +1,6 @@
 //! towsteer-optim's integration tests, one binary: the optimisers on test functions and on the
 //! plate.
 
+mod constraints;
 mod plate;
 mod test_functions;
