@@ -173,6 +173,28 @@ pub fn expm(a: &[f64], n: usize) -> Result<Vec<f64>, ResponseError> {
     Ok(r)
 }
 
+/// Magnitude below which [`Discretisation`] flushes the entries of Phi, Gamma and of each new
+/// state to zero.
+///
+/// In the balanced modal coordinates of [`TimeResponse`] a state entry of 1e-150 (of the order
+/// of m/s) is more than a hundred orders of magnitude below any physical motion (the Planck
+/// length is 1.6e-35 m), and an entry of Phi (dimensionless) or Gamma below it changes a step
+/// by less than 1e-150 of the state. Flushing keeps every product of a step a normal double
+/// (at least 1e-300 in magnitude, or zero): a free response that decays for long enough would
+/// otherwise reach subnormal numbers (below 2.2e-308), on which each step costs about 100 times
+/// as much (issue 18: 0.47 us normally, 44 us after 200 s of free decay).
+pub const FLUSH_BELOW: f64 = 1e-150;
+
+/// `v`, or zero when its magnitude is below [`FLUSH_BELOW`].
+#[inline(always)]
+fn flush(v: f64) -> f64 {
+    if v.abs() < FLUSH_BELOW {
+        0.0
+    } else {
+        v
+    }
+}
+
 /// The zero-order-hold discretisation x(t + dt) = phi x(t) + gamma u of x' = S x + g u.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Discretisation {
@@ -218,13 +240,16 @@ impl Discretisation {
         let mut phi = vec![0.0; n * n];
         let mut gamma = vec![0.0; n];
         for i in 0..n {
-            phi[i * n..(i + 1) * n].copy_from_slice(&e[i * m..i * m + n]);
-            gamma[i] = e[i * m + n];
+            for j in 0..n {
+                phi[i * n + j] = flush(e[i * m + j]);
+            }
+            gamma[i] = flush(e[i * m + n]);
         }
         Ok(Self { n, dt, phi, gamma })
     }
 
-    /// One step: `out` = Phi `x` + Gamma `u`. No allocation.
+    /// One step: `out` = Phi `x` + Gamma `u`, each entry flushed to zero below
+    /// [`FLUSH_BELOW`]. No allocation.
     ///
     /// # Panics
     ///
@@ -247,7 +272,7 @@ impl Discretisation {
             for j in tail..n {
                 s += row[j] * x[j];
             }
-            *o = s + self.gamma[i] * u;
+            *o = flush(s + self.gamma[i] * u);
         }
     }
 }
@@ -473,6 +498,35 @@ mod tests {
             d.step(&[0.0, 0.0], 1.0, &mut out);
             assert!((out[0] - (1.0 - x) / (w * w)).abs() < 1e-14, "dt {dt}");
         }
+    }
+
+    /// Issue 18: a free decay reached subnormal numbers (tip deflection ~1e-323 m after 200 s),
+    /// on which each step costs about 100 times as much. The state now stays normal or zero.
+    #[test]
+    fn a_long_free_decay_never_leaves_subnormal_numbers_in_the_state() {
+        let model = PlateModel::new(Settings::default()).unwrap();
+        let d = Design::c1();
+        let resp = TimeResponse::new(&model, &model.system(&d).unwrap(), model.modal(&d).unwrap())
+            .unwrap();
+        let disc = resp.discretise(25.0, 1e-2).unwrap();
+        let is_subnormal = |v: &f64| *v != 0.0 && v.abs() < f64::MIN_POSITIVE;
+        assert!(!disc.phi.iter().chain(&disc.gamma).any(is_subnormal));
+        let (mut z, mut next) = (resp.static_tip_state(1e-3), vec![0.0; resp.state_dim()]);
+        let mut first_subnormal = None;
+        // 400 s of free decay at 25 m/s (below the flutter speed, 31.15 m/s).
+        for k in 0..40_000 {
+            disc.step(&z, 0.0, &mut next);
+            std::mem::swap(&mut z, &mut next);
+            if first_subnormal.is_none() && z.iter().any(is_subnormal) {
+                first_subnormal = Some(k);
+            }
+        }
+        assert_eq!(
+            first_subnormal, None,
+            "the state became subnormal at step k"
+        );
+        assert!(z.iter().all(|&v| v == 0.0 || v.abs() >= FLUSH_BELOW));
+        assert_eq!(resp.tip_deflection(&z), 0.0, "the decay reaches rest");
     }
 
     #[test]
