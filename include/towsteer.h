@@ -58,7 +58,8 @@ typedef enum TsMatrix {
 
 // An opaque plate model with its design, airspeed, gust input and time-response state.
 // Create it with `ts_model_new`, free it with `ts_model_free`. A model may be moved between
-// threads but not used from two threads at once.
+// threads but not used from two threads at once, not even through the functions that take a
+// `const TsModel *`: those may complete a deferred rebuild (see ts_model_set_parameter).
 typedef struct TsModel TsModel;
 
 // Result of ts_model_evaluate. Speeds in m/s, frequencies in Hz; a speed is +INFINITY when
@@ -129,15 +130,24 @@ void ts_model_free(struct TsModel *model);
 // - `terms`: spanwise terms M, a whole number in [1, 30] (the state has 4M entries; changing it
 //   resets the state to zero); `gauss_points`: a whole number in [terms + 2, 1024].
 //
-// Changing anything but airspeed and gust_velocity rebuilds the model; the state is kept
-// (in physical coordinates). Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME or
-// TS_ERR_INVALID_VALUE; on error the model is unchanged.
+// Each value is checked against its range at once. Changing anything but airspeed and
+// gust_velocity marks the model for a rebuild, done once by the next call that needs it
+// (ts_model_evaluate, ts_model_step, ts_model_state_matrix, ts_model_matrix,
+// ts_model_reset_tip_deflection, ts_model_get_output, ts_model_get_state), however many values
+// were set before it; the state is kept (in physical coordinates). If the values in range
+// cannot be modelled together, that call returns TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL and
+// the values stay set: set them back to recover.
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
+// TS_ERR_PANIC; on error the model is unchanged.
 //
 // # Safety
 // `model` is NULL or a live model; `name` is NULL or a NUL-terminated string.
 int ts_model_set_parameter(struct TsModel *model, const char *name, double value);
 
 // Reads a named parameter (the names of ts_model_set_parameter) into `*out`.
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME or TS_ERR_PANIC.
 //
 // # Safety
 // `model` is NULL or a live model; `name` is NULL or a NUL-terminated string; `out` is NULL or
@@ -146,7 +156,10 @@ int ts_model_get_parameter(const struct TsModel *model, const char *name, double
 
 // Sets the layup: the symmetric laminate's half stack, `n_plies` ply angles in degrees from the
 // outer ply to the mid-plane (each in [-360, 360], 1 to 1000 plies). The tow angles T0, T1 are
-// kept. On error the model is unchanged.
+// kept. The model is rebuilt when next needed, as after ts_model_set_parameter.
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE or TS_ERR_PANIC; on error the
+// model is unchanged.
 //
 // # Safety
 // `model` is NULL or a live model; `half_stack_deg` is NULL or valid for `n_plies` reads.
@@ -154,6 +167,8 @@ int ts_model_set_layup(struct TsModel *model, const double *half_stack_deg, size
 
 // Copies the half stack (deg) into `out` (capacity `len`) and its length into `*n_plies`.
 // When `len` is too small, `*n_plies` is still set and TS_ERR_BUFFER_TOO_SMALL returned.
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL or TS_ERR_PANIC.
 //
 // # Safety
 // `model` is NULL or a live model; `out` is NULL or valid for `len` writes; `n_plies` is NULL or
@@ -170,27 +185,51 @@ size_t ts_model_state_dim(const struct TsModel *model);
 // of the state [q; q'] at `airspeed` (m/s, >= 0) to `out`, row-major, (2n)^2 doubles
 // (2n = ts_model_state_dim). Does not change the model's current airspeed.
 //
-// # Safety
-// `model` is NULL or a live model; `out` is NULL or valid for `len` writes.
-int ts_model_state_matrix(struct TsModel *model, double airspeed, double *out, size_t len);
-
-// Writes one of the matrices A, B, C, E (`which`, a TsMatrix value) of the current design to
-// `out`, row-major, n^2 doubles (n = ts_model_state_dim / 2). TS_ERR_UNKNOWN_NAME for another
-// `which`.
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE (an
+// airspeed that is negative or not finite, or so large that S(V) overflows: about 1e150 m/s
+// and above), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+// ts_model_set_parameter), or
+// TS_ERR_PANIC. On error `out` is not written.
 //
 // # Safety
 // `model` is NULL or a live model; `out` is NULL or valid for `len` writes.
-int ts_model_matrix(const struct TsModel *model, int which, double *out, size_t len);
+int ts_model_state_matrix(struct TsModel *model,
+                          double airspeed,
+                          double *out,
+                          size_t len);
+
+// Writes one of the matrices A, B, C, E (`which`, a TsMatrix value) of the current design to
+// `out`, row-major, n^2 doubles (n = ts_model_state_dim / 2).
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME (another `which`),
+// TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+// ts_model_set_parameter), or
+// TS_ERR_PANIC.
+//
+// # Safety
+// `model` is NULL or a live model; `out` is NULL or valid for `len` writes.
+int ts_model_matrix(const struct TsModel *model,
+                    int which,
+                    double *out,
+                    size_t len);
 
 // Flutter speed and frequency, divergence and instability speeds below v_max, and at the
 // current airspeed the stability margin (smallest damping ratio, growth rate, frequencies of
-// the roots of S(V)); see TsStability. On error `*out` is not written.
+// the roots of S(V)); see TsStability.
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_NUMERICAL (an eigenvalue computation failed),
+// TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+// ts_model_set_parameter), or TS_ERR_PANIC. On error
+// `*out` is not written.
 //
 // # Safety
 // `model` is NULL or a live model; `out` is NULL or valid for one write.
-int ts_model_evaluate(struct TsModel *model, struct TsStability *out);
+int ts_model_evaluate(struct TsModel *model,
+                      struct TsStability *out);
 
 // Resets the time response: state at rest (q = q' = 0), time 0.
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER or TS_ERR_PANIC.
 //
 // # Safety
 // `model` is NULL or a live model.
@@ -200,6 +239,11 @@ int ts_model_reset(struct TsModel *model);
 // tip, on the reference axis, scaled to give the tip deflection `tip_deflection` (m, positive
 // down): q = w_tip E^-1 F / (F^T E^-1 F). The shape includes the bend-twist coupling twist.
 //
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (a tip deflection that is not
+// finite, or so large that the state overflows), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from
+// a deferred rebuild that fails (the values set cannot be modelled, see
+// ts_model_set_parameter), or TS_ERR_PANIC. On error the state is unchanged.
+//
 // # Safety
 // `model` is NULL or a live model.
 int ts_model_reset_tip_deflection(struct TsModel *model, double tip_deflection);
@@ -207,15 +251,27 @@ int ts_model_reset_tip_deflection(struct TsModel *model, double tip_deflection);
 // Advances the time response by `dt` (s, positive) at the current airspeed with the gust
 // velocity held constant over the step. Exact for the linear system (zero-order hold: one
 // matrix exponential, recomputed only when the airspeed, dt or the model change; then one
-// dense mat-vec per step, no allocation). TS_ERR_NUMERICAL if the response overflows; the
-// state is then unchanged.
+// dense mat-vec per step, no allocation). State components below 1e-150 (in the balanced
+// modal coordinates, of the order of m/s) are flushed to zero after each step: far below any
+// physical motion, and it keeps the cost of a step independent of how far a free response has
+// decayed (subnormal numbers are about 100 times slower).
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (`dt` not positive and finite),
+// TS_ERR_NUMERICAL (the discretisation or the response overflows; the state is then
+// unchanged), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+// ts_model_set_parameter), or TS_ERR_PANIC.
 //
 // # Safety
 // `model` is NULL or a live model.
-int ts_model_step(struct TsModel *model, double dt);
+int ts_model_step(struct TsModel *model,
+                  double dt);
 
 // Reads a named output of the time response into `*out`: `tip_deflection` (m, positive down,
 // at the reference axis y = c/2), `tip_twist` (rad, nose up), `time` (s since the last reset).
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
+// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+// ts_model_set_parameter), or TS_ERR_PANIC.
 //
 // # Safety
 // `model` is NULL or a live model; `name` is NULL or a NUL-terminated string; `out` is NULL or
@@ -223,6 +279,10 @@ int ts_model_step(struct TsModel *model, double dt);
 int ts_model_get_output(const struct TsModel *model, const char *name, double *out);
 
 // Writes the physical state [q; q'] of the time response (ts_model_state_dim doubles).
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE or
+// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+// ts_model_set_parameter), or TS_ERR_PANIC.
 //
 // # Safety
 // `model` is NULL or a live model; `out` is NULL or valid for `len` writes.

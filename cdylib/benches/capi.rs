@@ -1,7 +1,10 @@
 //! Speed of the C ABI: `ts_model_step` at a fixed airspeed (the cached discretisation, one
 //! dense 48 x 48 mat-vec), `ts_model_evaluate` against the core doing the same work on the same
 //! design (C1 steered, T0 = -13.84, T1 = 62.83): `PlateModel::analyse` and `stability::margin`
-//! at the current airspeed; and the one-off discretisation.
+//! at the current airspeed; and the one-off discretisation. Also the C loop of a design search
+//! (set T0, set T1, evaluate: one deferred rebuild per design) against the CLI batch's work per
+//! design (`PlateModel::analyse` on a model shared by the designs of one setting), and a step
+//! of a state that has decayed for 200 s beside the step of a state of physical size.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::ffi::CString;
@@ -38,6 +41,43 @@ fn capi(c: &mut Criterion) {
             })
         },
     );
+    g.bench_function("ts_model_step (after 200 s of free decay)", |b| {
+        set(m, "airspeed", 25.0);
+        unsafe { ts_model_reset_tip_deflection(m, 1e-3) };
+        for _ in 0..200_000 {
+            unsafe { assert_eq!(ts_model_step(m, 1e-3), 0) };
+        }
+        b.iter(|| unsafe { assert_eq!(ts_model_step(m, black_box(1e-3)), 0) })
+    });
+    g.bench_function(
+        "ts_model_step (state of physical size, same V and dt)",
+        |b| {
+            set(m, "airspeed", 25.0);
+            unsafe { ts_model_reset_tip_deflection(m, 1e-3) };
+            let mut k = 0;
+            b.iter(|| unsafe {
+                // Back to 1 mm every 1000 steps (1 s), so the state never decays far.
+                k += 1;
+                if k % 1000 == 0 {
+                    ts_model_reset_tip_deflection(m, 1e-3);
+                }
+                assert_eq!(ts_model_step(m, black_box(1e-3)), 0)
+            })
+        },
+    );
+    set(m, "airspeed", 30.0);
+    g.bench_function("C loop: set T0, set T1, ts_model_evaluate", |b| {
+        let mut s = unsafe { std::mem::zeroed::<TsStability>() };
+        let mut k = 0u32;
+        b.iter(|| {
+            // A new design each time, as in a search.
+            k += 1;
+            let dt = f64::from(k % 2) * 1e-3;
+            set(m, "T0_deg", -13.84 + dt);
+            set(m, "T1_deg", 62.83 - dt);
+            unsafe { assert_eq!(ts_model_evaluate(m, &mut s), 0) }
+        })
+    });
     g.bench_function("ts_model_evaluate", |b| {
         let mut s = unsafe { std::mem::zeroed::<TsStability>() };
         b.iter(|| unsafe { assert_eq!(ts_model_evaluate(m, &mut s), 0) })
@@ -52,9 +92,10 @@ fn capi(c: &mut Criterion) {
             black_box((r, m))
         })
     });
-    g.bench_function("core PlateModel::analyse (incl. assembly)", |b| {
-        b.iter(|| black_box(model.analyse(black_box(&d)).unwrap()))
-    });
+    g.bench_function(
+        "CLI batch per design: PlateModel::analyse (incl. assembly)",
+        |b| b.iter(|| black_box(model.analyse(black_box(&d)).unwrap())),
+    );
     g.finish();
     unsafe { ts_model_free(m) };
 }

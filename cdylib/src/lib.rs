@@ -283,7 +283,11 @@ struct Built {
 
 impl Built {
     fn new(settings: &Settings, design: &Design) -> Result<Self, Failure> {
-        let plate = PlateModel::new(settings.clone())?;
+        Self::with_plate(PlateModel::new(settings.clone())?, design)
+    }
+
+    /// The model of `design` on the design-independent part `plate`.
+    fn with_plate(plate: PlateModel, design: &Design) -> Result<Self, Failure> {
         let system = plate.system(design)?;
         let modal = plate.modal(design)?;
         let response = TimeResponse::new(&plate, &system, modal)?;
@@ -297,13 +301,20 @@ impl Built {
 
 /// An opaque plate model with its design, airspeed, gust input and time-response state.
 /// Create it with `ts_model_new`, free it with `ts_model_free`. A model may be moved between
-/// threads but not used from two threads at once.
+/// threads but not used from two threads at once, not even through the functions that take a
+/// `const TsModel *`: those may complete a deferred rebuild (see ts_model_set_parameter).
 pub struct TsModel {
     settings: Settings,
     design: Design,
     airspeed: f64,
     gust_velocity: f64,
+    /// The model of `settings` and `design` unless `stale`; then the model of the values
+    /// before the last changes, the coordinates `z` is in until [`TsModel::ensure_built`].
     built: Built,
+    /// `settings` or `design` changed since `built` was built.
+    stale: bool,
+    /// Number of times a model was built (the lazy rebuild's test and benchmark read it).
+    builds: u64,
     /// State in the balanced modal coordinates of [`TimeResponse`].
     z: Vec<f64>,
     scratch: Vec<f64>,
@@ -327,6 +338,8 @@ impl TsModel {
             airspeed: 0.0,
             gust_velocity: 0.0,
             built,
+            stale: false,
+            builds: 1,
             z: vec![0.0; n],
             scratch: vec![0.0; n],
             time: 0.0,
@@ -334,26 +347,60 @@ impl TsModel {
         })
     }
 
-    /// Builds the model of the candidate settings and design, then commits all of it; on error
-    /// nothing changes. The state is carried over in physical coordinates when its dimension is
-    /// unchanged, and reset to zero otherwise.
-    fn rebuild(&mut self, settings: Settings, design: Design) -> Result<(), Failure> {
-        let built = Built::new(&settings, &design)?;
-        let n = built.response.state_dim();
-        let z = if n == self.z.len() {
-            let x = self.built.response.to_physical(&self.z);
-            built.response.from_physical(&x)
-        } else {
-            self.time = 0.0;
-            vec![0.0; n]
-        };
-        self.scratch = vec![0.0; n];
-        self.z = z;
-        self.settings = settings;
-        self.design = design;
-        self.built = built;
-        self.disc = None;
+    /// Stages validated settings and design; the model is rebuilt once, by the next call that
+    /// needs it ([`TsModel::ensure_built`]), however many values change before it.
+    fn stage(&mut self, settings: Settings, design: Design) {
+        if settings != self.settings || design != self.design {
+            self.settings = settings;
+            self.design = design;
+            self.stale = true;
+        }
+    }
+
+    /// Builds and commits the model of the current settings and design if they changed since
+    /// the last build; on error nothing changes (the values stay staged). The state is carried
+    /// over in physical coordinates when its dimension is unchanged, and reset to zero (time 0)
+    /// otherwise.
+    fn ensure_built(&mut self) -> Result<(), Failure> {
+        if self.stale {
+            // A new design alone keeps the design-independent part of the model.
+            let built = if self.built.plate.settings() == &self.settings {
+                Built::with_plate(self.built.plate.clone(), &self.design)?
+            } else {
+                Built::new(&self.settings, &self.design)?
+            };
+            self.builds += 1;
+            let n = built.response.state_dim();
+            self.z = if n == self.z.len() {
+                let x = self.built.response.to_physical(&self.z);
+                built.response.from_physical(&x)
+            } else {
+                self.time = 0.0;
+                vec![0.0; n]
+            };
+            self.scratch = vec![0.0; n];
+            self.built = built;
+            self.disc = None;
+            self.stale = false;
+        }
         Ok(())
+    }
+
+    /// Sets the settings and design and builds their model now (the FMU's parameters).
+    fn rebuild(&mut self, settings: Settings, design: Design) -> Result<(), Failure> {
+        let (old_settings, old_design, old_stale) =
+            (self.settings.clone(), self.design.clone(), self.stale);
+        self.stage(settings, design);
+        if let Err(e) = self.ensure_built() {
+            (self.settings, self.design, self.stale) = (old_settings, old_design, old_stale);
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Dimension of the state of the current settings (4M, built or not).
+    fn state_dim(&self) -> usize {
+        2 * 2 * self.settings.terms
     }
 
     fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), Failure> {
@@ -392,7 +439,8 @@ impl TsModel {
         }
         s.validate().map_err(|e| Failure::invalid(e.to_string()))?;
         d.validate().map_err(|e| Failure::invalid(e.to_string()))?;
-        self.rebuild(s, d)
+        self.stage(s, d);
+        Ok(())
     }
 
     fn get_parameter(&self, name: &str) -> Result<f64, Failure> {
@@ -424,6 +472,7 @@ impl TsModel {
     }
 
     fn evaluate(&mut self) -> Result<TsStability, Failure> {
+        self.ensure_built()?;
         // The same route as the core's `PlateModel::analyse`, so both report the same digits.
         let r = self
             .built
@@ -477,6 +526,7 @@ impl TsModel {
                 "dt must be positive and finite, got {dt}"
             )));
         }
+        self.ensure_built()?;
         let fresh = matches!(&self.disc, Some((v, d)) if *v == self.airspeed && d.dt == dt);
         if !fresh {
             let d = self
@@ -505,7 +555,8 @@ impl TsModel {
         Ok(())
     }
 
-    fn output(&self, name: &str) -> Result<f64, Failure> {
+    fn output(&mut self, name: &str) -> Result<f64, Failure> {
+        self.ensure_built()?;
         let r = &self.built.response;
         match name {
             "tip_deflection" => Ok(r.tip_deflection(&self.z)),
@@ -591,9 +642,16 @@ pub unsafe extern "C" fn ts_model_free(model: *mut TsModel) {
 /// - `terms`: spanwise terms M, a whole number in [1, 30] (the state has 4M entries; changing it
 ///   resets the state to zero); `gauss_points`: a whole number in [terms + 2, 1024].
 ///
-/// Changing anything but airspeed and gust_velocity rebuilds the model; the state is kept
-/// (in physical coordinates). Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME or
-/// TS_ERR_INVALID_VALUE; on error the model is unchanged.
+/// Each value is checked against its range at once. Changing anything but airspeed and
+/// gust_velocity marks the model for a rebuild, done once by the next call that needs it
+/// (ts_model_evaluate, ts_model_step, ts_model_state_matrix, ts_model_matrix,
+/// ts_model_reset_tip_deflection, ts_model_get_output, ts_model_get_state), however many values
+/// were set before it; the state is kept (in physical coordinates). If the values in range
+/// cannot be modelled together, that call returns TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL and
+/// the values stay set: set them back to recover.
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
+/// TS_ERR_PANIC; on error the model is unchanged.
 ///
 /// # Safety
 /// `model` is NULL or a live model; `name` is NULL or a NUL-terminated string.
@@ -611,6 +669,8 @@ pub unsafe extern "C" fn ts_model_set_parameter(
 }
 
 /// Reads a named parameter (the names of ts_model_set_parameter) into `*out`.
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME or TS_ERR_PANIC.
 ///
 /// # Safety
 /// `model` is NULL or a live model; `name` is NULL or a NUL-terminated string; `out` is NULL or
@@ -632,7 +692,10 @@ pub unsafe extern "C" fn ts_model_get_parameter(
 
 /// Sets the layup: the symmetric laminate's half stack, `n_plies` ply angles in degrees from the
 /// outer ply to the mid-plane (each in [-360, 360], 1 to 1000 plies). The tow angles T0, T1 are
-/// kept. On error the model is unchanged.
+/// kept. The model is rebuilt when next needed, as after ts_model_set_parameter.
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE or TS_ERR_PANIC; on error the
+/// model is unchanged.
 ///
 /// # Safety
 /// `model` is NULL or a live model; `half_stack_deg` is NULL or valid for `n_plies` reads.
@@ -655,12 +718,15 @@ pub unsafe extern "C" fn ts_model_set_layup(
         let plies = std::slice::from_raw_parts(half_stack_deg, n_plies).to_vec();
         let d = Design::new(plies, m.design.t0, m.design.t1);
         d.validate().map_err(|e| Failure::invalid(e.to_string()))?;
-        m.rebuild(m.settings.clone(), d)
+        m.stage(m.settings.clone(), d);
+        Ok(())
     })
 }
 
 /// Copies the half stack (deg) into `out` (capacity `len`) and its length into `*n_plies`.
 /// When `len` is too small, `*n_plies` is still set and TS_ERR_BUFFER_TOO_SMALL returned.
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL or TS_ERR_PANIC.
 ///
 /// # Safety
 /// `model` is NULL or a live model; `out` is NULL or valid for `len` writes; `n_plies` is NULL or
@@ -688,12 +754,23 @@ pub unsafe extern "C" fn ts_model_get_layup(
 /// `model` is NULL or a live model.
 #[no_mangle]
 pub unsafe extern "C" fn ts_model_state_dim(model: *const TsModel) -> usize {
-    boundary("ts_model_state_dim", 0, || Ok(model_ref(model)?.z.len())).0
+    boundary(
+        "ts_model_state_dim",
+        0,
+        || Ok(model_ref(model)?.state_dim()),
+    )
+    .0
 }
 
 /// Writes the state matrix S(V) = [0, I; -A^-1 (rho V^2 C + E), -rho V A^-1 B] (paper Eq. 20)
 /// of the state [q; q'] at `airspeed` (m/s, >= 0) to `out`, row-major, (2n)^2 doubles
 /// (2n = ts_model_state_dim). Does not change the model's current airspeed.
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE (an
+/// airspeed that is negative or not finite, or so large that S(V) overflows: about 1e150 m/s
+/// and above), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+/// ts_model_set_parameter), or
+/// TS_ERR_PANIC. On error `out` is not written.
 ///
 /// # Safety
 /// `model` is NULL or a live model; `out` is NULL or valid for `len` writes.
@@ -707,9 +784,19 @@ pub unsafe extern "C" fn ts_model_state_matrix(
     status("ts_model_state_matrix", || {
         let m = model_mut(model)?;
         let v = non_negative("airspeed", airspeed)?;
-        let n = m.z.len();
+        let n = m.state_dim();
         let out = out_slice(out, len, n * n)?;
+        m.ensure_built()?;
         let s = m.built.system.state_matrix(v);
+        if let Some(bad) = (0..n * n)
+            .map(|k| s[(k / n, k % n)])
+            .find(|x| !x.is_finite())
+        {
+            return Err(Failure::invalid(format!(
+                "airspeed {v:e} m/s is out of range: S(V) has the non-finite entry {bad} \
+                 (rho V^2 overflows a double); out is not written"
+            )));
+        }
         for i in 0..n {
             for j in 0..n {
                 out[i * n + j] = s[(i, j)];
@@ -720,8 +807,12 @@ pub unsafe extern "C" fn ts_model_state_matrix(
 }
 
 /// Writes one of the matrices A, B, C, E (`which`, a TsMatrix value) of the current design to
-/// `out`, row-major, n^2 doubles (n = ts_model_state_dim / 2). TS_ERR_UNKNOWN_NAME for another
-/// `which`.
+/// `out`, row-major, n^2 doubles (n = ts_model_state_dim / 2).
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME (another `which`),
+/// TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+/// ts_model_set_parameter), or
+/// TS_ERR_PANIC.
 ///
 /// # Safety
 /// `model` is NULL or a live model; `out` is NULL or valid for `len` writes.
@@ -733,7 +824,9 @@ pub unsafe extern "C" fn ts_model_matrix(
     len: usize,
 ) -> c_int {
     status("ts_model_matrix", || {
-        let m = model_ref(model)?;
+        // The model may complete a deferred rebuild (logically const; see TsModel).
+        let m = model_mut(model.cast_mut())?;
+        m.ensure_built()?;
         let sys = &m.built.system;
         let mat = match which {
             0 => sys.mass(),
@@ -760,7 +853,12 @@ pub unsafe extern "C" fn ts_model_matrix(
 
 /// Flutter speed and frequency, divergence and instability speeds below v_max, and at the
 /// current airspeed the stability margin (smallest damping ratio, growth rate, frequencies of
-/// the roots of S(V)); see TsStability. On error `*out` is not written.
+/// the roots of S(V)); see TsStability.
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_NUMERICAL (an eigenvalue computation failed),
+/// TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+/// ts_model_set_parameter), or TS_ERR_PANIC. On error
+/// `*out` is not written.
 ///
 /// # Safety
 /// `model` is NULL or a live model; `out` is NULL or valid for one write.
@@ -779,6 +877,8 @@ pub unsafe extern "C" fn ts_model_evaluate(model: *mut TsModel, out: *mut TsStab
 
 /// Resets the time response: state at rest (q = q' = 0), time 0.
 ///
+/// Returns TS_OK, TS_ERR_NULL_POINTER or TS_ERR_PANIC.
+///
 /// # Safety
 /// `model` is NULL or a live model.
 #[no_mangle]
@@ -795,6 +895,11 @@ pub unsafe extern "C" fn ts_model_reset(model: *mut TsModel) -> c_int {
 /// tip, on the reference axis, scaled to give the tip deflection `tip_deflection` (m, positive
 /// down): q = w_tip E^-1 F / (F^T E^-1 F). The shape includes the bend-twist coupling twist.
 ///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (a tip deflection that is not
+/// finite, or so large that the state overflows), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from
+/// a deferred rebuild that fails (the values set cannot be modelled, see
+/// ts_model_set_parameter), or TS_ERR_PANIC. On error the state is unchanged.
+///
 /// # Safety
 /// `model` is NULL or a live model.
 #[no_mangle]
@@ -805,7 +910,15 @@ pub unsafe extern "C" fn ts_model_reset_tip_deflection(
     status("ts_model_reset_tip_deflection", || {
         let m = model_mut(model)?;
         let w = finite("tip_deflection", tip_deflection)?;
-        m.z = m.built.response.static_tip_state(w);
+        m.ensure_built()?;
+        let z = m.built.response.static_tip_state(w);
+        if let Some(bad) = z.iter().find(|x| !x.is_finite()) {
+            return Err(Failure::invalid(format!(
+                "tip_deflection {w:e} m is out of range: the static state it scales has the \
+                 non-finite entry {bad}; the state is unchanged"
+            )));
+        }
+        m.z = z;
         m.time = 0.0;
         Ok(())
     })
@@ -814,8 +927,15 @@ pub unsafe extern "C" fn ts_model_reset_tip_deflection(
 /// Advances the time response by `dt` (s, positive) at the current airspeed with the gust
 /// velocity held constant over the step. Exact for the linear system (zero-order hold: one
 /// matrix exponential, recomputed only when the airspeed, dt or the model change; then one
-/// dense mat-vec per step, no allocation). TS_ERR_NUMERICAL if the response overflows; the
-/// state is then unchanged.
+/// dense mat-vec per step, no allocation). State components below 1e-150 (in the balanced
+/// modal coordinates, of the order of m/s) are flushed to zero after each step: far below any
+/// physical motion, and it keeps the cost of a step independent of how far a free response has
+/// decayed (subnormal numbers are about 100 times slower).
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (`dt` not positive and finite),
+/// TS_ERR_NUMERICAL (the discretisation or the response overflows; the state is then
+/// unchanged), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+/// ts_model_set_parameter), or TS_ERR_PANIC.
 ///
 /// # Safety
 /// `model` is NULL or a live model.
@@ -827,6 +947,10 @@ pub unsafe extern "C" fn ts_model_step(model: *mut TsModel, dt: f64) -> c_int {
 /// Reads a named output of the time response into `*out`: `tip_deflection` (m, positive down,
 /// at the reference axis y = c/2), `tip_twist` (rad, nose up), `time` (s since the last reset).
 ///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
+/// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+/// ts_model_set_parameter), or TS_ERR_PANIC.
+///
 /// # Safety
 /// `model` is NULL or a live model; `name` is NULL or a NUL-terminated string; `out` is NULL or
 /// valid for one write.
@@ -837,7 +961,7 @@ pub unsafe extern "C" fn ts_model_get_output(
     out: *mut f64,
 ) -> c_int {
     status("ts_model_get_output", || {
-        let m = model_ref(model)?;
+        let m = model_mut(model.cast_mut())?;
         let name = name_str(name)?;
         let out = out_slice(out, 1, 1)?;
         out[0] = m.output(name)?;
@@ -846,6 +970,10 @@ pub unsafe extern "C" fn ts_model_get_output(
 }
 
 /// Writes the physical state [q; q'] of the time response (ts_model_state_dim doubles).
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE or
+/// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+/// ts_model_set_parameter), or TS_ERR_PANIC.
 ///
 /// # Safety
 /// `model` is NULL or a live model; `out` is NULL or valid for `len` writes.
@@ -856,7 +984,8 @@ pub unsafe extern "C" fn ts_model_get_state(
     len: usize,
 ) -> c_int {
     status("ts_model_get_state", || {
-        let m = model_ref(model)?;
+        let m = model_mut(model.cast_mut())?;
+        m.ensure_built()?;
         let out = out_slice(out, len, m.z.len())?;
         out.copy_from_slice(&m.built.response.to_physical(&m.z));
         Ok(())
@@ -866,6 +995,7 @@ pub unsafe extern "C" fn ts_model_get_state(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use towsteer_core::PlateModel;
 
     #[test]
     fn version_macros_match_the_package_version() {
@@ -874,6 +1004,137 @@ mod tests {
         assert_eq!(v, env!("CARGO_PKG_VERSION"));
         let c = unsafe { CStr::from_ptr(ts_version()) };
         assert_eq!(c.to_str().unwrap(), v);
+    }
+
+    fn set(m: *mut TsModel, name: &str, v: f64) -> c_int {
+        let name = CString::new(name).unwrap();
+        unsafe { ts_model_set_parameter(m, name.as_ptr(), v) }
+    }
+
+    fn output(m: *mut TsModel, name: &str) -> f64 {
+        let name = CString::new(name).unwrap();
+        let mut v = f64::NAN;
+        assert_eq!(unsafe { ts_model_get_output(m, name.as_ptr(), &mut v) }, 0);
+        v
+    }
+
+    fn last_error() -> String {
+        unsafe { CStr::from_ptr(ts_last_error_message()) }
+            .to_string_lossy()
+            .into_owned()
+    }
+
+    /// Issue 18: S(V) at V >= 1e154 overflowed (rho V^2) and was returned with TS_OK.
+    #[test]
+    fn state_matrix_rejects_an_airspeed_whose_matrix_overflows() {
+        let m = ts_model_new();
+        let n = unsafe { ts_model_state_dim(m) };
+        let mut out = vec![0.5; n * n];
+        let code = unsafe { ts_model_state_matrix(m, 1e154, out.as_mut_ptr(), out.len()) };
+        assert_eq!(code, TsStatus::TS_ERR_INVALID_VALUE as c_int);
+        let msg = last_error();
+        assert!(msg.contains("airspeed 1e154 m/s is out of range"), "{msg}");
+        assert!(out.iter().all(|&v| v == 0.5), "out was written on error");
+        let code = unsafe { ts_model_state_matrix(m, 100.0, out.as_mut_ptr(), out.len()) };
+        assert_eq!(code, 0);
+        assert!(out.iter().all(|v| v.is_finite()));
+        unsafe { ts_model_free(m) };
+    }
+
+    /// Issue 18: ts_model_reset_tip_deflection(1e308) returned TS_OK with an infinite state.
+    #[test]
+    fn reset_tip_deflection_rejects_a_value_whose_state_overflows() {
+        let m = ts_model_new();
+        assert_eq!(unsafe { ts_model_reset_tip_deflection(m, 1e-3) }, 0);
+        let code = unsafe { ts_model_reset_tip_deflection(m, 1e308) };
+        assert_eq!(code, TsStatus::TS_ERR_INVALID_VALUE as c_int);
+        let msg = last_error();
+        assert!(
+            msg.contains("tip_deflection 1e308 m is out of range"),
+            "{msg}"
+        );
+        assert!((output(m, "tip_deflection") - 1e-3).abs() < 1e-15);
+        let n = unsafe { ts_model_state_dim(m) };
+        let mut x = vec![0.0; n];
+        assert_eq!(unsafe { ts_model_get_state(m, x.as_mut_ptr(), n) }, 0);
+        assert!(x.iter().all(|v| v.is_finite()));
+        unsafe { ts_model_free(m) };
+    }
+
+    /// Issue 18: each set_parameter rebuilt the whole model, so T0 then T1 built it twice.
+    #[test]
+    fn setting_several_parameters_builds_the_model_once() {
+        let m = ts_model_new();
+        let before = unsafe { (*m).builds };
+        assert_eq!(set(m, "T0_deg", -13.84), 0);
+        assert_eq!(set(m, "T1_deg", 62.83), 0);
+        assert_eq!(set(m, "airspeed", 30.0), 0);
+        assert_eq!(
+            unsafe { (*m).builds },
+            before,
+            "set_parameter built the model"
+        );
+        let mut s = unsafe { std::mem::zeroed::<TsStability>() };
+        assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
+        assert_eq!(unsafe { (*m).builds }, before + 1);
+        assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
+        assert_eq!(unsafe { (*m).builds }, before + 1);
+        // The same digits as an eager build of the same design.
+        let core = PlateModel::new(Settings::default())
+            .unwrap()
+            .analyse(&Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83))
+            .unwrap();
+        assert_eq!(
+            s.flutter_speed,
+            core.flutter.map_or(f64::INFINITY, |f| f.speed)
+        );
+        // A rejected value is still rejected at once, and changes nothing.
+        assert_eq!(
+            set(m, "span", -1.0),
+            TsStatus::TS_ERR_INVALID_VALUE as c_int
+        );
+        assert_eq!(unsafe { (*m).builds }, before + 1);
+        unsafe { ts_model_free(m) };
+    }
+
+    /// The deferred rebuild carries the state over in physical coordinates, as the eager one
+    /// did, and a change of `terms` resets it (and the dimension follows at once).
+    #[test]
+    fn deferred_rebuild_keeps_the_physical_state() {
+        let m = ts_model_new();
+        assert_eq!(unsafe { ts_model_reset_tip_deflection(m, 2e-3) }, 0);
+        let n = unsafe { ts_model_state_dim(m) };
+        let mut x0 = vec![0.0; n];
+        assert_eq!(unsafe { ts_model_get_state(m, x0.as_mut_ptr(), n) }, 0);
+        assert_eq!(set(m, "T0_deg", 10.0), 0);
+        let mut x1 = vec![0.0; n];
+        assert_eq!(unsafe { ts_model_get_state(m, x1.as_mut_ptr(), n) }, 0);
+        let scale = x0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, b) in x0.iter().zip(&x1) {
+            assert!((a - b).abs() <= 1e-8 * scale, "{a} {b}");
+        }
+        assert_eq!(set(m, "terms", 6.0), 0);
+        assert_eq!(unsafe { ts_model_state_dim(m) }, 24);
+        assert_eq!(output(m, "tip_deflection"), 0.0);
+        unsafe { ts_model_free(m) };
+    }
+
+    /// Issue 18: set_parameter returned TS_ERR_NUMERICAL (a density in range whose modal
+    /// problem fails), a code its documentation did not list. It now only checks ranges; the
+    /// failure comes from the call that builds the model, whose documentation lists it.
+    #[test]
+    fn set_parameter_returns_only_the_codes_it_documents() {
+        let m = ts_model_new();
+        assert_eq!(set(m, "density", 1e-300), 0);
+        let mut s = unsafe { std::mem::zeroed::<TsStability>() };
+        let code = unsafe { ts_model_evaluate(m, &mut s) };
+        assert_eq!(code, TsStatus::TS_ERR_NUMERICAL as c_int);
+        assert!(last_error().starts_with("ts_model_evaluate: "));
+        // Set back, the model recovers.
+        assert_eq!(set(m, "density", Settings::default().density), 0);
+        assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
+        assert!((s.flutter_speed - 31.149).abs() < 0.02);
+        unsafe { ts_model_free(m) };
     }
 
     #[test]
