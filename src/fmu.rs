@@ -177,6 +177,7 @@ fn documentation(res: &FmuResources, flutter: Option<f64>, divergence: Option<f6
         let causality = match v.causality {
             fmi::Causality::Parameter => "parameter (fixed)",
             fmi::Causality::Input => "input",
+            fmi::Causality::CalculatedParameter => "calculated parameter (fixed)",
             fmi::Causality::Output => "output",
         };
         rows += &format!(

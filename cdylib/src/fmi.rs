@@ -109,6 +109,8 @@ pub struct Fmi2CallbackFunctions {
 pub enum Causality {
     /// A fixed parameter, set before the end of initialisation.
     Parameter,
+    /// A fixed quantity computed from the parameters alone (FMI 2.0 `calculatedParameter`).
+    CalculatedParameter,
     /// An input held over each communication step.
     Input,
     /// An output.
@@ -132,6 +134,10 @@ pub struct Variable {
     pub description: String,
     /// Start value (parameters and inputs).
     pub start: Option<f64>,
+    /// Smallest value the FMU accepts (declared as `min`), if bounded below.
+    pub min: Option<f64>,
+    /// Largest value the FMU accepts (declared as `max`), if bounded above.
+    pub max: Option<f64>,
 }
 
 /// The resources an instance reads at fmi2Instantiate: the design and settings the FMU was
@@ -221,17 +227,36 @@ pub const UNITS: &[(&str, [i32; 4], f64)] = &[
     ("1/s", [0, 0, -1, 0], 1.0),
 ];
 
+/// Smallest and largest tow and ply angle (deg) the FMU accepts.
+const ANGLE_RANGE: (f64, f64) = (-360.0, 360.0);
+
+/// Smallest air density (kg/m^3) the FMU accepts: the smallest positive normal double (the
+/// density must be positive).
+const MIN_AIR_DENSITY: f64 = f64::MIN_POSITIVE;
+
 /// The variables of an FMU exported with `res`, in the order of the model description.
 pub fn variables(res: &FmuResources) -> Vec<Variable> {
     use Causality::*;
-    let v = |vr, name: &str, causality, variability, unit, description: &str, start| Variable {
-        vr,
-        name: name.to_string(),
-        causality,
-        variability,
-        unit,
-        description: description.to_string(),
-        start,
+    let v = |vr, name: &str, causality, variability, unit, description: &str, start| {
+        let (min, max) = match vr {
+            VR_T0 | VR_T1 => (Some(ANGLE_RANGE.0), Some(ANGLE_RANGE.1)),
+            VR_AIR_DENSITY => (Some(MIN_AIR_DENSITY), None),
+            VR_W0 => (Some(-res.settings.span), Some(res.settings.span)),
+            VR_AIRSPEED => (Some(0.0), None),
+            vr if vr >= VR_PLY0 => (Some(ANGLE_RANGE.0), Some(ANGLE_RANGE.1)),
+            _ => (None, None),
+        };
+        Variable {
+            vr,
+            name: name.to_string(),
+            causality,
+            variability,
+            unit,
+            description: description.to_string(),
+            start,
+            min,
+            max,
+        }
     };
     let d = &res.design;
     let mut out = vec![
@@ -284,7 +309,7 @@ pub fn variables(res: &FmuResources) -> Vec<Variable> {
             Parameter,
             "fixed",
             "m",
-            "Tip deflection (positive down) of the static tip-load shape the plate starts from, at rest",
+            "Tip deflection (positive down) of the static tip-load shape the plate starts from, at rest; at most the span in magnitude",
             Some(res.initial_tip_deflection),
         ),
         v(
@@ -326,19 +351,19 @@ pub fn variables(res: &FmuResources) -> Vec<Variable> {
         v(
             VR_FLUTTER,
             "flutter_speed",
-            Output,
-            "discrete",
+            CalculatedParameter,
+            "fixed",
             "m/s",
-            "Flutter speed of the design (+inf when none below v_max)",
+            "Flutter speed of the design, from the parameters alone (+inf when none below v_max)",
             None,
         ),
         v(
             VR_DIVERGENCE,
             "divergence_speed",
-            Output,
-            "discrete",
+            CalculatedParameter,
+            "fixed",
             "m/s",
-            "Divergence speed of the design (+inf when none below v_max)",
+            "Divergence speed of the design, from the parameters alone (+inf when none below v_max)",
             None,
         ),
         v(
@@ -451,6 +476,7 @@ pub fn model_description(res: &FmuResources, generation_date: &str) -> String {
     for (i, v) in vars.iter().enumerate() {
         let (causality, initial) = match v.causality {
             Causality::Parameter => ("parameter", " initial=\"exact\""),
+            Causality::CalculatedParameter => ("calculatedParameter", " initial=\"calculated\""),
             Causality::Input => ("input", ""),
             Causality::Output => ("output", " initial=\"calculated\""),
         };
@@ -465,6 +491,12 @@ pub fn model_description(res: &FmuResources, generation_date: &str) -> String {
         );
         if !v.unit.is_empty() {
             x += &format!(" unit=\"{}\"", v.unit);
+        }
+        if let Some(m) = v.min {
+            x += &format!(" min=\"{m:e}\"");
+        }
+        if let Some(m) = v.max {
+            x += &format!(" max=\"{m:e}\"");
         }
         if let Some(s) = v.start {
             x += &format!(" start=\"{s}\"");
@@ -493,9 +525,16 @@ pub fn model_description(res: &FmuResources, generation_date: &str) -> String {
     for (i, v) in &outputs {
         x += &format!("      <Unknown index=\"{i}\"{}/>\n", deps(v));
     }
+    // FMI 2.0 section 3.3.1: the initial unknowns of a co-simulation FMU are its outputs and
+    // calculated parameters, in the order of ModelVariables.
     x += "    </Outputs>\n    <InitialUnknowns>\n";
-    for (i, _) in &outputs {
-        x += &format!("      <Unknown index=\"{i}\"/>\n");
+    for (i, v) in vars.iter().enumerate() {
+        if matches!(
+            v.causality,
+            Causality::Output | Causality::CalculatedParameter
+        ) {
+            x += &format!("      <Unknown index=\"{}\"/>\n", i + 1);
+        }
     }
     x += "    </InitialUnknowns>\n  </ModelStructure>\n";
     x += "</fmiModelDescription>\n";
@@ -568,6 +607,7 @@ struct Snapshot {
     mode: Mode,
     time: f64,
     start_time: f64,
+    stop_time: Option<f64>,
     airspeed: f64,
     gust: f64,
     params: Params,
@@ -602,6 +642,31 @@ impl From<crate::Failure> for Failure {
     }
 }
 
+/// `value` if it is finite and within the `min` and `max` that the model description declares
+/// for `var`; otherwise the error names the variable, the value and the range.
+fn checked(var: &Variable, value: f64) -> Result<f64, Failure> {
+    let (name, vr, unit) = (&var.name, var.vr, var.unit);
+    if !value.is_finite() {
+        return Err(fail(format!(
+            "{name} (value reference {vr}) must be a finite number, got {value}"
+        )));
+    }
+    let below = var.min.is_some_and(|m| value < m);
+    let above = var.max.is_some_and(|m| value > m);
+    if below || above {
+        let range = match (var.min, var.max) {
+            (Some(a), Some(b)) => format!("lie in [{a}, {b}]"),
+            (Some(a), None) => format!("be at least {a:e}"),
+            (None, Some(b)) => format!("be at most {b:e}"),
+            (None, None) => String::new(),
+        };
+        return Err(fail(format!(
+            "{name} (value reference {vr}) must {range} {unit}, got {value}"
+        )));
+    }
+    Ok(value)
+}
+
 /// One FMU instance.
 struct Instance {
     name: CString,
@@ -616,6 +681,8 @@ struct Instance {
     built: Params,
     model: TsModel,
     start_time: f64,
+    /// The stopTime of fmi2SetupExperiment, when defined: no step may end after it.
+    stop_time: Option<f64>,
     time: f64,
     /// (flutter speed, divergence speed) of `built`.
     stability: Option<(f64, f64)>,
@@ -669,6 +736,7 @@ impl Instance {
             built: params,
             model,
             start_time: 0.0,
+            stop_time: None,
             time: 0.0,
             stability: None,
             margin: None,
@@ -815,15 +883,10 @@ impl Instance {
     ) -> Result<(), Failure> {
         let var = self.variable(vr)?;
         let name = &var.name;
-        if !value.is_finite() {
-            return Err(fail(format!(
-                "{name} (value reference {vr}) must be a finite number, got {value}"
-            )));
-        }
         match var.causality {
-            Causality::Output => {
+            Causality::Output | Causality::CalculatedParameter => {
                 return Err(fail(format!(
-                    "{name} (value reference {vr}) is an output and cannot be set"
+                    "{name} (value reference {vr}) is calculated by the FMU and cannot be set"
                 )))
             }
             Causality::Parameter
@@ -837,33 +900,15 @@ impl Instance {
             }
             _ => {}
         }
-        let angle = |v: f64| {
-            if (-360.0..=360.0).contains(&v) {
-                Ok(v)
-            } else {
-                Err(fail(format!(
-                    "{name} must be an angle in [-360, 360] degrees, got {v}"
-                )))
-            }
-        };
+        let value = checked(&var, value)?;
         match vr {
-            VR_T0 => params.design.t0 = angle(value)?,
-            VR_T1 => params.design.t1 = angle(value)?,
-            VR_AIR_DENSITY if value > 0.0 => params.air_density = value,
-            VR_AIR_DENSITY => {
-                return Err(fail(format!(
-                    "air_density must be positive (kg/m3), got {value}"
-                )))
-            }
+            VR_T0 => params.design.t0 = value,
+            VR_T1 => params.design.t1 = value,
+            VR_AIR_DENSITY => params.air_density = value,
             VR_W0 => params.initial_tip_deflection = value,
-            VR_AIRSPEED if value >= 0.0 => inputs.0 = value,
-            VR_AIRSPEED => {
-                return Err(fail(format!(
-                    "airspeed must be zero or positive (m/s), got {value}"
-                )))
-            }
+            VR_AIRSPEED => inputs.0 = value,
             VR_GUST => inputs.1 = value,
-            _ => params.design.layup[(vr - VR_PLY0) as usize] = angle(value)?,
+            _ => params.design.layup[(vr - VR_PLY0) as usize] = value,
         }
         Ok(())
     }
@@ -874,13 +919,24 @@ impl Instance {
                 "communicationStepSize must be positive and finite, got {h}"
             )));
         }
-        let tol = 1e-9 * self.time.abs().max(h).max(1.0);
+        // The rounding of the master's own sum of step sizes: relative to the time, whatever
+        // the step size (a tolerance that grew with h let a huge step start anywhere).
+        let tol = 1e-9 * self.time.abs().max(1.0);
         if !current.is_finite() || (current - self.time).abs() > tol {
             return Err(fail(format!(
                 "currentCommunicationPoint {current} is not the FMU's time {} (the end of the \
                  last step)",
                 self.time
             )));
+        }
+        if let Some(stop) = self.stop_time {
+            let end = current + h;
+            if end > stop + 1e-9 * stop.abs().max(1.0) {
+                return Err(fail(format!(
+                    "the step from {current} s by {h} s ends at {end} s, after the stopTime \
+                     {stop} s of fmi2SetupExperiment"
+                )));
+            }
         }
         let fresh =
             matches!(&self.model.disc, Some((v, d)) if *v == self.model.airspeed && d.dt == h);
@@ -900,6 +956,7 @@ impl Instance {
             mode: self.mode,
             time: self.time,
             start_time: self.start_time,
+            stop_time: self.stop_time,
             airspeed: self.model.airspeed,
             gust: self.model.gust_velocity,
             params: self.params.clone(),
@@ -907,47 +964,118 @@ impl Instance {
         }
     }
 
-    fn restore(&mut self, s: &Snapshot) -> Result<(), Failure> {
-        if s.params.design.layup.len() != self.resources.design.layup.len() {
-            return Err(fail(format!(
-                "the FMU state has {} plies but this FMU has {}",
-                s.params.design.layup.len(),
-                self.resources.design.layup.len()
+    /// Checks a saved state against this FMU before anything is restored: the mode, the times,
+    /// every parameter and input within the range the model description declares, the ply
+    /// count and the state length of this FMU, and a finite state.
+    fn check_snapshot(&self, s: &Snapshot) -> Result<(), Failure> {
+        let bad = |what: String| fail(format!("the FMU state cannot be restored: {what}"));
+        if s.mode == Mode::Error {
+            return Err(bad(
+                "it was saved in the error state (recover with fmi2Reset instead)".into(),
+            ));
+        }
+        if !(s.start_time.is_finite() && s.time.is_finite() && s.time >= s.start_time) {
+            return Err(bad(format!(
+                "time {} and start time {} must be finite with time >= start time",
+                s.time, s.start_time
             )));
         }
+        if let Some(stop) = s.stop_time {
+            if stop.is_nan() || stop < s.start_time || s.time > stop + 1e-9 * stop.abs().max(1.0) {
+                return Err(bad(format!(
+                    "stop time {stop} must not be before the start time {} or the time {}",
+                    s.start_time, s.time
+                )));
+            }
+        }
+        let plies = self.resources.design.layup.len();
+        if s.params.design.layup.len() != plies {
+            return Err(bad(format!(
+                "it has {} plies but this FMU has {plies}",
+                s.params.design.layup.len()
+            )));
+        }
+        if s.params.design.ply_tow.is_some() {
+            return Err(bad(
+                "it has per-ply tow angles, which this FMU does not".into()
+            ));
+        }
+        let p = &s.params;
+        let mut values = vec![
+            (VR_T0, p.design.t0),
+            (VR_T1, p.design.t1),
+            (VR_AIR_DENSITY, p.air_density),
+            (VR_W0, p.initial_tip_deflection),
+            (VR_AIRSPEED, s.airspeed),
+            (VR_GUST, s.gust),
+        ];
+        values.extend((0..).zip(&p.design.layup).map(|(k, a)| (VR_PLY0 + k, *a)));
+        for (vr, value) in values {
+            checked(&self.variable(vr)?, value).map_err(|e| bad(e.message))?;
+        }
+        let n = 4 * self.resources.settings.terms;
+        if s.z.len() != n {
+            return Err(bad(format!(
+                "it has {} state entries but the model has {n}",
+                s.z.len()
+            )));
+        }
+        if let Some(v) = s.z.iter().find(|v| !v.is_finite()) {
+            return Err(bad(format!("its state has the non-finite entry {v}")));
+        }
+        Ok(())
+    }
+
+    fn restore(&mut self, s: &Snapshot) -> Result<(), Failure> {
+        self.check_snapshot(s)?;
         self.params = s.params.clone();
         // Build the model of the saved parameters, without the initialisation-mode reset.
         self.mode = Mode::Terminated;
         self.prepare()?;
-        if s.z.len() != self.model.z.len() {
-            return Err(fail(format!(
-                "the FMU state has {} state entries but the model has {}",
-                s.z.len(),
-                self.model.z.len()
-            )));
-        }
         self.model.z.copy_from_slice(&s.z);
         self.model.airspeed = s.airspeed;
         self.model.gust_velocity = s.gust;
         self.time = s.time;
         self.start_time = s.start_time;
+        self.stop_time = s.stop_time;
         self.mode = s.mode;
         Ok(())
     }
 }
 
-const STATE_MAGIC: &[u8; 8] = b"TSFMUST1";
+/// The first 8 bytes of a serialised state.
+const STATE_MAGIC: &[u8; 8] = b"TSFMUSTE";
+
+/// The version of the serialised layout (1: the unversioned layout of towsteer 0.1.0 before
+/// issue 18, with magic "TSFMUST1", no stop time and no digest, is not read).
+const STATE_VERSION: u64 = 2;
+
+/// 64-bit FNV-1a of `bytes`: the digest of a serialised state. It detects corruption (any
+/// single-byte change, truncation, splicing by mistake), not deliberate forgery.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
 
 impl Snapshot {
-    /// Little-endian: magic, mode, then time, start time, airspeed, gust, T0, T1, air density,
-    /// initial tip deflection, the ply count and angles, the state length and entries.
+    /// Little-endian 8-byte words: magic, version, mode, stop time defined (0 or 1), then time,
+    /// start time, stop time, airspeed, gust, T0, T1, air density, initial tip deflection, the
+    /// ply count and angles, the state length and entries, and last the FNV-1a digest of all
+    /// the bytes before it.
     fn serialise(&self) -> Vec<u8> {
         let mut b = STATE_MAGIC.to_vec();
+        b.extend_from_slice(&STATE_VERSION.to_le_bytes());
         b.extend_from_slice(&self.mode.code().to_le_bytes());
+        b.extend_from_slice(&u64::from(self.stop_time.is_some()).to_le_bytes());
         let p = &self.params;
         for v in [
             self.time,
             self.start_time,
+            self.stop_time.unwrap_or(0.0),
             self.airspeed,
             self.gust,
             p.design.t0,
@@ -963,23 +1091,51 @@ impl Snapshot {
                 b.extend_from_slice(&v.to_le_bytes());
             }
         }
+        let digest = fnv1a64(&b);
+        b.extend_from_slice(&digest.to_le_bytes());
         b
     }
 
+    /// The state of `bytes`, checked for its form (magic, version, digest, lengths); the
+    /// values are checked against the FMU by [`Instance::check_snapshot`].
     fn deserialise(bytes: &[u8]) -> Result<Self, Failure> {
-        let bad = |what: &str| fail(format!("not a serialised towsteer FMU state: {what}"));
-        let mut rest = bytes
+        let bad = |what: String| fail(format!("not a serialised towsteer FMU state: {what}"));
+        let body = bytes
             .strip_prefix(STATE_MAGIC.as_slice())
-            .ok_or_else(|| bad("wrong header"))?;
+            .ok_or_else(|| bad("wrong header (expected \"TSFMUSTE\")".into()))?;
+        let (body, digest) = body
+            .split_last_chunk::<8>()
+            .ok_or_else(|| bad(format!("truncated ({} bytes)", bytes.len())))?;
+        let expected = fnv1a64(&bytes[..bytes.len() - 8]);
+        if u64::from_le_bytes(*digest) != expected {
+            return Err(bad(format!(
+                "the digest {:016x} does not match the content ({expected:016x}): the state \
+                 is corrupted",
+                u64::from_le_bytes(*digest)
+            )));
+        }
+        let mut rest = body;
         let mut word = || -> Result<[u8; 8], Failure> {
             let (w, r) = rest
                 .split_first_chunk::<8>()
-                .ok_or_else(|| bad("truncated"))?;
+                .ok_or_else(|| bad("truncated".into()))?;
             rest = r;
             Ok(*w)
         };
-        let mode = Mode::from_code(u64::from_le_bytes(word()?)).ok_or_else(|| bad("bad mode"))?;
-        let mut f = [0.0; 8];
+        let version = u64::from_le_bytes(word()?);
+        if version != STATE_VERSION {
+            return Err(bad(format!(
+                "layout version {version}, this FMU reads version {STATE_VERSION}"
+            )));
+        }
+        let code = u64::from_le_bytes(word()?);
+        let mode = Mode::from_code(code).ok_or_else(|| bad(format!("bad mode {code}")))?;
+        let stop_defined = match u64::from_le_bytes(word()?) {
+            0 => false,
+            1 => true,
+            other => return Err(bad(format!("bad stop-time flag {other}"))),
+        };
+        let mut f = [0.0; 9];
         for v in &mut f {
             *v = f64::from_le_bytes(word()?);
         }
@@ -987,26 +1143,27 @@ impl Snapshot {
         for list in &mut lists {
             let n = u64::from_le_bytes(word()?);
             if n > 100_000 {
-                return Err(bad("implausible length"));
+                return Err(bad(format!("implausible length {n}")));
             }
             for _ in 0..n {
                 list.push(f64::from_le_bytes(word()?));
             }
         }
         if !rest.is_empty() {
-            return Err(bad("trailing bytes"));
+            return Err(bad("trailing bytes".into()));
         }
         let [layup, z] = lists;
         Ok(Self {
             mode,
             time: f[0],
             start_time: f[1],
-            airspeed: f[2],
-            gust: f[3],
+            stop_time: stop_defined.then_some(f[2]),
+            airspeed: f[3],
+            gust: f[4],
             params: Params {
-                design: Design::new(layup, f[4], f[5]),
-                air_density: f[6],
-                initial_tip_deflection: f[7],
+                design: Design::new(layup, f[5], f[6]),
+                air_density: f[7],
+                initial_tip_deflection: f[8],
             },
             z,
         })
@@ -1324,6 +1481,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
             )));
         }
         inst.start_time = start_time;
+        inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
         inst.time = start_time;
         Ok(FMI2_OK)
     })
@@ -1385,6 +1543,7 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
         inst.mode = Mode::Instantiated;
         inst.params = Instance::default_params(&inst.resources);
         inst.start_time = 0.0;
+        inst.stop_time = None;
         inst.reset_inputs();
         inst.prepare()?;
         inst.event("reset");
@@ -1677,10 +1836,11 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
-    guarded(c, "fmi2DeSerializeFMUstate", |_| {
+    guarded(c, "fmi2DeSerializeFMUstate", |inst| {
         let bytes = in_slice(serialized.cast::<u8>(), size, "serializedState")?;
         let slot = state.as_mut().ok_or_else(|| fail("FMUstate is NULL"))?;
         let snap = Snapshot::deserialise(bytes)?;
+        inst.check_snapshot(&snap)?;
         match (*slot).cast::<Snapshot>().as_mut() {
             Some(existing) => *existing = snap,
             None => *slot = Box::into_raw(Box::new(snap)).cast(),
@@ -1910,3 +2070,323 @@ pub const EXPORTS: [&str; 34] = [
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
 ];
+
+#[cfg(test)]
+mod tests {
+    //! The exports called directly, as a host would (no logger: failures are read from the
+    //! returned status; the instance's mode shows whether it entered the error state).
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// A fresh directory holding the resources of the C1 FMU; returns (location URI, GUID).
+    fn resources() -> (String, CString) {
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let dir = std::env::temp_dir().join(format!(
+            "towsteer-fmi-test-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        let json = FmuResources::new(Design::c1(), Settings::default()).to_json();
+        std::fs::write(dir.join(RESOURCE_FILE), &json).unwrap();
+        (
+            format!("file://{}", dir.display()),
+            CString::new(guid(&json)).unwrap(),
+        )
+    }
+
+    fn callbacks() -> Fmi2CallbackFunctions {
+        Fmi2CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        }
+    }
+
+    /// An instance in step mode, experiment from 0 with the stop time `stop` if given.
+    fn stepping(stop: Option<f64>) -> Fmi2Component {
+        let (location, guid) = resources();
+        let location = CString::new(location).unwrap();
+        let functions = callbacks();
+        let c = unsafe {
+            fmi2Instantiate(
+                c"test".as_ptr(),
+                1,
+                guid.as_ptr(),
+                location.as_ptr(),
+                &functions,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        unsafe {
+            let (defined, t) = stop.map_or((0, 0.0), |t| (1, t));
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, defined, t), FMI2_OK);
+            assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+            assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        }
+        c
+    }
+
+    fn mode(c: Fmi2Component) -> Mode {
+        unsafe { (*c.cast::<Instance>()).mode }
+    }
+
+    fn real(c: Fmi2Component, vr: u32) -> f64 {
+        let mut v = f64::NAN;
+        assert_eq!(unsafe { fmi2GetReal(c, &vr, 1, &mut v) }, FMI2_OK);
+        v
+    }
+
+    /// Issue 18: a step past stopTime (with stopTimeDefined) returned fmi2OK; FMI 2.0 section
+    /// 4.2.4 requires fmi2Error.
+    #[test]
+    fn a_step_past_the_stop_time_is_an_error() {
+        let c = stepping(Some(0.01));
+        unsafe {
+            for k in 0..10 {
+                assert_eq!(
+                    fmi2DoStep(c, f64::from(k) * 1e-3, 1e-3, 1),
+                    FMI2_OK,
+                    "step {k}"
+                );
+            }
+            assert_eq!(fmi2DoStep(c, 0.01, 1e-3, 1), FMI2_ERROR);
+            assert_eq!(mode(c), Mode::Error);
+            fmi2FreeInstance(c);
+        }
+        // Without a stop time, the same steps are fine.
+        let c = stepping(None);
+        unsafe {
+            for k in 0..11 {
+                assert_eq!(fmi2DoStep(c, f64::from(k) * 1e-3, 1e-3, 1), FMI2_OK);
+            }
+            fmi2FreeInstance(c);
+        }
+    }
+
+    /// Issue 18: the time-match tolerance of fmi2DoStep grew with the step size, so
+    /// currentCommunicationPoint = 1000 s was accepted at time 0 with h = 1e12 s.
+    #[test]
+    fn the_communication_point_must_match_whatever_the_step_size() {
+        let c = stepping(None);
+        unsafe {
+            assert_eq!(fmi2DoStep(c, 1000.0, 1e12, 1), FMI2_ERROR);
+            assert_eq!(mode(c), Mode::Error);
+            fmi2FreeInstance(c);
+        }
+        // The master's own rounding of its time is accepted.
+        let c = stepping(None);
+        unsafe {
+            let mut t = 0.0;
+            for _ in 0..1000 {
+                assert_eq!(fmi2DoStep(c, t, 0.1, 1), FMI2_OK);
+                t += 0.1;
+            }
+            assert_eq!(fmi2DoStep(c, 100.0, 0.1, 1), FMI2_OK);
+            fmi2FreeInstance(c);
+        }
+    }
+
+    /// Saves the state of `c`, changes it with `edit`, and returns the status of restoring it
+    /// directly and of restoring it through its serialised form (the instance is reset to step
+    /// mode between the two).
+    fn restore_edited(c: Fmi2Component, edit: impl Fn(&mut Snapshot)) -> (Fmi2Status, Fmi2Status) {
+        unsafe {
+            let mut state: Fmi2FmuState = std::ptr::null_mut();
+            assert_eq!(fmi2GetFMUstate(c, &mut state), FMI2_OK);
+            let good = (*state.cast::<Snapshot>()).clone();
+            edit(&mut *state.cast::<Snapshot>());
+            let direct = fmi2SetFMUstate(c, state);
+            let mut size = 0;
+            assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), FMI2_OK);
+            let mut bytes = vec![0 as c_char; size];
+            assert_eq!(
+                fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size),
+                FMI2_OK
+            );
+            // Back to the good state for the second route.
+            *state.cast::<Snapshot>() = good;
+            assert_eq!(fmi2SetFMUstate(c, state), FMI2_OK);
+            let mut restored: Fmi2FmuState = std::ptr::null_mut();
+            let mut via_bytes = fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut restored);
+            if via_bytes == FMI2_OK {
+                via_bytes = fmi2SetFMUstate(c, restored);
+                fmi2FreeFMUstate(c, &mut restored);
+            }
+            // Recover for the next case.
+            assert_eq!(fmi2SetFMUstate(c, state), FMI2_OK);
+            fmi2FreeFMUstate(c, &mut state);
+            (direct, via_bytes)
+        }
+    }
+
+    /// Issue 18: restored FMU states were not validated (airspeed -1, NaN gust, mode = Error,
+    /// time = inf were accepted).
+    #[test]
+    fn restored_states_are_validated() {
+        let c = stepping(None);
+        unsafe { assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), FMI2_OK) };
+        type Edit = Box<dyn Fn(&mut Snapshot)>;
+        let cases: Vec<(&str, Edit)> = vec![
+            ("airspeed -1", Box::new(|s| s.airspeed = -1.0)),
+            ("NaN gust", Box::new(|s| s.gust = f64::NAN)),
+            ("mode = Error", Box::new(|s| s.mode = Mode::Error)),
+            ("time = inf", Box::new(|s| s.time = f64::INFINITY)),
+            ("time before the start", Box::new(|s| s.time = -1.0)),
+            ("T0 = 500 deg", Box::new(|s| s.params.design.t0 = 500.0)),
+            (
+                "ply 2 = NaN",
+                Box::new(|s| s.params.design.layup[1] = f64::NAN),
+            ),
+            ("air density 0", Box::new(|s| s.params.air_density = 0.0)),
+            ("infinite state", Box::new(|s| s.z[3] = f64::INFINITY)),
+            ("short state", Box::new(|s| s.z.truncate(8))),
+            ("extra ply", Box::new(|s| s.params.design.layup.push(0.0))),
+        ];
+        for (what, edit) in cases {
+            let (direct, via_bytes) = restore_edited(c, edit);
+            assert_eq!(direct, FMI2_ERROR, "fmi2SetFMUstate accepted {what}");
+            assert_eq!(
+                via_bytes, FMI2_ERROR,
+                "fmi2DeSerializeFMUstate accepted {what}"
+            );
+        }
+        // An unedited state still restores, through both routes.
+        assert_eq!(restore_edited(c, |_| {}), (FMI2_OK, FMI2_OK));
+        unsafe { fmi2FreeInstance(c) };
+    }
+
+    /// Issue 18: 466 of 504 single-byte flips of a serialised state were accepted. Every
+    /// single-byte change is now rejected (a changed byte always changes the FNV-1a digest:
+    /// each step of it is a bijection of the 64-bit state).
+    #[test]
+    fn every_single_byte_flip_of_a_serialised_state_is_rejected() {
+        let c = stepping(None);
+        unsafe {
+            assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), FMI2_OK);
+            let mut state: Fmi2FmuState = std::ptr::null_mut();
+            assert_eq!(fmi2GetFMUstate(c, &mut state), FMI2_OK);
+            let mut size = 0;
+            assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), FMI2_OK);
+            let mut bytes = vec![0 as c_char; size];
+            assert_eq!(
+                fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size),
+                FMI2_OK
+            );
+            let mut accepted = Vec::new();
+            for k in 0..size {
+                for flip in [0x01u8, 0x80, 0xff] {
+                    let mut b = bytes.clone();
+                    b[k] = (b[k] as u8 ^ flip) as c_char;
+                    let mut s: Fmi2FmuState = std::ptr::null_mut();
+                    if fmi2DeSerializeFMUstate(c, b.as_ptr(), size, &mut s) == FMI2_OK {
+                        accepted.push((k, flip));
+                        fmi2FreeFMUstate(c, &mut s);
+                    }
+                    // A rejected state puts the instance in the error state: recover.
+                    assert_eq!(fmi2SetFMUstate(c, state), FMI2_OK);
+                }
+            }
+            assert!(
+                accepted.is_empty(),
+                "{} of {} flips accepted: {accepted:?}",
+                accepted.len(),
+                3 * size
+            );
+            // The unchanged bytes still deserialise.
+            let mut s: Fmi2FmuState = std::ptr::null_mut();
+            assert_eq!(
+                fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut s),
+                FMI2_OK
+            );
+            assert_eq!(fmi2SetFMUstate(c, s), FMI2_OK);
+            fmi2FreeFMUstate(c, &mut s);
+            fmi2FreeFMUstate(c, &mut state);
+            fmi2FreeInstance(c);
+        }
+    }
+
+    /// Issue 18: flutter_speed and divergence_speed depend only on fixed parameters: they are
+    /// calculated parameters (FMI 2.0 section 2.2.7: variability fixed or tunable, initial
+    /// calculated, no start; listed in InitialUnknowns, not in Outputs). And the model
+    /// description declares the min and max that fmi2SetReal enforces.
+    #[test]
+    fn the_model_description_declares_what_the_fmu_does() {
+        let res = FmuResources::new(Design::c1(), Settings::default());
+        let xml = model_description(&res, "2026-01-01T00:00:00Z");
+        let element = |name: &str| -> String {
+            let at = xml
+                .find(&format!("name=\"{name}\""))
+                .unwrap_or_else(|| panic!("{name} missing"));
+            xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()].to_string()
+        };
+        for name in ["flutter_speed", "divergence_speed"] {
+            let e = element(name);
+            assert!(e.contains("causality=\"calculatedParameter\""), "{e}");
+            assert!(e.contains("variability=\"fixed\""), "{e}");
+            assert!(e.contains("initial=\"calculated\""), "{e}");
+            assert!(!e.contains("start="), "{e}");
+        }
+        let vars = variables(&res);
+        let index = |name: &str| vars.iter().position(|v| v.name == name).unwrap() + 1;
+        let outputs = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
+        let initial =
+            &xml[xml.find("<InitialUnknowns>").unwrap()..xml.find("</InitialUnknowns>").unwrap()];
+        for name in ["flutter_speed", "divergence_speed"] {
+            let tag = format!("<Unknown index=\"{}\"", index(name));
+            assert!(!outputs.contains(&tag), "{name} listed as an output");
+            assert!(initial.contains(&tag), "{name} not an initial unknown");
+        }
+        assert!(outputs.contains(&format!("<Unknown index=\"{}\"", index("tip_deflection"))));
+        let t0 = element("T0_deg");
+        assert!(
+            t0.contains("min=\"-3.6e2\"") && t0.contains("max=\"3.6e2\""),
+            "{t0}"
+        );
+        assert!(element("airspeed").contains("min=\"0e0\""));
+        assert!(element("air_density").contains("min=\""));
+        assert!(element("ply1_deg").contains("max=\"3.6e2\""));
+        let w0 = element("initial_tip_deflection");
+        assert!(
+            w0.contains(&format!("max=\"{:e}\"", res.settings.span)),
+            "{w0}"
+        );
+
+        // Each declared bound is enforced, and a value on it is accepted.
+        let c = stepping(None);
+        unsafe { fmi2Reset(c) };
+        for v in &vars {
+            let settable = matches!(v.causality, Causality::Parameter | Causality::Input);
+            for (bound, step) in [(v.min, -1.0), (v.max, 1.0)] {
+                let Some(b) = bound else { continue };
+                assert!(settable, "{} declares a bound but cannot be set", v.name);
+                let outside = if b == 0.0 {
+                    step * 1e-300
+                } else {
+                    b + step * b.abs() * 1e-9
+                };
+                let outside = if b == f64::MIN_POSITIVE { 0.0 } else { outside };
+                let status = unsafe { fmi2SetReal(c, &v.vr, 1, &outside) };
+                assert_eq!(status, FMI2_ERROR, "{} = {outside} accepted", v.name);
+                unsafe { fmi2Reset(c) };
+                assert_eq!(
+                    unsafe { fmi2SetReal(c, &v.vr, 1, &b) },
+                    FMI2_OK,
+                    "{} = {b}",
+                    v.name
+                );
+                unsafe { fmi2Reset(c) };
+            }
+        }
+        // The calculated parameters are read like any other variable.
+        unsafe {
+            assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+            assert!((real(c, VR_FLUTTER) - 31.149).abs() < 0.02);
+            fmi2FreeInstance(c);
+        }
+    }
+}
