@@ -656,12 +656,14 @@ fn checked(var: &Variable, value: f64) -> Result<f64, Failure> {
     if below || above {
         let range = match (var.min, var.max) {
             (Some(a), Some(b)) => format!("lie in [{a}, {b}]"),
+            (Some(0.0), None) => "be zero or positive".to_string(),
+            (Some(MIN_AIR_DENSITY), None) => "be positive".to_string(),
             (Some(a), None) => format!("be at least {a:e}"),
             (None, Some(b)) => format!("be at most {b:e}"),
             (None, None) => String::new(),
         };
         return Err(fail(format!(
-            "{name} (value reference {vr}) must {range} {unit}, got {value}"
+            "{name} must {range} ({unit}), got {value} (value reference {vr})"
         )));
     }
     Ok(value)
