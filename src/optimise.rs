@@ -28,6 +28,7 @@ impl From<OptimError> for Failure {
             OptimError::Option { .. } | OptimError::Checkpoint { .. } => Self::input(e.to_string()),
             OptimError::Model(m) => m.into(),
             OptimError::Strategy(s) => Self::run(s.to_string()),
+            OptimError::Write { .. } => Self::run(e.to_string()),
         }
     }
 }

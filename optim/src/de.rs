@@ -166,8 +166,22 @@ pub struct Checkpointing<'a> {
     pub fingerprint: &'a str,
 }
 
-/// `count` (at most 3) distinct indices in 0..n other than `exclude`.
-pub(crate) fn distinct(rng: &mut ChaCha8Rng, n: usize, exclude: usize, count: usize) -> [usize; 3] {
+/// `count` (at most 3) distinct indices in 0..n other than `exclude`; an error (never an
+/// endless loop) when 0..n does not hold that many.
+pub(crate) fn distinct(
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    exclude: usize,
+    count: usize,
+) -> Result<[usize; 3], OptimError> {
+    let others = n - usize::from(exclude < n);
+    if count > 3 || others < count {
+        return Err(OptimError::option(
+            "population",
+            n,
+            "at least 4 members (a mutant needs three others)",
+        ));
+    }
     let mut r = [usize::MAX; 3];
     for k in 0..count {
         loop {
@@ -178,7 +192,100 @@ pub(crate) fn distinct(rng: &mut ChaCha8Rng, n: usize, exclude: usize, count: us
             }
         }
     }
-    r
+    Ok(r)
+}
+
+/// Checks a point of a resumed state: `bounds.len()` finite coordinates within the bounds.
+pub(crate) fn check_point(x: &[f64], bounds: &[(f64, f64)]) -> Result<(), String> {
+    if x.len() != bounds.len() {
+        return Err(format!(
+            "a point has {} coordinates, the problem has {}",
+            x.len(),
+            bounds.len()
+        ));
+    }
+    for (j, (&v, &(lo, hi))) in x.iter().zip(bounds).enumerate() {
+        if !(v.is_finite() && lo <= v && v <= hi) {
+            return Err(format!(
+                "coordinate {j} of a point is {v}, outside its bounds [{lo}, {hi}]"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks objective values of a resumed state: `n` finite numbers.
+pub(crate) fn check_values(v: &[f64], n: usize) -> Result<(), String> {
+    if v.len() != n {
+        return Err(format!(
+            "a point has {} objective values, the problem has {n}",
+            v.len()
+        ));
+    }
+    match v.iter().find(|x| !x.is_finite()) {
+        Some(x) => Err(format!("an objective value is {x}")),
+        None => Ok(()),
+    }
+}
+
+/// The evaluations of a run of `np` members after `generation` generations, or an error if
+/// that overflows.
+pub(crate) fn expected_evaluations(np: usize, generation: usize) -> Result<usize, String> {
+    generation
+        .checked_add(1)
+        .and_then(|g| g.checked_mul(np))
+        .ok_or_else(|| format!("{generation} generations of {np} overflow the evaluation count"))
+}
+
+impl DeState {
+    /// Checks every field of a resumed state against the run: lengths, bounds, finiteness, the
+    /// evaluation count and history implied by the generation.
+    fn check(&self, options: &DeOptions, bounds: &[(f64, f64)]) -> Result<(), String> {
+        let np = options.population;
+        for (what, len) in [
+            ("population", self.population.len()),
+            ("values", self.values.len()),
+            ("f", self.f.len()),
+            ("cr", self.cr.len()),
+        ] {
+            if len != np {
+                return Err(format!("{what} has {len} entries, the population is {np}"));
+            }
+        }
+        if self.generation > 1_000_000 {
+            return Err(format!("generation {} is over 1000000", self.generation));
+        }
+        let expected = expected_evaluations(np, self.generation)?;
+        if self.evaluations != expected {
+            return Err(format!(
+                "evaluations is {}, but {} generations of {np} make {expected}",
+                self.evaluations, self.generation
+            ));
+        }
+        if self.history.len() != self.generation + 1 {
+            return Err(format!(
+                "history has {} entries, {} generations make {}",
+                self.history.len(),
+                self.generation,
+                self.generation + 1
+            ));
+        }
+        if let Some(h) = self.history.iter().find(|h| !h.is_finite()) {
+            return Err(format!("a history entry is {h}"));
+        }
+        for x in &self.population {
+            check_point(x, bounds)?;
+        }
+        for v in self.values.iter().flatten() {
+            check_values(v, 1)?;
+        }
+        for (&f, &cr) in self.f.iter().zip(&self.cr) {
+            if !(f > 0.0 && f <= 2.0 && (0.0..=1.0).contains(&cr)) {
+                return Err(format!("F = {f} or CR = {cr} is out of range"));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// `np` points drawn uniformly in the box.
@@ -282,10 +389,38 @@ pub fn run(
             if s.fingerprint != c.fingerprint || !same {
                 return Err(checkpoint::mismatch(c.path));
             }
+            s.check(options, &bounds)
+                .map_err(|e| checkpoint::invalid(c.path, e))?;
+            // The value reported at the end is the best member's: re-evaluate it rather than
+            // trust the file.
+            let c_stored: Vec<f64> = s.values.iter().map(|v| costs(v, &senses)[0]).collect();
+            let best = best_index(&c_stored);
+            if let Some(stored) = &s.values[best] {
+                let fresh = problem.evaluate(std::slice::from_ref(&s.population[best]))?;
+                let same = fresh.first().and_then(|v| v.as_ref()).is_some_and(|v| {
+                    v.iter()
+                        .zip(stored)
+                        .all(|(a, b)| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-300))
+                });
+                if !same {
+                    return Err(checkpoint::invalid(
+                        c.path,
+                        format!(
+                            "its best design {:?} is recorded with the values {stored:?} but \
+                             evaluates to {:?}",
+                            s.population[best],
+                            fresh.first().cloned().flatten()
+                        ),
+                    ));
+                }
+            }
             Some(s)
         }
         _ => None,
     };
+    if let Some(c) = checkpointing {
+        checkpoint::clean_stale_temporaries(c.path);
+    }
 
     let mut state = match resumed {
         Some(s) => s,
@@ -340,7 +475,7 @@ pub fn run(
                 (options.f, options.cr)
             };
             let p = &state.population;
-            let r = distinct(&mut rng, np, i, 3);
+            let r = distinct(&mut rng, np, i, 3)?;
             let (base, a, b) = match options.strategy {
                 DeStrategy::Rand1Bin => (r[0], r[1], r[2]),
                 DeStrategy::Best1Bin => (best, r[0], r[1]),
@@ -359,7 +494,7 @@ pub fn run(
             trial_cr.push(cr);
         }
         let values = problem.evaluate(&trials)?;
-        state.evaluations += np;
+        state.evaluations = state.evaluations.saturating_add(np);
         for (i, (u, v)) in trials.into_iter().zip(values).enumerate() {
             let c = costs(&v, &senses)[0];
             if c <= cost[i] {

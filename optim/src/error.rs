@@ -21,6 +21,14 @@ pub enum OptimError {
     /// A strategy (objective or sampler) failed.
     #[error(transparent)]
     Strategy(#[from] towsteer_plugin_api::PluginError),
+    /// Writing a file (a checkpoint or a result) failed or was refused.
+    #[error("cannot write {path}: {message}")]
+    Write {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
     /// Reading or writing a checkpoint failed.
     #[error("checkpoint {path}: {message}")]
     Checkpoint {

@@ -12,7 +12,8 @@ use towsteer_plugin_api::Sense;
 
 use crate::checkpoint::{self, RngState};
 use crate::de::{
-    binomial_trial, distinct, initial_population, BoundHandling, Checkpointing, Observer,
+    binomial_trial, check_point, check_values, distinct, expected_evaluations, initial_population,
+    BoundHandling, Checkpointing, Observer,
 };
 use crate::error::OptimError;
 use crate::problem::{costs, Problem};
@@ -200,6 +201,65 @@ pub struct ParetoState {
     pub rng: RngState,
 }
 
+impl ParetoState {
+    /// Checks every field of a resumed state against the run: the population size, every point
+    /// within the bounds, finite values of the right count, a mutually non-dominated archive,
+    /// the evaluation count implied by the generation.
+    fn check(
+        &self,
+        options: &ParetoOptions,
+        bounds: &[(f64, f64)],
+        senses: &[Sense],
+    ) -> Result<(), String> {
+        let np = options.population;
+        if self.population.len() != np {
+            return Err(format!(
+                "the population has {} members, the run has {np}",
+                self.population.len()
+            ));
+        }
+        if self.generation > 1_000_000 {
+            return Err(format!("generation {} is over 1000000", self.generation));
+        }
+        let expected = expected_evaluations(np, self.generation)?;
+        if self.evaluations != expected {
+            return Err(format!(
+                "evaluations is {}, but {} generations of {np} make {expected}",
+                self.evaluations, self.generation
+            ));
+        }
+        for (x, v) in &self.population {
+            check_point(x, bounds)?;
+            if let Some(v) = v {
+                check_values(v, senses.len())?;
+            }
+        }
+        if self.archive.len() > expected {
+            return Err(format!(
+                "the archive has {} points, more than the {expected} evaluated",
+                self.archive.len()
+            ));
+        }
+        for (x, v) in &self.archive {
+            check_point(x, bounds)?;
+            check_values(v, senses.len())?;
+        }
+        let c: Vec<Vec<f64>> = self
+            .archive
+            .iter()
+            .map(|a| costs(&Some(a.1.clone()), senses))
+            .collect();
+        for (i, a) in c.iter().enumerate() {
+            if let Some(j) = c.iter().position(|b| dominates(b, a)) {
+                return Err(format!(
+                    "archive point {j} dominates archive point {i}: it is not a front"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 fn truncate(
     pop: Vec<(Vec<f64>, Option<Vec<f64>>)>,
     senses: &[Sense],
@@ -317,10 +377,15 @@ pub fn run(
             if s.fingerprint != c.fingerprint || !same {
                 return Err(checkpoint::mismatch(c.path));
             }
+            s.check(options, &bounds, &senses)
+                .map_err(|e| checkpoint::invalid(c.path, e))?;
             Some(s)
         }
         _ => None,
     };
+    if let Some(c) = checkpointing {
+        checkpoint::clean_stale_temporaries(c.path);
+    }
     let mut state = match resumed {
         Some(s) => s,
         None => {
@@ -356,7 +421,7 @@ pub fn run(
         let mut trials = Vec::with_capacity(n);
         for i in 0..n {
             let p = &state.population;
-            let r = distinct(&mut rng, n, i, 3);
+            let r = distinct(&mut rng, n, i, 3)?;
             let u = binomial_trial(
                 &mut rng,
                 &p[i].0,
@@ -369,7 +434,7 @@ pub fn run(
             trials.push(u);
         }
         let values = problem.evaluate(&trials)?;
-        state.evaluations += n;
+        state.evaluations = state.evaluations.saturating_add(n);
         let mut next = Vec::with_capacity(2 * n);
         let mut extra = Vec::new();
         for (i, (u, v)) in trials.into_iter().zip(values).enumerate() {
