@@ -89,9 +89,13 @@ fn is_shared_library(bytes: &[u8]) -> bool {
     })
 }
 
+/// The largest library `export-fmu` reads (bytes): libtowsteer.so is a few MB; without a
+/// bound, `--library /dev/zero` read until memory ran out.
+const MAX_LIBRARY_BYTES: u64 = 1 << 30;
+
 /// Reads the library and checks that it is a shared library naming the FMI functions.
 fn read_library(path: &Path) -> Result<Vec<u8>, Failure> {
-    let bytes = std::fs::read(path)
+    let bytes = towsteer_optim::checkpoint::read_bounded(path, MAX_LIBRARY_BYTES)
         .map_err(|e| Failure::input(format!("cannot read --library {}: {e}", path.display())))?;
     let names_fmi = bytes.windows(12).any(|w| w == b"\0fmi2DoStep\0");
     if !is_shared_library(&bytes) || !names_fmi {
@@ -238,8 +242,8 @@ fn write_zip(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<(), Failure>
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io)?;
     }
-    let file = std::fs::File::create(path).map_err(io)?;
-    let mut zip = zip::ZipWriter::new(file);
+    // Built in memory, then written atomically: a kill mid-write leaves the previous FMU whole.
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     for (name, bytes, mode) in entries {
         let options = SimpleFileOptions::default()
             .compression_method(CompressionMethod::Deflated)
@@ -247,8 +251,8 @@ fn write_zip(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<(), Failure>
         zip.start_file(*name, options).map_err(zerr)?;
         zip.write_all(bytes).map_err(io)?;
     }
-    zip.finish().map_err(zerr)?;
-    Ok(())
+    let bytes = zip.finish().map_err(zerr)?.into_inner();
+    towsteer_optim::checkpoint::write_atomic(path, &bytes).map_err(|e| Failure::run(e.to_string()))
 }
 
 /// Runs the command.

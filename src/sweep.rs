@@ -11,16 +11,12 @@ use towsteer_core::{Design, PlateModel, Settings};
 use crate::svg::{figure, Panel, Series};
 use crate::{Failure, SweepArgs};
 
-/// Writes `contents` to `path` through a temporary file and a rename, so that a failure never
-/// leaves a half-written file behind.
+/// Writes `contents` to `path` atomically with the workspace's one writer,
+/// [`towsteer_optim::checkpoint::write_atomic`] (a temporary in the same directory and a
+/// rename; a target that is not a regular file is refused).
 pub fn write_atomic(path: &Path, contents: &str) -> Result<(), Failure> {
-    let tmp = path.with_extension("tmp");
-    fs::write(&tmp, contents)
-        .and_then(|()| fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = fs::remove_file(&tmp);
-            Failure::run(format!("cannot write {}: {e}", path.display()))
-        })
+    towsteer_optim::checkpoint::write_atomic(path, contents.as_bytes())
+        .map_err(|e| Failure::run(e.to_string()))
 }
 
 /// The sweep of `design` at `count` speeds 0, step, 2 step, ...: the CSV of frequency and

@@ -244,6 +244,58 @@ fn export_fmu_errors_name_the_problem() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("terms"));
 }
 
+/// Issue 18: `--library /dev/zero` read until memory ran out; export-fmu wrote in place (a kill
+/// mid-write destroyed the previous FMU) and would replace a FIFO with a regular file.
+#[test]
+fn export_fmu_reads_a_bounded_library_and_writes_atomically() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-atomic");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let export = |path: &Path, args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_towsteer"))
+            .arg("export-fmu")
+            .arg(path)
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = export(&dir.join("x.fmu"), &["--library", "/dev/zero"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("/dev/zero") && err.contains("not a regular file"),
+        "{err}"
+    );
+    // A FIFO target is refused and left a FIFO.
+    let fifo = dir.join("fifo.fmu");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let o = export(&fifo, &[]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("is a FIFO: refusing to replace it"), "{err}");
+    use std::os::unix::fs::FileTypeExt;
+    assert!(std::fs::symlink_metadata(&fifo)
+        .unwrap()
+        .file_type()
+        .is_fifo());
+    // A regular target is replaced through a temporary: nothing else is left in the directory.
+    let fmu = dir.join("c1.fmu");
+    std::fs::write(&fmu, b"previous").unwrap();
+    let o = export(&fmu, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(&std::fs::read(&fmu).unwrap()[..2], b"PK");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["c1.fmu", "fifo.fmu"]);
+}
+
 #[test]
 fn fmpy_validation_reports_no_problem() {
     let Some(py) = python() else { return };

@@ -158,7 +158,7 @@ fn killed_run_resumes_from_its_checkpoint_to_the_same_result() {
         let generation = std::fs::read_to_string(&ck)
             .ok()
             .and_then(|s| serde_json::from_str::<Value>(&s).ok())
-            .and_then(|v| v["generation"].as_u64());
+            .and_then(|v| v["state"]["generation"].as_u64());
         if generation.is_some_and(|g| g >= 3) {
             killed = child.kill().is_ok();
             break;
@@ -170,7 +170,7 @@ fn killed_run_resumes_from_its_checkpoint_to_the_same_result() {
     }
     let _ = child.wait();
     let saved: Value = serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
-    let at = saved["generation"].as_u64().unwrap();
+    let at = saved["state"]["generation"].as_u64().unwrap();
     eprintln!("killed = {killed}, checkpoint at generation {at} of 40");
     assert!(at < 40 || !killed);
     let resumed = Command::new(env!("CARGO_BIN_EXE_towsteer"))
