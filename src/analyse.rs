@@ -1,12 +1,14 @@
 //! `towsteer analyse`: one design as a table or JSON, or a JSON-lines batch in parallel.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
+use std::io::Write;
 use std::process::ExitCode;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{Map, Value};
+use towsteer_core::laminate::check_ply_count;
 use towsteer_core::{Design, PlateModel, Settings, StabilityResult};
 
 use crate::{AnalyseArgs, Failure};
@@ -116,18 +118,50 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
 /// A batch line parsed into its design and settings, or the reason it cannot be.
 type Parsed = Result<(Design, Settings), String>;
 
+/// The top-level fields of a JSON object in their order, duplicates kept (serde_json's `Value`
+/// keeps only the last of a repeated key).
+struct Fields(Vec<(String, Value)>);
+
+impl<'de> serde::Deserialize<'de> for Fields {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = Fields;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "a JSON object such as {\"layup\":[0,-45,45],\"t0\":-13.84,\"t1\":62.83}",
+                )
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut m: A) -> Result<Fields, A::Error> {
+                let mut out = Vec::new();
+                while let Some(entry) = m.next_entry::<String, Value>()? {
+                    out.push(entry);
+                }
+                Ok(Fields(out))
+            }
+        }
+        d.deserialize_map(Visit)
+    }
+}
+
 /// One parsed batch line: its design and settings.
 fn parse_line(line: &str, base: &Settings) -> Parsed {
-    let value: Value = serde_json::from_str(line).map_err(|e| format!("not valid JSON: {e}"))?;
-    let Value::Object(mut fields) = value else {
-        return Err(
-            "expected a JSON object such as {\"layup\":[0,-45,45],\"t0\":-13.84,\"t1\":62.83}"
-                .into(),
-        );
-    };
+    let Fields(list) = serde_json::from_str(line).map_err(|e| format!("not valid JSON: {e}"))?;
+    let mut fields = Map::new();
+    for (key, value) in list {
+        if fields.contains_key(&key) {
+            return Err(format!(
+                "duplicate key \"{key}\" (each setting may be given once)"
+            ));
+        }
+        fields.insert(key, value);
+    }
     let layup = fields
         .remove("layup")
         .ok_or("missing \"layup\" (the half stack in degrees)")?;
+    if let Some(n) = layup.as_array().map(Vec::len) {
+        check_ply_count(n).map_err(|e| format!("\"layup\": {e}"))?;
+    }
     let layup: Vec<f64> = serde_json::from_value(layup)
         .map_err(|e| format!("\"layup\" must be a list of angles in degrees: {e}"))?;
     let mut angle = |key: &str| -> Result<f64, String> {
@@ -152,58 +186,215 @@ fn parse_line(line: &str, base: &Settings) -> Parsed {
     Ok((design, settings))
 }
 
+/// The most plate models a batch keeps (about 40 KB each): the models of the most recently
+/// used settings. A batch of many distinct settings rebuilds a model that was dropped.
+pub const MODEL_CACHE_CAPACITY: usize = 64;
+
+/// A bounded cache of plate models by settings, least recently used dropped first.
+struct ModelCache {
+    /// (key, model or the reason it cannot be built, last use).
+    entries: Vec<(String, Result<Arc<PlateModel>, String>, u64)>,
+    clock: u64,
+}
+
+impl ModelCache {
+    fn new() -> Self {
+        Self {
+            entries: Vec::new(),
+            clock: 0,
+        }
+    }
+
+    fn get(&mut self, key: &str) -> Option<Result<Arc<PlateModel>, String>> {
+        self.clock += 1;
+        let now = self.clock;
+        self.entries.iter_mut().find(|e| e.0 == key).map(|e| {
+            e.2 = now;
+            e.1.clone()
+        })
+    }
+
+    fn insert(&mut self, key: String, model: Result<Arc<PlateModel>, String>) {
+        self.clock += 1;
+        if self.entries.iter().any(|e| e.0 == key) {
+            return;
+        }
+        if self.entries.len() >= MODEL_CACHE_CAPACITY {
+            if let Some(oldest) = (0..self.entries.len()).min_by_key(|&i| self.entries[i].2) {
+                let _evicted = self.entries.swap_remove(oldest);
+            }
+        }
+        self.entries.push((key, model, self.clock));
+    }
+
+    #[cfg(test)]
+    fn len(&self) -> usize {
+        self.entries.len()
+    }
+}
+
+/// The model of `settings`, from the cache or built (outside the lock) and cached.
+fn model_for(cache: &Mutex<ModelCache>, settings: &Settings) -> Result<Arc<PlateModel>, String> {
+    let key = serde_json::to_string(settings).map_err(|e| e.to_string())?;
+    let lock = || cache.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some(m) = lock().get(&key) {
+        return m;
+    }
+    let built = PlateModel::new(settings.clone())
+        .map(Arc::new)
+        .map_err(|e| e.to_string());
+    lock().insert(key, built.clone());
+    built
+}
+
 fn batch(text: &str, base: &Settings) -> ExitCode {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let stderr = std::io::stderr();
+    let bad = batch_to(text, base, &mut out, &mut stderr.lock());
+    if bad > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// Runs a batch, writing one JSON line per input line to `out` in input order, each as soon as
+/// it and every line before it are done (the designs are analysed in parallel), and the errors
+/// to `err`. Returns the number of lines that failed.
+fn batch_to(text: &str, base: &Settings, out: &mut dyn Write, err: &mut dyn Write) -> usize {
+    // A UTF-8 byte order mark at the start is not part of line 1.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let lines: Vec<(usize, &str)> = text
         .lines()
         .enumerate()
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty())
         .collect();
-    let parsed: Vec<(usize, Parsed)> = lines
-        .iter()
-        .map(|&(n, l)| (n, parse_line(l, base)))
-        .collect();
-    // One model per distinct setting, shared by the designs that use it.
-    let mut models: HashMap<String, Result<Arc<PlateModel>, String>> = HashMap::new();
-    for (_, p) in &parsed {
-        if let Ok((_, s)) = p {
-            let key = serde_json::to_string(s).unwrap_or_default();
-            models.entry(key).or_insert_with(|| {
-                PlateModel::new(s.clone())
-                    .map(Arc::new)
-                    .map_err(|e| e.to_string())
-            });
-        }
-    }
-    let outputs: Vec<Result<String, String>> = parsed
-        .par_iter()
-        .map(|(_, p)| {
-            let (design, settings) = p.as_ref().map_err(|e| e.clone())?;
-            let key = serde_json::to_string(settings).unwrap_or_default();
-            let model = models
-                .get(&key)
-                .ok_or("internal: model missing")?
-                .as_ref()
-                .map_err(|e| e.clone())?;
-            let r = model.analyse(design).map_err(|e| e.to_string())?;
-            serde_json::to_string(&Report::new(design, settings, &r)).map_err(|e| e.to_string())
-        })
-        .collect();
+    let cache = Mutex::new(ModelCache::new());
+    let run = |line: &str| -> Result<String, String> {
+        let (design, settings) = parse_line(line, base)?;
+        let model = model_for(&cache, &settings)?;
+        let r = model.analyse(&design).map_err(|e| e.to_string())?;
+        serde_json::to_string(&Report::new(&design, &settings, &r)).map_err(|e| e.to_string())
+    };
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, Result<String, String>)>();
     let mut bad = 0;
-    for ((line, _), out) in parsed.iter().zip(outputs) {
-        match out {
-            Ok(json) => println!("{json}"),
-            Err(msg) => {
-                bad += 1;
-                eprintln!("error: line {line}: {msg}");
-                println!("{}", serde_json::json!({ "line": line, "error": msg }));
+    std::thread::scope(|scope| {
+        let lines = &lines;
+        let run = &run;
+        scope.spawn(move || {
+            lines
+                .par_iter()
+                .enumerate()
+                .for_each_with(tx, |tx, (i, (_, l))| {
+                    let _ = tx.send((i, run(l)));
+                });
+        });
+        // Print in input order: hold what finishes early until the lines before it are done.
+        let mut pending: BTreeMap<usize, Result<String, String>> = BTreeMap::new();
+        let mut next = 0;
+        for (i, result) in rx {
+            pending.insert(i, result);
+            while let Some(result) = pending.remove(&next) {
+                let line = lines[next].0;
+                match result {
+                    Ok(json) => {
+                        let _ = writeln!(out, "{json}");
+                    }
+                    Err(msg) => {
+                        bad += 1;
+                        let _ = writeln!(err, "error: line {line}: {msg}");
+                        let _ =
+                            writeln!(out, "{}", serde_json::json!({ "line": line, "error": msg }));
+                    }
+                }
+                let _ = out.flush();
+                next += 1;
             }
         }
-    }
+    });
     if bad > 0 {
-        eprintln!("error: {bad} of {} lines failed", parsed.len());
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
+        let _ = writeln!(err, "error: {bad} of {} lines failed", lines.len());
+    }
+    bad
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(text: &str) -> (Vec<Value>, String, usize) {
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        let bad = batch_to(text, &Settings::default(), &mut out, &mut err);
+        let lines = String::from_utf8(out)
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        (lines, String::from_utf8(err).unwrap(), bad)
+    }
+
+    /// Issue 18: a UTF-8 byte order mark broke line 1.
+    #[test]
+    fn a_byte_order_mark_is_not_part_of_line_1() {
+        let (out, err, bad) = run("\u{feff}{\"layup\":[0,-45,45],\"terms\":4}\n");
+        assert_eq!(bad, 0, "{err}");
+        assert!(out[0]["flutter_speed"].is_number(), "{out:?}");
+    }
+
+    /// Issue 18: duplicate keys silently took the last value.
+    #[test]
+    fn duplicate_keys_are_rejected_with_the_line_number() {
+        let text = "{\"layup\":[0],\"terms\":4}\n{\"layup\":[0],\"t0\":1,\"terms\":4,\"t0\":2}\n";
+        let (out, err, bad) = run(text);
+        assert_eq!(bad, 1);
+        assert!(err.contains("error: line 2: duplicate key \"t0\""), "{err}");
+        assert_eq!(out[1]["line"], 2);
+    }
+
+    /// Issue 18: the batch accepted 10^6-ply layups (the C API caps at 1000): one limit.
+    #[test]
+    fn layups_over_the_ply_limit_are_rejected() {
+        let plies = vec!["0"; towsteer_core::laminate::MAX_PLIES + 1].join(",");
+        let (_, err, bad) = run(&format!("{{\"layup\":[{plies}]}}\n"));
+        assert_eq!(bad, 1);
+        assert!(err.contains("must lie in [1, 1000], got 1001"), "{err}");
+        assert!(crate::parse_layup(&plies).is_err());
+    }
+
+    /// Issue 18: memory grew about 40 KB per distinct setting (795 MB at 20k lines).
+    #[test]
+    fn the_model_cache_is_bounded() {
+        let cache = Mutex::new(ModelCache::new());
+        for k in 0..3 * MODEL_CACHE_CAPACITY {
+            let s = Settings {
+                terms: 2,
+                gauss_points: 8,
+                v_max: 100.0 + k as f64,
+                ..Settings::default()
+            };
+            model_for(&cache, &s).unwrap();
+            assert!(cache.lock().unwrap().len() <= MODEL_CACHE_CAPACITY);
+        }
+        assert_eq!(cache.lock().unwrap().len(), MODEL_CACHE_CAPACITY);
+    }
+
+    /// The output follows the input order, whatever order the lines finish in.
+    #[test]
+    fn output_lines_follow_the_input_order() {
+        let text: String = (0..40)
+            .map(|k| {
+                format!(
+                    "{{\"layup\":[0,-45,45],\"t0\":{k},\"terms\":{}}}\n",
+                    2 + k % 5
+                )
+            })
+            .collect();
+        let (out, err, bad) = run(&text);
+        assert_eq!(bad, 0, "{err}");
+        for (k, v) in out.iter().enumerate() {
+            assert_eq!(v["t0"], k as f64);
+        }
     }
 }

@@ -152,7 +152,8 @@ pub fn parse_layup(text: &str) -> Result<Vec<f64>, Failure> {
             "--layup must list at least one ply angle in degrees, e.g. --layup 0,-45,45",
         ));
     }
-    text.split(',')
+    let plies: Vec<f64> = text
+        .split(',')
         .map(|tok| {
             let tok = tok.trim();
             tok.parse::<f64>().map_err(|_| {
@@ -161,7 +162,10 @@ pub fn parse_layup(text: &str) -> Result<Vec<f64>, Failure> {
                 ))
             })
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    towsteer_core::laminate::check_ply_count(plies.len())
+        .map_err(|e| Failure::input(format!("--layup: {e}")))?;
+    Ok(plies)
 }
 
 fn nonnegative_count(field: &str, value: i64) -> Result<usize, Failure> {

@@ -178,6 +178,8 @@ impl FmuResources {
                 self.format
             ));
         }
+        towsteer_core::laminate::check_ply_count(self.design.layup.len())
+            .map_err(|e| e.to_string())?;
         self.design.validate().map_err(|e| e.to_string())?;
         self.settings.validate().map_err(|e| e.to_string())?;
         if !(self.airspeed.is_finite() && self.airspeed >= 0.0) {

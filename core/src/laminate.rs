@@ -1,7 +1,32 @@
 //! Orthotropic ply, material invariants, bending lamination parameters and the
 //! bending stiffness D(x) of a tow-steered symmetric laminate (paper Eqs. 6-12).
 
+use crate::error::SettingsError;
 use crate::settings::{Design, Settings};
+
+/// The most plies a half stack may have, everywhere a layup enters (the C API, the CLI, the
+/// FMU's resources): far more than any plate laminate, and a bound on the work of a design.
+pub const MAX_PLIES: usize = 1000;
+
+/// Checks that a half stack of `plies` plies has 1 to [`MAX_PLIES`] plies.
+///
+/// ```
+/// use towsteer_core::laminate::{check_ply_count, MAX_PLIES};
+/// assert!(check_ply_count(3).is_ok());
+/// assert!(check_ply_count(MAX_PLIES + 1).is_err());
+/// ```
+pub fn check_ply_count(plies: usize) -> Result<(), SettingsError> {
+    if (1..=MAX_PLIES).contains(&plies) {
+        Ok(())
+    } else {
+        Err(SettingsError::OutOfRange {
+            field: "the number of half-stack plies",
+            value: plies as f64,
+            min: 1.0,
+            max: MAX_PLIES as f64,
+        })
+    }
+}
 
 /// Reduced stiffnesses of an orthotropic ply (paper Eqs. 7-8) and its invariants (Eqs. 9-10).
 #[derive(Debug, Clone, Copy, PartialEq)]
