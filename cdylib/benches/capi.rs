@@ -10,6 +10,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::ffi::CString;
 use std::hint::black_box;
 use towsteer::*;
+use towsteer_core::response::TimeResponse;
 use towsteer_core::{stability, Design, PlateModel, Settings};
 
 fn set(m: *mut TsModel, name: &str, v: f64) {
@@ -41,30 +42,40 @@ fn capi(c: &mut Criterion) {
             })
         },
     );
-    g.bench_function("ts_model_step (after 200 s of free decay)", |b| {
-        set(m, "airspeed", 25.0);
-        unsafe { ts_model_reset_tip_deflection(m, 1e-3) };
-        for _ in 0..200_000 {
-            unsafe { assert_eq!(ts_model_step(m, 1e-3), 0) };
+    // One step from a fixed input state, so that criterion's millions of iterations do not
+    // decay it further: a state of a free decay at 25 m/s (dt = 1 ms; subnormal numbers without
+    // the flush of response::FLUSH_BELOW, zero with it) beside the 1 mm state.
+    let model = PlateModel::new(Settings::default()).unwrap();
+    let d = Design::c1();
+    let resp =
+        TimeResponse::new(&model, &model.system(&d).unwrap(), model.modal(&d).unwrap()).unwrap();
+    let disc = resp.discretise(25.0, 1e-2).unwrap();
+    let fresh = resp.static_tip_state(1e-3);
+    // The decayed state: of the 400 s of free decay, the state with the most subnormal entries
+    // (the state at 200 s when there is none, as with the flush).
+    let subnormals = |z: &[f64]| {
+        z.iter()
+            .filter(|v| **v != 0.0 && v.abs() < f64::MIN_POSITIVE)
+            .count()
+    };
+    let mut z = fresh.clone();
+    let mut next = vec![0.0; resp.state_dim()];
+    let (mut decayed, mut most) = (fresh.clone(), 0);
+    for k in 1..=40_000 {
+        disc.step(&z, 0.0, &mut next);
+        std::mem::swap(&mut z, &mut next);
+        let count = subnormals(&z);
+        if count > most || (most == 0 && k == 20_000) {
+            (decayed, most) = (z.clone(), count);
         }
-        b.iter(|| unsafe { assert_eq!(ts_model_step(m, black_box(1e-3)), 0) })
+    }
+    eprintln!("decayed state: {most} subnormal entries of {}", z.len());
+    g.bench_function("step of a state of a long free decay", |b| {
+        b.iter(|| disc.step(black_box(&decayed), 0.0, &mut next))
     });
-    g.bench_function(
-        "ts_model_step (state of physical size, same V and dt)",
-        |b| {
-            set(m, "airspeed", 25.0);
-            unsafe { ts_model_reset_tip_deflection(m, 1e-3) };
-            let mut k = 0;
-            b.iter(|| unsafe {
-                // Back to 1 mm every 1000 steps (1 s), so the state never decays far.
-                k += 1;
-                if k % 1000 == 0 {
-                    ts_model_reset_tip_deflection(m, 1e-3);
-                }
-                assert_eq!(ts_model_step(m, black_box(1e-3)), 0)
-            })
-        },
-    );
+    g.bench_function("step of the 1 mm state (same V, dt)", |b| {
+        b.iter(|| disc.step(black_box(&fresh), 0.0, &mut next))
+    });
     set(m, "airspeed", 30.0);
     g.bench_function("C loop: set T0, set T1, ts_model_evaluate", |b| {
         let mut s = unsafe { std::mem::zeroed::<TsStability>() };
