@@ -404,7 +404,8 @@ pub fn run(
             // The value reported at the end is the best member's: re-evaluate it rather than
             // trust the file.
             let c_stored: Vec<f64> = s.values.iter().map(|v| costs(v, &senses)[0]).collect();
-            let best = best_index(&c_stored);
+            let v_stored: Vec<f64> = s.population.iter().map(|x| problem.violation(x)).collect();
+            let best = best_index(&c_stored, &v_stored);
             if let Some(stored) = &s.values[best] {
                 let fresh = problem.evaluate(std::slice::from_ref(&s.population[best]))?;
                 let same = fresh.first().and_then(|v| v.as_ref()).is_some_and(|v| {
