@@ -91,6 +91,9 @@ typedef struct TsStability {
   size_t n_natural_frequencies;
   // In-vacuo natural frequencies (Hz), ascending.
   double natural_frequencies_hz[TS_MAX_MODES];
+  // Smallest radius of curvature of any fibre of the tow paths (m), +INFINITY for straight
+  // fibres (docs/model.md section 3).
+  double min_steering_radius;
 } TsStability;
 
 #ifdef __cplusplus
@@ -267,7 +270,9 @@ int ts_model_step(struct TsModel *model,
                   double dt);
 
 // Reads a named output of the time response into `*out`: `tip_deflection` (m, positive down,
-// at the reference axis y = c/2), `tip_twist` (rad, nose up), `time` (s since the last reset).
+// at the reference axis y = c/2), `tip_twist` (rad, nose up), `time` (s since the last reset),
+// or of the design: `min_steering_radius` (m, the smallest radius of curvature of any fibre,
+// +INFINITY for straight fibres; also in TsStability).
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
 // TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see

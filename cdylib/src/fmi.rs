@@ -37,6 +37,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
+use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::stability::{self, Margin};
 use towsteer_core::{Design, Settings};
 
@@ -216,6 +217,7 @@ const VR_FLUTTER: u32 = 8;
 const VR_DIVERGENCE: u32 = 9;
 const VR_MIN_DAMPING: u32 = 10;
 const VR_MAX_GROWTH: u32 = 11;
+const VR_MIN_RADIUS: u32 = 12;
 /// Value reference of `ply1_deg`; ply k (1-based) has VR_PLY0 + k - 1.
 const VR_PLY0: u32 = 100;
 
@@ -384,6 +386,15 @@ pub fn variables(res: &FmuResources) -> Vec<Variable> {
             "continuous",
             "1/s",
             "Largest real part of the roots of S(V) at the current airspeed (positive: unstable)",
+            None,
+        ),
+        v(
+            VR_MIN_RADIUS,
+            "min_steering_radius",
+            CalculatedParameter,
+            "fixed",
+            "m",
+            "Smallest radius of curvature of any fibre of the tow paths (+inf for straight fibres)",
             None,
         ),
     ]);
@@ -812,7 +823,7 @@ impl Instance {
     fn unknown(&self, vr: Fmi2ValueReference) -> Failure {
         let n = self.resources.design.layup.len() as u32;
         fail(format!(
-            "unknown value reference {vr} (this FMU has the Real variables 0..={VR_MAX_GROWTH} \
+            "unknown value reference {vr} (this FMU has the Real variables 0..={VR_MIN_RADIUS} \
              and the plies {VR_PLY0}..={})",
             VR_PLY0 + n - 1
         ))
@@ -867,6 +878,8 @@ impl Instance {
             VR_DIVERGENCE => self.stability()?.1,
             VR_MIN_DAMPING => self.margin()?.min_damping_ratio,
             VR_MAX_GROWTH => self.margin()?.max_growth_rate,
+            VR_MIN_RADIUS => min_steering_radius_of(&p.design, self.resources.settings.span)
+                .unwrap_or(f64::INFINITY),
             _ => match vr
                 .checked_sub(VR_PLY0)
                 .and_then(|k| p.design.layup.get(k as usize))
@@ -2390,6 +2403,15 @@ mod tests {
         unsafe {
             assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
             assert!((real(c, VR_FLUTTER) - 31.149).abs() < 0.02);
+            // Straight fibres; steered, the C1 optimum's R = s / |T1 - T0| (docs/model.md s. 3).
+            assert_eq!(real(c, VR_MIN_RADIUS), f64::INFINITY);
+            assert_eq!(fmi2Reset(c), FMI2_OK);
+            for (vr, deg) in [(VR_T0, -13.84), (VR_T1, 62.83)] {
+                assert_eq!(fmi2SetReal(c, &vr, 1, &deg), FMI2_OK);
+            }
+            assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+            let want = 0.3048 / 76.67f64.to_radians();
+            assert!((real(c, VR_MIN_RADIUS) - want).abs() < 1e-12);
             fmi2FreeInstance(c);
         }
     }

@@ -29,6 +29,7 @@ use std::cell::RefCell;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::response::{Discretisation, TimeResponse};
 use towsteer_core::{stability, AeroelasticSystem, Design, PlateModel, Settings};
 
@@ -116,6 +117,9 @@ pub struct TsStability {
     pub n_natural_frequencies: usize,
     /// In-vacuo natural frequencies (Hz), ascending.
     pub natural_frequencies_hz: [f64; TS_MAX_MODES],
+    /// Smallest radius of curvature of any fibre of the tow paths (m), +INFINITY for straight
+    /// fibres (docs/model.md section 3).
+    pub min_steering_radius: f64,
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -498,6 +502,8 @@ impl TsModel {
             frequencies_hz: [0.0; TS_MAX_MODES],
             n_natural_frequencies: 0,
             natural_frequencies_hz: [0.0; TS_MAX_MODES],
+            min_steering_radius: min_steering_radius_of(&self.design, self.settings.span)
+                .unwrap_or(inf),
         };
         for (slot, f) in out
             .natural_frequencies_hz
@@ -562,9 +568,16 @@ impl TsModel {
             "tip_deflection" => Ok(r.tip_deflection(&self.z)),
             "tip_twist" => Ok(r.tip_twist(&self.z)),
             "time" => Ok(self.time),
+            "min_steering_radius" => {
+                Ok(min_steering_radius_of(&self.design, self.settings.span)
+                    .unwrap_or(f64::INFINITY))
+            }
             _ => Err(Failure::new(
                 TsStatus::TS_ERR_UNKNOWN_NAME,
-                format!("unknown output \"{name}\" (known: tip_deflection, tip_twist, time)"),
+                format!(
+                    "unknown output \"{name}\" (known: tip_deflection, tip_twist, time, \
+                     min_steering_radius)"
+                ),
             )),
         }
     }
@@ -946,7 +959,9 @@ pub unsafe extern "C" fn ts_model_step(model: *mut TsModel, dt: f64) -> c_int {
 }
 
 /// Reads a named output of the time response into `*out`: `tip_deflection` (m, positive down,
-/// at the reference axis y = c/2), `tip_twist` (rad, nose up), `time` (s since the last reset).
+/// at the reference axis y = c/2), `tip_twist` (rad, nose up), `time` (s since the last reset),
+/// or of the design: `min_steering_radius` (m, the smallest radius of curvature of any fibre,
+/// +INFINITY for straight fibres; also in TsStability).
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
 /// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see

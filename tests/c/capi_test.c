@@ -86,6 +86,18 @@ static void test_flutter(TsModel *m) {
   const double c1[3] = {0.0, -45.0, 45.0};
   CHECK(ts_model_set_layup(m, c1, 3) == TS_OK);
 
+  /* Straight fibres: no steering; the C1 optimum turns its 0-degree ply at R = s / |T1 - T0|. */
+  CHECK(isinf(s.min_steering_radius));
+  CHECK(ts_model_set_parameter(m, "T0_deg", -13.84) == TS_OK);
+  CHECK(ts_model_set_parameter(m, "T1_deg", 62.83) == TS_OK);
+  CHECK(ts_model_evaluate(m, &s) == TS_OK);
+  CHECK(close_rel(s.min_steering_radius, 0.3048 / (76.67 * 3.14159265358979323846 / 180.0), 1e-12));
+  double radius = 0.0;
+  CHECK(ts_model_get_output(m, "min_steering_radius", &radius) == TS_OK);
+  CHECK(radius == s.min_steering_radius);
+  CHECK(ts_model_set_parameter(m, "T0_deg", 0.0) == TS_OK);
+  CHECK(ts_model_set_parameter(m, "T1_deg", 0.0) == TS_OK);
+
   /* The margin at 35 m/s (above flutter) is negative. */
   CHECK(ts_model_set_parameter(m, "airspeed", 35.0) == TS_OK);
   CHECK(ts_model_evaluate(m, &s) == TS_OK);
