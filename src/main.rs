@@ -3,6 +3,7 @@
 mod analyse;
 mod fmu;
 mod lp_optimise;
+mod manufacturable;
 mod optimise;
 mod plugins;
 mod reproduce;

@@ -14,6 +14,9 @@ use towsteer_optim::de::DeOptions;
 use towsteer_optim::pareto::ParetoOptions;
 use towsteer_optim::robust::RobustOptions;
 
+use crate::manufacturable::{
+    trade_off_svg, Manufacturable, Study, AFP_RADIUS, LOOSE_RADIUS, TRADE_OFF_RADII,
+};
 use crate::optimise::{
     front, front_csv, front_svg, json, optimum, robustness, FrontMember, FrontReport,
     OptimumReport, PluginArgs, RobustReport, Search,
@@ -107,6 +110,8 @@ struct CaseResults {
     front: FrontReport,
     robust_pick: Option<FrontMember>,
     robust_pick_check: Option<RobustReport>,
+    /// The study under a fibre-placement limit (issue 16).
+    manufacturable: Manufacturable,
 }
 
 #[derive(Debug, Serialize)]
@@ -365,6 +370,23 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
             None => None,
         };
         mark(&format!("{} robust pick", case.name), &mut lap);
+        let manufacturable = Study {
+            model: &model,
+            registry: &reg,
+            instability: instability.clone(),
+            sampler: &args.sampler,
+            robust,
+            j_cap: ROBUST_J_CAP,
+        }
+        .run(&base, case.name)?;
+        mark(
+            &format!(
+                "{} under a minimum steering radius ({} radii, 2 fronts)",
+                case.name,
+                TRADE_OFF_RADII.len()
+            ),
+            &mut lap,
+        );
         cases.push(CaseResults {
             case: case.name.to_string(),
             baseline: b,
@@ -377,8 +399,23 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
             front: f,
             robust_pick: pick,
             robust_pick_check: pick_check,
+            manufacturable,
         });
     }
+    let best = |c: &CaseResults| {
+        c.extended_optimum
+            .as_ref()
+            .map_or(c.optimum.instability_speed, |e| {
+                e.instability_speed.max(c.optimum.instability_speed)
+            })
+    };
+    files.push((
+        "fig10_radius_trade_off.svg".into(),
+        trade_off_svg(&[
+            ("C1", &cases[0].manufacturable, best(&cases[0])),
+            ("C2", &cases[1].manufacturable, best(&cases[1])),
+        ]),
+    ));
     files.push((
         "fig8_fronts.svg".into(),
         front_svg(
@@ -394,6 +431,7 @@ pub fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
                 + c.front.analyses
                 + 3 * (samples + 1)
                 + c.robust_pick_check.as_ref().map_or(0, |r| r.samples + 1)
+                + c.manufacturable.analyses()
                 + 2
         })
         .sum();
@@ -649,6 +687,7 @@ fn report_md(r: &Results) -> String {
             }
         }
     }
+    manufacturable_md(&mut s, r);
     let _ = writeln!(s, "## Cost\n");
     let _ = writeln!(s, "| step | seconds |");
     let _ = writeln!(s, "| --- | --- |");
@@ -663,4 +702,91 @@ fn report_md(r: &Results) -> String {
         r.total_seconds
     );
     s
+}
+
+/// The manufacturable study: the cost of a fibre-placement limit against the unconstrained
+/// optimum, and the robust picks under it.
+fn manufacturable_md(s: &mut String, r: &Results) {
+    let _ = writeln!(s, "## Under a minimum steering radius (fibre placement)\n");
+    let _ = writeln!(
+        s,
+        "The paper ignores how tightly a tow can be steered. A fibre of the linear path turns at \
+         d theta/dx = (T1 - T0)/s, with radius R = s / (|T1 - T0| max |cos theta|) \
+         (docs/model.md section 3). Below, the optima with the bound R >= R_min as a constraint \
+         (feasibility-first jDE, 30 x 40; constrained GDE3 for the fronts); \"active\" means the \
+         optimum's radius is within 1 % of the bound (at this budget the search can stop a few \
+         per cent short of a binding bound). {AFP_RADIUS} m is a \
+         typical automated-fibre-placement limit for 6.35 mm tows (the 25 in minimum turning \
+         radius of Blom et al. 2009); {LOOSE_RADIUS} m a looser one. Figure: \
+         fig10_radius_trade_off.svg.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| case | R_min (m) | T0/T1 (deg) | R of the optimum (m) | active | instability (m/s) | cost vs unconstrained |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- |");
+    for c in &r.cases {
+        // The unconstrained optimum: the better of the paper-budget and extended searches.
+        let best = c
+            .extended_optimum
+            .as_ref()
+            .filter(|e| e.instability_speed > c.optimum.instability_speed)
+            .unwrap_or(&c.optimum);
+        let free = best.instability_speed;
+        let _ = writeln!(
+            s,
+            "| {} | none | {:.2}/{:.2} | {} | - | {:.2} | - |",
+            c.case,
+            best.t0,
+            best.t1,
+            best.min_steering_radius
+                .map_or("straight".into(), |r| format!("{r:.3}")),
+            free
+        );
+        for o in &c.manufacturable.trade_off {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.2}/{:.2} | {} | {} | {:.2} | {:+.1} % |",
+                c.case,
+                o.min_radius.unwrap_or(f64::NAN),
+                o.t0,
+                o.t1,
+                o.min_steering_radius
+                    .map_or("straight".into(), |r| format!("{r:.3}")),
+                if o.min_radius_active == Some(true) {
+                    "yes"
+                } else {
+                    "no"
+                },
+                o.instability_speed,
+                100.0 * (o.instability_speed / free - 1.0)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nRobust picks (highest mean with J <= {ROBUST_J_CAP}) under the bound:\n"
+    );
+    let _ = writeln!(
+        s,
+        "| case | R_min (m) | designs on the front | T0/T1 (deg) | mean (m/s) | J |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- |");
+    for c in &r.cases {
+        for p in &c.manufacturable.robust {
+            match &p.pick {
+                Some(m) => {
+                    let _ = writeln!(
+                        s,
+                        "| {} | {} | {} | {:.2}/{:.2} | {:.2} | {:.4} |",
+                        c.case, p.min_radius, p.front_size, m.t0, m.t1, m.mean, m.j
+                    );
+                }
+                None => {
+                    let _ = writeln!(s, "| {} | {} | 0 | - | - | - |", c.case, p.min_radius);
+                }
+            }
+        }
+    }
+    let _ = writeln!(s);
 }

@@ -61,6 +61,57 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
     assert!(f(pick, &["mean"]) >= 37.0 && f(pick, &["j"]) <= 0.012);
     // The pick holds on an independent sample set within sampling noise.
     assert!((f(c1, &["robust_pick_check", "mean"]) - f(pick, &["mean"])).abs() < 0.5);
+    // Issue 16: the optima under a minimum steering radius meet it, cost speed as it tightens,
+    // and where the C1 bound binds (its free optimum turns at 0.24 m) the optimum lies on it.
+    for c in cases {
+        let m = &c["manufacturable"];
+        let free = f(c, &["extended_optimum", "instability_speed"]);
+        let mut last = f64::INFINITY;
+        for o in m["trade_off"].as_array().unwrap() {
+            let bound = f(o, &["min_radius"]);
+            let r = o["min_steering_radius"].as_f64().unwrap_or(f64::INFINITY);
+            assert!(
+                r >= bound,
+                "{}: radius {r} below the bound {bound}",
+                c["case"]
+            );
+            let v = f(o, &["instability_speed"]);
+            // Within search noise: another search may land a hair above the free optimum.
+            assert!(
+                v <= free + 0.05 && v <= last + 0.05,
+                "{}: {v} at R >= {bound}",
+                c["case"]
+            );
+            last = v;
+        }
+        for p in m["robust"].as_array().unwrap() {
+            let pick = &p["pick"];
+            let d = towsteer_core::Design::new(
+                c["optimum"]["layup"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect(),
+                f(pick, &["t0"]),
+                f(pick, &["t1"]),
+            );
+            let r = towsteer_core::laminate::min_steering_radius_of(&d, 0.3048)
+                .unwrap_or(f64::INFINITY);
+            assert!(
+                r >= f(p, &["min_radius"]),
+                "robust pick below its bound: {p}"
+            );
+        }
+    }
+    let at_04 = c1["manufacturable"]["trade_off"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["min_radius"] == 0.4)
+        .unwrap();
+    assert_eq!(at_04["min_radius_active"], true, "{at_04}");
+    assert!(f(at_04, &["min_steering_radius"]) < 0.4 * 1.01);
     // The report and every figure are there, with the paper's numbers beside ours.
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for needle in [
@@ -72,6 +123,7 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
         "(43.26)",
         "-13.84/62.83",
         "hypervolume",
+        "## Under a minimum steering radius (fibre placement)",
     ] {
         assert!(report.contains(needle), "report.md lacks {needle}");
     }
@@ -85,6 +137,7 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
         "fig8_fronts.svg",
         "fig9_c1_robust.svg",
         "fig9_c2_robust.svg",
+        "fig10_radius_trade_off.svg",
     ] {
         let svg = std::fs::read_to_string(dir.join(fig)).unwrap();
         assert!(
