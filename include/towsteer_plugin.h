@@ -40,6 +40,13 @@
 // Size in bytes of the error buffer the host passes to every table function.
 #define TSP_ERROR_BUFFER_SIZE 1024
 
+// The most strategies one library may list: a `n_strategies` above it is an over-claim (the
+// host would read tables past the end of the library's array) and the library is refused.
+#define TSP_MAX_STRATEGIES 4096
+
+// The most objective values one objective may declare (`value_count`).
+#define TSP_MAX_OBJECTIVE_VALUES 256
+
 // A key=value parameter a strategy accepts.
 typedef struct TspParameter {
   // The key, e.g. `"scramble"`.

@@ -15,6 +15,13 @@ use crate::{
     StabilitySample, StrategyInfo, StrategyKind,
 };
 
+/// The most strategies one library may list: a `n_strategies` above it is an over-claim (the
+/// host would read tables past the end of the library's array) and the library is refused.
+pub const TSP_MAX_STRATEGIES: usize = 4096;
+
+/// The most objective values one objective may declare (`value_count`).
+pub const TSP_MAX_OBJECTIVE_VALUES: usize = 256;
+
 /// The environment variable listing plugin directories, `:`-separated.
 pub const PLUGIN_PATH_VAR: &str = "TOWSTEER_PLUGIN_PATH";
 
@@ -359,6 +366,15 @@ unsafe fn read_library(
     if lib.n_strategies > 0 && lib.strategies.is_null() {
         return Err(load_error(path, "strategies is NULL"));
     }
+    if lib.n_strategies > TSP_MAX_STRATEGIES {
+        return Err(load_error(
+            path,
+            format!(
+                "n_strategies is {}, more than the {TSP_MAX_STRATEGIES} a library may list",
+                lib.n_strategies
+            ),
+        ));
+    }
     let mut entries = Vec::with_capacity(lib.n_strategies);
     for i in 0..lib.n_strategies {
         // SAFETY: the library lists n_strategies tables; only struct_size is read before it is
@@ -563,16 +579,22 @@ impl Sampler for PluginSampler {
         let Some(sample) = self.instance.strategy.table.sample else {
             return Err(strategy_error(name, "sample is NULL"));
         };
+        // A coordinate the plugin does not write stays NaN and fails the range check below.
+        out.fill(f64::NAN);
         self.instance.call(|err, len| {
             // SAFETY: out holds n * dims doubles; the instance is live.
             unsafe { sample(self.instance.ptr, n, dims, seed, out.as_mut_ptr(), err, len) }
         })?;
         if let Some(k) = out.iter().position(|x| !(0.0..1.0).contains(x)) {
+            let what = if out[k].is_nan() {
+                "NaN (unwritten or not a number)".to_string()
+            } else {
+                out[k].to_string()
+            };
             return Err(strategy_error(
                 name,
                 format!(
-                    "returned coordinate {} (point {}, dimension {}) outside [0, 1)",
-                    out[k],
+                    "returned coordinate {what} (point {}, dimension {}) outside [0, 1)",
                     k / dims.max(1),
                     k % dims.max(1)
                 ),
@@ -610,6 +632,14 @@ impl PluginObjective {
         let n = unsafe { count(instance.ptr) };
         if n == 0 {
             return Err(strategy_error(&name, "declares no objective values"));
+        }
+        if n > TSP_MAX_OBJECTIVE_VALUES {
+            return Err(strategy_error(
+                &name,
+                format!(
+                    "declares {n} objective values, more than the {TSP_MAX_OBJECTIVE_VALUES} allowed"
+                ),
+            ));
         }
         let mut values = Vec::with_capacity(n);
         for i in 0..n {
@@ -663,6 +693,8 @@ impl Objective for PluginObjective {
         let Some(evaluate) = self.instance.strategy.table.evaluate else {
             return Err(strategy_error(&self.instance.name, "evaluate is NULL"));
         };
+        // A value the plugin does not write stays NaN and is refused below.
+        out.fill(f64::NAN);
         self.instance.call(|err, len| {
             // SAFETY: the pointers are valid for the lengths passed; the instance is live.
             unsafe {
@@ -677,6 +709,21 @@ impl Objective for PluginObjective {
                     len,
                 )
             }
-        })
+        })?;
+        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+            let what = if out[k].is_nan() {
+                "NaN (unwritten or not a number)".to_string()
+            } else {
+                out[k].to_string()
+            };
+            return Err(strategy_error(
+                &self.instance.name,
+                format!(
+                    "returned {what} for value '{}', expected a finite number",
+                    self.values[k].0
+                ),
+            ));
+        }
+        Ok(())
     }
 }

@@ -144,6 +144,56 @@ fn wrong_table_sizes_are_refused() {
     host_still_works();
 }
 
+/// Issue 18: n_strategies was trusted, so an over-claim read tables past the library's array.
+#[test]
+fn an_over_claimed_strategy_count_is_refused() {
+    let m = load_error(&c_bad("hugecount", &["HUGE_COUNT"]));
+    assert!(
+        m.contains("n_strategies is 1099511627776, more than the 4096 a library may list"),
+        "{m}"
+    );
+    host_still_works();
+}
+
+/// Issue 18: plugin outputs were trusted: entries a sampler or objective did not write kept
+/// whatever the buffer held, NaN objective values passed, and value_count was unbounded.
+#[test]
+fn unwritten_and_non_finite_plugin_outputs_are_refused() {
+    let lib = rust_plugin("towsteer-misbehaving-plugin");
+    let reg = Registry::with_builtins();
+    reg.load_library(&lib).unwrap();
+    let s = reg.sampler("lazy-sampler", &[]).unwrap();
+    // A buffer that already holds valid coordinates: they must not pass as the plugin's.
+    let mut out = vec![0.5; 6];
+    let m = message(s.sample(3, 2, 0, &mut out).unwrap_err());
+    assert!(
+        m.contains("returned coordinate NaN (unwritten or not a number) (point 0, dimension 0)"),
+        "{m}"
+    );
+    let nominal = StabilitySample::new(Some(40.0), None, 150.0);
+    let o = reg.objective("nan-objective", &[]).unwrap();
+    let mut v = [0.0; 2];
+    let m = message(o.evaluate(&nominal, &[], &mut v).unwrap_err());
+    assert!(
+        m.contains("returned NaN (unwritten or not a number) for value 'v0'"),
+        "{m}"
+    );
+    let o = reg.objective("half-written-objective", &[]).unwrap();
+    let mut v = [7.0; 3];
+    let m = message(o.evaluate(&nominal, &[], &mut v).unwrap_err());
+    assert!(m.contains("for value 'v1'"), "{m}");
+    let m = message(
+        reg.objective("many-values-objective", &[])
+            .err()
+            .expect("an error"),
+    );
+    assert!(
+        m.contains("declares 100000 objective values, more than the 256 allowed"),
+        "{m}"
+    );
+    host_still_works();
+}
+
 #[test]
 fn missing_entry_symbol_is_refused() {
     let m = load_error(&c_bad("noentry", &["NO_ENTRY"]));

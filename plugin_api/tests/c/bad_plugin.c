@@ -4,6 +4,7 @@
  *   -DWRONG_LIBRARY_SIZE TspLibrary.struct_size too small
  *   -DWRONG_STRATEGY_SIZE TspStrategy.struct_size too large
  *   -DNO_ENTRY           no towsteer_plugin_entry symbol
+ *   -DHUGE_COUNT         TspLibrary.n_strategies over-claims (2^40 tables, 1 given)
  *   (none)               a well-formed library whose sampler "c-failing" fails with a message
  */
 #include <stdint.h>
@@ -54,7 +55,11 @@ static const TspLibrary LIBRARY = {
 #else
     sizeof(TspLibrary),
 #endif
+#ifdef HUGE_COUNT
+    "bad-plugin", STRATEGIES, (size_t)1 << 40};
+#else
     "bad-plugin", STRATEGIES, 1};
+#endif
 
 #ifdef NO_ENTRY
 const TspLibrary *some_other_symbol(void) { return &LIBRARY; }

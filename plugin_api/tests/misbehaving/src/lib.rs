@@ -48,6 +48,71 @@ impl Objective for Failing {
     }
 }
 
+/// Returns success without writing its output.
+struct Lazy;
+
+impl Sampler for Lazy {
+    fn sample(&self, _: usize, _: usize, _: u64, _: &mut [f64]) -> Result<(), PluginError> {
+        Ok(())
+    }
+}
+
+/// An objective that writes `value` into its first `written` outputs of `count` and leaves the
+/// rest alone.
+struct Sloppy {
+    count: usize,
+    written: usize,
+    value: f64,
+}
+
+impl Objective for Sloppy {
+    fn values(&self) -> Vec<(String, Sense)> {
+        (0..self.count)
+            .map(|i| (format!("v{i}"), Sense::Maximise))
+            .collect()
+    }
+
+    fn evaluate(
+        &self,
+        _: &StabilitySample,
+        _: &[StabilitySample],
+        out: &mut [f64],
+    ) -> Result<(), PluginError> {
+        for v in out.iter_mut().take(self.written) {
+            *v = self.value;
+        }
+        Ok(())
+    }
+}
+
+fn lazy(_: &Params) -> Result<Box<dyn Sampler>, String> {
+    Ok(Box::new(Lazy))
+}
+
+fn nan_objective(_: &Params) -> Result<Box<dyn Objective>, String> {
+    Ok(Box::new(Sloppy {
+        count: 2,
+        written: 2,
+        value: f64::NAN,
+    }))
+}
+
+fn half_written_objective(_: &Params) -> Result<Box<dyn Objective>, String> {
+    Ok(Box::new(Sloppy {
+        count: 3,
+        written: 1,
+        value: 1.0,
+    }))
+}
+
+fn many_values_objective(_: &Params) -> Result<Box<dyn Objective>, String> {
+    Ok(Box::new(Sloppy {
+        count: 100_000,
+        written: 0,
+        value: 0.0,
+    }))
+}
+
 fn panicking(_: &Params) -> Result<Box<dyn Sampler>, String> {
     Ok(Box::new(Panicking))
 }
@@ -68,6 +133,30 @@ fn failing(p: &Params) -> Result<Box<dyn Objective>, String> {
 }
 
 static STRATEGIES: &[StrategyDef] = &[
+    StrategyDef {
+        name: "lazy-sampler",
+        description: "Returns success without writing its output.",
+        parameters: &[],
+        factory: Factory::Sampler(lazy),
+    },
+    StrategyDef {
+        name: "nan-objective",
+        description: "Returns NaN values.",
+        parameters: &[],
+        factory: Factory::Objective(nan_objective),
+    },
+    StrategyDef {
+        name: "half-written-objective",
+        description: "Writes the first of its three values only.",
+        parameters: &[],
+        factory: Factory::Objective(half_written_objective),
+    },
+    StrategyDef {
+        name: "many-values-objective",
+        description: "Declares 100000 objective values.",
+        parameters: &[],
+        factory: Factory::Objective(many_values_objective),
+    },
     StrategyDef {
         name: "panicking-sampler",
         description: "Panics when sampling.",
