@@ -56,6 +56,22 @@ pub enum SettingsError {
         /// Transverse modulus.
         e2: f64,
     },
+    /// A pitch-damping derivative that makes the strip aerodynamic damping B indefinite.
+    #[error(
+        "pitch_damping = {value} makes the strip aerodynamic damping negative in torsion with \
+         eccentricity {eccentricity} and lift slope {lift_slope}: it must lie in [-10, {max}) \
+         (M_thetadot < -e^2 a0)"
+    )]
+    PitchDampingNotDissipative {
+        /// The rejected value.
+        value: f64,
+        /// The bound -e^2 a0 it must stay below.
+        max: f64,
+        /// Eccentricity e.
+        eccentricity: f64,
+        /// Lift slope a0.
+        lift_slope: f64,
+    },
 }
 
 /// User-supplied aeroelastic matrices that cannot be analysed.

@@ -37,5 +37,5 @@ pub mod system;
 pub use error::{Error, NumericalError, SettingsError, SystemError};
 pub use plate::PlateModel;
 pub use settings::{Design, Settings};
-pub use stability::{FlutterPoint, StabilityOptions, StabilityResult};
+pub use stability::{FlutterPoint, StabilityOptions, StabilityResult, UnconvergedInstability};
 pub use system::{AeroelasticSystem, ModalSystem};

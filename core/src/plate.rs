@@ -147,7 +147,65 @@ impl PlateModel {
     }
 
     /// Flutter, divergence and natural frequencies of a design.
+    ///
+    /// The reported speeds are the first instability of the model's own S(V) at the chosen M
+    /// (every root). When that first instability is a flutter in the upper half of the Ritz
+    /// spectrum (where the Rayleigh-Ritz frequencies are not converged), the analysis is repeated
+    /// at M +- 4 spanwise terms; if the instability moves by more than 1 % in speed or 5 % in
+    /// frequency there, or disappears, the result carries [`StabilityResult::unconverged`] and
+    /// [`StabilityResult::warning`] says so.
     pub fn analyse(&self, design: &Design) -> Result<StabilityResult, Error> {
+        let mut r = self.analyse_at_m(design)?;
+        let n = self.dofs();
+        if let (Some(f), Some(v)) = (r.flutter, r.instability_speed()) {
+            let upper = r.natural_frequencies_hz[n / 2];
+            if f.speed <= v && f.frequency_hz > upper {
+                r.unconverged = self.convergence_check(design, f)?;
+            }
+        }
+        Ok(r)
+    }
+
+    /// The spanwise terms of the convergence check in M: M + 4, or M - 4 at the top of the range.
+    fn check_terms(&self) -> usize {
+        let m = self.settings.terms;
+        if m + 4 <= crate::settings::MAX_TERMS {
+            m + 4
+        } else {
+            m.saturating_sub(4).max(1)
+        }
+    }
+
+    fn convergence_check(
+        &self,
+        design: &Design,
+        f: stability::FlutterPoint,
+    ) -> Result<Option<stability::UnconvergedInstability>, Error> {
+        let terms = self.check_terms();
+        let check = PlateModel::new(Settings {
+            terms,
+            gauss_points: self.settings.gauss_points.max(terms + 2),
+            ..self.settings.clone()
+        })?;
+        let other = check.analyse_at_m(design)?;
+        let converged = match (other.instability_speed(), other.flutter) {
+            (Some(v), Some(g)) => {
+                (v - f.speed).abs() <= 0.01 * f.speed
+                    && (g.frequency_hz - f.frequency_hz).abs() <= 0.05 * f.frequency_hz
+            }
+            _ => false,
+        };
+        Ok((!converged).then_some(stability::UnconvergedInstability {
+            speed: f.speed,
+            frequency_hz: f.frequency_hz,
+            terms: self.settings.terms,
+            check_terms: terms,
+            check_speed: other.instability_speed(),
+        }))
+    }
+
+    /// [`PlateModel::analyse`] without the convergence check.
+    fn analyse_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
         // The caller may have left AVX state behind (see the function).
         linalg::clear_upper_vector_state();
         let e = self.stiffness(design)?;

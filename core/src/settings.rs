@@ -16,7 +16,10 @@ use crate::error::SettingsError;
 /// assert_eq!(s.terms, 12);
 /// assert!(s.validate().is_ok());
 /// let bad = Settings { span: -1.0, ..Settings::default() };
-/// assert_eq!(bad.validate().unwrap_err().to_string(), "span must be positive, got -1");
+/// assert_eq!(
+///     bad.validate().unwrap_err().to_string(),
+///     "span must lie in [0.05, 10], got -1"
+/// );
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -87,20 +90,58 @@ pub const MAX_TERMS: usize = 30;
 /// Largest number of Gauss points accepted.
 pub const MAX_GAUSS_POINTS: usize = 1024;
 
+/// The accepted range [min, max] of every physical setting (docs/accepted-ranges.md gives the
+/// reasons). [`Settings::validate`] rejects a value outside it with an error naming the value and
+/// the range, so that every interface (CLI, C API, FMU) accepts exactly these.
+pub mod limits {
+    /// Semi-span s (m).
+    pub const SPAN: (f64, f64) = (0.05, 10.0);
+    /// Chord c (m).
+    pub const CHORD: (f64, f64) = (0.005, 2.0);
+    /// Aspect ratio s / c of the semi-span: strip theory and the chordwise-rigid Ritz space
+    /// (w linear in y) describe a slender plate.
+    pub const ASPECT_RATIO: (f64, f64) = (1.0, 200.0);
+    /// Ply thickness (m).
+    pub const PLY_THICKNESS: (f64, f64) = (1e-5, 1e-2);
+    /// E1, E2 and G12 (Pa).
+    pub const MODULUS: (f64, f64) = (1e8, 1e12);
+    /// Major Poisson ratio nu12 (also nu12^2 < E1 / E2).
+    pub const NU12: (f64, f64) = (0.0, 0.6);
+    /// Material density (kg/m^3).
+    pub const DENSITY: (f64, f64) = (100.0, 25_000.0);
+    /// Air density (kg/m^3): from about 30 km altitude to well above sea level.
+    pub const AIR_DENSITY: (f64, f64) = (1e-3, 10.0);
+    /// Lift-curve slope a0 (1/rad).
+    pub const LIFT_SLOPE: (f64, f64) = (0.1, 10.0);
+    /// Exponent of the tip-loss factor.
+    pub const TIP_LOSS_EXPONENT: (f64, f64) = (0.5, 20.0);
+    /// Eccentricity e (chords): the aerodynamic centre lies on the chord, whose midpoint is the
+    /// reference axis.
+    pub const ECCENTRICITY: (f64, f64) = (-0.5, 0.5);
+    /// Pitch-damping derivative M_thetadot; the upper end is further limited by
+    /// [`pitch_damping_max`].
+    pub const PITCH_DAMPING: (f64, f64) = (-10.0, 0.0);
+    /// Analysis ceiling v_max (m/s): quasi-steady incompressible strip theory is a low-speed
+    /// model (Mach ~1 at the top end already).
+    pub const V_MAX: (f64, f64) = (0.1, 400.0);
+    /// Required damping ratio.
+    pub const DAMPING_REQUIRED: (f64, f64) = (0.0, 0.5);
+
+    /// The largest accepted pitch damping for eccentricity `e` and lift slope `a0`: strip
+    /// aerodynamic damping is dissipative (B positive definite) exactly when the strip quadratic
+    /// form c a_w z^2 / 2 - c^2 e a_w z theta / 2 - c^3 M_thetadot theta^2 / 8 is, i.e. when
+    /// -M_thetadot > e^2 a_w for every a_w in (0, a0]. Beyond it a torsion mode has negative
+    /// aerodynamic damping at every speed and the model flutters at V = 0+.
+    pub fn pitch_damping_max(e: f64, a0: f64) -> f64 {
+        -e * e * a0
+    }
+}
+
 fn finite(field: &'static str, value: f64) -> Result<f64, SettingsError> {
     if value.is_finite() {
         Ok(value)
     } else {
         Err(SettingsError::NotFinite { field, value })
-    }
-}
-
-fn positive(field: &'static str, value: f64) -> Result<f64, SettingsError> {
-    finite(field, value)?;
-    if value > 0.0 {
-        Ok(value)
-    } else {
-        Err(SettingsError::NotPositive { field, value })
     }
 }
 
@@ -118,15 +159,25 @@ fn in_range(field: &'static str, value: f64, min: f64, max: f64) -> Result<f64, 
     }
 }
 
+fn within(field: &'static str, value: f64, (min, max): (f64, f64)) -> Result<f64, SettingsError> {
+    in_range(field, value, min, max)
+}
+
 impl Settings {
-    /// Checks every setting; the error names the first bad field and its value.
+    /// Checks every setting against its accepted range ([`limits`]); the error names the first
+    /// bad field, its value and the range.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        positive("span", self.span)?;
-        positive("chord", self.chord)?;
-        positive("ply_thickness", self.ply_thickness)?;
-        positive("e1", self.e1)?;
-        positive("e2", self.e2)?;
-        positive("g12", self.g12)?;
+        within("span", self.span, limits::SPAN)?;
+        within("chord", self.chord, limits::CHORD)?;
+        within(
+            "aspect ratio span/chord",
+            self.span / self.chord,
+            limits::ASPECT_RATIO,
+        )?;
+        within("ply_thickness", self.ply_thickness, limits::PLY_THICKNESS)?;
+        within("e1", self.e1, limits::MODULUS)?;
+        within("e2", self.e2, limits::MODULUS)?;
+        within("g12", self.g12, limits::MODULUS)?;
         finite("nu12", self.nu12)?;
         if self.nu12 * self.nu12 >= self.e1 / self.e2 {
             return Err(SettingsError::InadmissiblePoisson {
@@ -135,12 +186,26 @@ impl Settings {
                 e2: self.e2,
             });
         }
-        positive("density", self.density)?;
-        positive("air_density", self.air_density)?;
-        positive("lift_slope", self.lift_slope)?;
-        positive("tip_loss_exponent", self.tip_loss_exponent)?;
-        in_range("eccentricity", self.eccentricity, -1.0, 1.0)?;
-        finite("pitch_damping", self.pitch_damping)?;
+        within("nu12", self.nu12, limits::NU12)?;
+        within("density", self.density, limits::DENSITY)?;
+        within("air_density", self.air_density, limits::AIR_DENSITY)?;
+        within("lift_slope", self.lift_slope, limits::LIFT_SLOPE)?;
+        within(
+            "tip_loss_exponent",
+            self.tip_loss_exponent,
+            limits::TIP_LOSS_EXPONENT,
+        )?;
+        within("eccentricity", self.eccentricity, limits::ECCENTRICITY)?;
+        within("pitch_damping", self.pitch_damping, limits::PITCH_DAMPING)?;
+        let pd_max = limits::pitch_damping_max(self.eccentricity, self.lift_slope);
+        if self.pitch_damping >= pd_max {
+            return Err(SettingsError::PitchDampingNotDissipative {
+                value: self.pitch_damping,
+                max: pd_max,
+                eccentricity: self.eccentricity,
+                lift_slope: self.lift_slope,
+            });
+        }
         in_range("terms", self.terms as f64, 1.0, MAX_TERMS as f64)?;
         let min_points = self.terms + 2;
         in_range(
@@ -149,8 +214,12 @@ impl Settings {
             min_points as f64,
             MAX_GAUSS_POINTS as f64,
         )?;
-        positive("v_max", self.v_max)?;
-        in_range("damping_required", self.damping_required, 0.0, 0.5)?;
+        within("v_max", self.v_max, limits::V_MAX)?;
+        within(
+            "damping_required",
+            self.damping_required,
+            limits::DAMPING_REQUIRED,
+        )?;
         Ok(())
     }
 
@@ -278,14 +347,14 @@ mod tests {
         let d = Settings::default;
         assert_eq!(
             err(Settings { chord: 0.0, ..d() }),
-            "chord must be positive, got 0"
+            "chord must lie in [0.005, 2], got 0"
         );
         assert_eq!(
             err(Settings {
                 ply_thickness: -1e-4,
                 ..d()
             }),
-            "ply_thickness must be positive, got -0.0001"
+            "ply_thickness must lie in [0.00001, 0.01], got -0.0001"
         );
         assert_eq!(
             err(Settings {
@@ -306,7 +375,7 @@ mod tests {
                 density: 0.0,
                 ..d()
             }),
-            "density must be positive, got 0"
+            "density must lie in [100, 25000], got 0"
         );
         assert_eq!(
             err(Settings { terms: 0, ..d() }),
@@ -329,7 +398,7 @@ mod tests {
                 eccentricity: 2.0,
                 ..d()
             }),
-            "eccentricity must lie in [-1, 1], got 2"
+            "eccentricity must lie in [-0.5, 0.5], got 2"
         );
         assert_eq!(
             err(Settings {
@@ -346,6 +415,33 @@ mod tests {
             "damping_required must lie in [0, 0.5], got -0.1"
         );
         assert!(err(Settings { nu12: 4.0, ..d() }).contains("nu12 = 4 is not admissible"));
+        // Issue 18: values far outside the model's validity are named with their range.
+        assert_eq!(
+            err(Settings {
+                air_density: 1e-12,
+                ..d()
+            }),
+            "air_density must lie in [0.001, 10], got 0.000000000001"
+        );
+        assert_eq!(
+            err(Settings { v_max: 1e7, ..d() }),
+            "v_max must lie in [0.1, 400], got 10000000"
+        );
+        assert!(err(Settings { span: 2e77, ..d() })
+            .starts_with("span must lie in [0.05, 10], got 2000"));
+        assert_eq!(
+            err(Settings {
+                span: 5.0,
+                chord: 0.01,
+                ..d()
+            }),
+            "aspect ratio span/chord must lie in [1, 200], got 500"
+        );
+        assert!(err(Settings {
+            pitch_damping: -0.3,
+            ..d()
+        })
+        .starts_with("pitch_damping = -0.3 makes the strip aerodynamic damping"));
         assert!(Settings {
             terms: 1,
             gauss_points: 3,

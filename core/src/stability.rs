@@ -21,6 +21,13 @@
 //!    followed by Rayleigh-quotient iteration on the full quadratic eigenproblem; the local
 //!    maximum is located by a secant search on dm/dV = 0 and the crossing by safeguarded Newton
 //!    iteration on m(V) = 0. The reported speed is a root of the full model to ~1e-10.
+//! 4. **Validity of the reduction** (issue 17): at checkpoints of the reduced scan every mode left
+//!    out is estimated to second order in its coupling and must stay clear of the boundary, and
+//!    every branch's first-order truncation shift (a Schur complement on the left-out modes) must
+//!    be small against its distance from the boundary (on every step for the branches near it).
+//!    When a check fails the reduced answer is discarded and the scan is repeated on all n modes,
+//!    where no truncation is left to check. docs/flutter-search.md gives the argument and its
+//!    assumptions.
 //!
 //! Divergence is the lowest V with det(E + rho V^2 C) = 0, from one eigen solve:
 //! mu = eig(-Omega^-1 Ct Omega^-1), V_div = 1 / sqrt(rho max mu) over real positive mu.
@@ -57,7 +64,7 @@ pub struct StabilityOptions {
     pub hump_margin: f64,
     /// Largest scan step (m/s).
     pub max_step: f64,
-    /// Smallest scan step (m/s).
+    /// Smallest scan step (m/s); the scan uses the smaller of this and 1e-5 v_max.
     pub min_step: f64,
     /// Relative trapezoid consistency required of each branch on a scan step.
     pub step_tolerance: f64,
@@ -102,9 +109,58 @@ pub struct StabilityResult {
     pub v_max: f64,
     /// Speeds at which the scanning model was solved.
     pub scan_speeds: usize,
+    /// Set when the reported first instability is in a root that is not converged in M (see
+    /// [`UnconvergedInstability`]); the reported speeds are still those of the model at this M.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unconverged: Option<UnconvergedInstability>,
+}
+
+/// The reported first instability is in a root that is not converged in M: the Ritz space
+/// resolves it poorly, and raising M moves or removes it (issue 17, item 2).
+///
+/// The decision: the reported flutter and divergence speeds stay those of the model at the
+/// chosen M (the first instability of its own S(V), every root), which is the conservative
+/// answer; this flag says that the answer is a property of the discretisation rather than of
+/// the plate, and [`StabilityResult::warning`] gives the text every interface prints.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct UnconvergedInstability {
+    /// The reported instability speed (m/s) at M = `terms`.
+    pub speed: f64,
+    /// Its frequency (Hz).
+    pub frequency_hz: f64,
+    /// The spanwise terms M of the analysis.
+    pub terms: usize,
+    /// The spanwise terms of the convergence check.
+    pub check_terms: usize,
+    /// The first instability speed (m/s) at `check_terms`, `None` when none below the ceiling.
+    pub check_speed: Option<f64>,
 }
 
 impl StabilityResult {
+    /// The warning an interface prints with the result, `None` when there is nothing to warn
+    /// about.
+    ///
+    /// ```
+    /// use towsteer_core::{Design, PlateModel, Settings};
+    /// let model = PlateModel::new(Settings::default()).unwrap();
+    /// assert!(model.analyse(&Design::c1()).unwrap().warning().is_none());
+    /// ```
+    pub fn warning(&self) -> Option<String> {
+        self.unconverged.map(|u| {
+            let check = match u.check_speed {
+                Some(v) => format!("{v:.2} m/s"),
+                None => format!("none below {} m/s", self.v_max),
+            };
+            format!(
+                "warning: the first instability ({:.2} m/s, {:.1} Hz) is in a mode that is not \
+                 converged in M: with M = {} it is at {:.2} m/s, with M = {} {check}; the speed \
+                 reported is the model's at M = {} (conservative) but depends on the Ritz \
+                 discretisation, not only on the plate",
+                u.speed, u.frequency_hz, u.terms, u.speed, u.check_terms, u.terms
+            )
+        })
+    }
+
     /// The instability speed min(flutter, divergence), `None` when both are above the ceiling.
     pub fn instability_speed(&self) -> Option<f64> {
         match (self.flutter.map(|f| f.speed), self.divergence_speed) {
@@ -765,6 +821,7 @@ fn analyse_flutter(
         natural_frequencies_hz: sys.natural_frequencies_hz(),
         v_max: opts.v_max,
         scan_speeds,
+        unconverged: None,
     })
 }
 
@@ -827,6 +884,219 @@ fn flutter(
     } else {
         opts.scan_modes.min(n)
     };
+    // The reduced scan carries its own validity checks; when one fails the answer is not trusted
+    // and the scan is repeated on the whole model (docs/flutter-search.md).
+    let reduced = scan(sys, opts, k, ws)?;
+    if k == n || reduced.valid {
+        return Ok((reduced.best, reduced.speeds));
+    }
+    let full = scan(sys, opts, n, ws)?;
+    Ok((full.best, reduced.speeds + full.speeds))
+}
+
+/// Speed ratio between two checkpoints of the reduction's validity on a reduced scan.
+const CHECKPOINT_RATIO: f64 = 1.5;
+
+/// Speed ratio between two checks of the left-out modes (their estimate grows with V, see
+/// docs/flutter-search.md).
+const MODES_CHECKPOINT_RATIO: f64 = 2.0;
+
+/// Damping ratio below which a branch's truncation shift is checked on every accepted step.
+const NEAR_BOUNDARY: f64 = 0.1;
+
+/// The outcome of one [`scan`].
+struct Scan {
+    best: Option<FlutterPoint>,
+    speeds: usize,
+    /// False when a check of the modal reduction failed (the scan stopped there).
+    valid: bool,
+}
+
+/// How far inside the stable side a truncated mode or a branch's truncation estimate must stay:
+/// the neglected higher-order terms are taken to be below this fraction of the estimate.
+const TRUNCATION_SAFETY: f64 = 4.0;
+
+/// Whether the modes `k..n` left out of a `k`-mode scan stay clear of the boundary at speed `v`:
+/// each one's root is estimated to second order in the coupling, from the root mu_j of its own
+/// diagonal term q_jj(lambda) = lambda^2 + lambda rho V Bt_jj + rho V^2 Ct_jj + omega_j^2 plus
+/// Delta_j = sum_{l != j} q_jl(mu_j) q_lj(mu_j) / (q_jj'(mu_j) q_ll(mu_j)), and must keep
+/// m(mu_j) + 4 |Delta_j| (1 + zeta) < 0. A mode near resonance with another (q_ll(mu_j) small)
+/// or strongly coupled has a large Delta_j and fails, as does a diagonal term without a stable
+/// pair of roots.
+fn truncated_modes_clear(sys: &ModalSystem, coupling: &Coupling, v: f64, zeta: f64) -> bool {
+    let n = sys.n;
+    let k = coupling.k;
+    let rv = sys.rho * v;
+    let rv2 = rv * v;
+    let (s2, s1, s0) = (rv * rv, rv * rv2, rv2 * rv2);
+    for j in 0..coupling.h {
+        let d = rv * coupling.b_hh[j];
+        let kk = coupling.omega2_h[j] + rv2 * coupling.c_hh[j];
+        let disc = kk - 0.25 * d * d;
+        if !(d > 0.0 && disc > 0.0) {
+            return false;
+        }
+        let mu = C64::new(-0.5 * d, disc.sqrt());
+        let mu2 = mu * mu;
+        let (a2, a1) = (mu2 * s2, mu * s1);
+        let row = j * n..(j + 1) * n;
+        let mut sum = ZERO;
+        for (l, ((&p2, &p1), &p0)) in coupling.p2[row.clone()]
+            .iter()
+            .zip(&coupling.p1[row.clone()])
+            .zip(&coupling.p0[row])
+            .enumerate()
+        {
+            if l == k + j {
+                continue;
+            }
+            let num = a2 * p2 + a1 * p1 + s0 * p0;
+            let qll =
+                mu2 + mu * (rv * coupling.b_diag[l]) + sys.omega2[l] + rv2 * coupling.c_diag[l];
+            sum += num / qll;
+        }
+        let delta = mag(sum) / mag(2.0 * mu + d);
+        let m = mu.re + zeta * mag(mu);
+        let bound = m + TRUNCATION_SAFETY * delta * (1.0 + zeta);
+        // A NaN (an overflowing estimate) fails too.
+        if bound.is_nan() || bound >= 0.0 {
+            return false;
+        }
+    }
+    true
+}
+
+/// The coupling blocks of a `k`-mode reduction with the modes it leaves out (H = k..n), stored
+/// so that every product runs along contiguous rows: B_HL, C_HL and the transposes of B_LH, C_LH
+/// (all (n - k) x k), and the diagonals of B and C over H.
+struct Coupling {
+    k: usize,
+    h: usize,
+    b_hl: Vec<f64>,
+    c_hl: Vec<f64>,
+    b_lh_t: Vec<f64>,
+    c_lh_t: Vec<f64>,
+    b_hh: Vec<f64>,
+    c_hh: Vec<f64>,
+    omega2_h: Vec<f64>,
+    /// For each left-out mode j (rows) and every mode l: the coefficients of
+    /// q_jl(mu) q_lj(mu) = mu^2 (rho V)^2 p2 + mu rho^2 V^3 p1 + rho^2 V^4 p0, i.e.
+    /// p2 = Bt_jl Bt_lj, p1 = Bt_jl Ct_lj + Ct_jl Bt_lj, p0 = Ct_jl Ct_lj ((n - k) x n).
+    p2: Vec<f64>,
+    p1: Vec<f64>,
+    p0: Vec<f64>,
+    b_diag: Vec<f64>,
+    c_diag: Vec<f64>,
+}
+
+impl Coupling {
+    fn new(sys: &ModalSystem, k: usize) -> Self {
+        let n = sys.n;
+        let h = n - k;
+        let mut c = Self {
+            k,
+            h,
+            b_hl: vec![0.0; h * k],
+            c_hl: vec![0.0; h * k],
+            b_lh_t: vec![0.0; h * k],
+            c_lh_t: vec![0.0; h * k],
+            b_hh: (k..n).map(|j| sys.b[j * n + j]).collect(),
+            c_hh: (k..n).map(|j| sys.c[j * n + j]).collect(),
+            omega2_h: sys.omega2[k..].to_vec(),
+            p2: vec![0.0; h * n],
+            p1: vec![0.0; h * n],
+            p0: vec![0.0; h * n],
+            b_diag: (0..n).map(|j| sys.b[j * n + j]).collect(),
+            c_diag: (0..n).map(|j| sys.c[j * n + j]).collect(),
+        };
+        for j in 0..h {
+            let jj = k + j;
+            for l in 0..n {
+                let (bjl, blj) = (sys.b[jj * n + l], sys.b[l * n + jj]);
+                let (cjl, clj) = (sys.c[jj * n + l], sys.c[l * n + jj]);
+                c.p2[j * n + l] = bjl * blj;
+                c.p1[j * n + l] = bjl * clj + cjl * blj;
+                c.p0[j * n + l] = cjl * clj;
+            }
+        }
+        for j in 0..h {
+            for i in 0..k {
+                c.b_hl[j * k + i] = sys.b[(k + j) * n + i];
+                c.c_hl[j * k + i] = sys.c[(k + j) * n + i];
+                c.b_lh_t[j * k + i] = sys.b[i * n + k + j];
+                c.c_lh_t[j * k + i] = sys.c[i * n + k + j];
+            }
+        }
+        c
+    }
+
+    /// |delta| of [`truncation_clear`] for the branch state `p` of the reduced model `scan`.
+    fn shift(&self, scan: &Qep, p: &Eigenpair) -> f64 {
+        let k = self.k;
+        let rho = scan.sys.rho;
+        let (rv, rv2) = (rho * p.speed, rho * p.speed * p.speed);
+        let l = p.lambda;
+        let lrv = l * rv;
+        let mut num = ZERO;
+        for j in 0..self.h {
+            let row = j * k..(j + 1) * k;
+            let (mut bx, mut cx, mut by, mut cy) = (ZERO, ZERO, ZERO, ZERO);
+            for (((((&b, &c), &bt), &ct), &x), &y) in self.b_hl[row.clone()]
+                .iter()
+                .zip(&self.c_hl[row.clone()])
+                .zip(&self.b_lh_t[row.clone()])
+                .zip(&self.c_lh_t[row])
+                .zip(&p.x)
+                .zip(&p.y)
+            {
+                bx += b * x;
+                cx += c * x;
+                let yc = y.conj();
+                by += bt * yc;
+                cy += ct * yc;
+            }
+            let qx = lrv * bx + rv2 * cx;
+            let yq = lrv * by + rv2 * cy;
+            let qjj = l * l + lrv * self.b_hh[j] + self.omega2_h[j] + rv2 * self.c_hh[j];
+            num += yq * qx / qjj;
+        }
+        // y^H Q'(lambda) x = 2 lambda y^H x + rho V y^H Bt x on the reduced model.
+        let mut den = ZERO;
+        for i in 0..k {
+            let row = &scan.bt[i * k..(i + 1) * k];
+            let bx: C64 = row.iter().zip(&p.x).map(|(&b, &x)| b * x).sum();
+            den += p.y[i].conj() * (2.0 * l * p.x[i] + rv * bx);
+        }
+        mag(num) / mag(den)
+    }
+}
+
+/// Safety factor on the first-order truncation shift of a branch.
+const SHIFT_SAFETY: f64 = 2.0;
+
+/// Whether the truncation of a `k`-mode scan is valid for a branch state `p`: the eigenvalue of
+/// the Schur complement Q_LL - Q_LH Q_HH^-1 Q_HL (Q_HH by its diagonal) moves to first order by
+/// delta = -y^H Q_LH Q_HH^-1 Q_HL x / y^H Q_LL'(lambda) x, and 2 |delta| (1 + zeta) must stay
+/// below the larger of the hump margin and the branch's distance from the boundary: the full
+/// model's root is then on the same side of the boundary as the scan's, or near enough to be
+/// confirmed on the full model as a candidate.
+fn truncation_clear(coupling: &Coupling, scan: &Qep, p: &Eigenpair, zeta: f64, hump: f64) -> bool {
+    let delta = coupling.shift(scan, p);
+    let (m, _) = p.margin(zeta);
+    let allowed = (hump * mag(p.lambda)).max(-m);
+    SHIFT_SAFETY * delta * (1.0 + zeta) <= allowed
+}
+
+/// The adaptive scan on the leading `k` modes, with the confirmation of its candidates on the
+/// full model. For k < n it also checks, at every accepted speed, that the reduction is valid
+/// ([`truncated_modes_clear`], [`truncation_clear`]), and stops with `valid: false` if not.
+fn scan(
+    sys: &ModalSystem,
+    opts: &StabilityOptions,
+    k: usize,
+    ws: &mut Workspace,
+) -> Result<Scan, NumericalError> {
+    let n = sys.n;
     // The scan only locates candidates: eigenvalues to ~1e-7 suffice. Confirmation on the full
     // model converges to round-off.
     let scan = Qep::new(sys, k, 1e-3);
@@ -842,7 +1112,15 @@ fn flutter(
         })
         .collect();
     let mut v = 0.0;
-    let mut h = opts.max_step.min(opts.v_max);
+    // Steps scale with the ceiling when it is small, so that the search takes a bounded number
+    // of speeds on every accepted setting.
+    let min_step = opts.min_step.min(1e-5 * opts.v_max);
+    let max_step = opts.max_step;
+    let mut h = max_step.min(opts.v_max);
+    let reduced = k < n;
+    let coupling = Coupling::new(sys, k);
+    let mut last_check = 0.0;
+    let mut last_modes_check = 0.0;
     let mut speeds = 0;
     let mut best: Option<FlutterPoint> = None;
     // Real roots of the scanning model at the last accepted speed (none at rest).
@@ -852,7 +1130,7 @@ fn flutter(
     while v < opts.v_max && best.is_none() {
         let vb = (v + h).min(opts.v_max);
         let step = vb - v;
-        let can_refine = step > opts.min_step;
+        let can_refine = step > min_step;
         let alive: Vec<usize> = (0..branches.len())
             .filter(|&b| branches[b].last().speed == v)
             .collect();
@@ -1001,6 +1279,32 @@ fn flutter(
                 candidates.push((b, branches[b].history.len() - 2));
             }
         }
+        // The checks of the reduction: at checkpoints spaced geometrically in speed, at the
+        // ceiling and where a candidate is found, on every truncated mode and every branch; on
+        // every step on the branches near the boundary (docs/flutter-search.md).
+        let last = last_step || !candidates.is_empty();
+        let checkpoint = vb >= CHECKPOINT_RATIO * last_check || last;
+        if checkpoint {
+            last_check = vb;
+        }
+        let modes_checkpoint = vb >= MODES_CHECKPOINT_RATIO * last_modes_check || last;
+        if modes_checkpoint {
+            last_modes_check = vb;
+        }
+        if reduced
+            && !((!modes_checkpoint || truncated_modes_clear(sys, &coupling, vb, zeta))
+                && branches.iter().filter(|b| b.last().speed == vb).all(|b| {
+                    let p = b.last();
+                    (!checkpoint && p.damping_ratio() > NEAR_BOUNDARY + zeta)
+                        || truncation_clear(&coupling, &scan, p, zeta, opts.hump_margin)
+                }))
+        {
+            return Ok(Scan {
+                best: None,
+                speeds,
+                valid: false,
+            });
+        }
         // Unmatched eigenvalues start new branches (born from real roots).
         for j in unmatched_found {
             let mut x = vec![C64::new(1.0, 0.0); k];
@@ -1034,9 +1338,13 @@ fn flutter(
         // Both the trapezoid residual and the prediction error that the matching measures are
         // third order in the step: aim the next step at a fraction of either limit.
         let ratio = test.ratio.max(worst_match / AMBIGUOUS);
-        h = (step * grow(ratio)).clamp(opts.min_step, opts.max_step);
+        h = (step * grow(ratio)).clamp(min_step, max_step);
     }
-    Ok((best, speeds))
+    Ok(Scan {
+        best,
+        speeds,
+        valid: true,
+    })
 }
 
 /// A match is ambiguous when its distance exceeds this fraction of the distance to the nearest

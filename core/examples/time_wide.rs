@@ -1,0 +1,131 @@
+//! Wall-clock time of one evaluation over designs drawn across the whole accepted range of
+//! settings (`towsteer_core::settings::limits`), as the oracle test draws them: median, p90,
+//! p99 and the worst, and the section 8 designs of MODEL.md with their scan speeds.
+//!
+//! ```text
+//! cargo build --release -p towsteer-core --example time_wide
+//! target/release/examples/time_wide 2000
+//! ```
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+use std::time::Instant;
+use towsteer_core::settings::limits;
+use towsteer_core::{Design, PlateModel, Settings};
+
+fn draw(rng: &mut ChaCha8Rng) -> (Settings, Design) {
+    let mut log = |(lo, hi): (f64, f64)| -> f64 { rng.random_range(lo.ln()..=hi.ln()).exp() };
+    let span = log(limits::SPAN);
+    let chord = log((
+        limits::CHORD.0.max(span / limits::ASPECT_RATIO.1),
+        limits::CHORD.1.min(span / limits::ASPECT_RATIO.0),
+    ));
+    let ply_thickness = log(limits::PLY_THICKNESS);
+    let (e1, e2, g12) = (
+        log(limits::MODULUS),
+        log(limits::MODULUS),
+        log(limits::MODULUS),
+    );
+    let density = log(limits::DENSITY);
+    let air_density = log(limits::AIR_DENSITY);
+    let lift_slope = log(limits::LIFT_SLOPE);
+    let tip_loss_exponent = log(limits::TIP_LOSS_EXPONENT);
+    let v_max = log(limits::V_MAX);
+    let nu12 = rng.random_range(limits::NU12.0..=limits::NU12.1.min(0.999 * (e1 / e2).sqrt()));
+    let eccentricity = rng.random_range(limits::ECCENTRICITY.0..=limits::ECCENTRICITY.1);
+    let pitch_damping = rng
+        .random_range(limits::PITCH_DAMPING.0..limits::pitch_damping_max(eccentricity, lift_slope));
+    let terms = rng.random_range(1..=towsteer_core::settings::MAX_TERMS);
+    let plies = rng.random_range(1..=4);
+    let layup = (0..plies).map(|_| rng.random_range(-90.0..=90.0)).collect();
+    let design = Design::new(
+        layup,
+        rng.random_range(-90.0..=90.0),
+        rng.random_range(-90.0..=90.0),
+    );
+    let settings = Settings {
+        span,
+        chord,
+        ply_thickness,
+        e1,
+        e2,
+        g12,
+        nu12,
+        density,
+        air_density,
+        lift_slope,
+        tip_loss_exponent,
+        eccentricity,
+        pitch_damping,
+        terms,
+        gauss_points: 64.max(terms + 2),
+        v_max,
+        ..Settings::default()
+    };
+    (settings, design)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let n: usize = std::env::args()
+        .nth(1)
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(2000);
+    let model = PlateModel::new(Settings::default())?;
+    for (name, d) in [
+        ("C1", Design::c1()),
+        ("C2", Design::c2()),
+        (
+            "C1 steered",
+            Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83),
+        ),
+        (
+            "C2 steered",
+            Design::new(vec![-45.0, 45.0, 45.0], -12.0, 13.69),
+        ),
+        ("hump", Design::new(vec![0.0, -45.0, 45.0], -11.062, 61.581)),
+    ] {
+        let r = model.analyse(&d)?;
+        println!(
+            "{name}: flutter {:?} divergence {:?} scan speeds {}",
+            r.flutter.map(|f| f.speed),
+            r.divergence_speed,
+            r.scan_speeds
+        );
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(18);
+    let mut times = Vec::with_capacity(n);
+    let mut worst = (0.0, String::new());
+    for _ in 0..n {
+        let (s, d) = draw(&mut rng);
+        let model = PlateModel::new(s.clone())?;
+        let t = Instant::now();
+        let r = black_box(model.analyse(black_box(&d))?);
+        let us = t.elapsed().as_secs_f64() * 1e6;
+        if us > worst.0 {
+            worst = (us, format!("{s:?} {d:?} -> {:?}", r.instability_speed()));
+        }
+        times.push((us, s.terms));
+    }
+    times.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let at = |q: f64| times[((q * n as f64) as usize).min(n - 1)].0;
+    println!(
+        "{n} wide designs (M 1..30): median {:.0} us, p90 {:.0} us, p99 {:.0} us, worst {:.0} us",
+        at(0.5),
+        at(0.9),
+        at(0.99),
+        worst.0
+    );
+    let m12: Vec<f64> = times.iter().filter(|t| t.1 == 12).map(|t| t.0).collect();
+    if !m12.is_empty() {
+        println!(
+            "  of which M = 12: {} designs, median {:.0} us, worst {:.0} us",
+            m12.len(),
+            m12[m12.len() / 2],
+            m12[m12.len() - 1]
+        );
+    }
+    println!("  worst: {}", worst.1);
+    Ok(())
+}

@@ -1,0 +1,338 @@
+//! Randomized oracle for the flutter search (issue 17): designs drawn over the whole accepted
+//! range of geometry, material and aerodynamic settings ([`towsteer_core::settings::limits`]),
+//! each compared with an independent brute-force answer: faer's dense eigenvalues of the full
+//! balanced state matrix (similar to S(V) of paper Eq. 20, every root, the design's own M) on a
+//! fine grid of speeds, the first unstable grid point then bisected.
+//!
+//! Agreement (`check`):
+//! - unsafe miss (never allowed): the brute force finds an instability more than [`REL`] below
+//!   the reported instability speed (or one where the tool reports none below v_max);
+//! - a reported speed below the brute force's is accepted only when the full model really is on
+//!   the stability boundary there (a hump the grid stepped over, a knife edge): the largest real
+//!   part just above the reported speed is at least -[`BOUNDARY`] |lambda|max.
+//!
+//! `TOWSTEER_ORACLE_DESIGNS` sets the number of random designs (default 2,000);
+//! `TOWSTEER_ORACLE_SEED` the seed (default [`SEED`]).
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use towsteer_core::settings::limits;
+use towsteer_core::{Design, ModalSystem, PlateModel, Settings, StabilityResult};
+
+/// Seed of the committed run.
+const SEED: u64 = 0x7057_5ee7_0017;
+/// Relative speed tolerance of an agreement.
+const REL: f64 = 1e-6;
+/// A root counts as unstable when Re lambda exceeds this fraction of the largest |lambda| (the
+/// round-off level of a dense eigen solve of the balanced matrix is ~1e-14 of it).
+const UNSTABLE: f64 = 1e-11;
+/// How close to the boundary a reported speed below the brute force's must be.
+const BOUNDARY: f64 = 1e-9;
+/// Grid points of the brute-force scan on (0, v_max].
+const GRID: usize = 160;
+/// Points of the local refinement around a hump.
+const REFINE: usize = 24;
+
+/// Largest real part of any root of the full balanced state matrix at `v`, and the largest
+/// |lambda| (the scale of the round-off).
+fn max_re(modal: &ModalSystem, v: f64) -> (f64, f64) {
+    let eig = modal
+        .state_matrix(v, modal.n)
+        .eigenvalues()
+        .expect("faer eigenvalues");
+    let worst = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+    let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    (worst, scale)
+}
+
+fn unstable(modal: &ModalSystem, v: f64) -> bool {
+    let (re, scale) = max_re(modal, v);
+    re > UNSTABLE * scale
+}
+
+/// The first speed in (0, v_max] at which the full model has an unstable root: a uniform grid
+/// of [`GRID`] points, refined by [`REFINE`] points around every local maximum of the largest
+/// real part that comes within 1 % of |lambda|max of the axis (a hump narrower than the grid),
+/// and bisection to 1e-9 relative.
+fn brute_force(modal: &ModalSystem, v_max: f64) -> Option<f64> {
+    let bisect = |mut lo: f64, mut hi: f64| {
+        while hi - lo > 1e-9 * hi {
+            let mid = 0.5 * (lo + hi);
+            if unstable(modal, mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    };
+    let grid = |i: usize| v_max * i as f64 / GRID as f64;
+    let mut prev = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for i in 1..=GRID {
+        let v = grid(i);
+        let (re, scale) = max_re(modal, v);
+        if re > UNSTABLE * scale {
+            return Some(bisect(grid(i - 1), v));
+        }
+        let cur = re / scale;
+        // grid(i - 1) was a local maximum near the axis: look between grid(i - 2) and v.
+        if i >= 2 && prev.1 > prev.0 && prev.1 >= cur && prev.1 > -1e-2 {
+            let (a, b) = (grid(i - 2), v);
+            for r in 1..REFINE {
+                let u = a + (b - a) * r as f64 / REFINE as f64;
+                if unstable(modal, u) {
+                    return Some(bisect(a + (b - a) * (r - 1) as f64 / REFINE as f64, u));
+                }
+            }
+        }
+        prev = (prev.1, cur);
+    }
+    None
+}
+
+/// A design and its settings drawn uniformly (log-uniformly for scales) over the accepted range.
+fn draw(rng: &mut ChaCha8Rng) -> (Settings, Design) {
+    let mut log = |(lo, hi): (f64, f64)| -> f64 { (rng.random_range(lo.ln()..=hi.ln())).exp() };
+    let span = log(limits::SPAN);
+    let (ar_lo, ar_hi) = limits::ASPECT_RATIO;
+    let chord_lo = limits::CHORD.0.max(span / ar_hi);
+    let chord_hi = limits::CHORD.1.min(span / ar_lo);
+    let chord = log((chord_lo, chord_hi));
+    let ply_thickness = log(limits::PLY_THICKNESS);
+    let e1 = log(limits::MODULUS);
+    let e2 = log(limits::MODULUS);
+    let g12 = log(limits::MODULUS);
+    let density = log(limits::DENSITY);
+    let air_density = log(limits::AIR_DENSITY);
+    let lift_slope = log(limits::LIFT_SLOPE);
+    let tip_loss_exponent = log(limits::TIP_LOSS_EXPONENT);
+    let v_max = log(limits::V_MAX);
+    let nu_max = limits::NU12.1.min(0.999 * (e1 / e2).sqrt());
+    let nu12 = rng.random_range(limits::NU12.0..=nu_max);
+    let eccentricity = rng.random_range(limits::ECCENTRICITY.0..=limits::ECCENTRICITY.1);
+    let pd_hi = limits::pitch_damping_max(eccentricity, lift_slope);
+    let pitch_damping = rng.random_range(limits::PITCH_DAMPING.0..pd_hi);
+    let terms = *[12, 12, 12, 8, 10, 14].get(rng.random_range(0..6)).unwrap();
+    let plies = rng.random_range(1..=4);
+    let layup = (0..plies).map(|_| rng.random_range(-90.0..=90.0)).collect();
+    let design = Design::new(
+        layup,
+        rng.random_range(-90.0..=90.0),
+        rng.random_range(-90.0..=90.0),
+    );
+    let settings = Settings {
+        span,
+        chord,
+        ply_thickness,
+        e1,
+        e2,
+        g12,
+        nu12,
+        density,
+        air_density,
+        lift_slope,
+        tip_loss_exponent,
+        eccentricity,
+        pitch_damping,
+        terms,
+        v_max,
+        ..Settings::default()
+    };
+    (settings, design)
+}
+
+/// The outcome of one comparison.
+#[derive(Debug, PartialEq)]
+enum Verdict {
+    Agree,
+    /// Reported below the brute force's first instability, on the boundary (a hump or knife edge
+    /// between grid points).
+    Conservative,
+    /// Flagged: the first instability of S(V) is in a root not converged in M, and reported.
+    Flagged,
+    Wrong(String),
+}
+
+fn check(settings: &Settings, design: &Design) -> (Verdict, bool) {
+    let model = PlateModel::new(settings.clone()).expect("accepted settings");
+    let r: StabilityResult = match model.analyse(design) {
+        Ok(r) => r,
+        Err(e) => return (Verdict::Wrong(format!("analyse failed: {e}")), false),
+    };
+    let modal = model.modal(design).expect("modal form");
+    let v_max = settings.v_max;
+    let brute = brute_force(&modal, v_max);
+    let reported = r.instability_speed();
+    let flagged = r.unconverged.is_some();
+    let verdict = match (reported, brute) {
+        (None, None) => Verdict::Agree,
+        (Some(t), Some(b)) if (t - b).abs() <= REL * b => Verdict::Agree,
+        (None, Some(b)) => Verdict::Wrong(format!("none reported, S(V) unstable from {b}")),
+        (Some(t), Some(b)) if b < t => {
+            Verdict::Wrong(format!("reported {t}, S(V) unstable from {b}"))
+        }
+        (Some(t), _) => {
+            // Below the brute force's answer (or where it finds none): the model must be on the
+            // boundary at t.
+            let top = [1e-7, 1e-6, 1e-5, 1e-4]
+                .iter()
+                .map(|f| max_re(&modal, (t * (1.0 + f)).min(v_max.max(t))))
+                .map(|(re, scale)| re / scale)
+                .fold(f64::NEG_INFINITY, f64::max);
+            if top >= -BOUNDARY {
+                Verdict::Conservative
+            } else {
+                Verdict::Wrong(format!(
+                    "reported {t}, brute force {brute:?}, max Re/|lambda| just above it {top:e}"
+                ))
+            }
+        }
+    };
+    let verdict = match verdict {
+        Verdict::Wrong(why) => {
+            // The whole-model scan's answer, to tell a bad reduction from a bad step.
+            let opts = towsteer_core::StabilityOptions {
+                scan_modes: 0,
+                ..model.stability_options()
+            };
+            let full =
+                towsteer_core::stability::analyse(&modal, &opts).map(|r| r.instability_speed());
+            Verdict::Wrong(format!("{why} (whole-model scan: {full:?})"))
+        }
+        Verdict::Agree | Verdict::Conservative if flagged => Verdict::Flagged,
+        v => v,
+    };
+    (verdict, reported.is_some())
+}
+
+fn designs_from_env() -> usize {
+    std::env::var("TOWSTEER_ORACLE_DESIGNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2000)
+}
+
+/// Formerly failing designs (issue 17 and the oracle's own finds), as (settings, design). The
+/// numbers are the issue's JSON digits verbatim.
+#[allow(clippy::excessive_precision)]
+fn regressions() -> Vec<(Settings, Design)> {
+    let issue = |layup: &[f64], t0, t1, span, chord, rho, pd, e, v_max| {
+        (
+            Settings {
+                span,
+                chord,
+                air_density: rho,
+                pitch_damping: pd,
+                eccentricity: e,
+                v_max,
+                ..Settings::default()
+            },
+            Design::new(layup.to_vec(), t0, t1),
+        )
+    };
+    vec![
+        // Issue 17: reported 22.77 m/s; S(V) unstable from 7.29 m/s (1.79 Hz).
+        issue(
+            &[
+                82.897463727281178,
+                -29.181782055519349,
+                -58.837974885101005,
+                -54.377784608927506,
+            ],
+            -14.373089424341345,
+            34.056829110351686,
+            2.657734822061987,
+            0.1391996009643453,
+            2.6986398793255049,
+            -2.1743560785206353,
+            0.15693773116437748,
+            222.19519256824051,
+        ),
+        // Issue 17: reported 29.16 m/s; S(V) unstable from 4.36 m/s.
+        issue(
+            &[36.546509241833007, -43.760243724031248, -71.162151815515273],
+            -67.264682483492379,
+            -81.075663565229988,
+            2.7177844553394559,
+            0.02005411245582633,
+            1.9845532604463263,
+            -1.0491859074352643,
+            0.37292251211698341,
+            302.81757951135421,
+        ),
+    ]
+}
+
+/// Random designs that the oracle itself found wrong before the safe search, as (seed, index of
+/// the draw).
+const FOUND: &[(u64, usize)] = &[
+    // Reported 9.66 m/s, S(V) unstable from 7.81 m/s (span 4.5 m, e = -0.47, M = 12).
+    (SEED, 13),
+];
+
+#[test]
+fn formerly_failing_designs_agree_with_the_brute_force() {
+    let mut cases = regressions();
+    for &(seed, index) in FOUND {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        cases.push((0..=index).map(|_| draw(&mut rng)).last().unwrap());
+    }
+    for (i, (s, d)) in cases.iter().enumerate() {
+        let (v, _) = check(s, d);
+        assert!(
+            !matches!(v, Verdict::Wrong(_)),
+            "regression case {i}: {v:?}\n{s:?}\n{d:?}"
+        );
+    }
+}
+
+#[test]
+fn random_designs_over_the_accepted_range_agree_with_the_brute_force() {
+    let count = designs_from_env();
+    let seed = std::env::var("TOWSTEER_ORACLE_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(SEED);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let designs: Vec<(Settings, Design)> = (0..count).map(|_| draw(&mut rng)).collect();
+    // Two threads (the CI machine has two cores); the verdicts come back in draw order.
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
+    let chunk = count.div_ceil(threads).max(1);
+    let verdicts: Vec<(Verdict, bool)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = designs
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|(s, d)| {
+                            s.validate().expect("drawn inside the accepted range");
+                            check(s, d)
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("oracle thread"))
+            .collect()
+    });
+    let (mut agree, mut conservative, mut flagged, mut unstable_below_v_max) = (0, 0, 0, 0);
+    let mut wrong = Vec::new();
+    for (i, ((verdict, unstable), (s, d))) in verdicts.into_iter().zip(&designs).enumerate() {
+        unstable_below_v_max += usize::from(unstable);
+        match verdict {
+            Verdict::Agree => agree += 1,
+            Verdict::Conservative => conservative += 1,
+            Verdict::Flagged => flagged += 1,
+            Verdict::Wrong(why) => wrong.push(format!("design {i}: {why}\n  {s:?}\n  {d:?}")),
+        }
+    }
+    println!(
+        "oracle, seed {seed}: {count} designs, {agree} agree, {conservative} conservative \
+         (on the boundary below the grid's answer), {flagged} flagged unconverged, \
+         {} wrong; {unstable_below_v_max} unstable below v_max",
+        wrong.len()
+    );
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
