@@ -16,10 +16,9 @@ use crate::error::SettingsError;
 /// assert_eq!(s.terms, 12);
 /// assert!(s.validate().is_ok());
 /// let bad = Settings { span: -1.0, ..Settings::default() };
-/// assert_eq!(
-///     bad.validate().unwrap_err().to_string(),
-///     "span must lie in [0.05, 10], got -1"
-/// );
+/// assert_eq!(bad.validate().unwrap_err().to_string(), "span must be positive, got -1");
+/// let far = Settings { span: 2e3, ..Settings::default() };
+/// assert_eq!(far.validate().unwrap_err().to_string(), "span must lie in [0.05, 10], got 2000");
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -159,7 +158,13 @@ fn in_range(field: &'static str, value: f64, min: f64, max: f64) -> Result<f64, 
     }
 }
 
+/// [`in_range`] for a range of [`limits`]; a zero or negative value of a quantity whose range is
+/// positive is reported as not positive (the message the interfaces have always given).
 fn within(field: &'static str, value: f64, (min, max): (f64, f64)) -> Result<f64, SettingsError> {
+    finite(field, value)?;
+    if min > 0.0 && value <= 0.0 {
+        return Err(SettingsError::NotPositive { field, value });
+    }
     in_range(field, value, min, max)
 }
 
@@ -347,14 +352,14 @@ mod tests {
         let d = Settings::default;
         assert_eq!(
             err(Settings { chord: 0.0, ..d() }),
-            "chord must lie in [0.005, 2], got 0"
+            "chord must be positive, got 0"
         );
         assert_eq!(
             err(Settings {
                 ply_thickness: -1e-4,
                 ..d()
             }),
-            "ply_thickness must lie in [0.00001, 0.01], got -0.0001"
+            "ply_thickness must be positive, got -0.0001"
         );
         assert_eq!(
             err(Settings {
@@ -375,7 +380,7 @@ mod tests {
                 density: 0.0,
                 ..d()
             }),
-            "density must lie in [100, 25000], got 0"
+            "density must be positive, got 0"
         );
         assert_eq!(
             err(Settings { terms: 0, ..d() }),

@@ -884,25 +884,24 @@ fn flutter(
     } else {
         opts.scan_modes.min(n)
     };
-    // The reduced scan carries its own validity checks; when one fails the answer is not trusted
-    // and the scan is repeated on the whole model (docs/flutter-search.md).
-    let reduced = scan(sys, opts, k, ws)?;
-    if k == n || reduced.valid {
-        return Ok((reduced.best, reduced.speeds));
+    // A reduced scan carries its own validity checks; when one fails its answer is not trusted
+    // and the scan is repeated on twice as many modes, up to the whole model, where nothing is
+    // left to check (docs/flutter-search.md).
+    let mut k = k;
+    let mut speeds = 0;
+    loop {
+        let r = scan(sys, opts, k, ws)?;
+        speeds += r.speeds;
+        if k == n || r.valid {
+            return Ok((r.best, speeds));
+        }
+        k = (2 * k).min(n);
     }
-    let full = scan(sys, opts, n, ws)?;
-    Ok((full.best, reduced.speeds + full.speeds))
 }
 
-/// Speed ratio between two checkpoints of the reduction's validity on a reduced scan.
-const CHECKPOINT_RATIO: f64 = 1.5;
-
-/// Speed ratio between two checks of the left-out modes (their estimate grows with V, see
-/// docs/flutter-search.md).
-const MODES_CHECKPOINT_RATIO: f64 = 2.0;
-
-/// Damping ratio below which a branch's truncation shift is checked on every accepted step.
-const NEAR_BOUNDARY: f64 = 0.1;
+/// Speed ratio between two checkpoints of the reduction's validity on a reduced scan (the
+/// estimates grow with V, see docs/flutter-search.md).
+const CHECKPOINT_RATIO: f64 = 2.0;
 
 /// The outcome of one [`scan`].
 struct Scan {
@@ -1120,7 +1119,6 @@ fn scan(
     let reduced = k < n;
     let coupling = Coupling::new(sys, k);
     let mut last_check = 0.0;
-    let mut last_modes_check = 0.0;
     let mut speeds = 0;
     let mut best: Option<FlutterPoint> = None;
     // Real roots of the scanning model at the last accepted speed (none at rest).
@@ -1279,25 +1277,20 @@ fn scan(
                 candidates.push((b, branches[b].history.len() - 2));
             }
         }
-        // The checks of the reduction: at checkpoints spaced geometrically in speed, at the
-        // ceiling and where a candidate is found, on every truncated mode and every branch; on
-        // every step on the branches near the boundary (docs/flutter-search.md).
-        let last = last_step || !candidates.is_empty();
-        let checkpoint = vb >= CHECKPOINT_RATIO * last_check || last;
+        // The checks of the reduction, on every left-out mode and every branch: at checkpoints
+        // spaced geometrically in speed (to give up early), at the ceiling and where a candidate
+        // is found. Both estimates grow with V (docs/flutter-search.md, assumption A3).
+        let checkpoint = vb >= CHECKPOINT_RATIO * last_check || last_step || !candidates.is_empty();
         if checkpoint {
             last_check = vb;
         }
-        let modes_checkpoint = vb >= MODES_CHECKPOINT_RATIO * last_modes_check || last;
-        if modes_checkpoint {
-            last_modes_check = vb;
-        }
         if reduced
-            && !((!modes_checkpoint || truncated_modes_clear(sys, &coupling, vb, zeta))
-                && branches.iter().filter(|b| b.last().speed == vb).all(|b| {
-                    let p = b.last();
-                    (!checkpoint && p.damping_ratio() > NEAR_BOUNDARY + zeta)
-                        || truncation_clear(&coupling, &scan, p, zeta, opts.hump_margin)
-                }))
+            && checkpoint
+            && !(truncated_modes_clear(sys, &coupling, vb, zeta)
+                && branches
+                    .iter()
+                    .filter(|b| b.last().speed == vb)
+                    .all(|b| truncation_clear(&coupling, &scan, b.last(), zeta, opts.hump_margin)))
         {
             return Ok(Scan {
                 best: None,
