@@ -97,17 +97,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut rng = ChaCha8Rng::seed_from_u64(18);
     let mut times = Vec::with_capacity(n);
     let mut worst = (0.0, String::new());
+    let mut errors = 0;
     for _ in 0..n {
         let (s, d) = draw(&mut rng);
         let model = PlateModel::new(s.clone())?;
         let t = Instant::now();
-        let r = black_box(model.analyse(black_box(&d))?);
+        let r = black_box(model.analyse(black_box(&d)));
         let us = t.elapsed().as_secs_f64() * 1e6;
+        let Ok(r) = r else {
+            errors += 1;
+            continue;
+        };
         if us > worst.0 {
             worst = (us, format!("{s:?} {d:?} -> {:?}", r.instability_speed()));
         }
         times.push((us, s.terms));
     }
+    println!("{errors} of {n} evaluations returned an error");
+    let n = times.len();
     times.sort_by(|a, b| a.0.total_cmp(&b.0));
     let at = |q: f64| times[((q * n as f64) as usize).min(n - 1)].0;
     println!(
