@@ -2026,6 +2026,47 @@ mod tests {
         assert!((maxima[0].1 - 0.01).abs() < 1e-12);
     }
 
+    /// The unconverged-mode flag is serialised only when set, and its warning names the speeds
+    /// at both M.
+    #[test]
+    fn unconverged_flag_serialises_and_warns() {
+        let mut r = StabilityResult {
+            flutter: Some(FlutterPoint {
+                speed: 4.8,
+                frequency_hz: 2800.0,
+                mode: usize::MAX,
+            }),
+            divergence_speed: None,
+            natural_frequencies_hz: vec![1.0],
+            v_max: 150.0,
+            scan_speeds: 3,
+            unconverged: None,
+        };
+        assert!(r.warning().is_none());
+        let plain = serde_json::to_string(&r).unwrap();
+        assert!(!plain.contains("unconverged"), "{plain}");
+        r.unconverged = Some(UnconvergedInstability {
+            speed: 4.8,
+            frequency_hz: 2800.0,
+            terms: 12,
+            check_terms: 16,
+            check_speed: None,
+        });
+        let flagged = serde_json::to_string(&r).unwrap();
+        assert!(
+            flagged.contains("\"unconverged\":{\"speed\":4.8"),
+            "{flagged}"
+        );
+        let back: StabilityResult = serde_json::from_str(&flagged).unwrap();
+        assert_eq!(back, r);
+        let w = r.warning().unwrap();
+        assert!(w.contains("not converged in M"), "{w}");
+        assert!(
+            w.contains("M = 12 it is at 4.80 m/s, with M = 16 none below 150 m/s"),
+            "{w}"
+        );
+    }
+
     #[test]
     fn nearest_root_of_quadratic() {
         let (a2, a1, a0) = (C64::new(1.0, 0.0), C64::new(-3.0, 0.0), C64::new(2.0, 0.0));
