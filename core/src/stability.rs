@@ -21,13 +21,13 @@
 //!    followed by Rayleigh-quotient iteration on the full quadratic eigenproblem; the local
 //!    maximum is located by a secant search on dm/dV = 0 and the crossing by safeguarded Newton
 //!    iteration on m(V) = 0. The reported speed is a root of the full model to ~1e-10.
-//! 4. **Validity of the reduction** (issue 17): at checkpoints of the reduced scan every mode left
-//!    out is estimated to second order in its coupling and must stay clear of the boundary, and
-//!    every branch's first-order truncation shift (a Schur complement on the left-out modes) must
-//!    be small against its distance from the boundary (on every step for the branches near it).
-//!    When a check fails the reduced answer is discarded and the scan is repeated on all n modes,
-//!    where no truncation is left to check. docs/flutter-search.md gives the argument and its
-//!    assumptions.
+//! 4. **Validity of the reduction** (issue 17): at checkpoints of the reduced scan (doubling
+//!    speeds, the ceiling, every step with a candidate) every mode left out is estimated to second
+//!    order in its coupling and must stay clear of the boundary, and every branch's first-order
+//!    truncation shift (a Schur complement on the left-out modes) must be small against its
+//!    distance from the boundary or the hump margin. When a check fails the reduced answer is
+//!    discarded and the scan is repeated on 2K modes, up to all n, where no truncation is left to
+//!    check. docs/flutter-search.md gives the argument and its assumptions.
 //!
 //! Divergence is the lowest V with det(E + rho V^2 C) = 0, from one eigen solve:
 //! mu = eig(-Omega^-1 Ct Omega^-1), V_div = 1 / sqrt(rho max mu) over real positive mu.
