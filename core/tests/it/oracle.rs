@@ -336,3 +336,29 @@ fn random_designs_over_the_accepted_range_agree_with_the_brute_force() {
     );
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
+
+/// A known miss found by the 10,000-design run (seed 20261216, design 3313): the search reports
+/// no instability below v_max = 329.9 m/s, but S(V) is unstable from 118.03 m/s, and the
+/// whole-model scan (K = n) misses it too, so it is not the reduction. The root at stake is a
+/// nearly real pair at 0.003 Hz: the core's own dense solver (`stability::margin`) puts its real
+/// part at -2.5e-6 1/s from 117 to 130 m/s, faer puts it above 1e-11 |lambda|max from 118.03 m/s.
+/// A near-defective pair is sensitive to round-off like sqrt(eps) |S|, so this may be a
+/// disagreement of the two eigen solvers rather than a missed crossing; it is not resolved, and is
+/// kept as a failing case rather than removed or hidden by a looser threshold.
+#[test]
+#[ignore = "known miss of the whole-model scan (issue 17): S(V) unstable from 118.03 m/s, none reported"]
+fn known_miss_of_the_whole_model_scan() {
+    let mut rng = ChaCha8Rng::seed_from_u64(20261216);
+    let (s, d) = (0..=3313).map(|_| draw(&mut rng)).last().unwrap();
+    let model = PlateModel::new(s.clone()).unwrap();
+    let modal = model.modal(&d).unwrap();
+    for v in [117.0, 118.1, 120.0, 130.0] {
+        let m = towsteer_core::stability::margin(&modal, v).unwrap();
+        println!(
+            "V = {v}: max growth {:e} 1/s at {:.3} Hz, least damping ratio {:e}",
+            m.max_growth_rate, m.dominant_frequency_hz, m.min_damping_ratio
+        );
+    }
+    let (v, _) = check(&s, &d);
+    assert!(!matches!(v, Verdict::Wrong(_)), "{v:?}");
+}
