@@ -1,5 +1,6 @@
 //! The core's integration tests, one binary: reference values (docs/model.md section 8),
-//! convergence, humps, the laminate identities, structure, generic systems, margins, sweeps.
+//! convergence, humps, the laminate identities, structure, generic systems, margins, sweeps,
+//! steering radii, and the randomized oracle of the flutter search against a brute-force scan.
 
 mod common;
 mod convergence;
@@ -7,6 +8,7 @@ mod generic_system;
 mod hump;
 mod laminate;
 mod margin;
+mod oracle;
 mod reference;
 mod steering;
 mod structure;
