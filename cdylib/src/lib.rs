@@ -649,8 +649,10 @@ pub unsafe extern "C" fn ts_model_free(model: *mut TsModel) {
 /// - `gust_velocity`: upward vertical gust velocity w_g (m/s) held over each step, finite;
 /// - `air_density` (kg/m^3), `span`, `chord`, `ply_thickness` (m), `E1`, `E2`, `G12` (Pa),
 ///   `density` (kg/m^3), `lift_slope` (1/rad), `tip_loss_exponent`, `v_max` (analysis ceiling,
-///   m/s): positive;
-/// - `nu12`: with nu12^2 < E1/E2; `eccentricity` (chords): in [-1, 1]; `pitch_damping`: finite;
+///   m/s), `nu12` (with nu12^2 < E1/E2), `eccentricity` (chords), `pitch_damping`: each within
+///   the accepted range of the model (docs/model.md section 11, for example span in [0.05, 10] m,
+///   air_density in [1e-3, 10] kg/m^3, v_max in [0.1, 400] m/s); a value outside is rejected with
+///   a message naming it and the range;
 /// - `damping_required`: in [0, 0.5];
 /// - `terms`: spanwise terms M, a whole number in [1, 30] (the state has 4M entries; changing it
 ///   resets the state to zero); `gauss_points`: a whole number in [terms + 2, 1024].

@@ -89,7 +89,7 @@ pub const MAX_TERMS: usize = 30;
 /// Largest number of Gauss points accepted.
 pub const MAX_GAUSS_POINTS: usize = 1024;
 
-/// The accepted range [min, max] of every physical setting (docs/accepted-ranges.md gives the
+/// The accepted range [min, max] of every physical setting (docs/model.md section 11 gives the
 /// reasons). [`Settings::validate`] rejects a value outside it with an error naming the value and
 /// the range, so that every interface (CLI, C API, FMU) accepts exactly these.
 pub mod limits {

@@ -27,7 +27,7 @@
 //!    truncation shift (a Schur complement on the left-out modes) must be small against its
 //!    distance from the boundary or the hump margin. When a check fails the reduced answer is
 //!    discarded and the scan is repeated on 2K modes, up to all n, where no truncation is left to
-//!    check. docs/flutter-search.md gives the argument and its assumptions.
+//!    check. docs/model.md section 10 gives the argument and its assumptions.
 //!
 //! Divergence is the lowest V with det(E + rho V^2 C) = 0, from one eigen solve:
 //! mu = eig(-Omega^-1 Ct Omega^-1), V_div = 1 / sqrt(rho max mu) over real positive mu.
@@ -886,7 +886,7 @@ fn flutter(
     };
     // A reduced scan carries its own validity checks; when one fails its answer is not trusted
     // and the scan is repeated on twice as many modes, up to the whole model, where nothing is
-    // left to check (docs/flutter-search.md).
+    // left to check (docs/model.md section 10).
     let mut k = k;
     let mut speeds = 0;
     loop {
@@ -900,7 +900,7 @@ fn flutter(
 }
 
 /// Speed ratio between two checkpoints of the reduction's validity on a reduced scan (the
-/// estimates grow with V, see docs/flutter-search.md).
+/// estimates grow with V, see docs/model.md section 10).
 const CHECKPOINT_RATIO: f64 = 2.0;
 
 /// The outcome of one [`scan`].
@@ -1279,7 +1279,7 @@ fn scan(
         }
         // The checks of the reduction, on every left-out mode and every branch: at checkpoints
         // spaced geometrically in speed (to give up early), at the ceiling and where a candidate
-        // is found. Both estimates grow with V (docs/flutter-search.md, assumption A3).
+        // is found. Both estimates grow with V (docs/model.md section 10, assumption A3).
         let checkpoint = vb >= CHECKPOINT_RATIO * last_check || last_step || !candidates.is_empty();
         if checkpoint {
             last_check = vb;
