@@ -11,7 +11,8 @@
 //!   the stability boundary there (a hump the grid stepped over, a knife edge): the largest real
 //!   part just above the reported speed is at least -[`BOUNDARY`] |lambda|max.
 //!
-//! `TOWSTEER_ORACLE_DESIGNS` sets the number of random designs (default 2,000);
+//! `TOWSTEER_ORACLE_DESIGNS` sets the number of random designs (default 1,000; `.ci/run` adds
+//! the first 3,000 of the 10,000-design run of seed 20261216);
 //! `TOWSTEER_ORACLE_SEED` the seed (default [`SEED`]).
 
 use rand::{Rng, SeedableRng};
@@ -209,7 +210,7 @@ fn designs_from_env() -> usize {
     std::env::var("TOWSTEER_ORACLE_DESIGNS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(2000)
+        .unwrap_or(1000)
 }
 
 /// Formerly failing designs (issue 17 and the oracle's own finds), as (settings, design). The
