@@ -1137,21 +1137,20 @@ mod tests {
         unsafe { ts_model_free(m) };
     }
 
-    /// Issue 18: set_parameter returned TS_ERR_NUMERICAL (a density in range whose modal
-    /// problem fails), a code its documentation did not list. It now only checks ranges; the
-    /// failure comes from the call that builds the model, whose documentation lists it.
+    /// Issue 18: set_parameter returned TS_ERR_NUMERICAL (density 1e-300 passed its check and
+    /// the modal problem failed), a code its documentation did not list. It now only checks
+    /// values, against the model's accepted ranges (docs/model.md section 11), and answers with
+    /// the codes it documents; the build is left to the call that needs it.
     #[test]
     fn set_parameter_returns_only_the_codes_it_documents() {
         let m = ts_model_new();
-        assert_eq!(set(m, "density", 1e-300), 0);
-        let mut s = unsafe { std::mem::zeroed::<TsStability>() };
-        let code = unsafe { ts_model_evaluate(m, &mut s) };
-        assert_eq!(code, TsStatus::TS_ERR_NUMERICAL as c_int);
-        assert!(last_error().starts_with("ts_model_evaluate: "));
-        // Set back, the model recovers.
-        assert_eq!(set(m, "density", Settings::default().density), 0);
-        assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
-        assert!((s.flutter_speed - 31.149).abs() < 0.02);
+        let code = set(m, "density", 1e-300);
+        assert_eq!(code, TsStatus::TS_ERR_INVALID_VALUE as c_int);
+        assert!(last_error().contains("density"), "{}", last_error());
+        // The value was refused, so the model is the one before.
+        let mut st = unsafe { std::mem::zeroed::<TsStability>() };
+        assert_eq!(unsafe { ts_model_evaluate(m, &mut st) }, 0);
+        assert!((st.flutter_speed - 31.149).abs() < 0.02);
         unsafe { ts_model_free(m) };
     }
 

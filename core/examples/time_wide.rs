@@ -1,6 +1,6 @@
 //! Wall-clock time of one evaluation over designs drawn across the whole accepted range of
 //! settings (`towsteer_core::settings::limits`), as the oracle test draws them: median, p90,
-//! p99 and the worst, and the section 8 designs of MODEL.md with their scan speeds.
+//! p99 and the worst, and the reference designs of docs/model.md section 8 with their scan speeds.
 //!
 //! ```text
 //! cargo build --release -p towsteer-core --example time_wide
