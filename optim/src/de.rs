@@ -233,11 +233,26 @@ pub(crate) fn check_values(v: &[f64], n: usize) -> Result<(), String> {
 
 /// The evaluations of a run of `np` members after `generation` generations, or an error if
 /// that overflows.
-pub(crate) fn expected_evaluations(np: usize, generation: usize) -> Result<usize, String> {
-    generation
+/// Checks a resumed run's generation (at most 1,000,000) and that its evaluation count is the
+/// one `generation` generations of `np` make (the initial population counted as one).
+pub(crate) fn check_progress(
+    np: usize,
+    generation: usize,
+    evaluations: usize,
+) -> Result<(), String> {
+    if generation > 1_000_000 {
+        return Err(format!("generation {generation} is over 1000000"));
+    }
+    let expected = generation
         .checked_add(1)
         .and_then(|g| g.checked_mul(np))
-        .ok_or_else(|| format!("{generation} generations of {np} overflow the evaluation count"))
+        .ok_or_else(|| format!("{generation} generations of {np} overflow the evaluation count"))?;
+    if evaluations != expected {
+        return Err(format!(
+            "evaluations is {evaluations}, but {generation} generations of {np} make {expected}"
+        ));
+    }
+    Ok(())
 }
 
 impl DeState {
@@ -255,16 +270,7 @@ impl DeState {
                 return Err(format!("{what} has {len} entries, the population is {np}"));
             }
         }
-        if self.generation > 1_000_000 {
-            return Err(format!("generation {} is over 1000000", self.generation));
-        }
-        let expected = expected_evaluations(np, self.generation)?;
-        if self.evaluations != expected {
-            return Err(format!(
-                "evaluations is {}, but {} generations of {np} make {expected}",
-                self.evaluations, self.generation
-            ));
-        }
+        check_progress(np, self.generation, self.evaluations)?;
         if self.history.len() != self.generation + 1 {
             return Err(format!(
                 "history has {} entries, {} generations make {}",

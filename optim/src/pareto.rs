@@ -12,7 +12,7 @@ use towsteer_plugin_api::Sense;
 
 use crate::checkpoint::{self, RngState};
 use crate::de::{
-    binomial_trial, check_point, check_values, distinct, expected_evaluations, initial_population,
+    binomial_trial, check_point, check_progress, check_values, distinct, initial_population,
     BoundHandling, Checkpointing, Observer,
 };
 use crate::error::OptimError;
@@ -238,26 +238,18 @@ impl ParetoState {
                 self.population.len()
             ));
         }
-        if self.generation > 1_000_000 {
-            return Err(format!("generation {} is over 1000000", self.generation));
-        }
-        let expected = expected_evaluations(np, self.generation)?;
-        if self.evaluations != expected {
-            return Err(format!(
-                "evaluations is {}, but {} generations of {np} make {expected}",
-                self.evaluations, self.generation
-            ));
-        }
+        check_progress(np, self.generation, self.evaluations)?;
         for (x, v) in &self.population {
             check_point(x, bounds)?;
             if let Some(v) = v {
                 check_values(v, senses.len())?;
             }
         }
-        if self.archive.len() > expected {
+        if self.archive.len() > self.evaluations {
             return Err(format!(
-                "the archive has {} points, more than the {expected} evaluated",
-                self.archive.len()
+                "the archive has {} points, more than the {} evaluated",
+                self.archive.len(),
+                self.evaluations
             ));
         }
         for (x, v) in &self.archive {
