@@ -31,6 +31,13 @@ pub struct Report {
     min_steering_radius: Option<f64>,
     /// The smallest radius of each half-stack ply, outer first (m; null when straight).
     steering_radii: Vec<Option<f64>>,
+    /// Present when the first instability is in a mode not converged in M (docs/model.md,
+    /// "Unconverged modes"): the reported speed, which is the model's at this M.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    unconverged_modes_unstable_below: Option<f64>,
+    /// The text printed with such a result.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    warning: Option<String>,
 }
 
 impl Report {
@@ -52,6 +59,8 @@ impl Report {
                 .into_iter()
                 .map(|r| r.is_finite().then_some(r))
                 .collect(),
+            unconverged_modes_unstable_below: r.unconverged.map(|u| u.speed),
+            warning: r.warning(),
         }
     }
 }
@@ -99,6 +108,9 @@ fn table(report: &Report) -> String {
         "steering      {}\n",
         crate::optimise::radius(report.min_steering_radius)
     );
+    if let Some(w) = &report.warning {
+        out += &format!("{w}\n");
+    }
     out
 }
 
@@ -118,6 +130,9 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
     let model = PlateModel::new(settings.clone())?;
     let result = model.analyse(&design)?;
     let report = Report::new(&design, &settings, &result);
+    if let Some(w) = &report.warning {
+        eprintln!("{w}");
+    }
     if args.json {
         println!(
             "{}",
@@ -286,13 +301,17 @@ fn batch_to(text: &str, base: &Settings, out: &mut dyn Write, err: &mut dyn Writ
         .filter(|(_, l)| !l.is_empty())
         .collect();
     let cache = Mutex::new(ModelCache::new());
-    let run = |line: &str| -> Result<String, String> {
+    // The JSON line and the warning to print with it.
+    let run = |line: &str| -> Result<(String, Option<String>), String> {
         let (design, settings) = parse_line(line, base)?;
         let model = model_for(&cache, &settings)?;
         let r = model.analyse(&design).map_err(|e| e.to_string())?;
-        serde_json::to_string(&Report::new(&design, &settings, &r)).map_err(|e| e.to_string())
+        let json = serde_json::to_string(&Report::new(&design, &settings, &r))
+            .map_err(|e| e.to_string())?;
+        Ok((json, r.warning()))
     };
-    let (tx, rx) = std::sync::mpsc::channel::<(usize, Result<String, String>)>();
+    type Line = Result<(String, Option<String>), String>;
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, Line)>();
     let mut bad = 0;
     std::thread::scope(|scope| {
         let lines = &lines;
@@ -306,14 +325,17 @@ fn batch_to(text: &str, base: &Settings, out: &mut dyn Write, err: &mut dyn Writ
                 });
         });
         // Print in input order: hold what finishes early until the lines before it are done.
-        let mut pending: BTreeMap<usize, Result<String, String>> = BTreeMap::new();
+        let mut pending: BTreeMap<usize, Line> = BTreeMap::new();
         let mut next = 0;
         for (i, result) in rx {
             pending.insert(i, result);
             while let Some(result) = pending.remove(&next) {
                 let line = lines[next].0;
                 match result {
-                    Ok(json) => {
+                    Ok((json, warning)) => {
+                        if let Some(w) = warning {
+                            let _ = writeln!(err, "line {line}: {w}");
+                        }
                         let _ = writeln!(out, "{json}");
                     }
                     Err(msg) => {

@@ -34,16 +34,69 @@ const GRID: usize = 160;
 /// Points of the local refinement around a hump.
 const REFINE: usize = 24;
 
+/// Roots whose real part is above this fraction of |lambda|max (below the axis) are polished by
+/// Newton on the quadratic eigenproblem before their sign is trusted: on badly scaled designs
+/// (natural frequencies over six decades) the dense solve of S(V) puts the smallest roots' real
+/// parts off by up to ~1e-9 |lambda|max (design 3313 of seed 20261216: +1.7e-5 1/s where the
+/// root is at -1.2e-6 1/s).
+const POLISH: f64 = 1e-6;
+
 /// Largest real part of any root of the full balanced state matrix at `v`, and the largest
-/// |lambda| (the scale of the round-off).
+/// |lambda| (the scale of the round-off). Roots near the axis are polished ([`polish`]).
 fn max_re(modal: &ModalSystem, v: f64) -> (f64, f64) {
     let eig = modal
         .state_matrix(v, modal.n)
         .eigenvalues()
         .expect("faer eigenvalues");
-    let worst = eig.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
     let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let worst = eig
+        .iter()
+        .map(|l| {
+            if l.re > -POLISH * scale {
+                polish(modal, v, *l, scale).map_or(l.re, |p| p.re)
+            } else {
+                l.re
+            }
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
     (worst, scale)
+}
+
+/// The root of the modal quadratic eigenproblem Q(lambda) = lambda^2 I + lambda rho V Bt +
+/// rho V^2 Ct + Omega^2 (the same roots as S(V)) nearest `start`, by Newton's method on
+/// det Q: lambda <- lambda - 1 / tr(Q(lambda)^-1 Q'(lambda)), each step one complex LU of the
+/// n x n Q (faer), until a step is below 1e-13 |lambda|max (Newton's round-off floor is near
+/// 1e-14 |lambda|max). `None` when it does not converge in 50 steps or lands farther than
+/// [`POLISH`] |lambda|max from `start` or across the real axis (then the caller keeps the dense
+/// solve's root: a wrong polish never hides an instability).
+fn polish(modal: &ModalSystem, v: f64, start: faer::c64, scale: f64) -> Option<faer::c64> {
+    use faer::linalg::solvers::Solve;
+    use faer::{c64, Mat};
+    let n = modal.n;
+    let rv = modal.rho * v;
+    let eye = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+    let mut lam = start;
+    for _ in 0..50 {
+        let q = Mat::<c64>::from_fn(n, n, |i, j| {
+            let k = rv * v * modal.c[i * n + j] + eye(i, j) * modal.omega2[i];
+            lam * lam * eye(i, j) + lam * (rv * modal.b[i * n + j]) + k
+        });
+        let dq = Mat::<c64>::from_fn(n, n, |i, j| {
+            lam * (2.0 * eye(i, j)) + c64::new(rv * modal.b[i * n + j], 0.0)
+        });
+        let x = q.partial_piv_lu().solve(&dq);
+        let trace: c64 = (0..n).map(|i| x[(i, i)]).sum();
+        let step = c64::new(1.0, 0.0) / trace;
+        if !step.is_finite() {
+            return None;
+        }
+        lam -= step;
+        if step.norm() <= 1e-13 * scale {
+            let same_side = (lam.im >= 0.0) == (start.im >= 0.0) || start.im.abs() < POLISH * scale;
+            return ((lam - start).norm() <= POLISH * scale && same_side).then_some(lam);
+        }
+    }
+    None
 }
 
 fn unstable(modal: &ModalSystem, v: f64) -> bool {
@@ -338,28 +391,61 @@ fn random_designs_over_the_accepted_range_agree_with_the_brute_force() {
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
 
-/// A known miss found by the 10,000-design run (seed 20261216, design 3313): the search reports
-/// no instability below v_max = 329.9 m/s, but S(V) is unstable from 118.03 m/s, and the
-/// whole-model scan (K = n) misses it too, so it is not the reduction. The root at stake is a
-/// nearly real pair at 0.003 Hz: the core's own dense solver (`stability::margin`) puts its real
-/// part at -2.5e-6 1/s from 117 to 130 m/s, faer puts it above 1e-11 |lambda|max from 118.03 m/s.
-/// A near-defective pair is sensitive to round-off like sqrt(eps) |S|, so this may be a
-/// disagreement of the two eigen solvers rather than a missed crossing; it is not resolved, and is
-/// kept as a failing case rather than removed or hidden by a looser threshold.
+/// Design 3313 of the 10,000-design run (seed 20261216), once the one disagreement: the dense
+/// solve of the balanced S(V) put its lowest pair (0.003 Hz) above the axis from 118.03 m/s, the
+/// search reported no instability to v_max = 329.9 m/s. Newton on the quadratic eigenproblem,
+/// from faer's root and from Re = 0 alike, puts the pair at Re = -2.52e-6 1/s at 118.1 m/s and
+/// below the axis on the whole range: the search was right and the oracle's dense solve was off
+/// by 5e-6 1/s (its natural frequencies span 0.01 to 39 Hz). This checks the polished root and
+/// that the oracle, polishing, agrees with the search.
 #[test]
-#[ignore = "known miss of the whole-model scan (issue 17): S(V) unstable from 118.03 m/s, none reported"]
-fn known_miss_of_the_whole_model_scan() {
+fn the_lowest_pair_of_design_3313_is_stable_once_polished() {
     let mut rng = ChaCha8Rng::seed_from_u64(20261216);
     let (s, d) = (0..=3313).map(|_| draw(&mut rng)).last().unwrap();
     let model = PlateModel::new(s.clone()).unwrap();
     let modal = model.modal(&d).unwrap();
-    for v in [117.0, 118.1, 120.0, 130.0] {
-        let m = towsteer_core::stability::margin(&modal, v).unwrap();
-        println!(
-            "V = {v}: max growth {:e} 1/s at {:.3} Hz, least damping ratio {:e}",
-            m.max_growth_rate, m.dominant_frequency_hz, m.min_damping_ratio
+    for (v, re) in [
+        (118.1, -2.519523e-6),
+        (150.0, -1.979825e-6),
+        (250.0, -1.185166e-6),
+    ] {
+        let eig = modal.state_matrix(v, modal.n).eigenvalues().unwrap();
+        let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+        let lowest = eig
+            .iter()
+            .filter(|l| l.im > 0.0)
+            .min_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .unwrap();
+        let from_faer = polish(&modal, v, *lowest, scale).expect("converges");
+        let from_axis =
+            polish(&modal, v, faer::c64::new(0.0, lowest.im), scale).expect("converges");
+        assert!(
+            (from_faer - from_axis).norm() < 1e-9,
+            "{from_faer} vs {from_axis}"
         );
+        assert!(
+            (from_faer.re - re).abs() < 1e-9,
+            "V = {v}: Re {:e}, expected {re:e}",
+            from_faer.re
+        );
+        assert!((from_faer.im - 0.0186428).abs() < 1e-6, "{from_faer}");
     }
     let (v, _) = check(&s, &d);
     assert!(!matches!(v, Verdict::Wrong(_)), "{v:?}");
+}
+
+/// Design 5438 of the committed seed goes unstable first in a mode that is not converged in M
+/// (M = 14: flutter at 67.95 m/s, 1.49 Hz, in the upper half of the Ritz spectrum; M = 18: none
+/// below v_max = 104.96 m/s): the result reports the M = 14 speed and carries the flag.
+#[test]
+fn an_instability_in_an_unconverged_mode_is_reported_and_flagged() {
+    let mut rng = ChaCha8Rng::seed_from_u64(SEED);
+    let (s, d) = (0..=5438).map(|_| draw(&mut rng)).last().unwrap();
+    let r = PlateModel::new(s.clone()).unwrap().analyse(&d).unwrap();
+    let u = r.unconverged.expect("flagged");
+    assert_eq!((u.terms, u.check_terms, u.check_speed), (14, 18, None));
+    assert!((u.speed - 67.95291).abs() < 1e-4, "{u:?}");
+    assert_eq!(r.instability_speed(), Some(u.speed));
+    assert!(r.warning().unwrap().contains("not converged in M"));
+    assert_eq!(check(&s, &d).0, Verdict::Flagged);
 }
