@@ -357,6 +357,9 @@ fn batch_to(text: &str, base: &Settings, out: &mut dyn Write, err: &mut dyn Writ
 }
 
 #[cfg(test)]
+mod fuzz;
+
+#[cfg(test)]
 mod tests {
     use super::*;
 

@@ -16,7 +16,7 @@ fn workspace() -> PathBuf {
 /// The directory holding the `libtowsteer.so` that cargo built with this test executable: its
 /// `deps/` directory (cargo does not copy the test profile's cdylib up to `target/debug/`, where
 /// a stale one from `cargo build` may sit).
-fn library_dir() -> PathBuf {
+pub(crate) fn library_dir() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let deps = exe.parent().unwrap();
     for dir in [deps, deps.parent().unwrap()] {
@@ -202,7 +202,7 @@ fn c_example_builds_with_its_makefile_and_runs() {
 
 /// Says on the terminal, past the test harness's capture of a passing test's output, that a
 /// check did not run, why, and how to enable it.
-fn loud_skip(check: &str, why: &str, enable: &str) {
+pub(crate) fn loud_skip(check: &str, why: &str, enable: &str) {
     use std::io::Write;
     let _ = writeln!(
         std::io::stderr(),

@@ -3,5 +3,6 @@
 
 mod checkpoints;
 mod constraints;
+mod fuzz;
 mod plate;
 mod test_functions;
