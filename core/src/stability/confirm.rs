@@ -1,0 +1,172 @@
+//! Confirmation of a scan candidate on the full model: the march to the boundary, the search for
+//! a branch's maximum and the Newton iteration on the crossing.
+
+use super::branches::Branch;
+use super::hermite::{hermite_maxima, hermite_root};
+use super::qep::{Accept, Qep, Workspace};
+use super::{Eigenpair, FlutterPoint};
+use crate::error::NumericalError;
+
+/// Confirms a candidate of `branch` flagged on the scan step starting at history index `ia`, on
+/// the full model: the lowest crossing of m = 0 from below of the followed branch, searching
+/// from a point below the boundary up to the speed `window` at most.
+pub(super) fn confirm(
+    full: &Qep,
+    branch: &Branch,
+    ia: usize,
+    zeta: f64,
+    window: f64,
+    ws: &mut Workspace,
+) -> Result<Option<FlutterPoint>, NumericalError> {
+    let below = |p: &Eigenpair| {
+        let (m, d) = p.margin(zeta);
+        m < 0.0 || (p.speed == 0.0 && m <= 0.0 && d < 0.0)
+    };
+    // A start below the boundary on the full model: walk back along the scan history.
+    let mut ia = ia;
+    let side = Accept::SideOf(zeta);
+    let mut prev = full.follow_until(branch.history[ia].speed, &branch.history[ia], side, ws)?;
+    while !below(&prev) {
+        if ia == 0 {
+            return Ok(None);
+        }
+        ia -= 1;
+        prev = full.follow_until(branch.history[ia].speed, &branch.history[ia], side, ws)?;
+    }
+    let h = branch.history[ia + 1].speed - branch.history[ia].speed;
+    // March forward: first through the scan's own speeds, then by Newton-limited steps.
+    let mut next_index = ia + 1;
+    loop {
+        let (m, d) = prev.margin(zeta);
+        let v = if next_index < branch.history.len() {
+            branch.history[next_index].speed
+        } else {
+            if prev.speed >= window {
+                return Ok(None);
+            }
+            let newton = if d > 0.0 { -m / d } else { h };
+            (prev.speed + newton.clamp(h / 16.0, h)).min(window)
+        };
+        let start = if next_index < branch.history.len() {
+            let s = &branch.history[next_index];
+            next_index += 1;
+            s
+        } else {
+            &prev
+        };
+        let p = full.follow_until(v, start, side, ws)?;
+        let (mp, dp) = p.margin(zeta);
+        if mp >= 0.0 {
+            return crossing(full, prev, p, zeta, ws).map(Some);
+        }
+        let peaks = hermite_maxima(m, d, mp, dp, p.speed - prev.speed);
+        if !peaks.is_empty() || (d > 0.0 && dp <= 0.0) {
+            // The branch turns on (prev, p): locate its maximum.
+            return match peak(full, prev.clone(), p, zeta, ws)? {
+                Some(top) => crossing(full, prev, top, zeta, ws).map(Some),
+                None => Ok(None),
+            };
+        }
+        if dp <= 0.0 && next_index >= branch.history.len() {
+            return Ok(None);
+        }
+        prev = p;
+    }
+}
+
+/// The maximum of m on (a, b) with m'(a) > 0 > m'(b), by regula falsi on m'. Returns the first
+/// point found with m >= 0, or `None` when the maximum stays below the boundary.
+fn peak(
+    full: &Qep,
+    mut a: Eigenpair,
+    mut b: Eigenpair,
+    zeta: f64,
+    ws: &mut Workspace,
+) -> Result<Option<Eigenpair>, NumericalError> {
+    for _ in 0..80 {
+        let (ma, fa) = a.margin(zeta);
+        let (mb, fb) = b.margin(zeta);
+        if !(fa > 0.0 && fb < 0.0) {
+            return Ok(None);
+        }
+        let width = b.speed - a.speed;
+        // Upper bound of m on [a, b] from the two tangent lines.
+        let bound = ma + fa * (mb - ma - fb * width) / (fa - fb);
+        if bound < 0.0 || width <= 1e-10 * b.speed.max(1.0) {
+            return Ok(None);
+        }
+        let mut vm = a.speed - fa * width / (fb - fa);
+        if !(vm > a.speed + 0.02 * width && vm < b.speed - 0.02 * width) {
+            vm = 0.5 * (a.speed + b.speed);
+        }
+        let start = if vm - a.speed < b.speed - vm { &a } else { &b };
+        let p = full.follow(vm, start, ws)?;
+        let (mp, dp) = p.margin(zeta);
+        if mp >= 0.0 {
+            return Ok(Some(p));
+        }
+        if dp > 0.0 {
+            a = p;
+        } else {
+            b = p;
+        }
+    }
+    Ok(None)
+}
+
+/// Safeguarded Newton iteration for m(V) = 0 between `lo` (m < 0) and `hi` (m >= 0), started
+/// from the root of the cubic Hermite interpolant of the bracket.
+fn crossing(
+    full: &Qep,
+    mut lo: Eigenpair,
+    mut hi: Eigenpair,
+    zeta: f64,
+    ws: &mut Workspace,
+) -> Result<FlutterPoint, NumericalError> {
+    let (ml, dl) = lo.margin(zeta);
+    let (mh, dh) = hi.margin(zeta);
+    let width = hi.speed - lo.speed;
+    let mut v = lo.speed + width * hermite_root(ml, dl, mh, dh, width);
+    let mut cur = if v - lo.speed < hi.speed - v {
+        lo.clone()
+    } else {
+        hi.clone()
+    };
+    for _ in 0..100 {
+        let start = [&lo, &hi, &cur]
+            .into_iter()
+            .min_by(|p, q| (p.speed - v).abs().total_cmp(&(q.speed - v).abs()))
+            .expect("three candidates");
+        let p = full.follow(v, start, ws)?;
+        let (m, d) = p.margin(zeta);
+        if m >= 0.0 {
+            hi = p.clone();
+        } else {
+            lo = p.clone();
+        }
+        cur = p;
+        let width = hi.speed - lo.speed;
+        let mut next = cur.speed - m / d;
+        if !(next > lo.speed && next < hi.speed && next.is_finite()) {
+            let (ml, _) = lo.margin(zeta);
+            let (mh, _) = hi.margin(zeta);
+            next = lo.speed - ml * width / (mh - ml);
+            if !(next > lo.speed + 0.05 * width && next < hi.speed - 0.05 * width) {
+                next = 0.5 * (lo.speed + hi.speed);
+            }
+        }
+        let step = (next - cur.speed).abs();
+        v = next;
+        // Newton converges quadratically: after a step of 1e-6 V the error is ~1e-12 V.
+        if step <= 1e-6 * cur.speed.max(1.0) || width <= 1e-11 * hi.speed.max(1.0) {
+            break;
+        }
+    }
+    // The frequency at the root, to second order in the last step.
+    let omega = cur.lambda.im + (v - cur.speed) * cur.dlambda.im;
+    Ok(FlutterPoint {
+        speed: v,
+        frequency_hz: omega / (2.0 * std::f64::consts::PI),
+        mode: usize::MAX,
+    })
+}

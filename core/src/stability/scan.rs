@@ -1,0 +1,437 @@
+//! The adaptive scan on the leading K modes and its step control, repeated on more modes when
+//! a check of the reduction fails.
+
+use super::branches::{
+    match_branches, near_real, track, trapezoid_test, Branch, StepLimit, Tracking, TrapezoidTest,
+    Verdict, AMBIGUOUS,
+};
+use super::confirm::confirm;
+use super::hermite::hermite_maxima;
+use super::qep::{Qep, Workspace};
+use super::truncation::{truncated_modes_clear, truncation_clear, Coupling};
+use super::{mag, Eigenpair, FlutterPoint, StabilityOptions, C64};
+use crate::error::NumericalError;
+use crate::system::ModalSystem;
+
+/// The lowest flutter point below the ceiling, and the number of scan speeds.
+pub(super) fn flutter(
+    sys: &ModalSystem,
+    opts: &StabilityOptions,
+    ws: &mut Workspace,
+) -> Result<(Option<FlutterPoint>, usize), NumericalError> {
+    let n = sys.n;
+    let k = if opts.scan_modes == 0 {
+        n
+    } else {
+        opts.scan_modes.min(n)
+    };
+    // A reduced scan carries its own validity checks; when one fails its answer is not trusted
+    // and the scan is repeated on twice as many modes, up to the whole model, where nothing is
+    // left to check (docs/model.md section 10).
+    let mut k = k;
+    let mut speeds = 0;
+    loop {
+        let r = scan(sys, opts, k, ws)?;
+        speeds += r.speeds;
+        if k == n || r.valid {
+            return Ok((r.best, speeds));
+        }
+        k = (2 * k).min(n);
+    }
+}
+
+/// Speed ratio between two checkpoints of the reduction's validity on a reduced scan (the
+/// estimates grow with V, see docs/model.md section 10).
+const CHECKPOINT_RATIO: f64 = 2.0;
+
+/// The outcome of one [`scan`].
+struct Scan {
+    best: Option<FlutterPoint>,
+    speeds: usize,
+    /// False when a check of the modal reduction failed (the scan stopped there).
+    valid: bool,
+}
+
+/// The adaptive scan on the leading `k` modes, with the confirmation of its candidates on the
+/// full model. For k < n it also checks, at every accepted speed, that the reduction is valid
+/// ([`truncated_modes_clear`], [`truncation_clear`]), and stops with `valid: false` if not.
+///
+/// Each step [v, vb] takes the new states of the branches from tracking or the dense solve
+/// ([`Scanner::propose`]), may be rejected by the trapezoid test and retried shorter, and once
+/// accepted extends the branches and collects the candidates on it ([`Scanner::extend`]), checks
+/// the reduction ([`Scanner::reduction_holds`]), starts the branches born on it and confirms the
+/// candidates on the full model ([`Scanner::confirm_candidates`]).
+fn scan(
+    sys: &ModalSystem,
+    opts: &StabilityOptions,
+    k: usize,
+    ws: &mut Workspace,
+) -> Result<Scan, NumericalError> {
+    let mut s = Scanner::new(sys, opts, k);
+    let mut v = 0.0;
+    // Steps scale with the ceiling when it is small, so that the search takes a bounded number
+    // of speeds on every accepted setting.
+    let min_step = opts.min_step.min(1e-5 * opts.v_max);
+    let max_step = opts.max_step;
+    let mut h = max_step.min(opts.v_max);
+    let mut speeds = 0;
+    let mut best: Option<FlutterPoint> = None;
+    while v < opts.v_max && best.is_none() {
+        let vb = (v + h).min(opts.v_max);
+        let step = vb - v;
+        let can_refine = step > min_step;
+        let alive: Vec<usize> = (0..s.branches.len())
+            .filter(|&b| s.branches[b].last().speed == v)
+            .collect();
+        speeds += 1;
+        let limit = StepLimit {
+            speed: vb,
+            step,
+            enforced: can_refine,
+            tolerance: opts.step_tolerance,
+            zeta: s.zeta,
+            hump_margin: opts.hump_margin,
+            first: s.last_failure,
+        };
+        let proposal = match s.propose(&alive, &limit, ws)? {
+            Proposal::Retry(ratio) => {
+                h = step * shrink(ratio);
+                continue;
+            }
+            Proposal::States(p) => p,
+        };
+        let test = trapezoid_test(&s.branches, &proposal.states, &limit);
+        if can_refine && (proposal.failed || test.ratio > 1.0) {
+            s.last_failure = test.branch;
+            h = step * shrink(test.ratio);
+            continue;
+        }
+        // Accept the step [v, vb] and collect the candidates on it.
+        s.real_roots = proposal.reals;
+        let last_step = vb >= opts.v_max;
+        let candidates = s.extend(proposal.states, &test, step, last_step);
+        if !s.reduction_holds(vb, last_step || !candidates.is_empty()) {
+            return Ok(Scan {
+                best: None,
+                speeds,
+                valid: false,
+            });
+        }
+        s.start_branches(vb, &proposal.found, &proposal.unmatched, ws);
+        best = s.confirm_candidates(&candidates, vb, step, ws)?;
+        v = vb;
+        // Both the trapezoid residual and the prediction error that the matching measures are
+        // third order in the step: aim the next step at a fraction of either limit.
+        let ratio = test.ratio.max(proposal.worst_match / AMBIGUOUS);
+        h = (step * grow(ratio)).clamp(min_step, max_step);
+    }
+    Ok(Scan {
+        best,
+        speeds,
+        valid: true,
+    })
+}
+
+/// The state of one [`scan`] between its steps.
+struct Scanner<'a> {
+    opts: &'a StabilityOptions,
+    zeta: f64,
+    /// The scanning model (k modes) and the full model on which candidates are confirmed.
+    scan: Qep<'a>,
+    full: Qep<'a>,
+    /// Whether the scan is on fewer modes than the full model, and its coupling to the rest.
+    reduced: bool,
+    coupling: Coupling,
+    branches: Vec<Branch>,
+    /// Real roots of the scanning model at the last accepted speed (none at rest).
+    real_roots: Vec<Eigenpair>,
+    /// The branch that failed the trapezoid test of the last rejected step, if any.
+    last_failure: Option<usize>,
+    /// The speed of the last check of the reduction.
+    last_check: f64,
+}
+
+/// What [`Scanner::propose`] makes of a step.
+enum Proposal {
+    /// The step is too long: retry it shortened by [`shrink`] of this ratio.
+    Retry(f64),
+    /// The new states, still to pass the trapezoid test.
+    States(Proposed),
+}
+
+/// The new states of a step, from tracking or from the dense solve.
+struct Proposed {
+    /// The live branches matched at the end of the step, with their new states.
+    states: Vec<(usize, Eigenpair)>,
+    /// The real roots of the scanning model there.
+    reals: Vec<Eigenpair>,
+    /// The oscillatory roots of the dense solve (none when tracking verified the step), and
+    /// those no branch matched: new branches, born from real roots.
+    found: Vec<C64>,
+    unmatched: Vec<usize>,
+    /// The worst ratio of the step's matching (`Matching::worst`).
+    worst_match: f64,
+    /// The iteration from a root of the dense solve failed for a branch (its state is missing).
+    failed: bool,
+}
+
+impl<'a> Scanner<'a> {
+    fn new(sys: &'a ModalSystem, opts: &'a StabilityOptions, k: usize) -> Self {
+        // The scan only locates candidates: eigenvalues to ~1e-7 suffice. Confirmation on the full
+        // model converges to round-off.
+        let scan = Qep::new(sys, k, 1e-3);
+        let branches = scan
+            .at_rest()
+            .into_iter()
+            .enumerate()
+            .map(|(mode, p)| Branch::new(mode, p))
+            .collect();
+        Self {
+            opts,
+            zeta: opts.damping_required,
+            scan,
+            full: Qep::new(sys, sys.n, 1e-6),
+            reduced: k < sys.n,
+            coupling: Coupling::new(sys, k),
+            branches,
+            real_roots: Vec::new(),
+            last_failure: None,
+            last_check: 0.0,
+        }
+    }
+
+    /// The new states of the live branches `alive` at the end of the step of `limit`.
+    ///
+    /// Cheap path: follow every branch from its prediction, verified by the trace identities
+    /// ([`track`]). Global path: all eigenvalues of the scanning state matrix, matched to the
+    /// branches ([`Scanner::dense`]); needed whenever real roots appear or vanish or the cheap
+    /// path cannot vouch for itself.
+    fn propose(
+        &mut self,
+        alive: &[usize],
+        limit: &StepLimit,
+        ws: &mut Workspace,
+    ) -> Result<Proposal, NumericalError> {
+        let k = self.scan.k;
+        let tracking = (2 * alive.len() + self.real_roots.len() == 2 * k).then(|| {
+            track(
+                &self.scan,
+                &self.branches,
+                alive,
+                &self.real_roots,
+                limit,
+                ws,
+            )
+        });
+        // Shorten without the dense solve a step that tracking shows too long: the dense path
+        // judges the step by the same predictions (it would find the same roots, and more, near
+        // them) and by the same trapezoid tolerance on the branches that did converge.
+        if let (true, Some(t)) = (limit.enforced, &tracking) {
+            let ratio = match t.verdict {
+                Verdict::Ambiguous => t.worst / AMBIGUOUS,
+                Verdict::TooLong => {
+                    self.last_failure = t.failed;
+                    t.worst
+                }
+                Verdict::Unverified => trapezoid_test(&self.branches, &t.states, limit).ratio,
+                Verdict::Verified => 0.0,
+            };
+            if ratio > 1.0 {
+                return Ok(Proposal::Retry(ratio));
+            }
+        }
+        match tracking {
+            Some(Tracking {
+                states,
+                reals,
+                verdict: Verdict::Verified,
+                worst,
+                ..
+            }) => Ok(Proposal::States(Proposed {
+                states,
+                reals,
+                found: Vec::new(),
+                unmatched: Vec::new(),
+                worst_match: worst,
+                failed: false,
+            })),
+            // Branches tracking did follow keep their states where the dense solve agrees.
+            other => self.dense(other.map_or(Vec::new(), |t| t.states), alive, limit, ws),
+        }
+    }
+
+    /// The step by the dense solve: all eigenvalues of the scanning state matrix at its end,
+    /// matched to the live branches. The states in `known` (from tracking) are kept for the
+    /// branches whose match they agree with; the others are refined from their root.
+    fn dense(
+        &self,
+        mut known: Vec<(usize, Eigenpair)>,
+        alive: &[usize],
+        limit: &StepLimit,
+        ws: &mut Workspace,
+    ) -> Result<Proposal, NumericalError> {
+        let (vb, step, can_refine) = (limit.speed, limit.step, limit.enforced);
+        let (scan, branches) = (&self.scan, &self.branches);
+        let count = scan.oscillatory_eigenvalues(vb, ws)?;
+        let found: Vec<C64> = ws.eigs[..count].to_vec();
+        let roots: Vec<C64> = ws.eigs[count..count + ws.real_count].to_vec();
+        let mut reals = Vec::new();
+        for r in roots {
+            if let Ok(p) = scan.born(vb, r, ws) {
+                reals.push(p);
+            }
+        }
+        let matching = match_branches(branches, alive, &found, step);
+        // Branches may only vanish or appear next to the real axis.
+        let orderly = matching.unmatched_branches.iter().all(|&b| {
+            near_real(branches[b].last().lambda)
+                || branches[b].predict(step).im < 0.5 * branches[b].last().lambda.im
+        }) && matching
+            .unmatched_found
+            .iter()
+            .all(|&j| near_real(found[j]));
+        if can_refine && !(matching.unambiguous && orderly) {
+            return Ok(Proposal::Retry(matching.worst / AMBIGUOUS));
+        }
+        let mut failed = false;
+        let mut states = Vec::with_capacity(matching.pairs.len());
+        for &(b, j) in &matching.pairs {
+            if let Some(i) = known
+                .iter()
+                .position(|(kb, p)| *kb == b && mag(p.lambda - found[j]) <= 1e-7 * mag(found[j]))
+            {
+                states.push(known.swap_remove(i));
+                continue;
+            }
+            let prev = branches[b].last();
+            match scan.eigenpair(vb, found[j], prev.x.clone(), prev.y.clone(), ws) {
+                Ok(p) => states.push((b, p)),
+                Err(e) if !can_refine => return Err(e),
+                Err(_) => {
+                    failed = true;
+                    break;
+                }
+            }
+        }
+        Ok(Proposal::States(Proposed {
+            states,
+            reals,
+            found,
+            unmatched: matching.unmatched_found,
+            worst_match: matching.worst,
+            failed,
+        }))
+    }
+
+    /// Appends the accepted step's `states` to their branches and returns the candidates on it:
+    /// (branch, history index of the step's start) for every branch that crosses the boundary,
+    /// comes within the hump margin of it at an interior maximum, or rises towards it at the
+    /// ceiling.
+    fn extend(
+        &mut self,
+        states: Vec<(usize, Eigenpair)>,
+        test: &TrapezoidTest,
+        step: f64,
+        last_step: bool,
+    ) -> Vec<(usize, usize)> {
+        let zeta = self.zeta;
+        let mut candidates: Vec<(usize, usize)> = Vec::new();
+        for (b, state) in states {
+            let prev = self.branches[b].last();
+            let (ma, da) = prev.margin(zeta);
+            let (mb, db) = state.margin(zeta);
+            let scale = mag(prev.lambda).max(mag(state.lambda));
+            let margin = (self.opts.hump_margin + 4.0 * test.residual) * scale;
+            // At rest every branch sits on the boundary (m = 0 for zeta = 0) and leaves it.
+            let below = ma < 0.0 || (prev.speed == 0.0 && ma <= 0.0 && da < 0.0);
+            let crossing = below && mb >= 0.0;
+            let hump = below
+                && hermite_maxima(ma, da, mb, db, step)
+                    .iter()
+                    .any(|&(_, value)| value >= -margin);
+            let rising_at_ceiling = last_step && below && mb >= -margin && db > 0.0;
+            self.branches[b].history.push(state);
+            if crossing || hump || rising_at_ceiling {
+                candidates.push((b, self.branches[b].history.len() - 2));
+            }
+        }
+        candidates
+    }
+
+    /// The checks of the reduction at the accepted speed `vb`, on every left-out mode and every
+    /// branch: at checkpoints spaced geometrically in speed (to give up early), and wherever
+    /// `forced` (at the ceiling and where a candidate is found). Both estimates grow with V
+    /// (docs/model.md section 10, assumption A3). Always true for a scan on all modes.
+    fn reduction_holds(&mut self, vb: f64, forced: bool) -> bool {
+        let checkpoint = vb >= CHECKPOINT_RATIO * self.last_check || forced;
+        if checkpoint {
+            self.last_check = vb;
+        }
+        if !(self.reduced && checkpoint) {
+            return true;
+        }
+        let (zeta, hump) = (self.zeta, self.opts.hump_margin);
+        truncated_modes_clear(self.scan.sys, &self.coupling, vb, zeta)
+            && self
+                .branches
+                .iter()
+                .filter(|b| b.last().speed == vb)
+                .all(|b| truncation_clear(&self.coupling, &self.scan, b.last(), zeta, hump))
+    }
+
+    /// Unmatched eigenvalues `found[unmatched]` of the dense solve at `vb` start new branches
+    /// (born from real roots).
+    fn start_branches(&mut self, vb: f64, found: &[C64], unmatched: &[usize], ws: &mut Workspace) {
+        for &j in unmatched {
+            if let Ok(p) = self.scan.born(vb, found[j], ws) {
+                self.branches.push(Branch::new(usize::MAX, p));
+            }
+        }
+    }
+
+    /// The lowest flutter point below the ceiling among the `candidates` of the accepted step
+    /// ending at `vb`, each confirmed on the full model up to two steps beyond the step.
+    fn confirm_candidates(
+        &self,
+        candidates: &[(usize, usize)],
+        vb: f64,
+        step: f64,
+        ws: &mut Workspace,
+    ) -> Result<Option<FlutterPoint>, NumericalError> {
+        let v_max = self.opts.v_max;
+        let mut best: Option<FlutterPoint> = None;
+        for &(b, ia) in candidates {
+            let window = (vb + 2.0 * step).min(v_max);
+            if let Some(point) = confirm(&self.full, &self.branches[b], ia, self.zeta, window, ws)?
+            {
+                let point = FlutterPoint {
+                    mode: self.branches[b].mode,
+                    ..point
+                };
+                if point.speed <= v_max && best.is_none_or(|p| point.speed < p.speed) {
+                    best = Some(point);
+                }
+            }
+        }
+        Ok(best)
+    }
+}
+
+/// The fraction of the step limits (trapezoid tolerance, matching ambiguity) that the next step
+/// aims at.
+const STEP_TARGET: f64 = 0.3;
+
+/// Factor for the next step after an accepted one whose error was `ratio` times its limit, for an
+/// error third order in the step.
+fn grow(ratio: f64) -> f64 {
+    (STEP_TARGET / ratio).cbrt().clamp(0.5, 2.0)
+}
+
+/// Factor for the retried step after a rejected one whose error was `ratio` (> 1) times its limit.
+fn shrink(ratio: f64) -> f64 {
+    if ratio.is_finite() {
+        (STEP_TARGET / ratio).cbrt().clamp(0.25, 0.5)
+    } else {
+        0.5
+    }
+}
