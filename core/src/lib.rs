@@ -22,6 +22,9 @@
 
 pub mod aero;
 pub mod basis;
+#[cfg(feature = "bench-internals")]
+#[doc(hidden)]
+pub mod bench_internals;
 pub mod eig;
 pub mod error;
 pub mod laminate;

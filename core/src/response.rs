@@ -43,7 +43,7 @@ pub enum ResponseError {
 }
 
 /// Row-major n x n product c = a b.
-fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
+pub(crate) fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
     let mut c = vec![0.0; n * n];
     for i in 0..n {
         let ci = &mut c[i * n..(i + 1) * n];
@@ -61,7 +61,7 @@ fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
 }
 
 /// Solves a x = b in place for n right-hand sides (b row-major n x n), LU with partial pivoting.
-fn solve_square(mut a: Vec<f64>, b: &mut [f64], n: usize) -> Result<(), ResponseError> {
+pub(crate) fn solve_square(mut a: Vec<f64>, b: &mut [f64], n: usize) -> Result<(), ResponseError> {
     for k in 0..n {
         let p = (k..n)
             .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
