@@ -10,9 +10,10 @@
 //!   on K = 8, 16, 32 modes), 48 (the full state matrix at the default M = 12), 60 (the
 //!   divergence problem and the state matrix of a 30-mode scan) and 120 (the full state matrix
 //!   at M = 30).
-//! - `expm_matmul`, `expm_solve`: the products and the Pade solve of the time response's matrix
-//!   exponential, at the orders of its augmented matrix 4M + 1: 25 (M = 6), 49 (M = 12), 121
-//!   (M = 30).
+//!
+//! The time response's matrix products and Pade solve were hand-written too and measured here
+//! (commit c431236): faer was 6 to 10 times faster for the products and 1.4 to 9 times for the
+//! solve at the orders 25..121, and replaced them.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -21,9 +22,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors};
-use faer::linalg::lu::partial_pivoting::{factor, solve};
-use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatMut, MatRef, Par};
+use faer::{MatRef, Par};
 use num_complex::Complex64;
 use towsteer_core::bench_internals as kernels;
 use towsteer_core::{Design, PlateModel, Settings};
@@ -33,24 +32,6 @@ fn config() -> Criterion {
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_secs(1))
         .sample_size(30)
-}
-
-/// A deterministic matrix with entries in [-0.5, 0.5), plus `diagonal` on the diagonal.
-fn matrix(n: usize, seed: u64, diagonal: f64) -> Vec<f64> {
-    let mut s = seed;
-    (0..n * n)
-        .map(|i| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let v = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            if i % (n + 1) == 0 {
-                v + diagonal
-            } else {
-                v
-            }
-        })
-        .collect()
 }
 
 fn eigen(c: &mut Criterion) {
@@ -102,77 +83,9 @@ fn eigen(c: &mut Criterion) {
     g.finish();
 }
 
-fn expm_kernels(c: &mut Criterion) {
-    let mut g = c.benchmark_group("expm_matmul");
-    for n in [25, 49, 121] {
-        let (a, b) = (matrix(n, 1, 0.0), matrix(n, 2, 0.0));
-        g.bench_with_input(BenchmarkId::new("towsteer", n), &n, |bch, _| {
-            bch.iter(|| black_box(kernels::matmul(&a, &b, n)))
-        });
-        let mut dst = vec![0.0; n * n];
-        g.bench_with_input(BenchmarkId::new("faer", n), &n, |bch, _| {
-            bch.iter(|| {
-                matmul(
-                    MatMut::from_row_major_slice_mut(&mut dst, n, n),
-                    Accum::Replace,
-                    MatRef::from_row_major_slice(&a, n, n),
-                    MatRef::from_row_major_slice(&b, n, n),
-                    1.0,
-                    Par::Seq,
-                );
-                black_box(&dst);
-            })
-        });
-    }
-    g.finish();
-
-    let mut g = c.benchmark_group("expm_solve");
-    for n in [25, 49, 121] {
-        let (a, b) = (matrix(n, 3, n as f64), matrix(n, 4, 0.0));
-        let mut x = b.clone();
-        g.bench_with_input(BenchmarkId::new("towsteer", n), &n, |bch, _| {
-            bch.iter(|| {
-                x.copy_from_slice(&b);
-                kernels::solve_square(a.clone(), &mut x, n).unwrap();
-                black_box(&x);
-            })
-        });
-        let mut lu = Mat::<f64>::zeros(n, n);
-        let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
-        let req = factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
-            .or(solve::solve_in_place_scratch::<usize, f64>(n, n, Par::Seq));
-        let mut mem = MemBuffer::new(req);
-        let mut rhs = Mat::<f64>::zeros(n, n);
-        g.bench_with_input(BenchmarkId::new("faer", n), &n, |bch, _| {
-            bch.iter(|| {
-                lu.copy_from(MatRef::from_row_major_slice(&a, n, n));
-                rhs.copy_from(MatRef::from_row_major_slice(&b, n, n));
-                let (_, p) = factor::lu_in_place(
-                    lu.as_mut(),
-                    &mut perm,
-                    &mut perm_inv,
-                    Par::Seq,
-                    MemStack::new(&mut mem),
-                    Default::default(),
-                );
-                solve::solve_in_place(
-                    lu.as_ref(),
-                    lu.as_ref(),
-                    p,
-                    rhs.as_mut(),
-                    Par::Seq,
-                    MemStack::new(&mut mem),
-                );
-                black_box(&rhs);
-            })
-        });
-    }
-    g.finish();
-}
-
 criterion_group! {
     name = benches;
     config = config();
-    targets = eigen, expm_kernels
+    targets = eigen
 }
 criterion_main!(benches);

@@ -14,17 +14,3 @@
 
 pub use crate::eig::{eigenvalues, EigWorkspace};
 pub use crate::linalg::SplitLu;
-
-/// The row-major n x n product of the time response's matrix exponential.
-pub fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
-    crate::response::matmul(a, b, n)
-}
-
-/// The square solve of the time response's matrix exponential: a x = b in place.
-pub fn solve_square(
-    a: Vec<f64>,
-    b: &mut [f64],
-    n: usize,
-) -> Result<(), crate::response::ResponseError> {
-    crate::response::solve_square(a, b, n)
-}

@@ -17,7 +17,8 @@
 //! exponential of the augmented matrix [[S_z, g], [0, 0]] dt ([`Discretisation`]). This is
 //! exact for the linear system whatever the stiffness of its high-frequency modes.
 
-use faer::Mat;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use thiserror::Error;
 
 use crate::error::Error as CoreError;
@@ -42,62 +43,51 @@ pub enum ResponseError {
     Singular,
 }
 
-/// Row-major n x n product c = a b.
-pub(crate) fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
+/// Row-major n x n product a b, by faer (`core/benches/kernels.rs` measured it 6 to 10 times faster
+/// than the loop it replaces at the orders 25..121 of [`Discretisation`]).
+fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
     let mut c = vec![0.0; n * n];
-    for i in 0..n {
-        let ci = &mut c[i * n..(i + 1) * n];
-        for k in 0..n {
-            let aik = a[i * n + k];
-            if aik != 0.0 {
-                let bk = &b[k * n..(k + 1) * n];
-                for (c, b) in ci.iter_mut().zip(bk) {
-                    *c += aik * b;
-                }
-            }
-        }
-    }
+    faer::linalg::matmul::matmul(
+        MatMut::from_row_major_slice_mut(&mut c, n, n),
+        Accum::Replace,
+        MatRef::from_row_major_slice(a, n, n),
+        MatRef::from_row_major_slice(b, n, n),
+        1.0,
+        Par::Seq,
+    );
     c
 }
 
-/// Solves a x = b in place for n right-hand sides (b row-major n x n), LU with partial pivoting.
-pub(crate) fn solve_square(mut a: Vec<f64>, b: &mut [f64], n: usize) -> Result<(), ResponseError> {
-    for k in 0..n {
-        let p = (k..n)
-            .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
-            .unwrap_or(k);
-        let pivot = a[p * n + k];
-        if pivot == 0.0 || !pivot.is_finite() {
-            return Err(ResponseError::Singular);
-        }
-        if p != k {
-            for j in 0..n {
-                a.swap(k * n + j, p * n + j);
-                b.swap(k * n + j, p * n + j);
-            }
-        }
-        for i in k + 1..n {
-            let l = a[i * n + k] / pivot;
-            if l != 0.0 {
-                for j in k..n {
-                    a[i * n + j] -= l * a[k * n + j];
-                }
-                for j in 0..n {
-                    b[i * n + j] -= l * b[k * n + j];
-                }
-            }
-        }
+/// Solves a x = b in place for n right-hand sides (a and b row-major n x n) by faer's LU with
+/// partial pivoting (1.4 to 9 times faster than the elimination it replaces, at the orders
+/// 25..121 of [`Discretisation`]).
+fn solve_square(mut a: Vec<f64>, b: &mut [f64], n: usize) -> Result<(), ResponseError> {
+    use faer::linalg::lu::partial_pivoting::{factor, solve};
+    let scratch = factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
+        .or(solve::solve_in_place_scratch::<usize, f64>(n, n, Par::Seq));
+    let mut mem = MemBuffer::new(scratch);
+    let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
+    let (_, p) = factor::lu_in_place(
+        MatMut::from_row_major_slice_mut(&mut a, n, n),
+        &mut perm,
+        &mut perm_inv,
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    );
+    // Partial pivoting takes the largest entry of each column: a zero pivot is a singular matrix.
+    if (0..n).any(|k| a[k * n + k] == 0.0 || !a[k * n + k].is_finite()) {
+        return Err(ResponseError::Singular);
     }
-    for k in (0..n).rev() {
-        let pivot = a[k * n + k];
-        for j in 0..n {
-            let mut s = b[k * n + j];
-            for i in k + 1..n {
-                s -= a[k * n + i] * b[i * n + j];
-            }
-            b[k * n + j] = s / pivot;
-        }
-    }
+    let lu = MatRef::from_row_major_slice(&a, n, n);
+    solve::solve_in_place(
+        lu,
+        lu,
+        p,
+        MatMut::from_row_major_slice_mut(b, n, n),
+        Par::Seq,
+        MemStack::new(&mut mem),
+    );
     Ok(())
 }
 
