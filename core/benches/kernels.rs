@@ -10,6 +10,9 @@
 //!   on K = 8, 16, 32 modes), 48 (the full state matrix at the default M = 12), 60 (the
 //!   divergence problem and the state matrix of a 30-mode scan) and 120 (the full state matrix
 //!   at M = 30).
+//! - `lu`: the split complex LU of the Rayleigh-quotient iterations (`linalg::SplitLu`), its
+//!   factorisation and a solve plus an adjoint solve, at the scanning model's order 8 and the
+//!   full model's 24.
 //!
 //! The time response's matrix products and Pade solve were hand-written too and measured here
 //! (commit c431236): faer was 6 to 10 times faster for the products and 1.4 to 9 times for the
@@ -83,9 +86,48 @@ fn eigen(c: &mut Criterion) {
     g.finish();
 }
 
+/// The complex LU kernels of the Rayleigh-quotient iterations at the scanning model's order (8)
+/// and the full model's (24): factorisation, and a solve plus an adjoint solve.
+fn lu(c: &mut Criterion) {
+    use kernels::SplitLu;
+    let mut seed = 99u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut g = c.benchmark_group("lu");
+    for n in [8, 24] {
+        let (ar, ai): (Vec<f64>, Vec<f64>) = (0..n * n).map(|_| (rnd(), rnd())).unzip();
+        let (br, bi): (Vec<f64>, Vec<f64>) = (0..n).map(|_| (rnd(), rnd())).unzip();
+        let mut lu = SplitLu::new(n);
+        g.bench_with_input(BenchmarkId::new("factor", n), &n, |b, _| {
+            b.iter(|| {
+                let (r, i) = lu.parts_mut(n);
+                r.copy_from_slice(&ar);
+                i.copy_from_slice(&ai);
+                lu.factor(1e-300);
+                black_box(&lu);
+            })
+        });
+        let (mut xr, mut xi) = (br.clone(), bi.clone());
+        g.bench_with_input(BenchmarkId::new("solve_and_adjoint", n), &n, |b, _| {
+            b.iter(|| {
+                xr.copy_from_slice(&br);
+                xi.copy_from_slice(&bi);
+                lu.solve_split(&mut xr, &mut xi);
+                lu.solve_adjoint_split(&mut xr, &mut xi);
+                black_box((&xr, &xi));
+            })
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = config();
-    targets = eigen
+    targets = eigen, lu
 }
 criterion_main!(benches);

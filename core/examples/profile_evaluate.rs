@@ -8,7 +8,7 @@
 //!
 //! Arguments: the number of evaluations (default 20) and the design: `steered` (C1 with
 //! T0/T1 = -13.84/62.83, the default), `baseline` (C1), `hump` (T0/T1 = -11.062/61.581) or
-//! `batch` (the 64 designs of the batch benchmark in `benches/core.rs`, each evaluated that many
+//! `batch` (the 64 designs of the batch benchmark in `core/benches/core.rs`, each evaluated that many
 //! times). Prints the results once, so a change of the answer shows next to the count.
 
 use std::hint::black_box;

@@ -2,6 +2,8 @@
 
 use thiserror::Error;
 
+pub use crate::eig::NoConvergence;
+
 /// A setting or design value that is not acceptable.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SettingsError {
@@ -138,7 +140,7 @@ pub enum SystemError {
 pub enum NumericalError {
     /// The dense eigenvalue iteration did not converge.
     #[error(transparent)]
-    Eigen(#[from] crate::eig::NoConvergence),
+    Eigen(#[from] NoConvergence),
     /// The symmetric eigen solver failed.
     #[error("symmetric eigen decomposition failed for the {n}x{n} modal problem")]
     SymmetricEigen {

@@ -25,10 +25,10 @@ pub mod basis;
 #[cfg(feature = "bench-internals")]
 #[doc(hidden)]
 pub mod bench_internals;
-pub mod eig;
+pub(crate) mod eig;
 pub mod error;
 pub mod laminate;
-pub mod linalg;
+pub(crate) mod linalg;
 pub mod plate;
 pub mod quadrature;
 pub mod response;

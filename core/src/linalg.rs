@@ -238,7 +238,9 @@ impl SplitLu {
         }
     }
 
-    /// Solves A x = b in place with the factors.
+    /// Solves A x = b in place with the factors (complex interleaved: the reference of the split
+    /// solves in the tests).
+    #[cfg(test)]
     pub fn solve(&self, b: &mut [Complex64]) {
         let n = self.n;
         let (re, im) = (&self.re, &self.im);
@@ -261,7 +263,8 @@ impl SplitLu {
         }
     }
 
-    /// Solves A^H y = b in place with the factors.
+    /// Solves A^H y = b in place with the factors (the reference of the split adjoint solve).
+    #[cfg(test)]
     pub fn solve_adjoint(&self, b: &mut [Complex64]) {
         let n = self.n;
         let (re, im) = (&self.re, &self.im);

@@ -119,9 +119,9 @@ pub fn eigenvalues(
     ws: &mut EigWorkspace,
 ) -> Result<(), NoConvergence> {
     assert!(
-        n <= ws.capacity,
+        n <= ws.capacity(),
         "eigenvalues: matrix order {n} exceeds workspace capacity {}",
-        ws.capacity
+        ws.capacity()
     );
     assert!(
         a.len() >= n * n,

@@ -9,7 +9,7 @@
 //!    trusted only when the eigenvalues found account for the whole spectrum (sum lambda = tr S
 //!    and sum lambda^2 = tr S^2 of the 2K x 2K state matrix) and each branch converged to the
 //!    eigenvalue its own prediction points at; otherwise all eigenvalues of the state matrix are
-//!    computed ([`crate::eig`]) and matched to the predictions. A step is rejected and shortened
+//!    computed (`crate::eig`) and matched to the predictions. A step is rejected and shortened
 //!    when the matching is ambiguous or the trapezoid consistency of a branch near the boundary is
 //!    out of tolerance; tracking alone rejects such a step, without the dense solve. Both errors
 //!    are third order in the step, so the next step is sized from the last one's errors.

@@ -1,0 +1,69 @@
+//! Speed of the core: one full evaluation (stiffness assembly, modal form, flutter and
+//! divergence) of the C1 steered design at the default setting, and batch throughput in
+//! designs per second on 1 and 2 threads. Run with `cargo bench -p towsteer-core --bench core`;
+//! the internal kernels against faer are in `kernels.rs`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use rayon::prelude::*;
+use std::hint::black_box;
+use towsteer_core::{Design, PlateModel, Settings};
+
+fn evaluate(c: &mut Criterion) {
+    let model = PlateModel::new(Settings::default()).unwrap();
+    let c1 = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
+    let mut g = c.benchmark_group("evaluate");
+    g.bench_function("c1_steered", |b| {
+        b.iter(|| black_box(model.analyse(black_box(&c1)).unwrap()))
+    });
+    g.bench_function("c1_baseline", |b| {
+        b.iter(|| black_box(model.analyse(&Design::c1()).unwrap()))
+    });
+    g.bench_function("hump_case", |b| {
+        let d = Design::new(vec![0.0, -45.0, 45.0], -11.062, 61.581);
+        b.iter(|| black_box(model.analyse(&d).unwrap()))
+    });
+    g.bench_function("modal_form_only", |b| {
+        b.iter(|| black_box(model.modal(&c1).unwrap()))
+    });
+    g.finish();
+}
+
+fn batch(c: &mut Criterion) {
+    let model = PlateModel::new(Settings::default()).unwrap();
+    // A deterministic spread of steered designs over the paper's design space.
+    let designs: Vec<Design> = (0..64)
+        .map(|i| {
+            let t0 = -60.0 + 120.0 * ((i * 37) % 64) as f64 / 63.0;
+            let t1 = -60.0 + 140.0 * ((i * 11) % 64) as f64 / 63.0;
+            let layup = if i % 2 == 0 {
+                vec![0.0, -45.0, 45.0]
+            } else {
+                vec![-45.0, 45.0, 45.0]
+            };
+            Design::new(layup, t0, t1)
+        })
+        .collect();
+    let mut g = c.benchmark_group("batch");
+    g.throughput(Throughput::Elements(designs.len() as u64));
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        g.bench_with_input(BenchmarkId::new("designs", threads), &threads, |b, _| {
+            b.iter(|| {
+                pool.install(|| {
+                    let r: Vec<_> = designs
+                        .par_iter()
+                        .map(|d| model.analyse(d).unwrap())
+                        .collect();
+                    black_box(r)
+                })
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, evaluate, batch);
+criterion_main!(benches);
