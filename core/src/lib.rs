@@ -22,10 +22,13 @@
 
 pub mod aero;
 pub mod basis;
-pub mod eig;
+#[cfg(feature = "bench-internals")]
+#[doc(hidden)]
+pub mod bench_internals;
+pub(crate) mod eig;
 pub mod error;
 pub mod laminate;
-pub mod linalg;
+pub(crate) mod linalg;
 pub mod plate;
 pub mod quadrature;
 pub mod response;
