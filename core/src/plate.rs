@@ -156,9 +156,8 @@ impl PlateModel {
     /// [`StabilityResult::warning`] says so.
     pub fn analyse(&self, design: &Design) -> Result<StabilityResult, Error> {
         let mut r = self.analyse_at_m(design)?;
-        let n = self.dofs();
         if let (Some(f), Some(v)) = (r.flutter, r.instability_speed()) {
-            let upper = r.natural_frequencies_hz[n / 2];
+            let upper = stability::converged_bound_hz(&r.natural_frequencies_hz);
             if f.speed <= v && f.frequency_hz > upper {
                 r.unconverged = self.convergence_check(design, f)?;
             }

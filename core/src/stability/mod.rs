@@ -58,7 +58,7 @@ mod truncation;
 
 pub(crate) use divergence::divergence_from_eigenvalues;
 pub use divergence::divergence_speed;
-pub use margin::{margin, Margin};
+pub use margin::{converged_bound_hz, margin, Margin};
 pub use sweep::{sweep, SweepPoint};
 
 use qep::Workspace;
