@@ -10,6 +10,7 @@ use crate::abi::{
     TSP_MINIMISE, TSP_OK,
 };
 use crate::export::{Factory, Params, StrategyDef};
+use crate::process::{Connection, PluginHost, RemoteObjective, RemoteSampler};
 use crate::{
     resolve_parameters, Objective, Origin, ParameterInfo, PluginError, Sampler, Sense,
     StabilitySample, StrategyInfo, StrategyKind,
@@ -24,6 +25,48 @@ pub const TSP_MAX_OBJECTIVE_VALUES: usize = 256;
 
 /// The environment variable listing plugin directories, `:`-separated.
 pub const PLUGIN_PATH_VAR: &str = "TOWSTEER_PLUGIN_PATH";
+
+/// The start of the file name of a plugin library, after the platform's `lib` prefix (if any):
+/// [`Registry::load_dir`] opens only `libtowsteer_plugin_*.so` and `towsteer_plugin_*.so`.
+pub const PLUGIN_FILE_PREFIX: &str = "towsteer_plugin_";
+
+/// Whether a file name declares a plugin library: `libtowsteer_plugin_NAME.so` or
+/// `towsteer_plugin_NAME.so` (the platform's library suffix), with a non-empty NAME. A plugin
+/// directory may hold other files and libraries; only these are opened.
+///
+/// ```
+/// use towsteer_plugin_api::is_plugin_file_name;
+/// assert!(is_plugin_file_name("libtowsteer_plugin_halton.so"));
+/// assert!(!is_plugin_file_name("libhalton.so"));
+/// ```
+pub fn is_plugin_file_name(name: &str) -> bool {
+    let suffix = std::env::consts::DLL_SUFFIX;
+    let stem = name
+        .strip_prefix(std::env::consts::DLL_PREFIX)
+        .unwrap_or(name);
+    stem.strip_prefix(PLUGIN_FILE_PREFIX)
+        .and_then(|rest| rest.strip_suffix(suffix))
+        .is_some_and(|middle| !middle.is_empty())
+}
+
+/// How a registry runs the plugin libraries it loads (built-in strategies always run in
+/// process).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Isolation {
+    /// Each library in a child process of its own, started with this host program (the
+    /// default): a plugin that crashes or hangs costs an error naming it, not the host process.
+    OutOfProcess(PluginHost),
+    /// Each library loaded into this process: calls cost nothing extra, but a plugin that
+    /// crashes takes the process with it and one that loops hangs it.
+    InProcess,
+}
+
+impl Default for Isolation {
+    /// Out of process, with [`PluginHost::locate`].
+    fn default() -> Self {
+        Self::OutOfProcess(PluginHost::locate())
+    }
+}
 
 /// A loaded library; unloaded when the last strategy made from it is dropped.
 struct LoadedLibrary {
@@ -48,6 +91,7 @@ unsafe impl Sync for LibraryStrategy {}
 enum Source {
     Builtin(&'static StrategyDef),
     Library(LibraryStrategy),
+    Process(Arc<Connection>),
 }
 
 #[derive(Clone)]
@@ -64,8 +108,12 @@ struct Entry {
 /// [`Registry::load_dir`] and [`Registry::load_plugin_path`] (which [`Registry::load_env`] reads
 /// from `TOWSTEER_PLUGIN_PATH`), never implicitly from the working directory. A library stays
 /// loaded as long as the registry or any strategy made from it is alive.
+///
+/// By default each library runs in a child process of its own ([`Isolation::OutOfProcess`]);
+/// [`Registry::with_isolation`] chooses another host program or loading in process.
 pub struct Registry {
     entries: RwLock<Vec<Entry>>,
+    isolation: Isolation,
 }
 
 impl std::fmt::Debug for Registry {
@@ -126,6 +174,7 @@ impl Registry {
     pub fn new() -> Self {
         Self {
             entries: RwLock::new(Vec::new()),
+            isolation: Isolation::default(),
         }
     }
 
@@ -148,7 +197,33 @@ impl Registry {
             .collect();
         Self {
             entries: RwLock::new(entries),
+            isolation: Isolation::default(),
         }
+    }
+
+    /// The same registry, loading the libraries that come after as `isolation` says.
+    pub fn with_isolation(mut self, isolation: Isolation) -> Self {
+        self.isolation = isolation;
+        self
+    }
+
+    /// How libraries are loaded.
+    pub fn isolation(&self) -> &Isolation {
+        &self.isolation
+    }
+
+    /// The child processes running the libraries loaded out of process, with their library:
+    /// one per library, in loading order (a process that died is still listed).
+    pub fn plugin_processes(&self) -> Vec<(PathBuf, u32)> {
+        let mut out: Vec<(PathBuf, u32)> = Vec::new();
+        for e in self.read().iter() {
+            if let Source::Process(c) = &e.source {
+                if !out.iter().any(|(_, pid)| *pid == c.pid()) {
+                    out.push((c.path().to_path_buf(), c.pid()));
+                }
+            }
+        }
+        out
     }
 
     fn read(&self) -> std::sync::RwLockReadGuard<'_, Vec<Entry>> {
@@ -202,6 +277,7 @@ impl Registry {
                 let instance = Instance::create(lib, name, &resolved)?;
                 Ok(Arc::new(PluginSampler { instance }))
             }
+            Source::Process(conn) => Ok(Arc::new(RemoteSampler::create(conn, name, &resolved)?)),
         }
     }
 
@@ -224,6 +300,7 @@ impl Registry {
                 let instance = Instance::create(lib, name, &resolved)?;
                 Ok(Arc::new(PluginObjective::new(instance)?))
             }
+            Source::Process(conn) => Ok(Arc::new(RemoteObjective::create(conn, name, &resolved)?)),
         }
     }
 
@@ -231,20 +308,41 @@ impl Registry {
     /// library whose tables are wrong (ABI version, table size, missing functions) or whose
     /// strategy names are already registered is refused with the reason, and nothing of it is
     /// registered. Returns the names of the strategies it added.
+    ///
+    /// The file is loaded whatever its name (the naming rule is that of [`Registry::load_dir`]),
+    /// in a child process or in this one as [`Registry::isolation`] says.
     pub fn load_library(&self, path: impl AsRef<Path>) -> Result<Vec<String>, PluginError> {
         let given = path.as_ref();
         // An absolute path, so that dlopen never searches the library path for a bare name.
         let path = given
             .canonicalize()
             .map_err(|e| load_error(given, format!("cannot open: {e}")))?;
+        let new = match &self.isolation {
+            Isolation::InProcess => Self::open_in_process(&path)?,
+            Isolation::OutOfProcess(host) => {
+                let (conn, strategies) = Connection::open(host, &path)?;
+                strategies
+                    .into_iter()
+                    .map(|info| Entry {
+                        info,
+                        source: Source::Process(conn.clone()),
+                    })
+                    .collect()
+            }
+        };
+        self.register(&path, new)
+    }
+
+    /// dlopen, entry, tables.
+    fn open_in_process(path: &Path) -> Result<Vec<Entry>, PluginError> {
         // SAFETY: loading a library runs its initialisers; loading a plugin means trusting it.
-        let library = unsafe { libloading::Library::new(&path) }
-            .map_err(|e| load_error(&path, format!("not a loadable shared library: {e}")))?;
+        let library = unsafe { libloading::Library::new(path) }
+            .map_err(|e| load_error(path, format!("not a loadable shared library: {e}")))?;
         // SAFETY: the symbol has the type the ABI prescribes; checked by the version below.
         let entry: TspEntryFn = unsafe {
             *library.get::<TspEntryFn>(TSP_ENTRY_SYMBOL).map_err(|e| {
                 load_error(
-                    &path,
+                    path,
                     format!("not a towsteer plugin: no entry symbol 'towsteer_plugin_entry' ({e})"),
                 )
             })?
@@ -253,7 +351,11 @@ impl Registry {
         let table = unsafe { entry() };
         let library = Arc::new(LoadedLibrary { _library: library });
         // SAFETY: `table` is what the entry returned, read as the ABI prescribes.
-        let new = unsafe { read_library(&path, table, &library) }?;
+        unsafe { read_library(path, table, &library) }
+    }
+
+    /// Adds the strategies of one library, unless a name is taken.
+    fn register(&self, path: &Path, new: Vec<Entry>) -> Result<Vec<String>, PluginError> {
         let mut entries = self.entries.write().unwrap_or_else(|e| e.into_inner());
         for (i, e) in new.iter().enumerate() {
             let clash = entries
@@ -262,7 +364,7 @@ impl Registry {
                 .find(|o| o.info.kind == e.info.kind && o.info.name == e.info.name);
             if let Some(o) = clash {
                 return Err(load_error(
-                    &path,
+                    path,
                     format!(
                         "{} '{}' is already registered ({})",
                         e.info.kind, e.info.name, o.info.origin
@@ -275,17 +377,22 @@ impl Registry {
         Ok(names)
     }
 
-    /// Loads every plugin library (`*.so` on Linux) directly inside `dir`, in file-name order.
-    /// Stops at the first library that fails to load, with its error; those loaded before it
-    /// stay registered. Returns the libraries loaded.
+    /// Loads every plugin library directly inside `dir`, in file-name order: the files named
+    /// `libtowsteer_plugin_*.so` or `towsteer_plugin_*.so` ([`is_plugin_file_name`]); other files,
+    /// libraries included, are not opened. Stops at the first library that fails to load, with
+    /// its error; those loaded before it stay registered. Returns the libraries loaded.
     pub fn load_dir(&self, dir: impl AsRef<Path>) -> Result<Vec<PathBuf>, PluginError> {
         let dir = dir.as_ref();
         let read = std::fs::read_dir(dir)
             .map_err(|e| load_error(dir, format!("cannot read plugin directory: {e}")))?;
-        let suffix = std::env::consts::DLL_SUFFIX;
         let mut files: Vec<PathBuf> = read
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_file() && p.to_string_lossy().ends_with(suffix))
+            .filter(|p| {
+                p.is_file()
+                    && p.file_name()
+                        .and_then(|n| n.to_str())
+                        .is_some_and(is_plugin_file_name)
+            })
             .collect();
         files.sort();
         for f in &files {
@@ -567,15 +674,7 @@ impl std::fmt::Debug for PluginSampler {
 impl Sampler for PluginSampler {
     fn sample(&self, n: usize, dims: usize, seed: u64, out: &mut [f64]) -> Result<(), PluginError> {
         let name = &self.instance.name;
-        if n.checked_mul(dims) != Some(out.len()) {
-            return Err(strategy_error(
-                name,
-                format!(
-                    "output buffer holds {} values, expected n * dims = {n} * {dims}",
-                    out.len()
-                ),
-            ));
-        }
+        check_sample_buffer(name, n, dims, out.len())?;
         let Some(sample) = self.instance.strategy.table.sample else {
             return Err(strategy_error(name, "sample is NULL"));
         };
@@ -585,23 +684,83 @@ impl Sampler for PluginSampler {
             // SAFETY: out holds n * dims doubles; the instance is live.
             unsafe { sample(self.instance.ptr, n, dims, seed, out.as_mut_ptr(), err, len) }
         })?;
-        if let Some(k) = out.iter().position(|x| !(0.0..1.0).contains(x)) {
-            let what = if out[k].is_nan() {
-                "NaN (unwritten or not a number)".to_string()
-            } else {
-                out[k].to_string()
-            };
-            return Err(strategy_error(
-                name,
-                format!(
-                    "returned coordinate {what} (point {}, dimension {}) outside [0, 1)",
-                    k / dims.max(1),
-                    k % dims.max(1)
-                ),
-            ));
-        }
-        Ok(())
+        check_coordinates(name, out, dims)
     }
+}
+
+/// `out` holds `n * dims` coordinates.
+pub(crate) fn check_sample_buffer(
+    name: &str,
+    n: usize,
+    dims: usize,
+    len: usize,
+) -> Result<(), PluginError> {
+    if n.checked_mul(dims) != Some(len) {
+        return Err(strategy_error(
+            name,
+            format!("output buffer holds {len} values, expected n * dims = {n} * {dims}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Every coordinate a sampler returned lies in [0, 1) (NaN, the fill of unwritten entries,
+/// does not).
+pub(crate) fn check_coordinates(name: &str, out: &[f64], dims: usize) -> Result<(), PluginError> {
+    if let Some(k) = out.iter().position(|x| !(0.0..1.0).contains(x)) {
+        let what = if out[k].is_nan() {
+            "NaN (unwritten or not a number)".to_string()
+        } else {
+            out[k].to_string()
+        };
+        return Err(strategy_error(
+            name,
+            format!(
+                "returned coordinate {what} (point {}, dimension {}) outside [0, 1)",
+                k / dims.max(1),
+                k % dims.max(1)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `out` holds one entry per declared value.
+pub(crate) fn check_value_buffer(
+    name: &str,
+    declared: usize,
+    len: usize,
+) -> Result<(), PluginError> {
+    if len != declared {
+        return Err(strategy_error(
+            name,
+            format!("output buffer holds {len} values, expected {declared}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Every value an objective returned is finite (NaN, the fill of unwritten entries, is not).
+pub(crate) fn check_values(
+    name: &str,
+    out: &[f64],
+    values: &[(String, Sense)],
+) -> Result<(), PluginError> {
+    if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+        let what = if out[k].is_nan() {
+            "NaN (unwritten or not a number)".to_string()
+        } else {
+            out[k].to_string()
+        };
+        return Err(strategy_error(
+            name,
+            format!(
+                "returned {what} for value '{}', expected a finite number",
+                values[k].0
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// An objective from a plugin library. Its value names and senses are read once, when it is
@@ -680,16 +839,7 @@ impl Objective for PluginObjective {
         samples: &[StabilitySample],
         out: &mut [f64],
     ) -> Result<(), PluginError> {
-        if out.len() != self.values.len() {
-            return Err(strategy_error(
-                &self.instance.name,
-                format!(
-                    "output buffer holds {} values, expected {}",
-                    out.len(),
-                    self.values.len()
-                ),
-            ));
-        }
+        check_value_buffer(&self.instance.name, self.values.len(), out.len())?;
         let Some(evaluate) = self.instance.strategy.table.evaluate else {
             return Err(strategy_error(&self.instance.name, "evaluate is NULL"));
         };
@@ -710,20 +860,6 @@ impl Objective for PluginObjective {
                 )
             }
         })?;
-        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
-            let what = if out[k].is_nan() {
-                "NaN (unwritten or not a number)".to_string()
-            } else {
-                out[k].to_string()
-            };
-            return Err(strategy_error(
-                &self.instance.name,
-                format!(
-                    "returned {what} for value '{}', expected a finite number",
-                    self.values[k].0
-                ),
-            ));
-        }
-        Ok(())
+        check_values(&self.instance.name, out, &self.values)
     }
 }

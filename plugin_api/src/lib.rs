@@ -38,6 +38,8 @@ pub mod abi;
 pub mod export;
 #[cfg(feature = "host")]
 mod host;
+#[cfg(feature = "host")]
+mod process;
 
 /// The built-in strategies, linked statically. The same source is the plugin library
 /// `towsteer-builtin-strategies` (`plugins/builtin/`).
@@ -45,7 +47,15 @@ mod host;
 pub mod builtin;
 
 #[cfg(feature = "host")]
-pub use host::{PluginObjective, PluginSampler, Registry, PLUGIN_PATH_VAR};
+pub use host::{
+    is_plugin_file_name, Isolation, PluginObjective, PluginSampler, Registry, PLUGIN_FILE_PREFIX,
+    PLUGIN_PATH_VAR,
+};
+#[cfg(feature = "host")]
+pub use process::{
+    serve_plugin_host, PluginHost, DEFAULT_PLUGIN_TIMEOUT, PLUGIN_HOST_PROGRAM, PLUGIN_HOST_VAR,
+    PLUGIN_TIMEOUT_VAR,
+};
 
 /// The stability of one design, as strategies see it. `#[repr(C)]` so that the same record
 /// crosses the plugin boundary unchanged.
@@ -116,6 +126,17 @@ pub enum PluginError {
         path: String,
         /// What went wrong.
         message: String,
+    },
+    /// The child process of an out-of-process plugin library died, stalled past the timeout
+    /// (and was killed) or answered nonsense; the library's strategies cannot be called again.
+    #[error("plugin '{strategy}' in {path} {failure}")]
+    Process {
+        /// The library file.
+        path: String,
+        /// The strategy whose call failed.
+        strategy: String,
+        /// What happened, e.g. "died (signal 11, SIGSEGV) while sampling".
+        failure: String,
     },
     /// No strategy of that kind and name is registered.
     #[error("no {kind} strategy named '{name}' (known: {known})")]

@@ -1,12 +1,34 @@
 //! Loading plugin libraries: the built-in library equals the static built-ins bit for bit; the
 //! C example sampler; and the negative cases (wrong ABI version, wrong table sizes, missing
 //! entry symbol, a strategy returning an error, a strategy panicking, bad parameters), each a
-//! clear error after which the host keeps working.
+//! clear error after which the host keeps working. `Registry::with_builtins()` loads out of
+//! process (the `towsteer-plugin-host` of this package); the tests marked so run in process too.
 
 use std::path::PathBuf;
 
 use crate::support::{compile_c_plugin, rust_plugin, scratch};
-use towsteer_plugin_api::{Origin, PluginError, Registry, StabilitySample, StrategyKind};
+use towsteer_plugin_api::{
+    Isolation, Origin, PluginError, PluginHost, Registry, StabilitySample, StrategyKind,
+};
+
+/// The plugin host program of this package.
+fn host() -> PluginHost {
+    PluginHost::new(env!("CARGO_BIN_EXE_towsteer-plugin-host"))
+}
+
+/// A registry of the built-ins for each isolation: out of process, in process.
+fn registries() -> [(&'static str, Registry); 2] {
+    [
+        (
+            "out of process",
+            Registry::with_builtins().with_isolation(Isolation::OutOfProcess(host())),
+        ),
+        (
+            "in process",
+            Registry::with_builtins().with_isolation(Isolation::InProcess),
+        ),
+    ]
+}
 
 fn message(e: PluginError) -> String {
     e.to_string()
@@ -46,8 +68,14 @@ fn load_error(lib: &PathBuf) -> String {
 #[test]
 fn the_builtin_library_equals_the_static_builtins_bit_for_bit() {
     let so = rust_plugin("towsteer-builtin-strategies");
-    let loaded = Registry::new();
-    let names = loaded.load_library(&so).unwrap();
+    for isolation in [Isolation::OutOfProcess(host()), Isolation::InProcess] {
+        builtin_library_bit_for_bit(&so, isolation);
+    }
+}
+
+fn builtin_library_bit_for_bit(so: &std::path::Path, isolation: Isolation) {
+    let loaded = Registry::new().with_isolation(isolation);
+    let names = loaded.load_library(so).unwrap();
     let builtin = Registry::with_builtins();
     let (a, b) = (loaded.strategies(), builtin.strategies());
     assert_eq!(names.len(), b.len());
@@ -158,8 +186,14 @@ fn an_over_claimed_strategy_count_is_refused() {
 #[test]
 fn unwritten_and_non_finite_plugin_outputs_are_refused() {
     let lib = rust_plugin("towsteer-misbehaving-plugin");
-    let reg = Registry::with_builtins();
-    reg.load_library(&lib).unwrap();
+    for (how, reg) in registries() {
+        eprintln!("{how}");
+        unwritten_and_non_finite_outputs(&lib, reg);
+    }
+}
+
+fn unwritten_and_non_finite_outputs(lib: &std::path::Path, reg: Registry) {
+    reg.load_library(lib).unwrap();
     let s = reg.sampler("lazy-sampler", &[]).unwrap();
     // A buffer that already holds valid coordinates: they must not pass as the plugin's.
     let mut out = vec![0.5; 6];
@@ -230,8 +264,14 @@ fn a_c_strategy_returning_an_error_gives_its_message() {
 #[test]
 fn rust_strategies_that_fail_or_panic_give_clear_errors() {
     let lib = rust_plugin("towsteer-misbehaving-plugin");
-    let reg = Registry::with_builtins();
-    reg.load_library(&lib).unwrap();
+    for (how, reg) in registries() {
+        eprintln!("{how}");
+        failing_and_panicking(&lib, reg);
+    }
+}
+
+fn failing_and_panicking(lib: &std::path::Path, reg: Registry) {
+    reg.load_library(lib).unwrap();
 
     let s = reg.sampler("panicking-sampler", &[]).unwrap();
     let mut out = vec![0.0; 6];
@@ -365,10 +405,24 @@ fn strategies_keep_their_library_loaded() {
 fn plugin_directories_and_the_plugin_path() {
     let lib = rust_plugin("towsteer-example-plugin");
     let dir = scratch("plugin-dir");
-    std::fs::copy(&lib, dir.join("libexample.so")).unwrap();
+    let plugin = dir.join("libtowsteer_plugin_example.so");
+    std::fs::copy(&lib, &plugin).unwrap();
     std::fs::write(dir.join("README.txt"), "not a plugin, not loaded").unwrap();
+    // Issue 18: every *.so of a plugin directory was opened (its initialisers run), and one that
+    // is not a plugin failed the whole directory. Only libtowsteer_plugin_*.so and
+    // towsteer_plugin_*.so are opened now: these would fail if they were.
+    for stray in [
+        "libstray.so",
+        "libtowsteer_plugin_.so",
+        "libtowsteer_plugin_x.so.1",
+        "towsteer_plugin_y.txt",
+    ] {
+        std::fs::write(dir.join(stray), "not an ELF file").unwrap();
+    }
+    // Not even a library that is a plugin, under another name.
+    std::fs::copy(&lib, dir.join("libexample.so")).unwrap();
     let reg = Registry::with_builtins();
-    assert_eq!(reg.load_dir(&dir).unwrap(), [dir.join("libexample.so")]);
+    assert_eq!(reg.load_dir(&dir).unwrap(), [plugin.clone()]);
     let ours: Vec<_> = reg
         .strategies()
         .into_iter()
@@ -386,7 +440,7 @@ fn plugin_directories_and_the_plugin_path() {
         ]
     );
     // The same names twice are refused.
-    let m = message(reg.load_library(dir.join("libexample.so")).unwrap_err());
+    let m = message(reg.load_library(&plugin).unwrap_err());
     assert!(
         m.contains("sampler 'example-lhs' is already registered"),
         "{m}"
@@ -397,6 +451,17 @@ fn plugin_directories_and_the_plugin_path() {
         m.contains("nope") && m.contains("cannot read plugin directory"),
         "{m}"
     );
+
+    // Named explicitly, a library is loaded whatever its name.
+    let reg = Registry::new();
+    assert_eq!(
+        reg.load_library(dir.join("libexample.so")).unwrap(),
+        ["example-lhs", "example-mean-effective"]
+    );
+    // A bare towsteer_plugin_*.so (no lib prefix) is a plugin file too.
+    let dir2 = scratch("plugin-dir-bare");
+    std::fs::copy(&lib, dir2.join("towsteer_plugin_example.so")).unwrap();
+    assert_eq!(Registry::new().load_dir(&dir2).unwrap().len(), 1);
 
     // The plugin path: empty entries skipped, relative ones refused.
     let reg = Registry::new();
@@ -423,7 +488,7 @@ fn radical_inverse(mut i: u64, b: u64) -> f64 {
 #[test]
 fn the_c_example_sampler_builds_loads_and_samples() {
     let dir = scratch("plugin-c");
-    let lib = dir.join("libhalton_plugin.so");
+    let lib = dir.join("libtowsteer_plugin_halton.so");
     compile_c_plugin("examples/plugin-c/halton_plugin.c", &[], &lib);
     let reg = Registry::with_builtins();
     assert_eq!(reg.load_library(&lib).unwrap(), ["halton"]);

@@ -85,6 +85,48 @@ impl Objective for Sloppy {
     }
 }
 
+/// Crashes the process in `sample`: a write to an unmapped address (SIGSEGV).
+struct Segfaulting;
+
+impl Sampler for Segfaulting {
+    fn sample(&self, _: usize, _: usize, _: u64, _: &mut [f64]) -> Result<(), PluginError> {
+        // An aligned, non-null address in the never-mapped first page, so that the write is a
+        // real invalid access (not a debug-assertion abort).
+        let p = 16usize as *mut u64;
+        // SAFETY: none; this is the deliberate crash.
+        unsafe { p.write_volatile(1) };
+        Ok(())
+    }
+}
+
+/// Never returns from `evaluate` (it sleeps in its loop, to spare the CPU of the test machine).
+struct Looping;
+
+impl Objective for Looping {
+    fn values(&self) -> Vec<(String, Sense)> {
+        vec![("forever".into(), Sense::Maximise)]
+    }
+
+    fn evaluate(
+        &self,
+        _: &StabilitySample,
+        _: &[StabilitySample],
+        _: &mut [f64],
+    ) -> Result<(), PluginError> {
+        loop {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+    }
+}
+
+fn segfaulting(_: &Params) -> Result<Box<dyn Sampler>, String> {
+    Ok(Box::new(Segfaulting))
+}
+
+fn looping(_: &Params) -> Result<Box<dyn Objective>, String> {
+    Ok(Box::new(Looping))
+}
+
 fn lazy(_: &Params) -> Result<Box<dyn Sampler>, String> {
     Ok(Box::new(Lazy))
 }
@@ -133,6 +175,18 @@ fn failing(p: &Params) -> Result<Box<dyn Objective>, String> {
 }
 
 static STRATEGIES: &[StrategyDef] = &[
+    StrategyDef {
+        name: "segfault-sampler",
+        description: "Crashes the process (SIGSEGV) when sampling.",
+        parameters: &[],
+        factory: Factory::Sampler(segfaulting),
+    },
+    StrategyDef {
+        name: "looping-objective",
+        description: "Never returns from evaluate.",
+        parameters: &[],
+        factory: Factory::Objective(looping),
+    },
     StrategyDef {
         name: "lazy-sampler",
         description: "Returns success without writing its output.",
