@@ -46,6 +46,9 @@ enum Command {
     LpOptimise(lp_optimise::LpOptimiseArgs),
     /// Write an FMI 2.0 co-simulation FMU of a design (PATH.fmu).
     ExportFmu(fmu::ExportFmuArgs),
+    /// The child process of one plugin library (started by towsteer itself).
+    #[command(hide = true)]
+    PluginHost(plugins::PluginHostArgs),
 }
 
 /// The design and the settings every command shares.
@@ -224,6 +227,7 @@ fn main() -> ExitCode {
         Command::Plugins(args) => plugins::run(&args),
         Command::LpOptimise(args) => lp_optimise::run(&args),
         Command::ExportFmu(args) => fmu::run(&args),
+        Command::PluginHost(args) => plugins::run_host(&args),
     };
     match result {
         Ok(code) => code,

@@ -38,16 +38,28 @@ impl From<OptimError> for Failure {
 /// Where strategies come from.
 #[derive(Debug, Clone, Args)]
 pub struct PluginArgs {
-    /// Directory of strategy plugins (shared libraries) to load; may be repeated. The
-    /// directories of TOWSTEER_PLUGIN_PATH (':'-separated) are loaded too.
+    /// Directory of strategy plugins to load (the files named libtowsteer_plugin_*.so or
+    /// towsteer_plugin_*.so in it); may be repeated. The directories of TOWSTEER_PLUGIN_PATH
+    /// (':'-separated) are loaded too.
     #[arg(long = "plugin-dir")]
     pub plugin_dirs: Vec<PathBuf>,
+    /// Plugin library to load, whatever its name; may be repeated.
+    #[arg(long = "plugin")]
+    pub plugin_files: Vec<PathBuf>,
+    /// Load plugin libraries into this process instead of one child process per library:
+    /// faster calls, but a plugin that crashes or hangs takes towsteer with it.
+    #[arg(long)]
+    pub in_process_plugins: bool,
 }
 
 impl PluginArgs {
-    /// The built-in strategies plus those of the plugin directories.
+    /// The built-in strategies plus those of the plugin directories and files.
     pub fn registry(&self) -> Result<Registry, Failure> {
-        crate::plugins::registry(&self.plugin_dirs)
+        crate::plugins::registry(
+            &self.plugin_dirs,
+            &self.plugin_files,
+            self.in_process_plugins,
+        )
     }
 }
 
