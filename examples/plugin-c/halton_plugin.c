@@ -3,7 +3,7 @@
  * inverses in the first primes) with an optional Cranley-Patterson rotation drawn from the seed.
  *
  * Build:  cc -std=c99 -Wall -Wextra -Werror -fPIC -shared -I../../include \
- *             halton_plugin.c -o libhalton_plugin.so
+ *             halton_plugin.c -o libtowsteer_plugin_halton.so
  * (or `make`), then  towsteer plugins --plugin-dir .
  */
 #include <stdint.h>

@@ -1,16 +1,19 @@
 //! Plugins in a robustness evaluation and on the command line: the example plugin crate
 //! (`examples/plugin-rust/`, not part of the core) gives, for the same seed, the same samples
 //! and the same mean effective instability speed as the built-in `lhs` and `mean-effective`, bit
-//! for bit; `towsteer plugins` lists built-in and loaded strategies.
+//! for bit; `towsteer plugins` lists built-in and loaded strategies. Plugins run out of process
+//! (`towsteer plugin-host LIBRARY`) unless `--in-process-plugins`: the same optimum either way,
+//! and a plugin that segfaults or loops fails the command with a message naming it.
 
 #[path = "../../plugin_api/tests/it/support.rs"]
 mod support;
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use serde_json::Value;
 use towsteer_core::{Design, PlateModel, Settings};
-use towsteer_plugin_api::{Objective, Registry, Sampler, StabilitySample};
+use towsteer_plugin_api::{Isolation, Objective, PluginHost, Registry, Sampler, StabilitySample};
 
 /// The robustness evaluation of docs/model.md section 7: `n` points of `sampler` in [0, 1)^2 mapped
 /// to T0 and T1 +- 2 degrees around the design, each analysed, and `objective` over the results.
@@ -48,7 +51,9 @@ fn robustness(
 
 #[test]
 fn an_external_plugin_equals_the_builtins_bit_for_bit_in_a_robustness_evaluation() {
-    let reg = Registry::with_builtins();
+    // Out of process, in the CLI's own child: `towsteer plugin-host LIBRARY`.
+    let host = PluginHost::new(env!("CARGO_BIN_EXE_towsteer")).arg("plugin-host");
+    let reg = Registry::with_builtins().with_isolation(Isolation::OutOfProcess(host));
     let added = reg
         .load_library(support::rust_plugin("towsteer-example-plugin"))
         .unwrap();
@@ -123,7 +128,7 @@ fn towsteer_plugins_lists_builtin_and_loaded_strategies() {
     assert!(out.contains("required_speed=... (required)"), "{out}");
 
     let dir = support::scratch("cli-plugins");
-    let lib = dir.join("libexample.so");
+    let lib = dir.join("libtowsteer_plugin_example.so");
     std::fs::copy(support::rust_plugin("towsteer-example-plugin"), &lib).unwrap();
     let o = towsteer(
         &["plugins", "--json", "--plugin-dir", dir.to_str().unwrap()],
@@ -169,4 +174,130 @@ fn towsteer_plugins_reports_bad_plugin_locations() {
     let o = towsteer(&["plugins"], Some("relative/dir"));
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("must be absolute directories, got 'relative/dir'"));
+}
+
+/// A copy of a plugin library in a directory of its own, so that its path names this test's
+/// plugin host processes alone.
+fn private_copy(package: &str, test: &str) -> PathBuf {
+    let dir = support::scratch(test);
+    let lib = dir.join(format!("libtowsteer_plugin_{test}.so"));
+    std::fs::copy(support::rust_plugin(package), &lib).unwrap();
+    lib.canonicalize().unwrap()
+}
+
+/// The processes whose command line mentions `lib` (plugin hosts of it that are still running).
+fn processes_of(lib: &Path) -> Vec<String> {
+    let needle = lib.to_string_lossy().into_owned();
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let cmdline = entry.path().join("cmdline");
+        if let Ok(bytes) = std::fs::read(&cmdline) {
+            let text = String::from_utf8_lossy(&bytes).replace('\0', " ");
+            if text.contains(&needle) {
+                found.push(format!("{}: {text}", entry.file_name().to_string_lossy()));
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn the_optimum_with_a_plugin_is_the_same_in_and_out_of_process() {
+    let lib = support::rust_plugin("towsteer-example-plugin");
+    let lib = lib.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "optimise",
+            "--objective",
+            "example-mean-effective",
+            "--sampler",
+            "example-lhs",
+            "--samples",
+            "4",
+            "--pop",
+            "6",
+            "--gens",
+            "2",
+            "--json",
+            "--plugin",
+            lib,
+        ];
+        args.extend_from_slice(extra);
+        let o = towsteer(&args, None);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        text(&o.stdout)
+    };
+    let out_of_process = run(&[]);
+    let in_process = run(&["--in-process-plugins"]);
+    assert_eq!(out_of_process, in_process);
+    let v: Value = serde_json::from_str(out_of_process.trim()).unwrap();
+    assert!(v.is_object(), "{v}");
+}
+
+/// Issue 18: in process, a plugin that segfaults took towsteer down (exit 139) and one that
+/// loops hung it.
+#[test]
+fn a_plugin_that_segfaults_or_loops_fails_the_command_with_its_name() {
+    let lib = private_copy("towsteer-misbehaving-plugin", "crashing");
+    let path = lib.to_str().unwrap();
+    let o = towsteer(
+        &[
+            "robust",
+            "--plugin",
+            path,
+            "--sampler",
+            "segfault-sampler",
+            "--samples",
+            "4",
+        ],
+        None,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert_eq!(
+        text(&o.stderr).trim(),
+        format!(
+            "error: plugin 'segfault-sampler' in {path} died (signal 11, SIGSEGV) while sampling"
+        )
+    );
+    assert_eq!(processes_of(&lib), Vec::<String>::new());
+
+    let lib = private_copy("towsteer-misbehaving-plugin", "looping");
+    let path = lib.to_str().unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_towsteer"));
+    cmd.args([
+        "optimise",
+        "--plugin",
+        path,
+        "--objective",
+        "looping-objective",
+        "--pop",
+        "4",
+        "--gens",
+        "1",
+    ])
+    .env_remove("TOWSTEER_PLUGIN_PATH")
+    .env("TOWSTEER_PLUGIN_TIMEOUT", "1.5");
+    let o = cmd.output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(
+        e.contains(&format!(
+            "error: plugin 'looping-objective' in {path} did not answer within 1.5 s while evaluating; its process was killed"
+        )),
+        "{e}"
+    );
+    assert_eq!(processes_of(&lib), Vec::<String>::new());
+
+    // A bad timeout is named.
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_towsteer"));
+    cmd.args(["plugins", "--plugin", path])
+        .env("TOWSTEER_PLUGIN_TIMEOUT", "soon");
+    let o = cmd.output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr)
+            .contains("TOWSTEER_PLUGIN_TIMEOUT: expected a number of seconds > 0, got 'soon'"),
+        "{}",
+        text(&o.stderr)
+    );
 }

@@ -1,4 +1,5 @@
-//! An example towsteer plugin, built as `libtowsteer_example_plugin.so`.
+//! An example towsteer plugin, built as `libtowsteer_plugin_example.so` (a plugin directory opens
+//! only files named `libtowsteer_plugin_*.so`, see `Registry::load_dir`).
 //!
 //! It provides the sampler `example-lhs` and the objective `example-mean-effective`, written
 //! here from their definitions (not taken from the built-ins) so that a test can check that a
@@ -6,7 +7,7 @@
 //! the same generator (`ChaCha20Rng::seed_from_u64(seed)`), drawn in the same order, and the
 //! same summation order.
 //!
-//! Load it with `towsteer plugins --plugin-dir DIR` or `Registry::load_library`.
+//! Load it with `towsteer plugins --plugin-dir DIR`, `--plugin PATH` or `Registry::load_library`.
 
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha20Rng;

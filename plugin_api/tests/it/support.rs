@@ -24,16 +24,17 @@ pub fn workspace() -> PathBuf {
 pub fn rust_plugin(package: &str) -> PathBuf {
     static BUILT: OnceLock<HashMap<String, PathBuf>> = OnceLock::new();
     let built = BUILT.get_or_init(|| {
+        // Each package and the name of its library target.
         let packages = [
-            "towsteer-example-plugin",
-            "towsteer-misbehaving-plugin",
-            "towsteer-builtin-strategies",
+            ("towsteer-example-plugin", "towsteer_plugin_example"),
+            ("towsteer-misbehaving-plugin", "towsteer_misbehaving_plugin"),
+            ("towsteer-builtin-strategies", "towsteer_builtin_strategies"),
         ];
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
         cmd.arg("build")
             .arg("--message-format=json-render-diagnostics");
-        for p in packages {
+        for (p, _) in packages {
             cmd.args(["-p", p]);
         }
         let out = cmd.current_dir(workspace()).output().expect("cargo runs");
@@ -51,7 +52,7 @@ pub fn rust_plugin(package: &str) -> PathBuf {
                 continue;
             }
             let target = msg["target"]["name"].as_str().unwrap_or_default();
-            let Some(name) = packages.iter().find(|p| p.replace('-', "_") == target) else {
+            let Some((name, _)) = packages.iter().find(|(_, t)| *t == target) else {
                 continue;
             };
             for f in msg["filenames"].as_array().into_iter().flatten() {
