@@ -8,7 +8,9 @@
 //!   export; its C header is `include/towsteer_plugin.h`.
 //! - [`export`] and [`export_plugin!`]: how a Rust `cdylib` exports strategies.
 //! - `Registry` (feature `host`, on by default): the built-in strategies and those loaded from
-//!   libraries, looked up by name.
+//!   libraries, looked up by name. Each library runs in a child process of its own by default
+//!   (`Isolation`, `PluginHost`, the binary `towsteer-plugin-host`), so that a plugin that
+//!   crashes or hangs is an error naming it (`PluginError::Process`), not the host's end.
 //!
 //! ```
 //! # #[cfg(feature = "host")] {

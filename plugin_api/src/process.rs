@@ -30,7 +30,6 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex, MutexGuard};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::host::{check_coordinates, check_values, Isolation};
@@ -376,8 +375,10 @@ fn reap(child: &mut Child, grace: Duration) -> String {
 struct Link {
     child: Child,
     stdin: Option<ChildStdin>,
+    /// The answers, read by a thread of their own so that waiting for one can time out. The
+    /// thread ends when the child's stdout closes; it is not joined, since a process the plugin
+    /// started could hold that pipe open.
     frames: Receiver<io::Result<Vec<u8>>>,
-    reader: Option<JoinHandle<()>>,
     /// Set once the child is gone: what happened, for the calls that come after.
     dead: Option<String>,
     next_id: u64,
@@ -436,13 +437,10 @@ impl Connection {
                     }
                 })
         });
-        let reader = match reader.transpose() {
-            Ok(r) => r,
-            Err(e) => {
-                reap(&mut child, Duration::ZERO);
-                return Err(fail(format!("cannot start a reader thread: {e}")));
-            }
-        };
+        if let Err(e) = reader.transpose() {
+            reap(&mut child, Duration::ZERO);
+            return Err(fail(format!("cannot start a reader thread: {e}")));
+        }
         let conn = Arc::new(Self {
             path: path.to_path_buf(),
             pid: child.id(),
@@ -451,7 +449,6 @@ impl Connection {
                 child,
                 stdin,
                 frames,
-                reader,
                 dead: None,
                 next_id: 0,
             }),
@@ -635,26 +632,7 @@ impl Connection {
         let payload = self
             .exchange(&mut link, &mut req, &doing)
             .map_err(|e| self.error(name, e))?;
-        let parsed = (|| {
-            let mut f = Fields(&payload);
-            if f.u8()? != CREATED {
-                return Err("not CREATED".to_string());
-            }
-            let n = f.u32()?;
-            let mut values = Vec::new();
-            for _ in 0..n {
-                let v = f.str()?;
-                let sense = if f.u8()? == 0 {
-                    Sense::Maximise
-                } else {
-                    Sense::Minimise
-                };
-                values.push((v, sense));
-            }
-            f.end()?;
-            Ok(values)
-        })();
-        match parsed {
+        match parse_created(&payload) {
             Ok(values) => Ok((id, values)),
             Err(m) => Err(self.error(name, self.malformed(&mut link, &m, &doing))),
         }
@@ -672,19 +650,8 @@ impl Connection {
         let payload = self
             .exchange(&mut link, request, doing)
             .map_err(|e| self.error(strategy, e))?;
-        let parsed = (|| {
-            let mut f = Fields(&payload);
-            if f.u8()? != NUMBERS {
-                return Err("not NUMBERS".to_string());
-            }
-            let n = f.usize()?;
-            if n != out.len() {
-                return Err(format!("{n} numbers, expected {}", out.len()));
-            }
-            f.f64s_into(out)?;
-            f.end()
-        })();
-        parsed.map_err(|m| self.error(strategy, self.malformed(&mut link, &m, doing)))
+        parse_numbers(&payload, out)
+            .map_err(|m| self.error(strategy, self.malformed(&mut link, &m, doing)))
     }
 
     fn destroy(&self, id: u64) {
@@ -697,6 +664,41 @@ impl Connection {
     }
 }
 
+/// The value names and senses of a `CREATED` answer.
+fn parse_created(payload: &[u8]) -> Result<Vec<(String, Sense)>, String> {
+    let mut f = Fields(payload);
+    if f.u8()? != CREATED {
+        return Err("not CREATED".to_string());
+    }
+    let n = f.u32()?;
+    let mut values = Vec::new();
+    for _ in 0..n {
+        let v = f.str()?;
+        let sense = if f.u8()? == 0 {
+            Sense::Maximise
+        } else {
+            Sense::Minimise
+        };
+        values.push((v, sense));
+    }
+    f.end()?;
+    Ok(values)
+}
+
+/// The numbers of a `NUMBERS` answer into `out`, which must hold exactly as many.
+fn parse_numbers(payload: &[u8], out: &mut [f64]) -> Result<(), String> {
+    let mut f = Fields(payload);
+    if f.u8()? != NUMBERS {
+        return Err("not NUMBERS".to_string());
+    }
+    let n = f.usize()?;
+    if n != out.len() {
+        return Err(format!("{n} numbers, expected {}", out.len()));
+    }
+    f.f64s_into(out)?;
+    f.end()
+}
+
 impl Drop for Connection {
     fn drop(&mut self) {
         let link = self.link.get_mut().unwrap_or_else(|e| e.into_inner());
@@ -704,9 +706,6 @@ impl Drop for Connection {
         link.stdin = None;
         if link.dead.is_none() {
             reap(&mut link.child, Duration::from_millis(500));
-        }
-        if let Some(r) = link.reader.take() {
-            let _ = r.join();
         }
     }
 }

@@ -30,6 +30,11 @@ static int32_t sample(const void *instance, size_t n, size_t dims, uint64_t seed
                       char *err, size_t err_len) {
   (void)instance;
   (void)out;
+#ifdef CHATTY
+  /* Out of process, stdout is the protocol's pipe no more: this must reach stderr. */
+  printf("c-failing: a line on stdout\n");
+  fflush(stdout);
+#endif
   snprintf(err, err_len, "c-failing refuses: n = %zu, dims = %zu, seed = %llu", n, dims,
            (unsigned long long)seed);
   return 7;

@@ -133,6 +133,24 @@ fn a_library_that_fails_out_of_process_fails_as_in_process() {
 }
 
 #[test]
+fn what_a_plugin_prints_on_stdout_does_not_garble_the_protocol() {
+    let dir = scratch("oop-chatty");
+    let lib = dir.join("libchatty.so");
+    crate::support::compile_c_plugin("plugin_api/tests/c/bad_plugin.c", &["CHATTY"], &lib);
+    let reg = Registry::new().with_isolation(Isolation::OutOfProcess(host()));
+    reg.load_library(&lib).unwrap();
+    let s = reg.sampler("c-failing", &[]).unwrap();
+    let mut out = vec![0.0; 8];
+    for _ in 0..3 {
+        let m = s.sample(4, 2, 99, &mut out).unwrap_err().to_string();
+        assert_eq!(
+            m,
+            "strategy 'c-failing': c-failing refuses: n = 4, dims = 2, seed = 99"
+        );
+    }
+}
+
+#[test]
 fn dropping_the_registry_and_its_strategies_ends_the_plugin_processes() {
     let reg = Registry::with_builtins().with_isolation(Isolation::OutOfProcess(host()));
     reg.load_library(rust_plugin("towsteer-example-plugin"))
