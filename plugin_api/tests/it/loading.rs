@@ -422,7 +422,7 @@ fn plugin_directories_and_the_plugin_path() {
     // Not even a library that is a plugin, under another name.
     std::fs::copy(&lib, dir.join("libexample.so")).unwrap();
     let reg = Registry::with_builtins();
-    assert_eq!(reg.load_dir(&dir).unwrap(), [plugin.clone()]);
+    assert_eq!(reg.load_dir(&dir).unwrap(), std::slice::from_ref(&plugin));
     let ours: Vec<_> = reg
         .strategies()
         .into_iter()
