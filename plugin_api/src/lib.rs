@@ -7,6 +7,8 @@
 //! - [`abi`]: the C ABI (`#[repr(C)]` tables of `extern "C"` functions) that plugin libraries
 //!   export; its C header is `include/towsteer_plugin.h`.
 //! - [`export`] and [`export_plugin!`]: how a Rust `cdylib` exports strategies.
+//! - [`builtin`]: the built-in samplers and objectives, which the registry links statically
+//!   and the plugin library `towsteer-builtin-strategies` exports through the ABI.
 //! - `Registry` (feature `host`, on by default): the built-in strategies and those loaded from
 //!   libraries, looked up by name.
 //!
@@ -28,9 +30,6 @@
 //! ```
 #![warn(missing_docs)]
 
-// The built-in strategies refer to this crate by name, in their own crate and here alike.
-extern crate self as towsteer_plugin_api;
-
 use std::fmt;
 use std::path::PathBuf;
 
@@ -39,9 +38,6 @@ pub mod export;
 #[cfg(feature = "host")]
 mod host;
 
-/// The built-in strategies, linked statically. The same source is the plugin library
-/// `towsteer-builtin-strategies` (`plugins/builtin/`).
-#[path = "../../plugins/builtin/src/strategies/mod.rs"]
 pub mod builtin;
 
 #[cfg(feature = "host")]

@@ -7,8 +7,8 @@
 
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha20Rng;
-use towsteer_plugin_api::export::Params;
-use towsteer_plugin_api::{PluginError, Sampler};
+use crate::export::Params;
+use crate::{PluginError, Sampler};
 
 use super::check_len;
 

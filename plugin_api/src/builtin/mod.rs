@@ -1,6 +1,8 @@
-//! The built-in strategies. This source is compiled into two crates: `towsteer-plugin-api`
-//! (the registry's statically linked built-ins) and `towsteer-builtin-strategies` (the same
-//! strategies as a plugin library). It refers to the API only as `towsteer_plugin_api`.
+//! The built-in strategies: samplers `monte-carlo`, `lhs` and `sobol`; objectives
+//! `instability-speed`, `mean-effective`, `variation`, `reliability` and `mean-and-variation`.
+//! The registry links them statically (`Registry::with_builtins`); the plugin library
+//! `towsteer-builtin-strategies` (`plugins/builtin/`) exports the same [`STRATEGIES`] through the
+//! plugin ABI.
 
 mod lhs;
 mod monte_carlo;
@@ -16,7 +18,7 @@ pub use objectives::{
 pub use sobol::{Scramble, Sobol, SOBOL_MAX_DIMS};
 
 use rand_chacha::rand_core::RngCore;
-use towsteer_plugin_api::export::{Factory, ParameterDef, StrategyDef};
+use crate::export::{Factory, ParameterDef, StrategyDef};
 
 /// Every built-in strategy, in the order `towsteer plugins` lists them.
 pub static STRATEGIES: &[StrategyDef] = &[
@@ -108,9 +110,9 @@ fn check_len(
     n: usize,
     dims: usize,
     out: &[f64],
-) -> Result<(), towsteer_plugin_api::PluginError> {
+) -> Result<(), crate::PluginError> {
     if n.checked_mul(dims) != Some(out.len()) {
-        return Err(towsteer_plugin_api::PluginError::Strategy {
+        return Err(crate::PluginError::Strategy {
             strategy: strategy.to_string(),
             message: format!(
                 "output buffer holds {} values, expected n * dims = {n} * {dims}",

@@ -1,7 +1,7 @@
 //! Robustness objectives (paper Eqs. 22-24; docs/model.md section 7).
 
-use towsteer_plugin_api::export::Params;
-use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
+use crate::export::Params;
+use crate::{Objective, PluginError, Sense, StabilitySample};
 
 fn fail(strategy: &str, message: String) -> PluginError {
     PluginError::Strategy {
