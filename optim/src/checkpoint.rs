@@ -21,6 +21,85 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::OptimError;
 
+/// Where and how a run keeps its checkpoint.
+#[derive(Debug, Clone, Copy)]
+pub struct Checkpointing<'a> {
+    /// The checkpoint file, written after every generation.
+    pub path: &'a Path,
+    /// Continue from the file if it exists.
+    pub resume: bool,
+    /// Describes the problem; resuming a checkpoint of another problem is an error.
+    pub fingerprint: &'a str,
+}
+
+/// A run's resumable state, as DE and GDE3 save it after every generation.
+pub(crate) trait RunState: Serialize + DeserializeOwned {
+    /// The options of the run that wrote it.
+    type Options: PartialEq + Copy;
+    /// The caller's description of the problem.
+    fn fingerprint(&self) -> &str;
+    /// Whether `options` continue the run of this state: the same options in everything but
+    /// the number of generations.
+    fn continues(&self, options: &Self::Options) -> bool;
+    /// The generator.
+    fn rng(&self) -> &RngState;
+}
+
+/// The state a run continues from: the checkpoint when resuming is asked for and the file
+/// exists, refused when another problem or other options wrote it and when `check` (the
+/// optimiser's check of every field) finds it invalid; None for a fresh run. Either way the
+/// stale temporaries of the checkpoint are removed.
+pub(crate) fn resume<S: RunState>(
+    checkpointing: Option<Checkpointing<'_>>,
+    options: &S::Options,
+    check: impl FnOnce(&S) -> Result<(), String>,
+) -> Result<Option<S>, OptimError> {
+    let resumed = match checkpointing {
+        Some(c) if c.resume && c.path.exists() => {
+            let s: S = load(c.path)?;
+            if s.fingerprint() != c.fingerprint || !s.continues(options) {
+                return Err(mismatch(c.path));
+            }
+            check(&s).map_err(|e| invalid(c.path, e))?;
+            Some(s)
+        }
+        _ => None,
+    };
+    if let Some(c) = checkpointing {
+        clean_stale_temporaries(c.path);
+    }
+    Ok(resumed)
+}
+
+/// The fingerprint a fresh run records: the checkpoint's, empty without one.
+pub(crate) fn fingerprint(checkpointing: Option<Checkpointing<'_>>) -> String {
+    checkpointing
+        .map(|c| c.fingerprint.to_string())
+        .unwrap_or_default()
+}
+
+/// The generator of `state` (errors name the checkpoint file).
+pub(crate) fn generator<S: RunState>(
+    state: &S,
+    checkpointing: Option<Checkpointing<'_>>,
+) -> Result<rand_chacha::ChaCha8Rng, OptimError> {
+    let path = checkpointing
+        .map(|c| c.path)
+        .unwrap_or(Path::new("checkpoint"));
+    state.rng().restore(path)
+}
+
+/// Saves `state` after a generation when the run keeps a checkpoint.
+pub(crate) fn save_if<S: RunState>(
+    checkpointing: Option<Checkpointing<'_>>,
+    state: &S,
+) -> Result<(), OptimError> {
+    match checkpointing {
+        Some(c) => save(c.path, state),
+        None => Ok(()),
+    }
+}
+
 /// The format tag of a checkpoint envelope.
 pub const FORMAT: &str = "towsteer-checkpoint/2";
 

@@ -1,7 +1,6 @@
 //! Differential evolution (Storn & Price): rand/1/bin and best/1/bin, with optional jDE
 //! self-adaptation of F and CR (Brest et al. 2006), reflection at the bounds, checkpoints.
 
-use std::path::Path;
 use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
@@ -10,7 +9,8 @@ use serde::{Deserialize, Serialize};
 use towsteer_core::{Design, PlateModel};
 use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
 
-use crate::checkpoint::{self, RngState};
+pub use crate::checkpoint::Checkpointing;
+use crate::checkpoint::{self, RngState, RunState};
 use crate::error::OptimError;
 use crate::evaluate::RayonEvaluator;
 use crate::problem::{costs, no_worse, DesignProblem, Problem};
@@ -158,17 +158,6 @@ impl<F: FnMut(usize, usize, f64) -> bool> Observer for F {
     }
 }
 
-/// Where and how a run keeps its checkpoint.
-#[derive(Debug, Clone, Copy)]
-pub struct Checkpointing<'a> {
-    /// The checkpoint file, written after every generation.
-    pub path: &'a Path,
-    /// Continue from the file if it exists.
-    pub resume: bool,
-    /// Describes the problem; resuming a checkpoint of another problem is an error.
-    pub fingerprint: &'a str,
-}
-
 /// `count` (at most 3) distinct indices in 0..n other than `exclude`; an error (never an
 /// endless loop) when 0..n does not hold that many.
 pub(crate) fn distinct(
@@ -231,8 +220,6 @@ pub(crate) fn check_values(v: &[f64], n: usize) -> Result<(), String> {
     }
 }
 
-/// The evaluations of a run of `np` members after `generation` generations, or an error if
-/// that overflows.
 /// Checks a resumed run's generation (at most 1,000,000) and that its evaluation count is the
 /// one `generation` generations of `np` make (the initial population counted as one).
 pub(crate) fn check_progress(
@@ -294,6 +281,59 @@ impl DeState {
             }
         }
         Ok(())
+    }
+
+    /// The value reported at the end is the best member's: re-evaluates it rather than trust
+    /// the file. The inner error says where the two differ; the outer one is a failed
+    /// evaluation.
+    fn check_best(
+        &self,
+        problem: &dyn Problem,
+        senses: &[Sense],
+    ) -> Result<Result<(), String>, OptimError> {
+        let c_stored: Vec<f64> = self.values.iter().map(|v| costs(v, senses)[0]).collect();
+        let v_stored: Vec<f64> = self
+            .population
+            .iter()
+            .map(|x| problem.violation(x))
+            .collect();
+        let best = best_index(&c_stored, &v_stored);
+        let Some(stored) = &self.values[best] else {
+            return Ok(Ok(()));
+        };
+        let fresh = problem.evaluate(std::slice::from_ref(&self.population[best]))?;
+        let same = fresh.first().and_then(|v| v.as_ref()).is_some_and(|v| {
+            v.iter()
+                .zip(stored)
+                .all(|(a, b)| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-300))
+        });
+        if same {
+            return Ok(Ok(()));
+        }
+        Ok(Err(format!(
+            "its best design {:?} is recorded with the values {stored:?} but evaluates to {:?}",
+            self.population[best],
+            fresh.first().cloned().flatten()
+        )))
+    }
+}
+
+impl RunState for DeState {
+    type Options = DeOptions;
+
+    fn fingerprint(&self) -> &str {
+        &self.fingerprint
+    }
+
+    fn continues(&self, options: &DeOptions) -> bool {
+        DeOptions {
+            generations: options.generations,
+            ..self.options
+        } == *options
+    }
+
+    fn rng(&self) -> &RngState {
+        &self.rng
     }
 }
 
@@ -394,49 +434,12 @@ pub fn run(
     let bounds = problem.bounds().to_vec();
     let np = options.population;
 
-    let resumed = match checkpointing {
-        Some(c) if c.resume && c.path.exists() => {
-            let s: DeState = checkpoint::load(c.path)?;
-            // Everything but the number of generations must match.
-            let same = DeOptions {
-                generations: options.generations,
-                ..s.options
-            } == *options;
-            if s.fingerprint != c.fingerprint || !same {
-                return Err(checkpoint::mismatch(c.path));
-            }
-            s.check(options, &bounds)
-                .map_err(|e| checkpoint::invalid(c.path, e))?;
-            // The value reported at the end is the best member's: re-evaluate it rather than
-            // trust the file.
-            let c_stored: Vec<f64> = s.values.iter().map(|v| costs(v, &senses)[0]).collect();
-            let v_stored: Vec<f64> = s.population.iter().map(|x| problem.violation(x)).collect();
-            let best = best_index(&c_stored, &v_stored);
-            if let Some(stored) = &s.values[best] {
-                let fresh = problem.evaluate(std::slice::from_ref(&s.population[best]))?;
-                let same = fresh.first().and_then(|v| v.as_ref()).is_some_and(|v| {
-                    v.iter()
-                        .zip(stored)
-                        .all(|(a, b)| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-300))
-                });
-                if !same {
-                    return Err(checkpoint::invalid(
-                        c.path,
-                        format!(
-                            "its best design {:?} is recorded with the values {stored:?} but \
-                             evaluates to {:?}",
-                            s.population[best],
-                            fresh.first().cloned().flatten()
-                        ),
-                    ));
-                }
-            }
-            Some(s)
-        }
-        _ => None,
-    };
-    if let Some(c) = checkpointing {
-        checkpoint::clean_stale_temporaries(c.path);
+    let resumed: Option<DeState> = checkpoint::resume(checkpointing, options, |s: &DeState| {
+        s.check(options, &bounds)
+    })?;
+    if let (Some(s), Some(c)) = (&resumed, checkpointing) {
+        s.check_best(problem, &senses)?
+            .map_err(|e| checkpoint::invalid(c.path, e))?;
     }
 
     let mut state = match resumed {
@@ -449,9 +452,7 @@ pub fn run(
             let viol: Vec<f64> = population.iter().map(|x| problem.violation(x)).collect();
             let best = c[best_index(&c, &viol)];
             DeState {
-                fingerprint: checkpointing
-                    .map(|c| c.fingerprint.to_string())
-                    .unwrap_or_default(),
+                fingerprint: checkpoint::fingerprint(checkpointing),
                 options: *options,
                 generation: 0,
                 population,
@@ -464,10 +465,7 @@ pub fn run(
             }
         }
     };
-    let path_for_rng = checkpointing
-        .map(|c| c.path)
-        .unwrap_or(Path::new("checkpoint"));
-    let mut rng = state.rng.restore(path_for_rng)?;
+    let mut rng = checkpoint::generator(&state, checkpointing)?;
     let mut cost: Vec<f64> = state.values.iter().map(|v| costs(v, &senses)[0]).collect();
     let mut violation: Vec<f64> = state
         .population
@@ -534,9 +532,7 @@ pub fn run(
         let best = cost[best_index(&cost, &violation)];
         state.history.push(natural(best, sense));
         state.rng = RngState::of(&rng);
-        if let Some(c) = checkpointing {
-            checkpoint::save(c.path, &state)?;
-        }
+        checkpoint::save_if(checkpointing, &state)?;
         if !observer.generation(state.generation, options.generations, natural(best, sense)) {
             finished = state.generation >= options.generations;
             break;

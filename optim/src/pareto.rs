@@ -3,14 +3,12 @@
 //! by non-dominated sorting and crowding distance (as NSGA-II); the front is the non-dominated
 //! set of every point evaluated. Plus the hypervolume of 2-D fronts.
 
-use std::path::Path;
-
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use towsteer_plugin_api::Sense;
 
-use crate::checkpoint::{self, RngState};
+use crate::checkpoint::{self, RngState, RunState};
 use crate::de::{
     binomial_trial, check_point, check_progress, check_values, distinct, initial_population,
     BoundHandling, Checkpointing, Observer,
@@ -272,6 +270,25 @@ impl ParetoState {
     }
 }
 
+impl RunState for ParetoState {
+    type Options = ParetoOptions;
+
+    fn fingerprint(&self) -> &str {
+        &self.fingerprint
+    }
+
+    fn continues(&self, options: &ParetoOptions) -> bool {
+        ParetoOptions {
+            generations: options.generations,
+            ..self.options
+        } == *options
+    }
+
+    fn rng(&self) -> &RngState {
+        &self.rng
+    }
+}
+
 fn truncate(
     pop: Vec<(Vec<f64>, Option<Vec<f64>>)>,
     problem: &dyn Problem,
@@ -381,25 +398,10 @@ pub fn run(
     let bounds = problem.bounds().to_vec();
     let np = options.population;
 
-    let resumed = match checkpointing {
-        Some(c) if c.resume && c.path.exists() => {
-            let s: ParetoState = checkpoint::load(c.path)?;
-            let same = ParetoOptions {
-                generations: options.generations,
-                ..s.options
-            } == *options;
-            if s.fingerprint != c.fingerprint || !same {
-                return Err(checkpoint::mismatch(c.path));
-            }
+    let resumed: Option<ParetoState> =
+        checkpoint::resume(checkpointing, options, |s: &ParetoState| {
             s.check(options, &bounds, &senses)
-                .map_err(|e| checkpoint::invalid(c.path, e))?;
-            Some(s)
-        }
-        _ => None,
-    };
-    if let Some(c) = checkpointing {
-        checkpoint::clean_stale_temporaries(c.path);
-    }
+        })?;
     let mut state = match resumed {
         Some(s) => s,
         None => {
@@ -413,9 +415,7 @@ pub fn run(
                 }
             }
             ParetoState {
-                fingerprint: checkpointing
-                    .map(|c| c.fingerprint.to_string())
-                    .unwrap_or_default(),
+                fingerprint: checkpoint::fingerprint(checkpointing),
                 options: *options,
                 generation: 0,
                 population: xs.into_iter().zip(values).collect(),
@@ -425,10 +425,7 @@ pub fn run(
             }
         }
     };
-    let path_for_rng = checkpointing
-        .map(|c| c.path)
-        .unwrap_or(Path::new("checkpoint"));
-    let mut rng = state.rng.restore(path_for_rng)?;
+    let mut rng = checkpoint::generator(&state, checkpointing)?;
     let mut finished = true;
     while state.generation < options.generations {
         let n = state.population.len();
@@ -482,9 +479,7 @@ pub fn run(
         state.population = truncate(next, problem, &senses, np);
         state.generation += 1;
         state.rng = RngState::of(&rng);
-        if let Some(c) = checkpointing {
-            checkpoint::save(c.path, &state)?;
-        }
+        checkpoint::save_if(checkpointing, &state)?;
         let front_size = state.archive.len() as f64;
         if !observer.generation(state.generation, options.generations, front_size) {
             finished = state.generation >= options.generations;
