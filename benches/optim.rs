@@ -9,9 +9,8 @@ use std::sync::Arc;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use towsteer_core::{Design, PlateModel, Settings};
 use towsteer_optim::robust::{perturbations, RobustOptions};
-use towsteer_optim::{
-    optimise_tow_angles, DeOptions, DesignProblem, DesignSpace, Problem, RayonEvaluator,
-};
+use towsteer_optim::study::{Context, OptimumStudy};
+use towsteer_optim::{DesignProblem, DesignSpace, Problem, RayonEvaluator};
 use towsteer_plugin_api::Registry;
 
 fn robust(c: &mut Criterion) {
@@ -49,17 +48,14 @@ fn robust(c: &mut Criterion) {
 }
 
 fn deterministic(c: &mut Criterion) {
-    let model = PlateModel::new(Settings::default()).unwrap();
+    let evaluator = RayonEvaluator::new(PlateModel::new(Settings::default()).unwrap());
+    let strategies = Registry::with_builtins();
+    let ctx = Context::new(&evaluator, &strategies);
+    let study = OptimumStudy::new(Design::c1());
     let mut g = c.benchmark_group("de_20x20");
     g.sample_size(10);
     g.throughput(Throughput::Elements(420));
-    g.bench_function("c1", |b| {
-        b.iter(|| {
-            black_box(
-                optimise_tow_angles(&model, &[0.0, -45.0, 45.0], &DeOptions::default()).unwrap(),
-            )
-        })
-    });
+    g.bench_function("c1", |b| b.iter(|| black_box(study.run(&ctx).unwrap())));
     g.finish();
 }
 

@@ -11,6 +11,7 @@ use serde_json::{Map, Value};
 use towsteer_core::laminate::{check_ply_count, min_steering_radius_of, steering_radii};
 use towsteer_core::{Design, PlateModel, Settings, StabilityResult};
 
+use crate::text::{radius, speed};
 use crate::{AnalyseArgs, Failure};
 
 /// The JSON report of one design.
@@ -56,13 +57,6 @@ impl Report {
     }
 }
 
-fn speed(v: Option<f64>, v_max: f64) -> String {
-    v.map_or_else(
-        || format!("none below {v_max} m/s"),
-        |v| format!("{v:.3} m/s"),
-    )
-}
-
 fn table(report: &Report) -> String {
     let layup: Vec<String> = report.layup.iter().map(|a| format!("{a}")).collect();
     let mut out = format!(
@@ -95,10 +89,7 @@ fn table(report: &Report) -> String {
         .map(|f| format!("{f:.3}"))
         .collect();
     out += &format!("frequencies   {} Hz\n", f.join(", "));
-    out += &format!(
-        "steering      {}\n",
-        crate::optimise::radius(report.min_steering_radius)
-    );
+    out += &format!("steering      {}\n", radius(report.min_steering_radius));
     out
 }
 

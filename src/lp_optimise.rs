@@ -1,20 +1,18 @@
 //! `towsteer lp-optimise`: the continuous lamination-parameter optimum (an upper bound on what
 //! tow steering reaches), the fibre angles retrieved from it with their true speed, and the
-//! direct T0/T1 optimum by differential evolution.
+//! direct T0/T1 optimum by differential evolution. The study is
+//! [`towsteer_lp::study::LpStudy`].
 
 use std::process::ExitCode;
 
 use clap::Args;
-use serde::Serialize;
-use towsteer_core::laminate::min_steering_radius_of;
-use towsteer_core::{Design, PlateModel};
-use towsteer_lp::optimise::{maximise_instability_speed, ContinuousOptimum, ScpOptions};
-use towsteer_lp::retrieve::{retrieve_ply_tow_angles, retrieve_tow_angles, Retrieved};
-use towsteer_lp::stations::StationModel;
+use towsteer_lp::study::{LpReport, LpStudy};
 use towsteer_lp::LpError;
-use towsteer_optim::{optimise_tow_angles, DeOptions, OptimError, TowOptimum};
 
-use crate::optimise::radius;
+use towsteer_plugin_api::Registry;
+
+use crate::optimise::Lab;
+use crate::text::radius;
 use crate::{parse_layup, Failure, SettingsArgs};
 
 /// Arguments of `towsteer lp-optimise`.
@@ -37,152 +35,38 @@ pub struct LpOptimiseArgs {
     settings: SettingsArgs,
 }
 
-fn lp_failure(e: LpError) -> Failure {
-    match e {
-        LpError::Core(core) => Failure::from(core),
-        LpError::Option { .. } | LpError::NotFinite { .. } => Failure::input(e.to_string()),
-        _ => Failure::run(e.to_string()),
+impl From<LpError> for Failure {
+    fn from(e: LpError) -> Self {
+        match e {
+            LpError::Core(core) => Failure::from(core),
+            LpError::Optim(optim) => Failure::from(optim),
+            LpError::Option { .. } | LpError::NotFinite { .. } => Failure::input(e.to_string()),
+            _ => Failure::run(e.to_string()),
+        }
     }
 }
 
-fn optim_failure(e: OptimError) -> Failure {
-    match e {
-        OptimError::Model(core) => Failure::from(core),
-        OptimError::Option { .. } => Failure::input(e.to_string()),
-        _ => Failure::run(e.to_string()),
-    }
-}
-
-#[derive(Debug, Serialize)]
-struct Station {
-    xi: f64,
-    zeta9: f64,
-    zeta10: f64,
-    zeta11: f64,
-    zeta12: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct Continuous {
-    instability_speed: f64,
-    flutter_speed: Option<f64>,
-    divergence_speed: Option<f64>,
-    lamination_parameters: Vec<Station>,
-    iterations: usize,
-    stop: String,
-}
-
-#[derive(Debug, Serialize)]
-struct RetrievedReport {
-    layup: Vec<f64>,
-    t0: f64,
-    t1: f64,
-    instability_speed: f64,
-    flutter_speed: Option<f64>,
-    divergence_speed: Option<f64>,
-    rms_mismatch: f64,
-    /// Smallest fibre radius of curvature (m), null when straight.
-    min_steering_radius: Option<f64>,
-}
-
-#[derive(Debug, Serialize)]
-struct PerPlyReport {
-    layup: Vec<f64>,
-    ply_tow: Vec<[f64; 2]>,
-    instability_speed: f64,
-    flutter_speed: Option<f64>,
-    divergence_speed: Option<f64>,
-    rms_mismatch: f64,
-    /// Smallest fibre radius of curvature (m), null when straight.
-    min_steering_radius: Option<f64>,
-}
-
-#[derive(Debug, Serialize)]
-struct Direct {
-    t0: f64,
-    t1: f64,
-    instability_speed: f64,
-    flutter_speed: Option<f64>,
-    divergence_speed: Option<f64>,
-    evaluations: usize,
-}
-
-#[derive(Debug, Serialize)]
-struct Report {
-    stations: usize,
-    terms: usize,
-    v_max: f64,
-    continuous: Continuous,
-    retrieved: RetrievedReport,
-    retrieved_per_ply: PerPlyReport,
-    direct: Direct,
-    warnings: Vec<String>,
-}
-
-fn report(
-    st: &StationModel,
-    opt: ContinuousOptimum,
-    back: Retrieved,
-    per_ply: Retrieved,
-    direct: TowOptimum,
-) -> Report {
-    let span = st.settings().span;
-    let shared = Design::new(back.layup.clone(), back.t0, back.t1);
-    let own = Design::with_ply_tow(
-        per_ply.layup.clone(),
-        per_ply.ply_tow.clone().unwrap_or_default(),
-    );
-    Report {
-        stations: st.stations(),
-        terms: st.settings().terms,
-        v_max: st.settings().v_max,
-        continuous: Continuous {
-            instability_speed: opt.instability_speed,
-            flutter_speed: opt.flutter_speed,
-            divergence_speed: opt.divergence_speed,
-            lamination_parameters: opt
-                .stations
-                .iter()
-                .enumerate()
-                .map(|(k, z)| Station {
-                    xi: st.station_xi(k),
-                    zeta9: z[0],
-                    zeta10: z[1],
-                    zeta11: z[2],
-                    zeta12: z[3],
-                })
-                .collect(),
-            iterations: opt.iterations,
-            stop: opt.stop,
-        },
-        retrieved: RetrievedReport {
-            layup: back.layup,
-            t0: back.t0,
-            t1: back.t1,
-            instability_speed: back.instability_speed,
-            flutter_speed: back.flutter_speed,
-            divergence_speed: back.divergence_speed,
-            rms_mismatch: back.rms_mismatch,
-            min_steering_radius: min_steering_radius_of(&shared, span),
-        },
-        retrieved_per_ply: PerPlyReport {
-            layup: per_ply.layup,
-            ply_tow: per_ply.ply_tow.unwrap_or_default(),
-            instability_speed: per_ply.instability_speed,
-            flutter_speed: per_ply.flutter_speed,
-            divergence_speed: per_ply.divergence_speed,
-            rms_mismatch: per_ply.rms_mismatch,
-            min_steering_radius: min_steering_radius_of(&own, span),
-        },
-        direct: Direct {
-            t0: direct.t0,
-            t1: direct.t1,
-            instability_speed: direct.instability_speed,
-            flutter_speed: direct.flutter_speed,
-            divergence_speed: direct.divergence_speed,
-            evaluations: direct.evaluations,
-        },
-        warnings: opt.warnings,
+impl LpOptimiseArgs {
+    /// The study the arguments describe.
+    pub fn study(&self) -> Result<LpStudy, Failure> {
+        let layup = parse_layup(&self.layup)?;
+        towsteer_core::Design::new(layup.clone(), 0.0, 0.0)
+            .validate()
+            .map_err(|e| Failure::input(e.to_string()))?;
+        let stations = usize::try_from(self.stations)
+            .ok()
+            .filter(|&k| k >= 2)
+            .ok_or_else(|| {
+                Failure::input(format!(
+                    "--stations must be a whole number of at least 2 (root and tip), got {}",
+                    self.stations
+                ))
+            })?;
+        let mut study = LpStudy::new(layup, stations);
+        if let Some(seed) = self.seed {
+            study.de.seed = seed;
+        }
+        Ok(study)
     }
 }
 
@@ -191,7 +75,7 @@ fn speeds(flutter: Option<f64>, divergence: Option<f64>, v_max: f64) -> String {
     format!("flutter {}, divergence {}", s(flutter), s(divergence))
 }
 
-fn table(r: &Report) -> String {
+fn table(r: &LpReport) -> String {
     let layup: Vec<String> = r.retrieved.layup.iter().map(|a| format!("{a}")).collect();
     let mut out = format!(
         "laminate      [{}]s, {} stations, M = {}\n",
@@ -253,39 +137,10 @@ fn table(r: &Report) -> String {
 /// Runs the command.
 pub fn run(args: &LpOptimiseArgs) -> Result<ExitCode, Failure> {
     let settings = args.settings.settings()?;
-    let layup = parse_layup(&args.layup)?;
-    Design::new(layup.clone(), 0.0, 0.0)
-        .validate()
-        .map_err(|e| Failure::input(e.to_string()))?;
-    let stations = usize::try_from(args.stations)
-        .ok()
-        .filter(|&k| k >= 2)
-        .ok_or_else(|| {
-            Failure::input(format!(
-                "--stations must be a whole number of at least 2 (root and tip), got {}",
-                args.stations
-            ))
-        })?;
-    let plate = PlateModel::new(settings)?;
-    let mut de = DeOptions::default();
-    if let Some(seed) = args.seed {
-        de.seed = seed;
-    }
-    let direct = optimise_tow_angles(&plate, &layup, &de).map_err(optim_failure)?;
-    let st = StationModel::new(&plate, &layup, stations).map_err(lp_failure)?;
-    // The relaxation starts from the best tow path, so the bound it reports is never below it
-    // by more than the interpolation between stations.
-    let start = st.sample(&Design::new(layup.clone(), direct.t0, direct.t1));
-    let opt =
-        maximise_instability_speed(&st, &start, &ScpOptions::default()).map_err(lp_failure)?;
-    let lp: Vec<_> = opt
-        .stations
-        .iter()
-        .map(|z| towsteer_lp::region::from_array(*z))
-        .collect();
-    let back = retrieve_tow_angles(&plate, &st, &layup, &lp).map_err(lp_failure)?;
-    let per_ply = retrieve_ply_tow_angles(&plate, &st, &layup, &lp).map_err(lp_failure)?;
-    let r = report(&st, opt, back, per_ply, direct);
+    let study = args.study()?;
+    // The study names only built-in strategies.
+    let lab = Lab::new(settings, Registry::with_builtins())?;
+    let r = study.run(&lab.context())?;
     for w in &r.warnings {
         eprintln!("warning: {w}");
     }

@@ -3,12 +3,15 @@
 mod analyse;
 mod fmu;
 mod lp_optimise;
-mod manufacturable;
 mod optimise;
+mod pareto;
 mod plugins;
+mod progress;
 mod reproduce;
+mod robust;
 mod svg;
 mod sweep;
+mod text;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -33,9 +36,9 @@ enum Command {
     /// Tow angles that maximise the instability speed, by differential evolution.
     Optimise(optimise::OptimiseArgs),
     /// Robustness of a design under random tow-angle perturbations (mean, min, max, std, J).
-    Robust(optimise::RobustArgs),
+    Robust(robust::RobustArgs),
     /// Robust Pareto front (maximise the mean instability speed, minimise J) by GDE3.
-    Pareto(optimise::ParetoArgs),
+    Pareto(pareto::ParetoArgs),
     /// The paper's results (Tables 2-3, Figures 5-9) on the embedded default case: report.md,
     /// results.json and SVG plots.
     Reproduce(reproduce::ReproduceArgs),
@@ -217,9 +220,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyse(args) => analyse::run(&args),
         Command::Sweep(args) => sweep::run(&args),
-        Command::Optimise(args) => optimise::run_optimise(&args),
-        Command::Robust(args) => optimise::run_robust(&args),
-        Command::Pareto(args) => optimise::run_pareto(&args),
+        Command::Optimise(args) => optimise::run(&args),
+        Command::Robust(args) => robust::run(&args),
+        Command::Pareto(args) => pareto::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Plugins(args) => plugins::run(&args),
         Command::LpOptimise(args) => lp_optimise::run(&args),

@@ -1,23 +1,14 @@
 //! `towsteer sweep`: V-g / V-f data and plot with mode tracking (like the paper's Figure 5).
 
 use std::fmt::Write as _;
-use std::fs;
-use std::path::Path;
 use std::process::ExitCode;
 
 use towsteer_core::stability::{self, StabilityResult};
 use towsteer_core::{Design, PlateModel, Settings};
 
 use crate::svg::{degrees, figure, Panel, Series};
+use crate::text::{out_dir, speed, write};
 use crate::{Failure, SweepArgs};
-
-/// Writes `contents` to `path` atomically with the workspace's one writer,
-/// [`towsteer_optim::checkpoint::write_atomic`] (a temporary in the same directory and a
-/// rename; a target that is not a regular file is refused).
-pub fn write_atomic(path: &Path, contents: &str) -> Result<(), Failure> {
-    towsteer_optim::checkpoint::write_atomic(path, contents.as_bytes())
-        .map_err(|e| Failure::run(e.to_string()))
-}
 
 /// The sweep of `design` at `count` speeds 0, step, 2 step, ...: the CSV of frequency and
 /// damping per mode per speed, the V-g / V-f SVG, and the stability result.
@@ -99,24 +90,14 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
             settings.v_max / 100_000.0
         )));
     }
-    fs::create_dir_all(&args.out).map_err(|e| {
-        Failure::input(format!(
-            "cannot create output directory {}: {e}",
-            args.out.display()
-        ))
-    })?;
+    out_dir(&args.out)?;
     let count = count + 1;
     let (csv, svg, result) = sweep_files(&settings, &design, args.step, count)?;
     let csv_path = args.out.join("sweep.csv");
     let svg_path = args.out.join("vg.svg");
-    write_atomic(&csv_path, &csv)?;
-    write_atomic(&svg_path, &svg)?;
-    let show = |v: Option<f64>| {
-        v.map_or_else(
-            || format!("none below {} m/s", settings.v_max),
-            |v| format!("{v:.3} m/s"),
-        )
-    };
+    write(&csv_path, &csv)?;
+    write(&svg_path, &svg)?;
+    let show = |v: Option<f64>| speed(v, settings.v_max);
     println!("flutter     {}", show(result.flutter.map(|f| f.speed)));
     println!("divergence  {}", show(result.divergence_speed));
     println!(

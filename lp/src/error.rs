@@ -42,6 +42,9 @@ pub enum LpError {
         /// The value given.
         value: f64,
     },
+    /// The direct optimum by differential evolution failed.
+    #[error(transparent)]
+    Optim(#[from] towsteer_optim::OptimError),
     /// An eigenpair needed for a sensitivity was not found.
     #[error("sensitivity: {0}")]
     Sensitivity(String),

@@ -10,7 +10,9 @@
 //!   sensitivities;
 //! * [`optimise`]: the continuous optimum of the instability speed by sequential convex
 //!   programming (trust-region subproblems solved by Clarabel);
-//! * [`retrieve`]: the fibre angles whose lamination parameters best match a continuous optimum.
+//! * [`retrieve`]: the fibre angles whose lamination parameters best match a continuous optimum;
+//! * [`study`]: all of it as the one study of `towsteer lp-optimise`, beside the direct T0/T1
+//!   optimum of `towsteer-optim`.
 //!
 //! Clarabel's PSD cone calls eight BLAS/LAPACK routines through the Fortran ABI; the workspace
 //! crate `towsteer-lapack` provides them in pure Rust, so nothing links a system library.
@@ -23,5 +25,6 @@ pub mod optimise;
 pub mod region;
 pub mod retrieve;
 pub mod stations;
+pub mod study;
 
 pub use error::LpError;

@@ -16,7 +16,7 @@
 //! Every iterate is feasible, and the speeds never decrease.
 
 use clarabel::solver::SupportedConeT;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::LaminationParameters;
 
 use crate::conic::ConicProblem;
@@ -25,7 +25,7 @@ use crate::region::{contains, from_array, project, push_region_cone, to_array};
 use crate::stations::{Evaluation, StationModel};
 
 /// Options of the sequential convex programme.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ScpOptions {
     /// Initial trust-region radius (lamination-parameter units, infinity norm).
     pub initial_radius: f64,

@@ -1,20 +1,15 @@
 //! Differential evolution (Storn & Price): rand/1/bin and best/1/bin, with optional jDE
 //! self-adaptation of F and CR (Brest et al. 2006), reflection at the bounds, checkpoints.
 
-use std::sync::Arc;
-
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use towsteer_core::{Design, PlateModel};
-use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
+use towsteer_plugin_api::Sense;
 
 pub use crate::checkpoint::Checkpointing;
 use crate::checkpoint::{self, RngState, RunState};
 use crate::error::OptimError;
-use crate::evaluate::RayonEvaluator;
-use crate::problem::{costs, no_worse, DesignProblem, Problem};
-use crate::space::DesignSpace;
+use crate::problem::{costs, no_worse, Problem};
 
 /// The mutation scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -547,77 +542,5 @@ pub fn run(
         generations: state.generation,
         history: state.history,
         finished,
-    })
-}
-
-/// The nominal instability speed as an objective (maximised).
-pub(crate) struct NominalSpeed;
-
-impl Objective for NominalSpeed {
-    fn values(&self) -> Vec<(String, Sense)> {
-        vec![("instability_speed".into(), Sense::Maximise)]
-    }
-    fn evaluate(
-        &self,
-        nominal: &StabilitySample,
-        _samples: &[StabilitySample],
-        out: &mut [f64],
-    ) -> Result<(), PluginError> {
-        out[0] = nominal.instability_speed;
-        Ok(())
-    }
-}
-
-/// The best tow angles found by differential evolution.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TowOptimum {
-    /// Root tow angle (degrees).
-    pub t0: f64,
-    /// Tip tow angle (degrees).
-    pub t1: f64,
-    /// Instability speed (m/s; v_max when none below it).
-    pub instability_speed: f64,
-    /// Flutter speed (m/s), if below v_max.
-    pub flutter_speed: Option<f64>,
-    /// Divergence speed (m/s), if below v_max.
-    pub divergence_speed: Option<f64>,
-    /// Designs evaluated.
-    pub evaluations: usize,
-}
-
-/// Maximises the instability speed of `layup` over T0, T1 in [-90, 90] degrees by differential
-/// evolution, evaluating each generation in parallel.
-///
-/// ```no_run
-/// use towsteer_core::{PlateModel, Settings};
-/// use towsteer_optim::{optimise_tow_angles, DeOptions};
-/// let model = PlateModel::new(Settings::default()).unwrap();
-/// let best = optimise_tow_angles(&model, &[0.0, -45.0, 45.0], &DeOptions::default()).unwrap();
-/// assert!(best.instability_speed > 40.0); // C1: the paper's optimum is 41 m/s
-/// ```
-pub fn optimise_tow_angles(
-    model: &PlateModel,
-    layup: &[f64],
-    options: &DeOptions,
-) -> Result<TowOptimum, OptimError> {
-    let base = Design::new(layup.to_vec(), 0.0, 0.0);
-    base.validate().map_err(towsteer_core::Error::from)?;
-    let evaluator = RayonEvaluator::new(model.clone());
-    let problem = DesignProblem::new(
-        DesignSpace::tow_angles(base),
-        &evaluator,
-        vec![Arc::new(NominalSpeed) as Arc<dyn Objective>],
-        vec![],
-    )?;
-    let r = run(&problem, options, None, &mut |_, _, _| true)?;
-    let design = problem.space().design(&r.x);
-    let a = model.analyse(&design)?;
-    Ok(TowOptimum {
-        t0: r.x[0],
-        t1: r.x[1],
-        instability_speed: a.instability_speed().unwrap_or(a.v_max),
-        flutter_speed: a.flutter.map(|f| f.speed),
-        divergence_speed: a.divergence_speed,
-        evaluations: r.evaluations,
     })
 }

@@ -3,7 +3,7 @@
 use thiserror::Error;
 
 /// What can go wrong in an optimisation.
-#[derive(Debug, Error)]
+#[derive(Debug, Clone, PartialEq, Error)]
 pub enum OptimError {
     /// An option outside its admissible range (named, with the value and what was expected).
     #[error("{field} = {value} is not admissible: {expected}")]
@@ -21,6 +21,23 @@ pub enum OptimError {
     /// A strategy (objective or sampler) failed.
     #[error(transparent)]
     Strategy(#[from] towsteer_plugin_api::PluginError),
+    /// A study names a strategy that is not registered, or gives it bad parameters.
+    #[error("{0}")]
+    Lookup(towsteer_plugin_api::PluginError),
+    /// No design in the search space meets the steering-radius bound.
+    #[error(
+        "no design within the bounds meets the minimum steering radius {radius} m: the closest \
+         found has a steering radius of {} m (the constraint is infeasible here; widen the bounds \
+         or lower the radius)",
+        closest.map_or("infinite".into(), |r| format!("{r:.4}"))
+    )]
+    Infeasible {
+        /// The bound (m).
+        radius: f64,
+        /// The steering radius of the closest design found (m), None when its fibres are
+        /// straight.
+        closest: Option<f64>,
+    },
     /// Writing a file (a checkpoint or a result) failed or was refused.
     #[error("cannot write {path}: {message}")]
     Write {

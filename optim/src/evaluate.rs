@@ -1,7 +1,7 @@
 //! Batch evaluation of designs: the one seam between optimisers and the model.
 
 use rayon::prelude::*;
-use towsteer_core::{Design, Error, PlateModel};
+use towsteer_core::{Design, Error, PlateModel, Settings};
 use towsteer_plugin_api::StabilitySample;
 
 /// "Evaluate these designs": the stability of each, in order. Optimisers only see this trait,
@@ -10,6 +10,10 @@ use towsteer_plugin_api::StabilitySample;
 pub trait BatchEvaluator: Sync {
     /// The stability of each design, in input order.
     fn evaluate(&self, designs: &[Design]) -> Vec<Result<StabilitySample, Error>>;
+
+    /// The settings of the model the designs are analysed with (the studies read the plate's
+    /// span for the steering radius and the ceiling `v_max` from them).
+    fn settings(&self) -> &Settings;
 }
 
 /// Evaluates designs with one [`PlateModel`] on the current rayon thread pool.
@@ -47,5 +51,9 @@ impl BatchEvaluator for RayonEvaluator {
             .with_min_len(1)
             .map(|d| stability_sample(&self.model, d))
             .collect()
+    }
+
+    fn settings(&self) -> &Settings {
+        self.model.settings()
     }
 }

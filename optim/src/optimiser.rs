@@ -1,5 +1,6 @@
-//! The optimiser seam: one trait over differential evolution and GDE3, so that callers (the CLI,
-//! the lamination-parameter work) choose an algorithm by value.
+//! The optimiser seam: one trait over differential evolution and GDE3, so that callers choose an
+//! algorithm by its options value. The studies ([`crate::study`]) run their optimisers through
+//! it.
 
 use crate::de::{self, Checkpointing, DeOptions, DeResult, Observer};
 use crate::error::OptimError;

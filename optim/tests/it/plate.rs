@@ -4,24 +4,10 @@ use std::sync::Arc;
 
 use towsteer_core::{Design, PlateModel, Settings};
 use towsteer_optim::de::{self, Checkpointing, DeOptions};
-use towsteer_optim::{optimise_tow_angles, DesignProblem, DesignSpace, RayonEvaluator};
-use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
-
-struct Nominal;
-impl Objective for Nominal {
-    fn values(&self) -> Vec<(String, Sense)> {
-        vec![("v".into(), Sense::Maximise)]
-    }
-    fn evaluate(
-        &self,
-        n: &StabilitySample,
-        _: &[StabilitySample],
-        out: &mut [f64],
-    ) -> Result<(), PluginError> {
-        out[0] = n.instability_speed;
-        Ok(())
-    }
-}
+use towsteer_optim::study::{Context, OptimumStudy};
+use towsteer_optim::{DesignProblem, DesignSpace, RayonEvaluator};
+use towsteer_plugin_api::builtin::InstabilitySpeed;
+use towsteer_plugin_api::{Objective, Registry};
 
 fn model() -> PlateModel {
     PlateModel::new(Settings::default()).unwrap()
@@ -32,12 +18,16 @@ fn model() -> PlateModel {
 /// -13.84/62.83, C2 steered 43.192 m/s at -12.0/13.69).
 #[test]
 fn paper_budget_reaches_the_papers_optima() {
-    let m = model();
+    let evaluator = RayonEvaluator::new(model());
+    let strategies = Registry::with_builtins();
+    let ctx = Context::new(&evaluator, &strategies);
     for (layup, paper) in [
         (vec![0.0, -45.0, 45.0], 40.543),
         (vec![-45.0, 45.0, 45.0], 43.192),
     ] {
-        let best = optimise_tow_angles(&m, &layup, &DeOptions::default()).unwrap();
+        let best = OptimumStudy::new(Design::new(layup.clone(), 0.0, 0.0))
+            .run(&ctx)
+            .unwrap();
         println!("{layup:?}: {best:?}");
         assert_eq!(best.evaluations, 20 * 21);
         assert!(
@@ -52,7 +42,7 @@ fn c1_problem(evaluator: &RayonEvaluator) -> DesignProblem<'_> {
     DesignProblem::new(
         DesignSpace::tow_angles(Design::c1()),
         evaluator,
-        vec![Arc::new(Nominal) as Arc<dyn Objective>],
+        vec![Arc::new(InstabilitySpeed) as Arc<dyn Objective>],
         vec![],
     )
     .unwrap()

@@ -1,0 +1,219 @@
+//! The studies a user runs, as typed descriptions that serialise, and the reports they return
+//! (paper sections 4-5 and its reproduction):
+//!
+//! - [`OptimumStudy`] -> [`OptimumReport`]: the deterministic (or robust single-objective)
+//!   optimum of the tow angles by differential evolution;
+//! - [`RobustnessStudy`] -> [`RobustReport`]: one design under random tow-angle perturbations
+//!   (Eqs. 22 and 24);
+//! - [`FrontStudy`] -> [`FrontReport`]: the robust Pareto front (maximise the mean instability
+//!   speed, minimise J) by GDE3;
+//! - [`Reproduction`] -> [`ReproductionReport`]: the paper's study as a list of such steps for
+//!   each of its laminates ([`Reproduction::steps`]).
+//!
+//! Every study runs on a [`Context`]: a [`BatchEvaluator`] (the one seam to the model, so a
+//! distributed back end serves every study), the strategies the study names (a [`Registry`])
+//! and a [`Progress`] display. The command-line tool only parses its arguments into a study,
+//! runs it and prints or writes the report.
+//!
+//! ```no_run
+//! use towsteer_core::{Design, PlateModel, Settings};
+//! use towsteer_optim::study::{Context, OptimumStudy};
+//! use towsteer_optim::RayonEvaluator;
+//! use towsteer_plugin_api::Registry;
+//!
+//! let evaluator = RayonEvaluator::new(PlateModel::new(Settings::default()).unwrap());
+//! let strategies = Registry::with_builtins();
+//! let study = OptimumStudy::new(Design::new(vec![0.0, -45.0, 45.0], 0.0, 0.0));
+//! let report = study.run(&Context::new(&evaluator, &strategies)).unwrap();
+//! assert!(report.instability_speed > 40.0); // C1: the paper's optimum is 41 m/s
+//! println!("{}", serde_json::to_string(&report).unwrap());
+//! ```
+
+mod front;
+mod manufacturable;
+mod optimum;
+mod reproduction;
+mod robustness;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+use towsteer_core::Design;
+use towsteer_plugin_api::{Objective, Registry, Sampler, StabilitySample};
+
+use crate::checkpoint::Checkpointing;
+use crate::error::OptimError;
+use crate::evaluate::BatchEvaluator;
+use crate::problem::MinRadius;
+use crate::robust::{self, RobustOptions};
+
+pub use front::{FrontMember, FrontReport, FrontStudy};
+pub use manufacturable::{
+    ConstrainedPick, Manufacturable, ManufacturableStudy, AFP_RADIUS, LOOSE_RADIUS, TRADE_OFF_RADII,
+};
+pub use optimum::{OptimumReport, OptimumStudy, Search};
+pub use reproduction::{
+    Baseline, CaseResults, PaperCase, Reproduction, ReproductionReport, Step, Steps, ROBUST_J_CAP,
+};
+pub use robustness::{RadiusCheck, RobustReport, RobustnessStudy};
+
+/// Told how the optimisation runs of a study advance (a progress bar, a log line); every
+/// method defaults to doing nothing.
+pub trait Progress {
+    /// A run named `label` of `total` generations starts.
+    fn start(&self, _label: &str, _total: usize) {}
+    /// `done` generations of the current run are finished.
+    fn advance(&self, _done: usize) {}
+    /// The current run is over.
+    fn finish(&self) {}
+}
+
+/// A [`Progress`] that shows nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Silent;
+
+impl Progress for Silent {}
+
+/// What a study runs on: the evaluator of designs, the strategies it names, and a progress
+/// display.
+#[derive(Clone, Copy)]
+pub struct Context<'a> {
+    /// Evaluates the designs (the studies read the plate's settings from it too).
+    pub evaluator: &'a dyn BatchEvaluator,
+    /// The samplers and objectives, looked up by the names in the study.
+    pub strategies: &'a Registry,
+    /// Told about every optimisation run.
+    pub progress: &'a dyn Progress,
+}
+
+impl<'a> Context<'a> {
+    /// A context that shows no progress.
+    pub fn new(evaluator: &'a dyn BatchEvaluator, strategies: &'a Registry) -> Self {
+        Self {
+            evaluator,
+            strategies,
+            progress: &Silent,
+        }
+    }
+
+    /// The same context telling `progress` about its runs.
+    pub fn with_progress(self, progress: &'a dyn Progress) -> Self {
+        Self { progress, ..self }
+    }
+
+    /// The objective strategy `name` (default parameters).
+    pub fn objective(&self, name: &str) -> Result<Arc<dyn Objective>, OptimError> {
+        self.strategies
+            .objective(name, &[])
+            .map_err(OptimError::Lookup)
+    }
+
+    /// The sampler strategy `name` (default parameters).
+    pub fn sampler(&self, name: &str) -> Result<Arc<dyn Sampler>, OptimError> {
+        self.strategies
+            .sampler(name, &[])
+            .map_err(OptimError::Lookup)
+    }
+
+    /// The steering-radius constraint `radius` (m) over the plate's span, checked.
+    fn min_radius(&self, radius: Option<f64>) -> Result<Option<MinRadius>, OptimError> {
+        radius
+            .map(|r| MinRadius::new(r, self.evaluator.settings().span))
+            .transpose()
+    }
+
+    /// The stability of one design.
+    fn stability(&self, design: &Design) -> Result<StabilitySample, OptimError> {
+        let mut r = self.evaluator.evaluate(std::slice::from_ref(design));
+        Ok(r.pop().expect("one result per design")?)
+    }
+}
+
+/// How the neighbourhood of a design is sampled: N perturbations of T0 and T1, uniform in
+/// [-a, a] degrees, from a sampler strategy.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sampling {
+    /// Sampler strategy (built in: monte-carlo, lhs, sobol).
+    pub sampler: String,
+    /// Perturbed samples N per design (0 in an [`OptimumStudy`]: deterministic).
+    pub samples: usize,
+    /// Amplitude a (degrees).
+    pub amplitude: f64,
+    /// Seed of the sampler.
+    pub seed: u64,
+}
+
+impl Default for Sampling {
+    /// The paper's: 100 Latin-hypercube samples, +-2 degrees, seed 1.
+    fn default() -> Self {
+        let o = RobustOptions::default();
+        Self {
+            sampler: "lhs".into(),
+            samples: o.samples,
+            amplitude: o.amplitude,
+            seed: o.seed,
+        }
+    }
+}
+
+impl Sampling {
+    /// The sampler's options.
+    pub fn options(&self) -> RobustOptions {
+        RobustOptions {
+            samples: self.samples,
+            amplitude: self.amplitude,
+            seed: self.seed,
+        }
+    }
+
+    /// The N perturbations (d0, d1) in degrees (checked options, the sampler looked up).
+    pub fn perturbations(&self, ctx: &Context<'_>) -> Result<Vec<[f64; 2]>, OptimError> {
+        let sampler = ctx.sampler(&self.sampler)?;
+        robust::perturbations(sampler.as_ref(), &self.options())
+    }
+}
+
+/// A checkpoint file of an optimisation run: written atomically after every generation, and
+/// continued from when `resume` is set and it exists.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CheckpointFile {
+    /// The file.
+    pub path: PathBuf,
+    /// Continue from it if it exists.
+    pub resume: bool,
+}
+
+impl CheckpointFile {
+    fn with<'a>(&'a self, fingerprint: &'a str) -> Checkpointing<'a> {
+        Checkpointing {
+            path: &self.path,
+            resume: self.resume,
+            fingerprint,
+        }
+    }
+}
+
+/// A relative margin within which a design "lies on" the steering-radius bound.
+const ACTIVE: f64 = 0.01;
+
+/// The error when the best design found does not meet the steering-radius bound.
+fn infeasible(c: &MinRadius, best: &Design) -> OptimError {
+    OptimError::Infeasible {
+        radius: c.radius,
+        closest: towsteer_core::laminate::min_steering_radius_of(best, c.span),
+    }
+}
+
+/// Tells `progress` about one run under `label`, as an optimiser observer.
+fn observe<'a>(
+    progress: &'a dyn Progress,
+    label: &str,
+    total: usize,
+) -> impl FnMut(usize, usize, f64) -> bool + 'a {
+    progress.start(label, total);
+    move |done, _, _| {
+        progress.advance(done);
+        true
+    }
+}

@@ -1,0 +1,134 @@
+//! `towsteer pareto`: the robust Pareto front of the tow angles (maximise the mean instability
+//! speed, minimise J) by GDE3, written as CSV, JSON and a plot like the paper's Figure 8.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use towsteer_optim::pareto::ParetoOptions;
+use towsteer_optim::study::{FrontReport, FrontStudy};
+
+use crate::optimise::{count, pair, CheckpointArgs, Lab, PluginArgs, SamplingArgs};
+use crate::svg::{figure, Panel, Series};
+use crate::text::{json, out_dir, write};
+use crate::{DesignArgs, Failure};
+
+/// Options of `towsteer pareto`.
+#[derive(Debug, Args)]
+pub struct ParetoArgs {
+    #[command(flatten)]
+    design: DesignArgs,
+    /// Population size.
+    #[arg(long, default_value_t = 15, allow_hyphen_values = true)]
+    pop: i64,
+    /// Generations after the initial population.
+    #[arg(long, default_value_t = 15, allow_hyphen_values = true)]
+    gens: i64,
+    #[command(flatten)]
+    sampling: SamplingArgs,
+    /// Reference point of the hypervolume: "MEAN,J" (mean instability speed in m/s, variation J).
+    #[arg(long, default_value = "0,1", allow_hyphen_values = true)]
+    reference: String,
+    /// Output directory (created if needed): front.csv, front.json, pareto.svg.
+    #[arg(long)]
+    out: PathBuf,
+    /// Smallest admissible steering radius of any fibre (m), handled by constrained domination
+    /// (docs/model.md section 3). Default: none.
+    #[arg(long, allow_hyphen_values = true)]
+    min_radius: Option<f64>,
+    #[command(flatten)]
+    checkpoint: CheckpointArgs,
+    #[command(flatten)]
+    plugins: PluginArgs,
+    /// Print JSON instead of a summary.
+    #[arg(long)]
+    json: bool,
+}
+
+impl ParetoArgs {
+    /// The study the arguments describe.
+    pub fn study(&self) -> Result<FrontStudy, Failure> {
+        let (_, design) = self.design.resolve()?;
+        let sampling = self.sampling.sampling()?;
+        let (m, j) = pair("reference", &self.reference)?;
+        Ok(FrontStudy {
+            gde3: ParetoOptions {
+                population: count("pop", self.pop, 4, 100_000)?,
+                generations: count("gens", self.gens, 0, 1_000_000)?,
+                seed: sampling.seed,
+                ..ParetoOptions::default()
+            },
+            reference: [m, j],
+            min_radius: self.min_radius,
+            checkpoint: self.checkpoint.file(),
+            ..FrontStudy::new(design, sampling)
+        })
+    }
+}
+
+/// The front as CSV.
+pub fn front_csv(r: &FrontReport) -> String {
+    let mut csv = String::from("t0_deg,t1_deg,mean_instability_speed_mps,variation_j\n");
+    for m in &r.front {
+        let _ = writeln!(csv, "{:.6},{:.6},{:.6},{:.8}", m.t0, m.t1, m.mean, m.j);
+    }
+    csv
+}
+
+/// A plot of fronts like the paper's Figure 8 (J against the mean instability speed).
+pub fn front_svg(title: &str, fronts: &[(&str, &FrontReport)]) -> String {
+    let series = fronts
+        .iter()
+        .map(|(label, f)| Series::scatter(*label, f.front.iter().map(|m| (m.mean, m.j)).collect()))
+        .collect();
+    figure(
+        title,
+        "mean instability speed f_eff (m/s)",
+        &[Panel {
+            y_label: "variation J = mean |f_k - f_0| / f_0".into(),
+            series,
+            zero_line: false,
+        }],
+    )
+}
+
+/// `towsteer pareto`.
+pub fn run(args: &ParetoArgs) -> Result<ExitCode, Failure> {
+    let study = args.study()?;
+    let (settings, design) = args.design.resolve()?;
+    let lab = Lab::new(settings, args.plugins.registry()?)?;
+    out_dir(&args.out)?;
+    let r = study.run(&lab.context())?;
+    let layup: Vec<String> = design.layup.iter().map(|a| format!("{a}")).collect();
+    let title = format!("[{}]s: robust Pareto front", layup.join("/"));
+    write(&args.out.join("front.csv"), &front_csv(&r))?;
+    write(&args.out.join("front.json"), &json(&r)?)?;
+    write(
+        &args.out.join("pareto.svg"),
+        &front_svg(&title, &[("front", &r)]),
+    )?;
+    if args.json {
+        println!("{}", json(&r)?);
+    } else {
+        println!("   T0 (deg)   T1 (deg)  mean (m/s)          J");
+        for m in &r.front {
+            println!("{:>11.3}{:>11.3}{:>12.3}{:>11.5}", m.t0, m.t1, m.mean, m.j);
+        }
+        let [m, j] = r.reference;
+        println!(
+            "{} designs on the front; hypervolume {:.5} w.r.t. (mean {} m/s, J {}); {} designs, {} analyses",
+            r.front.len(),
+            r.hypervolume,
+            m,
+            j,
+            r.evaluations,
+            r.analyses
+        );
+        println!(
+            "wrote front.csv, front.json, pareto.svg in {}",
+            args.out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,336 @@
+//! `reproduce/report.md`: every table of the paper beside the numbers of the reproduction, and
+//! the summary the command prints.
+
+use std::fmt::Write as _;
+
+use towsteer_optim::study::{
+    Reproduction, ReproductionReport, RobustReport, AFP_RADIUS, LOOSE_RADIUS, ROBUST_J_CAP,
+};
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "none".into(), |v| format!("{v:.2}"))
+}
+
+pub fn summary(r: &ReproductionReport) -> String {
+    let mut s = String::new();
+    for c in &r.cases {
+        let _ = writeln!(
+            s,
+            "{}: baseline flutter {} m/s (paper {}); DE optimum T0/T1 = {:.2}/{:.2}: {:.2} m/s (paper {}){}",
+            c.case,
+            opt(c.baseline.flutter_speed),
+            c.baseline.paper_flutter_speed,
+            c.optimum.t0,
+            c.optimum.t1,
+            c.optimum.instability_speed,
+            c.paper_optimum_converged.paper_flutter_speed,
+            c.extended_optimum.as_ref().map_or(String::new(), |e| format!(
+                "; extended search {:.2}/{:.2}: {:.2} m/s",
+                e.t0, e.t1, e.instability_speed
+            ))
+        );
+        if let Some(p) = &c.robust_pick {
+            let _ = writeln!(
+                s,
+                "{}: robust pick T0/T1 = {:.2}/{:.2}: mean {:.2} m/s, J {:.4} ({} designs on the front)",
+                c.case,
+                p.t0,
+                p.t1,
+                p.mean,
+                p.j,
+                c.front.front.len()
+            );
+        }
+    }
+    s
+}
+
+fn t3_row(s: &mut String, label: &str, r: &RobustReport, paper: Option<[f64; 4]>) {
+    let p = |k: usize, digits: usize| {
+        paper.map_or_else(|| "-".to_string(), |p| format!("{:.*}", digits, p[k]))
+    };
+    let _ = writeln!(
+        s,
+        "| {label} | {:.2}/{:.2} | {:.2} | {:.2} ({}) | {:.2} ({}) | {:.2} ({}) | {:.4} ({}) | {:.3} |",
+        r.t0,
+        r.t1,
+        r.nominal,
+        r.min,
+        p(0, 2),
+        r.max,
+        p(1, 2),
+        r.mean,
+        p(2, 2),
+        r.j,
+        p(3, 4),
+        r.std
+    );
+}
+
+pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# towsteer reproduce: the paper's results\n");
+    let _ = writeln!(
+        s,
+        "Model: docs/model.md sections 1-6 at the default settings (M = {} Ritz terms, {} Gauss points, \
+         v_max = {} m/s). Seed {}, {} perturbed samples per design by the `{}` sampler, \
+         amplitude +-2 deg on T0 and T1. Paper values in parentheses. The paper's own numbers \
+         are less converged (about M = 5-6, docs/model.md section 8) and within 1.5 % of converged ones.\n",
+        r.settings.terms, r.settings.gauss_points, r.settings.v_max, r.seed, r.samples, r.sampler
+    );
+    let _ = writeln!(s, "## Baselines (Figure 5)\n");
+    let _ = writeln!(
+        s,
+        "| case | flutter (m/s) | divergence (m/s) | f1..f4 (Hz) | figure |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- |");
+    for c in &r.cases {
+        let f: Vec<String> = c
+            .baseline
+            .natural_frequencies_hz
+            .iter()
+            .map(|f| format!("{f:.3}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "| {} | {} ({}) | {} | {} | fig5_{}_baseline.svg |",
+            c.case,
+            opt(c.baseline.flutter_speed),
+            c.baseline.paper_flutter_speed,
+            opt(c.baseline.divergence_speed),
+            f.join(", "),
+            c.case.to_lowercase()
+        );
+    }
+    let _ = writeln!(s, "\n## Deterministic optima (Table 2, Figure 6)\n");
+    let _ = writeln!(
+        s,
+        "Differential evolution rand/1/bin, F = 0.7, CR = 0.9, 20 individuals x 20 generations \
+         (the paper's budget), maximising the instability speed min(flutter, divergence) over \
+         T0, T1 in [-90, 90] deg. 'Extended': jDE, 40 x 60.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| case | baseline (m/s) | paper optimum T0/T1 | paper speed | same design, converged model | our optimum T0/T1 | speed (m/s) | improvement | extended T0/T1 | speed (m/s) |"
+    );
+    let _ = writeln!(
+        s,
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    for (c, case) in r.cases.iter().zip(&study.cases) {
+        let (et, ev) = c
+            .extended_optimum
+            .as_ref()
+            .map_or(("-".into(), "-".into()), |e| {
+                (
+                    format!("{:.2}/{:.2}", e.t0, e.t1),
+                    format!("{:.2}", e.instability_speed),
+                )
+            });
+        let _ = writeln!(
+            s,
+            "| {} | {:.2} ({}) | {}/{} | {} | {:.2} | {:.2}/{:.2} | {:.2} | {:.0} % ({:.0} %) | {} | {} |",
+            c.case,
+            c.baseline.instability_speed,
+            case.baseline,
+            case.optimum.0,
+            case.optimum.1,
+            case.optimum.2,
+            c.paper_optimum_converged.instability_speed,
+            c.optimum.t0,
+            c.optimum.t1,
+            c.optimum.instability_speed,
+            100.0 * (c.optimum.instability_speed / c.baseline.instability_speed - 1.0),
+            100.0 * (case.optimum.2 / case.baseline - 1.0),
+            et,
+            ev
+        );
+    }
+    let _ = writeln!(s, "\n## Perturbation study (Table 3, Figure 7)\n");
+    let _ = writeln!(
+        s,
+        "Each design with {} perturbations of T0 and T1, uniform in +-2 deg (all plies alike), \
+         seed {}. Instability speeds in m/s; J is Eq. 24.\n",
+        r.samples, r.seed
+    );
+    let _ = writeln!(
+        s,
+        "| design | T0/T1 | nominal | min | max | mean | J | std |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- |");
+    for (c, case) in r.cases.iter().zip(&study.cases) {
+        t3_row(
+            &mut s,
+            &format!("{} det. (paper's)", c.case),
+            &c.table3_paper_deterministic,
+            Some(case.table3_deterministic),
+        );
+        t3_row(
+            &mut s,
+            &format!("{} rob. (paper's)", c.case),
+            &c.table3_paper_robust,
+            Some(case.table3_robust),
+        );
+        t3_row(
+            &mut s,
+            &format!("{} det. (ours)", c.case),
+            &c.table3_our_optimum,
+            None,
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nThe paper's J = 0.02488 for its robust C2 design does not fit its own range \
+         39.84..40.48 m/s: with a nominal speed anywhere in that range no sample deviates from \
+         it by more than 0.64 / 39.84 = 1.6 %, so J < 0.016; only a nominal outside the range \
+         of all its perturbed neighbours could give 0.025.\n"
+    );
+    let _ = writeln!(s, "## Robust Pareto fronts (Figures 8 and 9)\n");
+    let _ = writeln!(
+        s,
+        "GDE3 (F = 0.5, CR = 0.9), 15 individuals x 15 generations, each design with the same {} \
+         perturbations; maximise the mean instability speed (Eq. 22), minimise J (Eq. 24). The \
+         front is the non-dominated set of every design evaluated. Robust pick: the highest mean \
+         with J <= {ROBUST_J_CAP}, re-checked on an independent sample set (seed {}).\n",
+        r.samples,
+        r.seed.wrapping_add(1000)
+    );
+    for (c, case) in r.cases.iter().zip(&study.cases) {
+        let _ = writeln!(
+            s,
+            "### {}: {} designs on the front, hypervolume {:.4} (reference: mean 0 m/s, J = 1), {} designs evaluated\n",
+            c.case,
+            c.front.front.len(),
+            c.front.hypervolume,
+            c.front.evaluations
+        );
+        let _ = writeln!(s, "| T0 (deg) | T1 (deg) | mean (m/s) | J |");
+        let _ = writeln!(s, "| --- | --- | --- | --- |");
+        for m in &c.front.front {
+            let _ = writeln!(
+                s,
+                "| {:.3} | {:.3} | {:.3} | {:.5} |",
+                m.t0, m.t1, m.mean, m.j
+            );
+        }
+        match (&c.robust_pick, &c.robust_pick_check) {
+            (Some(p), Some(k)) => {
+                let _ = writeln!(
+                    s,
+                    "\nRobust pick T0/T1 = {:.3}/{:.3}: mean {:.2} m/s, J {:.4} on the optimisation's \
+                     samples; on the independent samples mean {:.2}, min {:.2}, max {:.2}, J {:.4}. \
+                     The paper's robust {} design {}/{}: mean {} m/s, J {} (Table 3). Figure: fig9_{}_robust.svg.\n",
+                    p.t0, p.t1, p.mean, p.j, k.mean, k.min, k.max, k.j, c.case,
+                    case.robust.0, case.robust.1,
+                    case.table3_robust[2], case.table3_robust[3],
+                    c.case.to_lowercase()
+                );
+            }
+            _ => {
+                let _ = writeln!(s, "\nThe front is empty: no design could be evaluated.\n");
+            }
+        }
+    }
+    manufacturable_md(&mut s, r);
+    let _ = writeln!(s, "## Cost\n");
+    let _ = writeln!(s, "| step | seconds |");
+    let _ = writeln!(s, "| --- | --- |");
+    for (what, t) in &r.seconds {
+        let _ = writeln!(s, "| {what} | {t:.2} |");
+    }
+    let _ = writeln!(
+        s,
+        "| total ({} plate analyses, {:.0} per second) | {:.2} |",
+        r.analyses,
+        r.analyses as f64 / r.total_seconds,
+        r.total_seconds
+    );
+    s
+}
+
+/// The manufacturable study: the cost of a fibre-placement limit against the unconstrained
+/// optimum, and the robust picks under it.
+fn manufacturable_md(s: &mut String, r: &ReproductionReport) {
+    let _ = writeln!(s, "## Under a minimum steering radius (fibre placement)\n");
+    let _ = writeln!(
+        s,
+        "The paper ignores how tightly a tow can be steered. A fibre of the linear path turns at \
+         d theta/dx = (T1 - T0)/s, with radius R = s / (|T1 - T0| max |cos theta|) \
+         (docs/model.md section 3). Below, the optima with the bound R >= R_min as a constraint \
+         (feasibility-first jDE, 30 x 40; constrained GDE3 for the fronts); \"active\" means the \
+         optimum's radius is within 1 % of the bound (at this budget the search can stop a few \
+         per cent short of a binding bound). {AFP_RADIUS} m is a \
+         typical automated-fibre-placement limit for 6.35 mm tows (the 25 in minimum turning \
+         radius of Blom et al. 2009); {LOOSE_RADIUS} m a looser one. Figure: \
+         fig10_radius_trade_off.svg.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| case | R_min (m) | T0/T1 (deg) | R of the optimum (m) | active | instability (m/s) | cost vs unconstrained |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- |");
+    for c in &r.cases {
+        // The unconstrained optimum: the better of the paper-budget and extended searches.
+        let best = c
+            .extended_optimum
+            .as_ref()
+            .filter(|e| e.instability_speed > c.optimum.instability_speed)
+            .unwrap_or(&c.optimum);
+        let free = best.instability_speed;
+        let _ = writeln!(
+            s,
+            "| {} | none | {:.2}/{:.2} | {} | - | {:.2} | - |",
+            c.case,
+            best.t0,
+            best.t1,
+            best.min_steering_radius
+                .map_or("straight".into(), |r| format!("{r:.3}")),
+            free
+        );
+        for o in &c.manufacturable.trade_off {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.2}/{:.2} | {} | {} | {:.2} | {:+.1} % |",
+                c.case,
+                o.min_radius.unwrap_or(f64::NAN),
+                o.t0,
+                o.t1,
+                o.min_steering_radius
+                    .map_or("straight".into(), |r| format!("{r:.3}")),
+                if o.min_radius_active == Some(true) {
+                    "yes"
+                } else {
+                    "no"
+                },
+                o.instability_speed,
+                100.0 * (o.instability_speed / free - 1.0)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nRobust picks (highest mean with J <= {ROBUST_J_CAP}) under the bound:\n"
+    );
+    let _ = writeln!(
+        s,
+        "| case | R_min (m) | designs on the front | T0/T1 (deg) | mean (m/s) | J |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- |");
+    for c in &r.cases {
+        for p in &c.manufacturable.robust {
+            match &p.pick {
+                Some(m) => {
+                    let _ = writeln!(
+                        s,
+                        "| {} | {} | {} | {:.2}/{:.2} | {:.2} | {:.4} |",
+                        c.case, p.min_radius, p.front_size, m.t0, m.t1, m.mean, m.j
+                    );
+                }
+                None => {
+                    let _ = writeln!(s, "| {} | {} | 0 | - | - | - |", c.case, p.min_radius);
+                }
+            }
+        }
+    }
+    let _ = writeln!(s);
+}

@@ -1,0 +1,45 @@
+//! How the commands print numbers and reports.
+
+use serde::Serialize;
+
+use crate::Failure;
+
+/// A speed as the tables print it: "31.150 m/s", or "none below 150 m/s" when there is none
+/// below the ceiling `v_max`.
+pub fn speed(v: Option<f64>, v_max: f64) -> String {
+    v.map_or_else(
+        || format!("none below {v_max} m/s"),
+        |v| format!("{v:.3} m/s"),
+    )
+}
+
+/// The steering radius as the tables print it.
+pub fn radius(r: Option<f64>) -> String {
+    r.map_or_else(
+        || "straight fibres".to_string(),
+        |r| format!("min radius {r:.3} m"),
+    )
+}
+
+/// Serialises a report as compact JSON.
+pub fn json<T: Serialize>(v: &T) -> Result<String, Failure> {
+    serde_json::to_string(v).map_err(|e| Failure::run(format!("cannot write JSON: {e}")))
+}
+
+/// Creates the output directory `path` if needed.
+pub fn out_dir(path: &std::path::Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(path).map_err(|e| {
+        Failure::input(format!(
+            "cannot create output directory {}: {e}",
+            path.display()
+        ))
+    })
+}
+
+/// Writes `contents` to `path` with the workspace's one atomic writer.
+pub fn write(path: &std::path::Path, contents: &str) -> Result<(), Failure> {
+    Ok(towsteer_optim::checkpoint::write_atomic(
+        path,
+        contents.as_bytes(),
+    )?)
+}
