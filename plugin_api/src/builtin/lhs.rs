@@ -2,6 +2,7 @@
 
 use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha20Rng;
+
 use crate::export::Params;
 use crate::{PluginError, Sampler};
 

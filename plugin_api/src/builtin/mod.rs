@@ -18,6 +18,7 @@ pub use objectives::{
 pub use sobol::{Scramble, Sobol, SOBOL_MAX_DIMS};
 
 use rand_chacha::rand_core::RngCore;
+
 use crate::export::{Factory, ParameterDef, StrategyDef};
 
 /// Every built-in strategy, in the order `towsteer plugins` lists them.
@@ -105,12 +106,7 @@ pub fn below(rng: &mut impl RngCore, bound: u64) -> u64 {
 }
 
 /// Checks `out.len() == n * dims`.
-fn check_len(
-    strategy: &str,
-    n: usize,
-    dims: usize,
-    out: &[f64],
-) -> Result<(), crate::PluginError> {
+fn check_len(strategy: &str, n: usize, dims: usize, out: &[f64]) -> Result<(), crate::PluginError> {
     if n.checked_mul(dims) != Some(out.len()) {
         return Err(crate::PluginError::Strategy {
             strategy: strategy.to_string(),

@@ -2,6 +2,7 @@
 
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::{ChaCha12Rng, ChaCha20Rng, ChaCha8Rng};
+
 use crate::export::Params;
 use crate::{PluginError, Sampler};
 

@@ -7,6 +7,7 @@
 
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha20Rng;
+
 use crate::export::Params;
 use crate::{PluginError, Sampler};
 
