@@ -98,14 +98,10 @@ fn eigen(c: &mut Criterion) {
 /// The complex LU kernels of the Rayleigh-quotient iterations at the scanning model's order (8)
 /// and the full model's (24): factorisation, and a solve plus an adjoint solve.
 fn kernels(c: &mut Criterion) {
+    use rand::{Rng, SeedableRng};
     use towsteer_core::linalg::SplitLu;
-    let mut seed = 99u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+    let mut rnd = || rng.random::<f64>() - 0.5;
     let mut g = c.benchmark_group("lu");
     for n in [8, 24] {
         let (ar, ai): (Vec<f64>, Vec<f64>) = (0..n * n).map(|_| (rnd(), rnd())).unzip();

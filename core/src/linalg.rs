@@ -622,13 +622,9 @@ mod split_tests {
     /// orders of the general loops and of the fixed-order kernels (8).
     #[test]
     fn split_lu_solves_and_adjoint_solves() {
-        let mut seed = 99u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+        let mut rnd = || rng.random::<f64>() - 0.5;
         for n in [1, 2, 3, 8, 24, 48] {
             let a: Vec<Complex64> = (0..n * n).map(|_| Complex64::new(rnd(), rnd())).collect();
             let b: Vec<Complex64> = (0..n).map(|_| Complex64::new(rnd(), rnd())).collect();

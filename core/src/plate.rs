@@ -328,13 +328,9 @@ mod tests {
     /// 1e-9 relative; and C has exactly the M plunge columns zero.
     #[test]
     fn divergence_on_the_twist_columns_equals_the_full_solve() {
-        let mut seed = 4321u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 180.0 - 90.0
-        };
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4321);
+        let mut rnd = || rng.random::<f64>() * 180.0 - 90.0;
         for terms in [6, 12, 20] {
             let model = PlateModel::new(Settings {
                 terms,

@@ -2111,13 +2111,9 @@ mod discrepancy {
     fn reduced_model_damping_error_is_inside_the_hump_margin() {
         let model = PlateModel::new(Settings::default()).unwrap();
         let opts = StabilityOptions::default();
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 180.0 - 90.0
-        };
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12345);
+        let mut rnd = || rng.random::<f64>() * 180.0 - 90.0;
         let k = opts.scan_modes;
         let mut worst: f64 = 0.0;
         for d in 0..30 {
