@@ -22,6 +22,7 @@ use towsteer_core::PlateModel;
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
+use crate::text::speed;
 use crate::{DesignArgs, Failure};
 
 /// Arguments of `towsteer export-fmu`.
@@ -163,13 +164,6 @@ fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
-}
-
-fn speed(v: Option<f64>, v_max: f64) -> String {
-    v.map_or_else(
-        || format!("none below {v_max} m/s"),
-        |v| format!("{v:.3} m/s"),
-    )
 }
 
 /// `documentation/index.html`: what the FMU models, its variables and how it steps.
