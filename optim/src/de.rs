@@ -351,7 +351,6 @@ pub(crate) fn initial_population(
 /// The binomial-crossover trial of `x` with the mutant base + F (a - b): coordinate jrand and
 /// each other one with probability CR come from the mutant, brought back into the box by
 /// `handling`.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn binomial_trial(
     rng: &mut ChaCha8Rng,
     x: &[f64],
