@@ -90,13 +90,9 @@ fn eigen(c: &mut Criterion) {
 /// and the full model's (24): factorisation, and a solve plus an adjoint solve.
 fn lu(c: &mut Criterion) {
     use kernels::SplitLu;
-    let mut seed = 99u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+    let mut rnd = || rng.random::<f64>() - 0.5;
     let mut g = c.benchmark_group("lu");
     for n in [8, 24] {
         let (ar, ai): (Vec<f64>, Vec<f64>) = (0..n * n).map(|_| (rnd(), rnd())).unzip();

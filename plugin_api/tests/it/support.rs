@@ -28,7 +28,7 @@ pub fn rust_plugin(package: &str) -> PathBuf {
         let packages = [
             ("towsteer-example-plugin", "towsteer_plugin_example"),
             ("towsteer-misbehaving-plugin", "towsteer_misbehaving_plugin"),
-            ("towsteer-builtin-strategies", "towsteer_builtin_strategies"),
+            ("towsteer-builtin-strategies", "towsteer_plugin_builtin"),
         ];
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
