@@ -133,10 +133,18 @@ pub(super) struct Instance {
     pub(super) stability: Option<(f64, f64)>,
     /// The margin at an airspeed.
     pub(super) margin: Option<Margin>,
+    /// What [`Instance::log`] passed to the logger (status, category, message), for the unit
+    /// tests, which have no C logger to capture it.
+    #[cfg(test)]
+    pub(super) logged: std::cell::RefCell<Vec<(Fmi2Status, String, String)>>,
 }
 
 impl Instance {
     pub(super) fn log(&self, status: Fmi2Status, category: &str, message: &str) {
+        #[cfg(test)]
+        self.logged
+            .borrow_mut()
+            .push((status, category.to_string(), message.to_string()));
         if let Some(logger) = self.logger {
             emit(
                 logger,
@@ -186,6 +194,8 @@ impl Instance {
             stability: None,
             margin: None,
             resources,
+            #[cfg(test)]
+            logged: Default::default(),
         };
         inst.reset_inputs();
         inst.rest_at_initial_deflection();

@@ -1,14 +1,21 @@
-//! The exports called directly, as a host would (no logger: failures are read from the
-//! returned status; the instance's mode shows whether it entered the error state).
+//! The exports called directly, as a host would. There is no C logger (a variadic callback
+//! cannot be written in stable Rust): failures are read from the returned status, the
+//! instance's mode shows whether it entered the error state, and `logged` what it passed to
+//! the logger.
 use super::instance::{Instance, Mode};
 use super::snapshot::Snapshot;
 use super::*;
-use std::ffi::{c_char, CString};
+use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use towsteer_core::{Design, Settings};
 
 /// A fresh directory holding the resources of the C1 FMU; returns (location URI, GUID).
 fn resources() -> (String, CString) {
+    resources_of(&FmuResources::new(Design::c1(), Settings::default()))
+}
+
+/// A fresh directory holding `res`; returns (location URI, GUID).
+fn resources_of(res: &FmuResources) -> (String, CString) {
     static N: AtomicUsize = AtomicUsize::new(0);
     let dir = std::env::temp_dir().join(format!(
         "towsteer-fmi-test-{}-{}",
@@ -16,7 +23,7 @@ fn resources() -> (String, CString) {
         N.fetch_add(1, Ordering::Relaxed)
     ));
     std::fs::create_dir_all(&dir).unwrap();
-    let json = FmuResources::new(Design::c1(), Settings::default()).to_json();
+    let json = res.to_json();
     std::fs::write(dir.join(RESOURCE_FILE), &json).unwrap();
     (
         format!("file://{}", dir.display()),
@@ -34,9 +41,9 @@ fn callbacks() -> Fmi2CallbackFunctions {
     }
 }
 
-/// An instance in step mode, experiment from 0 with the stop time `stop` if given.
-fn stepping(stop: Option<f64>) -> Fmi2Component {
-    let (location, guid) = resources();
+/// A new instance of the FMU with the resources `res`, logging on or off.
+fn instantiate(res: &FmuResources, logging_on: bool) -> Fmi2Component {
+    let (location, guid) = resources_of(res);
     let location = CString::new(location).unwrap();
     let functions = callbacks();
     let c = unsafe {
@@ -47,10 +54,16 @@ fn stepping(stop: Option<f64>) -> Fmi2Component {
             location.as_ptr(),
             &functions,
             0,
-            0,
+            Fmi2Boolean::from(logging_on),
         )
     };
     assert!(!c.is_null());
+    c
+}
+
+/// An instance in step mode, experiment from 0 with the stop time `stop` if given.
+fn stepping(stop: Option<f64>) -> Fmi2Component {
+    let c = instantiate(&FmuResources::new(Design::c1(), Settings::default()), false);
     unsafe {
         let (defined, t) = stop.map_or((0, 0.0), |t| (1, t));
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, defined, t), FMI2_OK);
@@ -324,6 +337,407 @@ fn the_model_description_declares_what_the_fmu_does() {
         assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
         let want = 0.3048 / 76.67f64.to_radians();
         assert!((real(c, VR_MIN_RADIUS) - want).abs() < 1e-12);
+        fmi2FreeInstance(c);
+    }
+}
+
+fn logged(c: Fmi2Component) -> Vec<(Fmi2Status, String, String)> {
+    unsafe { (*c.cast::<Instance>()).logged.borrow().clone() }
+}
+
+/// The last message logged with status fmi2Error, which must name `needle`.
+fn assert_logged_error(c: Fmi2Component, needle: &str) {
+    let log = logged(c);
+    let last = log
+        .iter()
+        .rev()
+        .find(|(s, _, _)| *s == FMI2_ERROR)
+        .unwrap_or_else(|| panic!("no error logged: {log:?}"));
+    assert_eq!(last.1, "logStatusError");
+    assert!(last.2.contains(needle), "{needle:?} not in {:?}", last.2);
+}
+
+fn c1() -> FmuResources {
+    FmuResources::new(Design::c1(), Settings::default())
+}
+
+/// A whole co-simulation run through the exports in the order of FMI 2.0 section 4.2: the
+/// values read back are the ones set, the time advances by the steps, and the transitions of
+/// the state machine are the documented ones.
+#[test]
+fn a_run_through_the_state_machine() {
+    let platform = unsafe { CStr::from_ptr(fmi2GetTypesPlatform()) };
+    assert_eq!(platform.to_str().unwrap(), "default");
+    assert_eq!(
+        unsafe { CStr::from_ptr(fmi2GetVersion()) }
+            .to_str()
+            .unwrap(),
+        "2.0"
+    );
+    let c = instantiate(&c1(), true);
+    assert_eq!(mode(c), Mode::Instantiated);
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(c, 1, 0, std::ptr::null()), FMI2_OK);
+        assert_eq!(fmi2SetupExperiment(c, 1, 1e-6, 0.5, 1, 1.5), FMI2_OK);
+        // Parameters before the initialisation; read back from initialisation mode on.
+        let vrs = [VR_T0, VR_T1, VR_W0];
+        let values = [-13.84, 62.83, 2e-3];
+        assert_eq!(fmi2SetReal(c, vrs.as_ptr(), 3, values.as_ptr()), FMI2_OK);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(mode(c), Mode::Initialisation);
+        let mut back = [0.0; 3];
+        assert_eq!(fmi2GetReal(c, vrs.as_ptr(), 3, back.as_mut_ptr()), FMI2_OK);
+        assert_eq!(back, values);
+        // The plate starts at rest at the initial tip deflection.
+        assert!((real(c, VR_TIP_DEFLECTION) - 2e-3).abs() < 1e-15);
+        // The C1 optimum's flutter speed (docs/model.md section 8: 40.543 m/s).
+        assert!((real(c, VR_FLUTTER) - 40.543).abs() < 0.02);
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        assert_eq!(mode(c), Mode::Step);
+        assert_eq!(fmi2SetReal(c, &VR_AIRSPEED, 1, &20.0), FMI2_OK);
+        let mut t = 0.5;
+        for _ in 0..100 {
+            assert_eq!(fmi2DoStep(c, t, 1e-3, 1), FMI2_OK);
+            t += 1e-3;
+        }
+        let mut last = 0.0;
+        assert_eq!(fmi2GetRealStatus(c, 2, &mut last), FMI2_OK);
+        assert!((last - 0.6).abs() < 1e-12, "{last}");
+        let mut terminated = 7;
+        assert_eq!(fmi2GetBooleanStatus(c, 3, &mut terminated), FMI2_OK);
+        assert_eq!(terminated, 0);
+        // The response moved from the initial shape, and stays finite.
+        let w = real(c, VR_TIP_DEFLECTION);
+        assert!(w.is_finite() && (w - 2e-3).abs() > 1e-6, "{w}");
+        assert_eq!(real(c, VR_AIRSPEED), 20.0);
+        assert!(real(c, VR_MIN_DAMPING) > 0.0, "stable at 20 m/s");
+        assert_eq!(fmi2Terminate(c), FMI2_OK);
+        assert_eq!(mode(c), Mode::Terminated);
+        // Outputs stay readable after the end.
+        assert_eq!(real(c, VR_TIP_DEFLECTION), w);
+        // fmi2Reset: back to instantiated with the start values.
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(mode(c), Mode::Instantiated);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(real(c, VR_T0), 0.0);
+        assert_eq!(real(c, VR_AIRSPEED), 25.0);
+        assert!((real(c, VR_TIP_DEFLECTION) - 1e-3).abs() < 1e-15);
+        // With logging on, the transitions were logged as events.
+        let events: Vec<String> = logged(c)
+            .into_iter()
+            .filter(|(s, cat, _)| *s == FMI2_OK && cat == "logEvents")
+            .map(|e| e.2)
+            .collect();
+        for needle in ["initialised", "discretising", "terminated", "reset"] {
+            assert!(
+                events.iter().any(|e| e.contains(needle)),
+                "{needle}: {events:?}"
+            );
+        }
+        fmi2FreeInstance(c);
+        // Freeing NULL is a no-op.
+        fmi2FreeInstance(std::ptr::null_mut());
+    }
+}
+
+/// Calls outside the states FMI 2.0 allows them in return fmi2Error, log why (with the way out)
+/// and put the instance in the error state, from which fmi2Reset recovers; reads stay allowed
+/// there, for diagnosis.
+#[test]
+fn calls_in_the_wrong_state_are_errors() {
+    let c = instantiate(&c1(), false);
+    unsafe {
+        let mut v = 0.0;
+        assert_eq!(fmi2GetReal(c, &VR_T0, 1, &mut v), FMI2_ERROR);
+        assert_logged_error(c, "fmi2GetReal is not allowed in the state instantiated");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_ERROR);
+        assert_logged_error(c, "call fmi2EnterInitializationMode");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), FMI2_ERROR);
+        assert_eq!(mode(c), Mode::Error);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_ERROR);
+        assert_logged_error(c, "call fmi2Reset or fmi2SetFMUstate to recover");
+        assert_eq!(fmi2GetReal(c, &VR_T0, 1, &mut v), FMI2_OK);
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(mode(c), Mode::Instantiated);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), FMI2_ERROR);
+        assert_logged_error(
+            c,
+            "fmi2SetupExperiment is not allowed in the state initialisation",
+        );
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        fmi2FreeInstance(c);
+    }
+    // In step mode: fixed parameters, calculated variables and a second fmi2Terminate.
+    let c = stepping(None);
+    unsafe {
+        assert_eq!(fmi2SetReal(c, &VR_T0, 1, &10.0), FMI2_ERROR);
+        assert_logged_error(c, "T0_deg (value reference 0) is a fixed parameter");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        let c2 = stepping(None);
+        assert_eq!(fmi2SetReal(c2, &VR_FLUTTER, 1, &10.0), FMI2_ERROR);
+        assert_logged_error(c2, "is calculated by the FMU and cannot be set");
+        let c3 = stepping(None);
+        assert_eq!(fmi2Terminate(c3), FMI2_OK);
+        assert_eq!(fmi2Terminate(c3), FMI2_ERROR);
+        assert_eq!(fmi2DoStep(c3, 0.0, 1e-3, 1), FMI2_ERROR);
+        for x in [c, c2, c3] {
+            fmi2FreeInstance(x);
+        }
+    }
+}
+
+/// Bad values are refused as a whole: on error none of the values of the call is set.
+#[test]
+fn a_refused_value_sets_none_of_the_call() {
+    let c = stepping(None);
+    unsafe {
+        let vrs = [VR_AIRSPEED, VR_GUST, 999];
+        let values = [30.0, 1.0, 0.0];
+        assert_eq!(fmi2SetReal(c, vrs.as_ptr(), 3, values.as_ptr()), FMI2_ERROR);
+        assert_logged_error(c, "unknown value reference 999");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(real(c, VR_AIRSPEED), 25.0);
+        assert_eq!(real(c, VR_GUST), 0.0);
+        for bad in [f64::NAN, f64::INFINITY, -1.0] {
+            assert_eq!(fmi2SetReal(c, &VR_AIRSPEED, 1, &bad), FMI2_ERROR, "{bad}");
+            assert_eq!(fmi2Reset(c), FMI2_OK);
+        }
+        fmi2FreeInstance(c);
+    }
+}
+
+/// NULL where a pointer is required is fmi2Error (or a NULL instance), never a crash: a NULL
+/// instance, NULL arrays with a length, NULL out-pointers, NULL strings.
+#[test]
+fn null_pointers_are_errors() {
+    let null = std::ptr::null_mut::<c_void>();
+    unsafe {
+        let mut v = 0.0;
+        let mut b = 0;
+        let mut size = 0usize;
+        let mut state: Fmi2FmuState = std::ptr::null_mut();
+        // A NULL instance: every function that takes one.
+        assert_eq!(
+            fmi2SetDebugLogging(null, 1, 0, std::ptr::null()),
+            FMI2_ERROR
+        );
+        assert_eq!(fmi2SetupExperiment(null, 0, 0.0, 0.0, 0, 0.0), FMI2_ERROR);
+        assert_eq!(fmi2EnterInitializationMode(null), FMI2_ERROR);
+        assert_eq!(fmi2ExitInitializationMode(null), FMI2_ERROR);
+        assert_eq!(fmi2Terminate(null), FMI2_ERROR);
+        assert_eq!(fmi2Reset(null), FMI2_ERROR);
+        assert_eq!(fmi2GetReal(null, &VR_T0, 1, &mut v), FMI2_ERROR);
+        assert_eq!(fmi2SetReal(null, &VR_T0, 1, &v), FMI2_ERROR);
+        assert_eq!(fmi2DoStep(null, 0.0, 1e-3, 1), FMI2_ERROR);
+        assert_eq!(fmi2GetFMUstate(null, &mut state), FMI2_ERROR);
+        assert_eq!(fmi2SetFMUstate(null, state), FMI2_ERROR);
+        assert_eq!(fmi2GetRealStatus(null, 2, &mut v), FMI2_ERROR);
+        assert_eq!(fmi2GetBooleanStatus(null, 3, &mut b), FMI2_ERROR);
+        assert_eq!(fmi2CancelStep(null), FMI2_ERROR);
+
+        // fmi2Instantiate: NULL callbacks, name, GUID or location give no instance.
+        let (location, guid) = resources();
+        let location = CString::new(location).unwrap();
+        let f = callbacks();
+        let inst = |name: *const c_char, g: *const c_char, l: *const c_char, f| {
+            fmi2Instantiate(name, 1, g, l, f, 0, 0)
+        };
+        let (n, g, l) = (c"x".as_ptr(), guid.as_ptr(), location.as_ptr());
+        assert!(inst(n, g, l, std::ptr::null()).is_null());
+        assert!(inst(std::ptr::null(), g, l, &f).is_null());
+        assert!(inst(c"".as_ptr(), g, l, &f).is_null());
+        assert!(inst(n, std::ptr::null(), l, &f).is_null());
+        assert!(inst(n, g, std::ptr::null(), &f).is_null());
+
+        // An instance with NULL arrays and out-pointers.
+        let c = stepping(None);
+        assert_eq!(fmi2GetReal(c, std::ptr::null(), 1, &mut v), FMI2_ERROR);
+        assert_logged_error(c, "vr is NULL but its length is 1");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2GetReal(c, &VR_T0, 1, std::ptr::null_mut()), FMI2_ERROR);
+        assert_logged_error(c, "value is NULL but its length is 1");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        // Zero values with NULL arrays is a valid empty call.
+        assert_eq!(
+            fmi2SetReal(c, std::ptr::null(), 0, std::ptr::null()),
+            FMI2_OK
+        );
+        assert_eq!(
+            fmi2GetInteger(c, std::ptr::null(), 0, std::ptr::null_mut()),
+            FMI2_OK
+        );
+        let cats = [std::ptr::null::<c_char>()];
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()), FMI2_ERROR);
+        assert_logged_error(c, "a category is NULL");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(fmi2GetFMUstate(c, std::ptr::null_mut()), FMI2_ERROR);
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(fmi2SetFMUstate(c, std::ptr::null_mut()), FMI2_ERROR);
+        assert_logged_error(c, "FMUstate is NULL");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(fmi2GetFMUstate(c, &mut state), FMI2_OK);
+        assert_eq!(
+            fmi2SerializedFMUstateSize(c, state, std::ptr::null_mut()),
+            FMI2_ERROR
+        );
+        assert_logged_error(c, "size is NULL");
+        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), FMI2_OK);
+        assert_eq!(
+            fmi2SerializeFMUstate(c, state, std::ptr::null_mut(), size),
+            FMI2_ERROR
+        );
+        assert_eq!(fmi2GetRealStatus(c, 2, std::ptr::null_mut()), FMI2_ERROR);
+        assert_eq!(fmi2GetBooleanStatus(c, 3, std::ptr::null_mut()), FMI2_ERROR);
+        // Freeing a NULL state is a no-op; the slot itself must not be NULL.
+        let mut empty: Fmi2FmuState = std::ptr::null_mut();
+        assert_eq!(fmi2FreeFMUstate(c, &mut empty), FMI2_OK);
+        assert_eq!(fmi2FreeFMUstate(c, std::ptr::null_mut()), FMI2_ERROR);
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), FMI2_OK);
+        assert!(state.is_null());
+        fmi2FreeInstance(c);
+    }
+}
+
+/// fmi2Instantiate refuses a model exchange request, a GUID of other resources, a location that
+/// is not a local file URI, and missing resources, with the reason, and returns NULL.
+#[test]
+fn instantiate_checks_type_guid_and_location() {
+    let (location, guid) = resources();
+    let loc = CString::new(location.clone()).unwrap();
+    let f = callbacks();
+    let inst = |t: Fmi2Type, g: &CStr, l: &CStr| unsafe {
+        fmi2Instantiate(c"x".as_ptr(), t, g.as_ptr(), l.as_ptr(), &f, 0, 0)
+    };
+    assert!(inst(0, &guid, &loc).is_null(), "model exchange");
+    assert!(inst(1, c"{00000000-0000-0000-0000-000000000000}", &loc).is_null());
+    assert!(inst(1, &guid, c"http://example.invalid/resources").is_null());
+    assert!(inst(1, &guid, c"file:///nonexistent/towsteer").is_null());
+    let c = inst(1, &guid, &loc);
+    assert!(!c.is_null());
+    unsafe { fmi2FreeInstance(c) };
+    // The URI forms of FMI 2.0 section 2.1 (file:///, file://localhost/, file:/), escapes
+    // decoded.
+    use super::instance::file_uri_path;
+    for uri in [
+        "file:///a/b%20c",
+        "file://localhost/a/b%20c",
+        "file:/a/b%20c",
+    ] {
+        assert_eq!(
+            file_uri_path(uri).unwrap(),
+            std::path::PathBuf::from("/a/b c")
+        );
+    }
+    assert!(file_uri_path("file:///a/%zz").is_err());
+    assert!(file_uri_path("/a/b").is_err());
+}
+
+/// A saved state restores the instance exactly: the steps after it give the same bits, by
+/// fmi2SetFMUstate and by its serialised form; fmi2SerializeFMUstate needs the exact size.
+#[test]
+fn a_saved_state_continues_bit_for_bit() {
+    let c = stepping(None);
+    unsafe {
+        assert_eq!(fmi2SetReal(c, &VR_AIRSPEED, 1, &28.0), FMI2_OK);
+        for k in 0..5 {
+            assert_eq!(fmi2DoStep(c, f64::from(k) * 1e-3, 1e-3, 1), FMI2_OK);
+        }
+        let mut state: Fmi2FmuState = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), FMI2_OK);
+        let run = |c: Fmi2Component| -> Vec<f64> {
+            (5..25)
+                .map(|k| {
+                    assert_eq!(fmi2DoStep(c, f64::from(k) * 1e-3, 1e-3, 1), FMI2_OK);
+                    real(c, VR_TIP_TWIST)
+                })
+                .collect()
+        };
+        let first = run(c);
+        assert_eq!(fmi2SetFMUstate(c, state), FMI2_OK);
+        assert_eq!(run(c), first);
+        let mut size = 0;
+        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), FMI2_OK);
+        let mut bytes = vec![0 as c_char; size + 1];
+        assert_eq!(
+            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size + 1),
+            FMI2_ERROR
+        );
+        assert_logged_error(c, "but the serialised state has");
+        assert_eq!(
+            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size),
+            FMI2_OK
+        );
+        let mut other: Fmi2FmuState = std::ptr::null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut other),
+            FMI2_OK
+        );
+        // A state restores into another instance of the same FMU too, and recovers from error.
+        let c2 = stepping(None);
+        assert_eq!(fmi2DoStep(c2, 5.0, 1e-3, 1), FMI2_ERROR);
+        assert_eq!(mode(c2), Mode::Error);
+        assert_eq!(fmi2SetFMUstate(c2, other), FMI2_OK);
+        assert_eq!(mode(c2), Mode::Step);
+        assert_eq!(run(c2), first);
+        // fmi2GetFMUstate into an existing state overwrites it.
+        assert_eq!(fmi2GetFMUstate(c2, &mut state), FMI2_OK);
+        assert_eq!((*state.cast::<Snapshot>()).time, 0.025);
+        fmi2FreeFMUstate(c, &mut state);
+        fmi2FreeFMUstate(c, &mut other);
+        fmi2FreeInstance(c);
+        fmi2FreeInstance(c2);
+    }
+}
+
+/// The functions this FMU does not provide return fmi2Error and leave the instance as it was;
+/// the Integer, Boolean and String accessors refuse any value reference.
+#[test]
+fn unsupported_functions_leave_the_state_unchanged() {
+    let c = stepping(None);
+    unsafe {
+        let vr = [VR_T0];
+        let mut x = [0.0];
+        let order = [1];
+        let calls = [
+            fmi2GetDirectionalDerivative(
+                c,
+                vr.as_ptr(),
+                1,
+                vr.as_ptr(),
+                1,
+                x.as_ptr(),
+                x.as_mut_ptr(),
+            ),
+            fmi2SetRealInputDerivatives(c, vr.as_ptr(), 1, order.as_ptr(), x.as_ptr()),
+            fmi2GetRealOutputDerivatives(c, vr.as_ptr(), 1, order.as_ptr(), x.as_mut_ptr()),
+            fmi2CancelStep(c),
+            fmi2GetStatus(c, 0, std::ptr::null_mut()),
+            fmi2GetIntegerStatus(c, 0, std::ptr::null_mut()),
+            fmi2GetStringStatus(c, 1, std::ptr::null_mut()),
+            fmi2GetRealStatus(c, 0, x.as_mut_ptr()),
+        ];
+        assert!(calls.iter().all(|&s| s == FMI2_ERROR), "{calls:?}");
+        assert_eq!(mode(c), Mode::Step);
+        assert_logged_error(c, "status kind 0 is not available from fmi2GetRealStatus");
+        let mut i = 0;
+        let mut b = 0;
+        let mut s: *const c_char = std::ptr::null();
+        assert_eq!(fmi2GetInteger(c, vr.as_ptr(), 1, &mut i), FMI2_ERROR);
+        assert_logged_error(c, "this FMU has no Integer variables");
+        assert_eq!(fmi2Reset(c), FMI2_OK);
+        assert_eq!(fmi2GetBoolean(c, vr.as_ptr(), 1, &mut b), FMI2_ERROR);
+        assert_eq!(fmi2GetString(c, vr.as_ptr(), 1, &mut s), FMI2_ERROR);
+        assert_eq!(fmi2SetInteger(c, vr.as_ptr(), 1, &i), FMI2_ERROR);
+        assert_eq!(fmi2SetBoolean(c, vr.as_ptr(), 1, &b), FMI2_ERROR);
+        assert_eq!(fmi2SetString(c, vr.as_ptr(), 1, &s), FMI2_ERROR);
+        let unknown = [c"logEverything".as_ptr()];
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, unknown.as_ptr()), FMI2_ERROR);
+        assert_logged_error(c, "unknown log category \"logEverything\"");
         fmi2FreeInstance(c);
     }
 }
