@@ -7,7 +7,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use super::description::*;
 use super::instance::{emit, fail, load_resources, unsupported, Failure, Instance, Mode};
 use super::types::*;
-use crate::panic_message;
+use crate::boundary::panic_message;
 
 /// Runs `f` on the instance `c` inside the panic boundary. A failure is logged, returns
 /// fmi2Error and (unless the function is merely unsupported) puts the instance in the error

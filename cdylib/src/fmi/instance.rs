@@ -79,8 +79,8 @@ pub(super) fn unsupported(message: impl Into<String>) -> Failure {
     }
 }
 
-impl From<crate::Failure> for Failure {
-    fn from(f: crate::Failure) -> Self {
+impl From<crate::boundary::Failure> for Failure {
+    fn from(f: crate::boundary::Failure) -> Self {
         fail(f.message)
     }
 }
@@ -176,7 +176,7 @@ impl Instance {
         callbacks: &Fmi2CallbackFunctions,
         resources: FmuResources,
         log_events: bool,
-    ) -> Result<Self, crate::Failure> {
+    ) -> Result<Self, crate::boundary::Failure> {
         let params = Self::default_params(&resources);
         let model = TsModel::with(resources.settings.clone(), resources.design.clone())?;
         let mut inst = Self {

@@ -1,6 +1,6 @@
-//! The committed header include/towsteer.h is what cbindgen generates from src/lib.rs with
+//! The committed header include/towsteer.h is what cbindgen generates from src/lib.rs and its modules with
 //! cbindgen.toml. Regenerate it with `TOWSTEER_UPDATE_HEADER=1 cargo test -p towsteer-capi
-//! --test header`.
+//! --test it header`.
 
 use std::path::Path;
 
@@ -24,13 +24,13 @@ fn header_is_up_to_date() {
     assert!(
         committed == generated,
         "include/towsteer.h is out of date: regenerate it with \
-         TOWSTEER_UPDATE_HEADER=1 cargo test -p towsteer-capi --test header"
+         TOWSTEER_UPDATE_HEADER=1 cargo test -p towsteer-capi --test it header"
     );
 }
 
 /// Issue 18: the documentation of each `int` function in the header lists every status code it
 /// can return (set_parameter could return TS_ERR_NUMERICAL, which it did not list). The table
-/// is what the code of src/lib.rs returns: every function can return TS_ERR_PANIC (the panic
+/// is what the code of src/exports.rs returns: every function can return TS_ERR_PANIC (the panic
 /// boundary), and those that need the model can fail in its deferred rebuild.
 #[test]
 fn every_function_documents_the_codes_it_returns() {

@@ -1,0 +1,205 @@
+//! Unit tests of the C API through its exports.
+
+use std::ffi::{c_int, CStr, CString};
+
+use towsteer_core::{Design, PlateModel, Settings};
+
+use crate::boundary::status;
+use crate::*;
+
+#[test]
+fn version_macros_match_the_package_version() {
+    let v = format!("{TOWSTEER_VERSION_MAJOR}.{TOWSTEER_VERSION_MINOR}.{TOWSTEER_VERSION_PATCH}");
+    assert_eq!(v, env!("CARGO_PKG_VERSION"));
+    let c = unsafe { CStr::from_ptr(ts_version()) };
+    assert_eq!(c.to_str().unwrap(), v);
+}
+
+fn set(m: *mut TsModel, name: &str, v: f64) -> c_int {
+    let name = CString::new(name).unwrap();
+    unsafe { ts_model_set_parameter(m, name.as_ptr(), v) }
+}
+
+fn output(m: *mut TsModel, name: &str) -> f64 {
+    let name = CString::new(name).unwrap();
+    let mut v = f64::NAN;
+    assert_eq!(unsafe { ts_model_get_output(m, name.as_ptr(), &mut v) }, 0);
+    v
+}
+
+fn last_error() -> String {
+    unsafe { CStr::from_ptr(ts_last_error_message()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Issue 18: S(V) at V >= 1e154 overflowed (rho V^2) and was returned with TS_OK.
+#[test]
+fn state_matrix_rejects_an_airspeed_whose_matrix_overflows() {
+    let m = ts_model_new();
+    let n = unsafe { ts_model_state_dim(m) };
+    let mut out = vec![0.5; n * n];
+    let code = unsafe { ts_model_state_matrix(m, 1e154, out.as_mut_ptr(), out.len()) };
+    assert_eq!(code, TsStatus::TS_ERR_INVALID_VALUE as c_int);
+    let msg = last_error();
+    assert!(msg.contains("airspeed 1e154 m/s is out of range"), "{msg}");
+    assert!(out.iter().all(|&v| v == 0.5), "out was written on error");
+    let code = unsafe { ts_model_state_matrix(m, 100.0, out.as_mut_ptr(), out.len()) };
+    assert_eq!(code, 0);
+    assert!(out.iter().all(|v| v.is_finite()));
+    unsafe { ts_model_free(m) };
+}
+
+/// Issue 18: ts_model_reset_tip_deflection(1e308) returned TS_OK with an infinite state.
+#[test]
+fn reset_tip_deflection_rejects_a_value_whose_state_overflows() {
+    let m = ts_model_new();
+    assert_eq!(unsafe { ts_model_reset_tip_deflection(m, 1e-3) }, 0);
+    let code = unsafe { ts_model_reset_tip_deflection(m, 1e308) };
+    assert_eq!(code, TsStatus::TS_ERR_INVALID_VALUE as c_int);
+    let msg = last_error();
+    assert!(
+        msg.contains("tip_deflection 1e308 m is out of range"),
+        "{msg}"
+    );
+    assert!((output(m, "tip_deflection") - 1e-3).abs() < 1e-15);
+    let n = unsafe { ts_model_state_dim(m) };
+    let mut x = vec![0.0; n];
+    assert_eq!(unsafe { ts_model_get_state(m, x.as_mut_ptr(), n) }, 0);
+    assert!(x.iter().all(|v| v.is_finite()));
+    unsafe { ts_model_free(m) };
+}
+
+/// Issue 18: each set_parameter rebuilt the whole model, so T0 then T1 built it twice.
+#[test]
+fn setting_several_parameters_builds_the_model_once() {
+    let m = ts_model_new();
+    let before = unsafe { (*m).builds };
+    assert_eq!(set(m, "T0_deg", -13.84), 0);
+    assert_eq!(set(m, "T1_deg", 62.83), 0);
+    assert_eq!(set(m, "airspeed", 30.0), 0);
+    assert_eq!(
+        unsafe { (*m).builds },
+        before,
+        "set_parameter built the model"
+    );
+    let mut s = unsafe { std::mem::zeroed::<TsStability>() };
+    assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
+    assert_eq!(unsafe { (*m).builds }, before + 1);
+    assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
+    assert_eq!(unsafe { (*m).builds }, before + 1);
+    // The same digits as an eager build of the same design.
+    let core = PlateModel::new(Settings::default())
+        .unwrap()
+        .analyse(&Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83))
+        .unwrap();
+    assert_eq!(
+        s.flutter_speed,
+        core.flutter.map_or(f64::INFINITY, |f| f.speed)
+    );
+    // A rejected value is still rejected at once, and changes nothing.
+    assert_eq!(
+        set(m, "span", -1.0),
+        TsStatus::TS_ERR_INVALID_VALUE as c_int
+    );
+    assert_eq!(unsafe { (*m).builds }, before + 1);
+    unsafe { ts_model_free(m) };
+}
+
+/// The deferred rebuild carries the state over in physical coordinates, as the eager one
+/// did, and a change of `terms` resets it (and the dimension follows at once).
+#[test]
+fn deferred_rebuild_keeps_the_physical_state() {
+    let m = ts_model_new();
+    assert_eq!(unsafe { ts_model_reset_tip_deflection(m, 2e-3) }, 0);
+    let n = unsafe { ts_model_state_dim(m) };
+    let mut x0 = vec![0.0; n];
+    assert_eq!(unsafe { ts_model_get_state(m, x0.as_mut_ptr(), n) }, 0);
+    assert_eq!(set(m, "T0_deg", 10.0), 0);
+    let mut x1 = vec![0.0; n];
+    assert_eq!(unsafe { ts_model_get_state(m, x1.as_mut_ptr(), n) }, 0);
+    let scale = x0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (a, b) in x0.iter().zip(&x1) {
+        assert!((a - b).abs() <= 1e-8 * scale, "{a} {b}");
+    }
+    assert_eq!(set(m, "terms", 6.0), 0);
+    assert_eq!(unsafe { ts_model_state_dim(m) }, 24);
+    assert_eq!(output(m, "tip_deflection"), 0.0);
+    unsafe { ts_model_free(m) };
+}
+
+/// Issue 18: set_parameter returned TS_ERR_NUMERICAL (density 1e-300 passed its check and
+/// the modal problem failed), a code its documentation did not list. It now only checks
+/// values, against the model's accepted ranges (docs/model.md section 11), and answers with
+/// the codes it documents; the build is left to the call that needs it.
+#[test]
+fn set_parameter_returns_only_the_codes_it_documents() {
+    let m = ts_model_new();
+    let code = set(m, "density", 1e-300);
+    assert_eq!(code, TsStatus::TS_ERR_INVALID_VALUE as c_int);
+    assert!(last_error().contains("density"), "{}", last_error());
+    // The value was refused, so the model is the one before.
+    let mut st = unsafe { std::mem::zeroed::<TsStability>() };
+    assert_eq!(unsafe { ts_model_evaluate(m, &mut st) }, 0);
+    assert!((st.flutter_speed - 31.149).abs() < 0.02);
+    unsafe { ts_model_free(m) };
+}
+
+#[test]
+fn a_panic_becomes_a_status_and_a_message() {
+    let code = status("ts_test", || panic!("boom"));
+    assert_eq!(code, TsStatus::TS_ERR_PANIC as c_int);
+    let msg = unsafe { CStr::from_ptr(ts_last_error_message()) };
+    assert_eq!(
+        msg.to_str().unwrap(),
+        "ts_test: internal error (panic): boom"
+    );
+}
+
+/// The parameter table is the one list of names: each parameter reads back what is set, the
+/// unknown-name message lists exactly the table, and the header documents exactly the table's
+/// names (the backquoted names of ts_model_set_parameter's documentation).
+#[test]
+fn the_parameter_table_is_the_one_list_of_names() {
+    use crate::parameters::PARAMETERS;
+    let m = ts_model_new();
+    for p in PARAMETERS {
+        let name = CString::new(p.name).unwrap();
+        let mut v = f64::NAN;
+        assert_eq!(
+            unsafe { ts_model_get_parameter(m, name.as_ptr(), &mut v) },
+            0,
+            "{}",
+            p.name
+        );
+        // Setting the value read back is accepted and leaves it unchanged.
+        assert_eq!(set(m, p.name, v), 0, "{}: {}", p.name, last_error());
+        let mut again = f64::NAN;
+        unsafe { ts_model_get_parameter(m, name.as_ptr(), &mut again) };
+        assert_eq!(again, v, "{}", p.name);
+    }
+    assert_eq!(
+        set(m, "no_such_name", 1.0),
+        TsStatus::TS_ERR_UNKNOWN_NAME as c_int
+    );
+    let names: Vec<&str> = PARAMETERS.iter().map(|p| p.name).collect();
+    assert!(
+        last_error().ends_with(&format!("(known: {})", names.join(", "))),
+        "{}",
+        last_error()
+    );
+    unsafe { ts_model_free(m) };
+
+    let header = include_str!("../../include/towsteer.h");
+    let end = header
+        .find("int ts_model_set_parameter(")
+        .expect("ts_model_set_parameter in the header");
+    let start = header[..end].rfind("\n\n").unwrap();
+    let doc = &header[start..end];
+    let doc = &doc[..doc.find("Each value is checked").unwrap()];
+    let mut documented: Vec<&str> = doc.split('`').skip(1).step_by(2).collect();
+    documented.sort_unstable();
+    let mut table = names.clone();
+    table.sort_unstable();
+    assert_eq!(documented, table);
+}
