@@ -1,24 +1,30 @@
 //! `towsteer export-fmu`: writes an FMI 2.0 co-simulation FMU of a design, a zip archive of
 //!
-//! - `modelDescription.xml` (from `towsteer::fmi::model_description`, the same crate as the
-//!   binary, so the variables and their value references agree);
+//! - `modelDescription.xml` (from `towsteer_fmi::model_description`: the crate `towsteer-fmi`
+//!   declares the variables and their value references for this tool and for the library);
 //! - `binaries/linux64/towsteer.so`: the shared library `libtowsteer.so` of the `towsteer-capi`
 //!   crate, which exports both the `ts_*` API and the 34 FMI 2.0 functions;
 //! - `resources/model.json`: the design and settings, read by fmi2Instantiate (its GUID is a
 //!   hash of this file and of the library version);
 //! - `documentation/index.html`.
 //!
-//! The library is found with `--library`, else in the executable's `deps/` directory (where
-//! cargo puts it when it builds this tool: `towsteer-capi` is a dependency), next to the
-//! executable, or in `../lib/`.
+//! The tool does not depend on the library's crate; it takes the library from, in this order:
+//!
+//! 1. `--library PATH`;
+//! 2. `libtowsteer.so` next to the executable: cargo puts both in `target/<profile>/`, so
+//!    `cargo build --release -p towsteer-capi` followed by `cargo run --release -- export-fmu`
+//!    finds it;
+//! 3. `../lib/libtowsteer.so` from the executable's directory (an installed `bin/` + `lib/`).
+//!
+//! Otherwise it stops with an error that names the places it looked and the build command.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use towsteer::fmi::{self, FmuResources};
 use towsteer_core::PlateModel;
+use towsteer_fmi::{self as fmi, FmuResources};
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
@@ -31,8 +37,8 @@ pub struct ExportFmuArgs {
     path: PathBuf,
     #[command(flatten)]
     design: DesignArgs,
-    /// The libtowsteer.so to pack (default: the one in this executable's deps/ directory, else
-    /// next to it, else in ../lib/).
+    /// The libtowsteer.so to pack (default: the one next to this executable, as `cargo build
+    /// --release -p towsteer-capi` puts it, else in ../lib/).
     #[arg(long)]
     library: Option<PathBuf>,
 }
@@ -47,10 +53,7 @@ fn library_candidates() -> Vec<PathBuf> {
     let Some(dir) = exe.parent() else {
         return Vec::new();
     };
-    // deps/ first: cargo rebuilds it with this executable, whereas the copy next to it is
-    // only refreshed by builds that name towsteer-capi itself.
     vec![
-        dir.join("deps").join(LIBRARY_NAME),
         dir.join(LIBRARY_NAME),
         dir.join("..").join("lib").join(LIBRARY_NAME),
     ]
@@ -121,7 +124,7 @@ fn find_library(explicit: Option<&Path>) -> Result<(PathBuf, Vec<u8>), Failure> 
     let searched: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
     Err(Failure::input(format!(
         "cannot find {LIBRARY_NAME} (searched: {}); build it with `cargo build --release -p \
-         towsteer-capi` or pass --library PATH",
+         towsteer-capi` (it is written next to target/release/towsteer) or pass --library PATH",
         if searched.is_empty() {
             "nothing: the executable's directory is unknown".to_string()
         } else {

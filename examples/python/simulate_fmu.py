@@ -1,5 +1,6 @@
 """Simulate the towsteer FMU with FMPy: a free response below and above the flutter speed.
 
+    cargo build --release -p towsteer-capi             # libtowsteer.so, packed into the FMU
     cargo run --release -- export-fmu c1.fmu           # the C1 plate [0/-45/45]s
     python3 -m venv venv && venv/bin/pip install fmpy
     venv/bin/python examples/python/simulate_fmu.py c1.fmu [--csv out.csv] [--plot out.png]

@@ -108,11 +108,55 @@ fn python() -> Option<PathBuf> {
     }
 }
 
+/// Builds libtowsteer.so (crate towsteer-capi, which the tool does not depend on) into the
+/// directory of the `towsteer` binary of this build, with the same profile, once per test run:
+/// `export-fmu` then finds it next to the executable, as after the README's
+/// `cargo build --release -p towsteer-capi`. Cargo does nothing when it is up to date.
+fn build_library() {
+    static BUILT: OnceLock<()> = OnceLock::new();
+    BUILT.get_or_init(|| {
+        let exe = PathBuf::from(env!("CARGO_BIN_EXE_towsteer"));
+        let dir = exe.parent().unwrap();
+        // `cargo test` builds the tool with the test profile into target/debug/, `cargo test
+        // --release` with the release profile into target/release/.
+        let profile = match dir.file_name().and_then(|n| n.to_str()) {
+            Some("release") => "release",
+            _ => "test",
+        };
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let out = Command::new(cargo)
+            .args([
+                "build",
+                "-p",
+                "towsteer-capi",
+                "--lib",
+                "--profile",
+                profile,
+            ])
+            .arg("--target-dir")
+            .arg(target_dir())
+            .current_dir(workspace())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "cargo build -p towsteer-capi failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            dir.join("libtowsteer.so").is_file(),
+            "cargo build -p towsteer-capi --profile {profile} did not write {}/libtowsteer.so",
+            dir.display()
+        );
+    });
+}
+
 /// The C1 FMU, exported once per test run by the `towsteer` binary of this build, which finds
-/// the libtowsteer.so that cargo built with it.
+/// the libtowsteer.so next to it ([`build_library`]).
 fn c1_fmu() -> PathBuf {
     static FMU: OnceLock<PathBuf> = OnceLock::new();
     FMU.get_or_init(|| {
+        build_library();
         let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu");
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("c1.fmu");
@@ -201,7 +245,7 @@ fn the_archive_holds_the_fmi_files_deflated() {
     }
     // The GUID of the description is the one the binary expects from the resources.
     let json = String::from_utf8(unzip(&fmu, "resources/model.json")).unwrap();
-    let guid = towsteer::fmi::guid(&json);
+    let guid = towsteer_fmi::guid(&json);
     assert!(xml.contains(&format!("guid=\"{guid}\"")), "{guid}");
 }
 
@@ -225,7 +269,7 @@ fn nm_lists_the_34_fmi_functions() {
             _ => None,
         })
         .collect();
-    let expected: BTreeSet<&str> = towsteer::fmi::EXPORTS.into_iter().collect();
+    let expected: BTreeSet<&str> = towsteer_fmi::EXPORTS.into_iter().collect();
     assert_eq!(expected.len(), 34);
     assert_eq!(exported, expected);
     // The ts_* C API is in the same library.
@@ -258,10 +302,65 @@ fn export_fmu_errors_name_the_problem() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("terms"));
 }
 
+/// The library lookup of src/fmu.rs: without --library, the libtowsteer.so next to the
+/// executable, else ../lib/; when there is none, the error names where it looked and how to
+/// build it. Checked with a copy of the executable in a directory of its own.
+#[test]
+fn export_fmu_finds_the_library_next_to_the_executable_or_says_how_to_build_it() {
+    build_library();
+    let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-lookup");
+    let _ = std::fs::remove_dir_all(&root);
+    let bin = root.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let exe = bin.join("towsteer");
+    // A hard link, not a copy: another test thread that spawns a process while the copy is
+    // open for writing would make executing it fail with ETXTBSY.
+    std::fs::hard_link(env!("CARGO_BIN_EXE_towsteer"), &exe).unwrap();
+    let export = || {
+        Command::new(&exe)
+            .arg("export-fmu")
+            .arg(root.join("x.fmu"))
+            .output()
+            .unwrap()
+    };
+    let o = export();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for needle in [
+        "cannot find libtowsteer.so".to_string(),
+        bin.join("libtowsteer.so").display().to_string(),
+        bin.join("../lib/libtowsteer.so").display().to_string(),
+        "cargo build --release -p towsteer-capi".to_string(),
+        "--library PATH".to_string(),
+    ] {
+        assert!(err.contains(&needle), "{needle:?} not in: {err}");
+    }
+    let built = Path::new(env!("CARGO_BIN_EXE_towsteer"))
+        .parent()
+        .unwrap()
+        .join("libtowsteer.so");
+    // An installed layout: bin/towsteer and lib/libtowsteer.so.
+    std::fs::create_dir_all(root.join("lib")).unwrap();
+    std::fs::copy(&built, root.join("lib/libtowsteer.so")).unwrap();
+    let o = export();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("lib/libtowsteer.so"));
+    // Next to the executable comes first.
+    std::fs::copy(&built, bin.join("libtowsteer.so")).unwrap();
+    let o = export();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains(&format!("from {}", bin.join("libtowsteer.so").display())),
+        "{out}"
+    );
+}
+
 /// Issue 18: `--library /dev/zero` read until memory ran out; export-fmu wrote in place (a kill
 /// mid-write destroyed the previous FMU) and would replace a FIFO with a regular file.
 #[test]
 fn export_fmu_reads_a_bounded_library_and_writes_atomically() {
+    build_library();
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-atomic");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

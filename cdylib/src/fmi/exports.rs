@@ -4,10 +4,10 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use super::description::*;
 use super::instance::{emit, fail, load_resources, unsupported, Failure, Instance, Mode};
 use super::types::*;
 use crate::boundary::panic_message;
+use towsteer_fmi::*;
 
 /// Runs `f` on the instance `c` inside the panic boundary. A failure is logged, returns
 /// fmi2Error and (unless the function is merely unsupported) puts the instance in the error
@@ -662,41 +662,3 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
         Err(no_status("fmi2GetStringStatus", kind))
     })
 }
-
-/// The names of the 34 exported FMI 2.0 functions.
-pub const EXPORTS: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];

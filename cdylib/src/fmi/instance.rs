@@ -9,9 +9,9 @@ use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::stability::{self, Margin};
 use towsteer_core::{Design, Settings};
 
-use super::description::*;
 use super::types::*;
 use crate::TsModel;
+use towsteer_fmi::*;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Mode {

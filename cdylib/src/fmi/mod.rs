@@ -29,25 +29,28 @@
 //! of this library's version, so fmi2Instantiate rejects a model description, resources or
 //! binary that do not belong together.
 //!
-//! The module by concern: [`types`] (the C types of the FMI 2.0 headers), [`description`] (the
-//! variables, resources, GUID and `modelDescription.xml`), `instance` (one instance and its
+//! The module by concern: [`types`] (the C types of the FMI 2.0 headers), `instance` (one instance and its
 //! state machine), `snapshot` (FMU states: saving, validating, restoring, serialising, and
-//! their six exports) and `exports` (the panic boundary and the other exports).
+//! their six exports) and `exports` (the panic boundary and the other exports). What the FMU
+//! declares (variables, resources, GUID, `modelDescription.xml`) is the crate `towsteer-fmi`,
+//! which `towsteer export-fmu` uses too; its main items are re-exported here.
 
 // The FMI standard names its functions in camel case (fmi2GetReal, ...).
 #![allow(non_snake_case)]
 
-pub mod description;
 mod exports;
 mod instance;
 mod snapshot;
 pub mod types;
 
-pub use description::*;
 pub use exports::*;
 pub use snapshot::{
     fmi2DeSerializeFMUstate, fmi2FreeFMUstate, fmi2GetFMUstate, fmi2SerializeFMUstate,
     fmi2SerializedFMUstateSize, fmi2SetFMUstate,
+};
+pub use towsteer_fmi::{
+    guid, model_description, variables, Causality, FmuResources, Variable, EXPORTS, LOG_CATEGORIES,
+    MODEL_IDENTIFIER, RESOURCE_FILE, RESOURCE_FORMAT, UNITS,
 };
 pub use types::*;
 

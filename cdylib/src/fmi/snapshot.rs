@@ -5,10 +5,10 @@ use std::ffi::c_char;
 
 use towsteer_core::Design;
 
-use super::description::*;
 use super::exports::{guarded, in_slice, out_slice};
 use super::instance::{checked, fail, Failure, Instance, Mode, Params};
 use super::types::*;
+use towsteer_fmi::*;
 
 /// Everything an FMU state saves: enough to continue bit for bit.
 #[derive(Debug, Clone, PartialEq)]

@@ -8,6 +8,7 @@ use super::*;
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use towsteer_core::{Design, Settings};
+use towsteer_fmi::*;
 
 /// A fresh directory holding the resources of the C1 FMU; returns (location URI, GUID).
 fn resources() -> (String, CString) {

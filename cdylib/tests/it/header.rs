@@ -1,6 +1,6 @@
-//! The committed header include/towsteer.h is what cbindgen generates from src/lib.rs and its modules with
-//! cbindgen.toml. Regenerate it with `TOWSTEER_UPDATE_HEADER=1 cargo test -p towsteer-capi
-//! --test it header`.
+//! The committed header include/towsteer.h is what cbindgen generates from src/lib.rs and its
+//! modules with cbindgen.toml. Regenerate it with `TOWSTEER_UPDATE_HEADER=1 cargo test -p
+//! towsteer-capi --test it header`.
 
 use std::path::Path;
 

@@ -1,11 +1,28 @@
-//! What an FMU of a design declares: its resources (`resources/model.json`), its variables with
-//! their value references, units and ranges, the GUID, and the `modelDescription.xml` that
-//! `towsteer export-fmu` writes.
+//! # towsteer-fmi
+//!
+//! What the FMI 2.0 co-simulation FMU of a towsteer design declares: its resources
+//! (`resources/model.json`), its variables with their value references, units and ranges, the
+//! GUID, the `modelDescription.xml`, and the names of the functions its binary exports.
+//!
+//! Both shells of the FMU use this crate: the command `towsteer export-fmu` writes the model
+//! description and the resources, and the shared library `libtowsteer.so` (crate
+//! `towsteer-capi`, module `fmi`) reads the resources at `fmi2Instantiate` and answers for the
+//! variables declared here. Neither depends on the other.
+//!
+//! ```
+//! use towsteer_core::{Design, Settings};
+//! use towsteer_fmi::{guid, model_description, FmuResources};
+//! let res = FmuResources::new(Design::c1(), Settings::default());
+//! let xml = model_description(&res, "2026-01-01T00:00:00Z");
+//! assert!(xml.contains(&format!("guid=\"{}\"", guid(&res.to_json()))));
+//! ```
+#![warn(missing_docs)]
 
 use serde::{Deserialize, Serialize};
 use towsteer_core::{Design, Settings};
 
-use super::types::Fmi2ValueReference;
+/// fmi2ValueReference (`unsigned int`).
+pub type ValueReference = u32;
 
 /// CoSimulation element's `modelIdentifier`.
 pub const MODEL_IDENTIFIER: &str = "towsteer";
@@ -33,7 +50,7 @@ pub enum Causality {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
     /// Value reference.
-    pub vr: Fmi2ValueReference,
+    pub vr: ValueReference,
     /// Name.
     pub name: String,
     /// Causality.
@@ -115,22 +132,35 @@ impl FmuResources {
     }
 }
 
-/// Value references of the fixed variables; the plies follow from [`VR_PLY0`].
-pub(super) const VR_T0: u32 = 0;
-pub(super) const VR_T1: u32 = 1;
-pub(super) const VR_AIR_DENSITY: u32 = 2;
-pub(super) const VR_W0: u32 = 3;
-pub(super) const VR_AIRSPEED: u32 = 4;
-pub(super) const VR_GUST: u32 = 5;
-pub(super) const VR_TIP_DEFLECTION: u32 = 6;
-pub(super) const VR_TIP_TWIST: u32 = 7;
-pub(super) const VR_FLUTTER: u32 = 8;
-pub(super) const VR_DIVERGENCE: u32 = 9;
-pub(super) const VR_MIN_DAMPING: u32 = 10;
-pub(super) const VR_MAX_GROWTH: u32 = 11;
-pub(super) const VR_MIN_RADIUS: u32 = 12;
+// Value references; the plies follow from `VR_PLY0`.
+/// Value reference of `T0_deg`.
+pub const VR_T0: u32 = 0;
+/// Value reference of `T1_deg`.
+pub const VR_T1: u32 = 1;
+/// Value reference of `air_density`.
+pub const VR_AIR_DENSITY: u32 = 2;
+/// Value reference of `initial_tip_deflection`.
+pub const VR_W0: u32 = 3;
+/// Value reference of `airspeed`.
+pub const VR_AIRSPEED: u32 = 4;
+/// Value reference of `gust_velocity`.
+pub const VR_GUST: u32 = 5;
+/// Value reference of `tip_deflection`.
+pub const VR_TIP_DEFLECTION: u32 = 6;
+/// Value reference of `tip_twist`.
+pub const VR_TIP_TWIST: u32 = 7;
+/// Value reference of `flutter_speed`.
+pub const VR_FLUTTER: u32 = 8;
+/// Value reference of `divergence_speed`.
+pub const VR_DIVERGENCE: u32 = 9;
+/// Value reference of `min_damping_ratio`.
+pub const VR_MIN_DAMPING: u32 = 10;
+/// Value reference of `max_growth_rate`.
+pub const VR_MAX_GROWTH: u32 = 11;
+/// Value reference of `min_steering_radius`.
+pub const VR_MIN_RADIUS: u32 = 12;
 /// Value reference of `ply1_deg`; ply k (1-based) has VR_PLY0 + k - 1.
-pub(super) const VR_PLY0: u32 = 100;
+pub const VR_PLY0: u32 = 100;
 
 /// Units of the variables: (name, SI base-unit exponents kg, m, s, rad, factor).
 pub const UNITS: &[(&str, [i32; 4], f64)] = &[
@@ -143,11 +173,11 @@ pub const UNITS: &[(&str, [i32; 4], f64)] = &[
 ];
 
 /// Smallest and largest tow and ply angle (deg) the FMU accepts.
-pub(super) const ANGLE_RANGE: (f64, f64) = (-360.0, 360.0);
+pub const ANGLE_RANGE: (f64, f64) = (-360.0, 360.0);
 
 /// Smallest air density (kg/m^3) the FMU accepts: the smallest positive normal double (the
 /// density must be positive).
-pub(super) const MIN_AIR_DENSITY: f64 = f64::MIN_POSITIVE;
+pub const MIN_AIR_DENSITY: f64 = f64::MIN_POSITIVE;
 
 /// The variables of an FMU exported with `res`, in the order of the model description.
 pub fn variables(res: &FmuResources) -> Vec<Variable> {
@@ -475,4 +505,43 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
         "logEvents",
         "Initialisation, re-discretisation, termination and reset",
     ),
+];
+
+/// The names of the 34 FMI 2.0 functions (common and co-simulation) that the FMU binary
+/// exports, unprefixed.
+pub const EXPORTS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
 ];
