@@ -65,7 +65,9 @@ typedef struct TsModel TsModel;
 // Result of ts_model_evaluate. Speeds in m/s, frequencies in Hz; a speed is +INFINITY when
 // there is no such instability below `v_max`.
 typedef struct TsStability {
-  // Flutter speed (m/s), +INFINITY when none below v_max.
+  // Flutter speed (m/s), +INFINITY when none below v_max. When the first instability is in
+  // a mode not converged in M, this is still the model's speed at M (conservative), and the
+  // output `unconverged_modes_unstable_below` and ts_model_warning say so.
   double flutter_speed;
   // Flutter frequency (Hz), NAN when there is no flutter below v_max.
   double flutter_frequency_hz;
@@ -274,7 +276,11 @@ int ts_model_step(struct TsModel *model,
 // Reads a named output of the time response into `*out`: `tip_deflection` (m, positive down,
 // at the reference axis y = c/2), `tip_twist` (rad, nose up), `time` (s since the last reset),
 // or of the design: `min_steering_radius` (m, the smallest radius of curvature of any fibre,
-// +INFINITY for straight fibres; also in TsStability).
+// +INFINITY for straight fibres; also in TsStability), `unconverged_modes_unstable_below`
+// (m/s: when the first instability of ts_model_evaluate is in a mode not converged in M, i.e.
+// its speed moves by more than 1 % or its frequency by more than 5 %, or it vanishes, with
+// M + 4 spanwise terms, that instability speed, which is still the one reported; NAN when it
+// is converged or there is no instability below v_max; ts_model_warning gives the text).
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
 // TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
@@ -284,6 +290,23 @@ int ts_model_step(struct TsModel *model,
 // `model` is NULL or a live model; `name` is NULL or a NUL-terminated string; `out` is NULL or
 // valid for one write.
 int ts_model_get_output(const struct TsModel *model, const char *name, double *out);
+
+// Writes the warning of the stability analysis of ts_model_evaluate, as a NUL-terminated string,
+// into `out` (capacity `len` bytes), and its size including the NUL into `*needed`: the empty
+// string when there is nothing to warn about, else a sentence that names the instability speed
+// and frequency and the speeds at both M, when the first instability is in a mode not converged
+// in M (see the output `unconverged_modes_unstable_below`). When `len` is too small, `*needed` is
+// still set, `out` is not written and TS_ERR_BUFFER_TOO_SMALL returned; 512 bytes always
+// suffice.
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_NUMERICAL (an eigenvalue
+// computation failed), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that
+// fails (the values set cannot be modelled, see ts_model_set_parameter), or TS_ERR_PANIC.
+//
+// # Safety
+// `model` is NULL or a live model; `out` is NULL or valid for `len` writes; `needed` is NULL
+// or valid for one write.
+int ts_model_warning(const struct TsModel *model, char *out, size_t len, size_t *needed);
 
 // Writes the physical state [q; q'] of the time response (ts_model_state_dim doubles).
 //

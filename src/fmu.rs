@@ -176,7 +176,12 @@ fn speed(v: Option<f64>, v_max: f64) -> String {
 }
 
 /// `documentation/index.html`: what the FMU models, its variables and how it steps.
-fn documentation(res: &FmuResources, flutter: Option<f64>, divergence: Option<f64>) -> String {
+fn documentation(
+    res: &FmuResources,
+    flutter: Option<f64>,
+    divergence: Option<f64>,
+    warning: Option<&str>,
+) -> String {
     let d = &res.design;
     let layup: Vec<String> = d.layup.iter().map(|a| format!("{a}")).collect();
     let mut rows = String::new();
@@ -197,6 +202,9 @@ fn documentation(res: &FmuResources, flutter: Option<f64>, divergence: Option<f6
         );
     }
     let v_max = res.settings.v_max;
+    let warning = warning.map_or(String::new(), |w| {
+        format!("<p><strong>{}</strong></p>\n", html_escape(w))
+    });
     format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>towsteer FMU</title></head>
@@ -208,7 +216,7 @@ the tip, modelled with {terms} spanwise Rayleigh-Ritz terms and strip-theory qua
 aerodynamics: A q'' + rho V B q' + (rho V<sup>2</sup> C + E) q = -rho V w<sub>g</sub> G.</p>
 <p>Flutter speed {flutter}; divergence speed {divergence} (at the start value of the air
 density).</p>
-<h2>Stepping</h2>
+{warning}<h2>Stepping</h2>
 <p>The inputs are held over each communication step and <code>fmi2DoStep</code> advances the
 state by the exact zero-order-hold discretisation of the linear system over that step (one
 matrix exponential, computed anew whenever the airspeed or the step size changes, so variable
@@ -267,10 +275,17 @@ pub fn run(args: &ExportFmuArgs) -> Result<ExitCode, Failure> {
     let res = FmuResources::new(design, settings);
     let json = res.to_json();
     let xml = fmi::model_description(&res, &now_utc());
+    // Issue 17: a first instability in a mode not converged in M is said, here and in the FMU
+    // (the variable unconverged_modes_unstable_below and a logged warning).
+    let warning = result.warning();
+    if let Some(w) = &warning {
+        eprintln!("{w}");
+    }
     let html = documentation(
         &res,
         result.flutter.map(|f| f.speed),
         result.divergence_speed,
+        warning.as_deref(),
     );
     let binary = format!("binaries/linux64/{}.so", fmi::MODEL_IDENTIFIER);
     let resource = format!("resources/{}", fmi::RESOURCE_FILE);

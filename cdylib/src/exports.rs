@@ -374,7 +374,11 @@ pub unsafe extern "C" fn ts_model_step(model: *mut TsModel, dt: f64) -> c_int {
 /// Reads a named output of the time response into `*out`: `tip_deflection` (m, positive down,
 /// at the reference axis y = c/2), `tip_twist` (rad, nose up), `time` (s since the last reset),
 /// or of the design: `min_steering_radius` (m, the smallest radius of curvature of any fibre,
-/// +INFINITY for straight fibres; also in TsStability).
+/// +INFINITY for straight fibres; also in TsStability), `unconverged_modes_unstable_below`
+/// (m/s: when the first instability of ts_model_evaluate is in a mode not converged in M, i.e.
+/// its speed moves by more than 1 % or its frequency by more than 5 %, or it vanishes, with
+/// M + 4 spanwise terms, that instability speed, which is still the one reported; NAN when it
+/// is converged or there is no instability below v_max; ts_model_warning gives the text).
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
 /// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
@@ -394,6 +398,54 @@ pub unsafe extern "C" fn ts_model_get_output(
         let name = name_str(name)?;
         let out = out_slice(out, 1, 1)?;
         out[0] = m.output(name)?;
+        Ok(())
+    })
+}
+
+/// Writes the warning of the stability analysis of ts_model_evaluate, as a NUL-terminated string,
+/// into `out` (capacity `len` bytes), and its size including the NUL into `*needed`: the empty
+/// string when there is nothing to warn about, else a sentence that names the instability speed
+/// and frequency and the speeds at both M, when the first instability is in a mode not converged
+/// in M (see the output `unconverged_modes_unstable_below`). When `len` is too small, `*needed` is
+/// still set, `out` is not written and TS_ERR_BUFFER_TOO_SMALL returned; 512 bytes always
+/// suffice.
+///
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_NUMERICAL (an eigenvalue
+/// computation failed), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that
+/// fails (the values set cannot be modelled, see ts_model_set_parameter), or TS_ERR_PANIC.
+///
+/// # Safety
+/// `model` is NULL or a live model; `out` is NULL or valid for `len` writes; `needed` is NULL
+/// or valid for one write.
+#[no_mangle]
+pub unsafe extern "C" fn ts_model_warning(
+    model: *const TsModel,
+    out: *mut c_char,
+    len: usize,
+    needed: *mut usize,
+) -> c_int {
+    status("ts_model_warning", || {
+        // The model may complete a deferred rebuild and the analysis (logically const).
+        let m = model_mut(model.cast_mut())?;
+        let needed = needed.as_mut().ok_or_else(|| null("needed"))?;
+        let text = m
+            .analysis()?
+            .warning()
+            .unwrap_or_default()
+            .replace('\0', " ");
+        *needed = text.len() + 1;
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        if len < *needed {
+            return Err(Failure::new(
+                TsStatus::TS_ERR_BUFFER_TOO_SMALL,
+                format!("out holds {len} bytes but the warning needs {}", *needed),
+            ));
+        }
+        let out = std::slice::from_raw_parts_mut(out.cast::<u8>(), *needed);
+        out[..text.len()].copy_from_slice(text.as_bytes());
+        out[text.len()] = 0;
         Ok(())
     })
 }

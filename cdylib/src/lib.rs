@@ -94,7 +94,9 @@ pub enum TsMatrix {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TsStability {
-    /// Flutter speed (m/s), +INFINITY when none below v_max.
+    /// Flutter speed (m/s), +INFINITY when none below v_max. When the first instability is in
+    /// a mode not converged in M, this is still the model's speed at M (conservative), and the
+    /// output `unconverged_modes_unstable_below` and ts_model_warning say so.
     pub flutter_speed: f64,
     /// Flutter frequency (Hz), NAN when there is no flutter below v_max.
     pub flutter_frequency_hz: f64,
@@ -126,4 +128,4 @@ pub struct TsStability {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

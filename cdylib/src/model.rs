@@ -4,7 +4,7 @@
 
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::response::{Discretisation, TimeResponse};
-use towsteer_core::{stability, AeroelasticSystem, Design, PlateModel, Settings};
+use towsteer_core::{stability, AeroelasticSystem, Design, PlateModel, Settings, StabilityResult};
 
 use crate::boundary::Failure;
 use crate::{TsStability, TsStatus, TS_MAX_MODES};
@@ -56,6 +56,9 @@ pub struct TsModel {
     pub(crate) time: f64,
     /// Discretisation cached for (airspeed, dt).
     pub(crate) disc: Option<(f64, Discretisation)>,
+    /// The stability analysis of `built` (`PlateModel::analyse`, with its convergence check in
+    /// M), once computed; it does not depend on the airspeed.
+    pub(crate) analysis: Option<StabilityResult>,
 }
 
 impl TsModel {
@@ -79,6 +82,7 @@ impl TsModel {
             scratch: vec![0.0; n],
             time: 0.0,
             disc: None,
+            analysis: None,
         })
     }
 
@@ -116,6 +120,7 @@ impl TsModel {
             self.scratch = vec![0.0; n];
             self.built = built;
             self.disc = None;
+            self.analysis = None;
             self.stale = false;
         }
         Ok(())
@@ -138,19 +143,31 @@ impl TsModel {
         2 * 2 * self.settings.terms
     }
 
-    pub(crate) fn evaluate(&mut self) -> Result<TsStability, Failure> {
+    /// The stability analysis of the current settings and design: flutter, divergence, natural
+    /// frequencies and the unconverged-mode flag (computed once per build).
+    pub(crate) fn analysis(&mut self) -> Result<&StabilityResult, Failure> {
         self.ensure_built()?;
-        // The same route as the core's `PlateModel::analyse`, so both report the same digits.
-        let r = self
-            .built
-            .plate
-            .analyse(&self.design)
-            .map_err(|e| match e {
-                towsteer_core::Error::Numerical(e) => {
-                    Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string())
-                }
-                other => Failure::from(other),
-            })?;
+        if self.analysis.is_none() {
+            // The same route as the core's `PlateModel::analyse`, so both report the same digits.
+            let r = self
+                .built
+                .plate
+                .analyse(&self.design)
+                .map_err(|e| match e {
+                    towsteer_core::Error::Numerical(e) => {
+                        Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string())
+                    }
+                    other => Failure::from(other),
+                })?;
+            self.analysis = Some(r);
+        }
+        self.analysis
+            .as_ref()
+            .ok_or_else(|| Failure::new(TsStatus::TS_ERR_PANIC, "internal: analysis missing"))
+    }
+
+    pub(crate) fn evaluate(&mut self) -> Result<TsStability, Failure> {
+        let r = self.analysis()?.clone();
         let inf = f64::INFINITY;
         let mut out = TsStability {
             flutter_speed: r.flutter.map_or(inf, |f| f.speed),
@@ -235,11 +252,14 @@ impl TsModel {
                 Ok(min_steering_radius_of(&self.design, self.settings.span)
                     .unwrap_or(f64::INFINITY))
             }
+            "unconverged_modes_unstable_below" => {
+                Ok(self.analysis()?.unconverged.map_or(f64::NAN, |u| u.speed))
+            }
             _ => Err(Failure::new(
                 TsStatus::TS_ERR_UNKNOWN_NAME,
                 format!(
                     "unknown output \"{name}\" (known: tip_deflection, tip_twist, time, \
-                     min_steering_radius)"
+                     min_steering_radius, unconverged_modes_unstable_below)"
                 ),
             )),
         }

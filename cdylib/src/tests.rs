@@ -1,6 +1,6 @@
 //! Unit tests of the C API through its exports.
 
-use std::ffi::{c_int, CStr, CString};
+use std::ffi::{c_char, c_int, CStr, CString};
 
 use towsteer_core::{Design, PlateModel, Settings};
 
@@ -202,4 +202,102 @@ fn the_parameter_table_is_the_one_list_of_names() {
     let mut table = names.clone();
     table.sort_unstable();
     assert_eq!(documented, table);
+}
+
+/// A design whose first instability is in a mode not converged in M (issue 17, item 2): the
+/// paper's plate with the layup [-50]s, T0 = 20, T1 = 40 deg, M = 8, air density 0.3 kg/m^3,
+/// required damping ratio 0.15 and v_max 400 m/s. Its first instability, at 309.40 m/s and
+/// 227.3 Hz, is in the upper half of the Ritz spectrum and none is found below 400 m/s with
+/// M = 12. Found by drawing designs on the paper's plate over the settings the CLI accepts
+/// (no random design of the core's oracle raises the flag).
+pub(crate) fn flagged_case() -> (Settings, Design) {
+    let settings = Settings {
+        terms: 8,
+        air_density: 0.3,
+        damping_required: 0.15,
+        v_max: 400.0,
+        ..Settings::default()
+    };
+    (settings, Design::new(vec![-50.0], 20.0, 40.0))
+}
+
+fn warning(m: *mut TsModel) -> (c_int, String, usize) {
+    let mut buf = vec![b'#' as c_char; 512];
+    let mut needed = 0;
+    let code = unsafe { ts_model_warning(m, buf.as_mut_ptr(), buf.len(), &mut needed) };
+    let text = unsafe { CStr::from_ptr(buf.as_ptr()) }
+        .to_string_lossy()
+        .into_owned();
+    (code, text, needed)
+}
+
+/// Issue 17, item 2: the C API reports the unconverged-mode flag as the output
+/// `unconverged_modes_unstable_below` (NAN when not flagged) and its warning through
+/// ts_model_warning, with the API's buffer convention; the reported flutter speed stays the
+/// model's own at M, as in the core.
+#[test]
+fn the_unconverged_mode_flag_is_an_output_and_a_warning() {
+    let m = ts_model_new();
+    // The paper's plate: converged, no warning.
+    assert!(output(m, "unconverged_modes_unstable_below").is_nan());
+    assert_eq!(warning(m), (0, String::new(), 1));
+
+    let (settings, design) = flagged_case();
+    for (name, v) in [
+        ("terms", 8.0),
+        ("air_density", 0.3),
+        ("damping_required", 0.15),
+        ("v_max", 400.0),
+        ("T0_deg", 20.0),
+        ("T1_deg", 40.0),
+    ] {
+        assert_eq!(set(m, name, v), 0, "{name}");
+    }
+    assert_eq!(unsafe { ts_model_set_layup(m, [-50.0].as_ptr(), 1) }, 0);
+    let core = PlateModel::new(settings).unwrap().analyse(&design).unwrap();
+    let flag = core.unconverged.expect("the case is flagged by the core");
+    assert!((flag.speed - 309.40).abs() < 0.01, "{flag:?}");
+    assert_eq!(output(m, "unconverged_modes_unstable_below"), flag.speed);
+    let mut s = unsafe { std::mem::zeroed::<TsStability>() };
+    assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
+    assert_eq!(s.flutter_speed, flag.speed);
+    let (code, text, needed) = warning(m);
+    assert_eq!(code, 0);
+    assert_eq!(text, core.warning().unwrap());
+    assert!(text.contains("not converged in M"), "{text}");
+    assert_eq!(needed, text.len() + 1);
+
+    // Too small a buffer: the size is still given and the buffer not written.
+    let mut small = [b'#' as c_char; 8];
+    let mut needed = 0;
+    let code = unsafe { ts_model_warning(m, small.as_mut_ptr(), small.len(), &mut needed) };
+    assert_eq!(code, TsStatus::TS_ERR_BUFFER_TOO_SMALL as c_int);
+    assert_eq!(needed, text.len() + 1);
+    assert!(small.iter().all(|&c| c == b'#' as c_char));
+    // NULL pointers.
+    let code = unsafe { ts_model_warning(m, std::ptr::null_mut(), 0, &mut needed) };
+    assert_eq!(code, TsStatus::TS_ERR_NULL_POINTER as c_int);
+    let code = unsafe { ts_model_warning(m, small.as_mut_ptr(), 8, std::ptr::null_mut()) };
+    assert_eq!(code, TsStatus::TS_ERR_NULL_POINTER as c_int);
+    let code = unsafe { ts_model_warning(std::ptr::null(), small.as_mut_ptr(), 8, &mut needed) };
+    assert_eq!(code, TsStatus::TS_ERR_NULL_POINTER as c_int);
+
+    // A change of design drops the cached analysis: back to C1, no flag.
+    assert_eq!(set(m, "terms", 12.0), 0);
+    assert_eq!(
+        unsafe { ts_model_set_layup(m, [0.0, -45.0, 45.0].as_ptr(), 3) },
+        0
+    );
+    assert_eq!(set(m, "T0_deg", 0.0), 0);
+    assert_eq!(set(m, "T1_deg", 0.0), 0);
+    for (name, v) in [
+        ("air_density", 1.225),
+        ("damping_required", 0.0),
+        ("v_max", 150.0),
+    ] {
+        assert_eq!(set(m, name, v), 0, "{name}");
+    }
+    assert!(output(m, "unconverged_modes_unstable_below").is_nan());
+    assert_eq!(warning(m).1, "");
+    unsafe { ts_model_free(m) };
 }

@@ -159,6 +159,10 @@ pub const VR_MIN_DAMPING: u32 = 10;
 pub const VR_MAX_GROWTH: u32 = 11;
 /// Value reference of `min_steering_radius`.
 pub const VR_MIN_RADIUS: u32 = 12;
+/// Value reference of `unconverged_modes_unstable_below`.
+pub const VR_UNCONVERGED: u32 = 13;
+/// The largest value reference below the plies.
+pub const VR_LAST: u32 = VR_UNCONVERGED;
 /// Value reference of `ply1_deg`; ply k (1-based) has VR_PLY0 + k - 1.
 pub const VR_PLY0: u32 = 100;
 
@@ -338,6 +342,15 @@ pub fn variables(res: &FmuResources) -> Vec<Variable> {
             "Smallest radius of curvature of any fibre of the tow paths (+inf for straight fibres)",
             None,
         ),
+        v(
+            VR_UNCONVERGED,
+            "unconverged_modes_unstable_below",
+            CalculatedParameter,
+            "fixed",
+            "m/s",
+            "When the first instability is in a mode not converged in M (its speed moves by more than 1 % or its frequency by more than 5 %, or it vanishes, with M + 4 terms): that speed, which flutter_speed still reports, and a warning is logged (logStatusWarning); 0 when the instability is converged or there is none",
+            None,
+        ),
     ]);
     out
 }
@@ -500,6 +513,10 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
     (
         "logStatusError",
         "Calls that return fmi2Error (always logged)",
+    ),
+    (
+        "logStatusWarning",
+        "Results that come with a warning: a first instability in a mode not converged in M",
     ),
     (
         "logEvents",

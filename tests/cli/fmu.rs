@@ -458,6 +458,8 @@ fn fmpy_simulates_decay_growth_and_the_flutter_onset() {
     // The outputs of the stability analysis: docs/model.md section 8 (C1: 31.149, 75.63 m/s).
     assert!((num(&d["flutter_speed"]) - 31.149).abs() < 0.02, "{d}");
     assert!((num(&d["divergence_speed"]) - 75.63).abs() < 0.05, "{d}");
+    // Converged: the unconverged-mode variable is 0.
+    assert_eq!(num(&d["unconverged_modes_unstable_below"]), 0.0, "{d}");
 
     // 35 m/s: growth at the rate of the unstable eigenvalue of S(V), within 1 %.
     let g = &r["grow35"];
@@ -575,4 +577,57 @@ fn the_python_example_runs() {
     assert!(stdout.contains("flutter speed 31.149 m/s"), "{stdout}");
     assert!(stdout.contains("25 m/s: decays"), "{stdout}");
     assert!(stdout.contains("35 m/s: grows"), "{stdout}");
+}
+
+/// Issue 17, item 2, through the CLI and a host: a design whose first instability is in a mode
+/// not converged in M (the paper's plate, [-50]s, T0 = 20, T1 = 40 deg, M = 8, air density 0.3,
+/// required damping 0.15, v_max 400 m/s: 309.40 m/s at 227.3 Hz, none below 400 m/s at M = 12;
+/// the same case as the C API's unit test). `export-fmu` prints the warning and writes it into
+/// the documentation; in FMPy the variable `unconverged_modes_unstable_below` is that speed
+/// (also the reported flutter speed) and the logger receives the warning.
+#[test]
+fn an_unconverged_instability_is_flagged_by_export_fmu_and_the_fmu() {
+    build_library();
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-flagged");
+    std::fs::create_dir_all(&dir).unwrap();
+    let fmu = dir.join("flagged.fmu");
+    let out = Command::new(env!("CARGO_BIN_EXE_towsteer"))
+        .arg("export-fmu")
+        .arg(&fmu)
+        .args(["--layup", "-50", "--t0", "20", "--t1", "40", "--terms", "8"])
+        .args([
+            "--air-density",
+            "0.3",
+            "--damping-required",
+            "0.15",
+            "--v-max",
+            "400",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning: the first instability (309.40 m/s, 227.3 Hz) is in a mode that is not converged in M"),
+        "{stderr}"
+    );
+    let html = String::from_utf8(unzip(&fmu, "documentation/index.html")).unwrap();
+    assert!(html.contains("not converged in M"), "{html}");
+
+    let Some(py) = python() else { return };
+    let script = workspace().join("tests/fmu/fmpy_checks.py");
+    let r = run_python(&py, &[&script, Path::new("flagged"), &fmu]);
+    let v = num(&r["unconverged_modes_unstable_below"]);
+    assert!((v - 309.40).abs() < 0.01, "{r}");
+    assert_eq!(v, num(&r["flutter_speed"]), "{r}");
+    let warnings = r["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1, "{r}");
+    assert_eq!(warnings[0]["category"], "logStatusWarning", "{r}");
+    assert!(
+        warnings[0]["message"]
+            .as_str()
+            .unwrap()
+            .contains("is in a mode that is not converged in M"),
+        "{r}"
+    );
 }

@@ -39,7 +39,8 @@ def simulate(path):
     from fmpy import simulate_fmu
 
     outputs = ["tip_deflection", "tip_twist", "flutter_speed", "divergence_speed",
-               "min_damping_ratio", "max_growth_rate", "airspeed"]
+               "min_damping_ratio", "max_growth_rate", "airspeed",
+               "unconverged_modes_unstable_below"]
     report = {}
 
     def run(airspeed, stop, step, **kw):
@@ -61,6 +62,7 @@ def simulate(path):
         "flutter_speed": float(r["flutter_speed"][-1]),
         "divergence_speed": float(r["divergence_speed"][-1]),
         "max_growth_rate": float(r["max_growth_rate"][-1]),
+        "unconverged_modes_unstable_below": float(r["unconverged_modes_unstable_below"][-1]),
     }
 
     # Above flutter: growth at the rate of the unstable root; fit the log of the envelope
@@ -114,17 +116,11 @@ def simulate(path):
     return report
 
 
-def misuse(path):
-    from fmpy import extract, read_model_description
-    from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+def recording_callbacks(messages):
+    """fmi2CallbackFunctions whose logger appends each message to `messages`."""
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                            fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
     from fmpy.logging import addLoggerProxy
-
-    md = read_model_description(path)
-    unzipdir = extract(path)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    messages = []
 
     def logger(env, name, status, category, message):
         messages.append({"status": status, "category": category.decode(), "message": message.decode()})
@@ -139,6 +135,21 @@ def misuse(path):
     callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(lambda p: libc.free(p))
     # The native proxy formats the variadic message ("%s", message) before calling logger.
     addLoggerProxy(ctypes.byref(callbacks))
+    # Keep the Python callables alive as long as the structure.
+    callbacks._keep = (logger, libc)
+    return callbacks
+
+
+def misuse(path):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(path)
+    unzipdir = extract(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    messages = []
+    callbacks = recording_callbacks(messages)
 
     def slave(guid=md.guid):
         return FMU2Slave(guid=guid, unzipDirectory=unzipdir,
@@ -270,7 +281,32 @@ def misuse(path):
     }
 
 
+def flagged(path):
+    """An FMU whose first instability is in a mode not converged in M: the calculated parameter
+    and the warning its logger receives, with logging on."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    messages = []
+    callbacks = recording_callbacks(messages)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="flagged")
+    fmu.instantiate(callbacks=callbacks, loggingOn=True)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    values = fmu.getReal([vr["unconverged_modes_unstable_below"], vr["flutter_speed"]])
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, 1e-3)
+    fmu.terminate()
+    fmu.freeInstance()
+    return {"unconverged_modes_unstable_below": values[0], "flutter_speed": values[1],
+            "warnings": [m for m in messages if m["status"] == 1]}
+
+
 if __name__ == "__main__":
     command, path = sys.argv[1], sys.argv[2]
-    result = {"validate": validate, "simulate": simulate, "misuse": misuse}[command](path)
+    result = {"validate": validate, "simulate": simulate, "misuse": misuse,
+              "flagged": flagged}[command](path)
     print("RESULT " + json.dumps(result, allow_nan=True))

@@ -105,6 +105,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     guarded(c, "fmi2SetDebugLogging", |inst| {
         let list = in_slice(categories, n_categories, "categories")?;
         let mut events = n_categories == 0;
+        let mut warnings = n_categories == 0;
         for &p in list {
             if p.is_null() {
                 return Err(fail("a category is NULL"));
@@ -112,6 +113,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
             let name = CStr::from_ptr(p).to_string_lossy();
             match name.as_ref() {
                 "logEvents" => events = true,
+                "logStatusWarning" => warnings = true,
                 "logStatusError" => {}
                 other => {
                     let known: Vec<&str> = LOG_CATEGORIES.iter().map(|c| c.0).collect();
@@ -124,6 +126,9 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
         }
         if events {
             inst.log_events = logging_on != 0;
+        }
+        if warnings {
+            inst.log_warnings = logging_on != 0;
         }
         Ok(FMI2_OK)
     })

@@ -112,13 +112,27 @@ pub(super) fn checked(var: &Variable, value: f64) -> Result<f64, Failure> {
     Ok(value)
 }
 
+/// The calculated parameters of the stability analysis.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Stability {
+    /// `flutter_speed` (m/s), +inf when none below v_max.
+    pub(super) flutter_speed: f64,
+    /// `divergence_speed` (m/s), +inf when none below v_max.
+    pub(super) divergence_speed: f64,
+    /// `unconverged_modes_unstable_below` (m/s): the flagged instability speed, 0 when not
+    /// flagged (an FMI Real is finite; 0 is no airspeed of an instability).
+    pub(super) unconverged_below: f64,
+}
+
 /// One FMU instance.
 pub(super) struct Instance {
     pub(super) name: CString,
     pub(super) logger: Option<Fmi2CallbackLogger>,
     pub(super) environment: *mut c_void,
-    /// Debug logging of the categories other than logStatusError.
+    /// Debug logging of the category logEvents.
     pub(super) log_events: bool,
+    /// Logging of the category logStatusWarning (the unconverged-mode warning).
+    pub(super) log_warnings: bool,
     pub(super) mode: Mode,
     pub(super) resources: FmuResources,
     pub(super) params: Params,
@@ -129,8 +143,8 @@ pub(super) struct Instance {
     /// The stopTime of fmi2SetupExperiment, when defined: no step may end after it.
     pub(super) stop_time: Option<f64>,
     pub(super) time: f64,
-    /// (flutter speed, divergence speed) of `built`.
-    pub(super) stability: Option<(f64, f64)>,
+    /// The stability outputs of `built`.
+    pub(super) stability: Option<Stability>,
     /// The margin at an airspeed.
     pub(super) margin: Option<Margin>,
     /// What [`Instance::log`] passed to the logger (status, category, message), for the unit
@@ -184,6 +198,7 @@ impl Instance {
             logger: callbacks.logger,
             environment: callbacks.component_environment,
             log_events,
+            log_warnings: log_events,
             mode: Mode::Instantiated,
             params: params.clone(),
             built: params,
@@ -263,7 +278,7 @@ impl Instance {
     pub(super) fn unknown(&self, vr: Fmi2ValueReference) -> Failure {
         let n = self.resources.design.layup.len() as u32;
         fail(format!(
-            "unknown value reference {vr} (this FMU has the Real variables 0..={VR_MIN_RADIUS} \
+            "unknown value reference {vr} (this FMU has the Real variables 0..={VR_LAST} \
              and the plies {VR_PLY0}..={})",
             VR_PLY0 + n - 1
         ))
@@ -276,18 +291,28 @@ impl Instance {
             .ok_or_else(|| self.unknown(vr))
     }
 
-    pub(super) fn stability(&mut self) -> Result<(f64, f64), Failure> {
+    /// The stability outputs of the parameters' model: the analysis of the C API
+    /// (`PlateModel::analyse`, with its convergence check in M), run once per build. When the
+    /// first instability is in a mode not converged in M, its warning is logged (status
+    /// fmi2Warning, category logStatusWarning) if that logging is on.
+    pub(super) fn stability(&mut self) -> Result<Stability, Failure> {
         if let Some(s) = self.stability {
             return Ok(s);
         }
-        let modal = self.model.built.response.modal();
-        let r = stability::analyse(modal, &self.model.built.plate.stability_options())
-            .map_err(|e| fail(format!("stability analysis failed: {e}")))?;
-        let s = (
-            r.flutter.map_or(f64::INFINITY, |f| f.speed),
-            r.divergence_speed.unwrap_or(f64::INFINITY),
-        );
+        let r = self
+            .model
+            .analysis()
+            .map_err(|e| fail(format!("stability analysis failed: {}", e.message)))?;
+        let s = Stability {
+            flutter_speed: r.flutter.map_or(f64::INFINITY, |f| f.speed),
+            divergence_speed: r.divergence_speed.unwrap_or(f64::INFINITY),
+            unconverged_below: r.unconverged.map_or(0.0, |u| u.speed),
+        };
+        let warning = r.warning();
         self.stability = Some(s);
+        if let Some(w) = warning.filter(|_| self.log_warnings) {
+            self.log(FMI2_WARNING, "logStatusWarning", &w);
+        }
         Ok(s)
     }
 
@@ -314,8 +339,9 @@ impl Instance {
             VR_GUST => self.model.gust_velocity,
             VR_TIP_DEFLECTION => self.model.output("tip_deflection")?,
             VR_TIP_TWIST => self.model.output("tip_twist")?,
-            VR_FLUTTER => self.stability()?.0,
-            VR_DIVERGENCE => self.stability()?.1,
+            VR_FLUTTER => self.stability()?.flutter_speed,
+            VR_DIVERGENCE => self.stability()?.divergence_speed,
+            VR_UNCONVERGED => self.stability()?.unconverged_below,
             VR_MIN_DAMPING => self.margin()?.min_damping_ratio,
             VR_MAX_GROWTH => self.margin()?.max_growth_rate,
             VR_MIN_RADIUS => min_steering_radius_of(&p.design, self.resources.settings.span)

@@ -25,6 +25,13 @@
 //! provide (directional and input/output derivatives, asynchronous steps) return fmi2Error and
 //! log why, without changing the state.
 //!
+//! When the first instability of the design is in a mode not converged in M, the calculated
+//! parameter `unconverged_modes_unstable_below` is its speed (0 otherwise; `flutter_speed`
+//! still reports the model's speed at M), and the first read of a stability variable logs the
+//! warning with status fmi2Warning, category `logStatusWarning`, when logging is on (the
+//! `loggingOn` of fmi2Instantiate, or fmi2SetDebugLogging for that category); the call itself
+//! returns fmi2OK.
+//!
 //! The GUID of an FMU is a hash of its `resources/model.json` (the design and settings) and
 //! of this library's version, so fmi2Instantiate rejects a model description, resources or
 //! binary that do not belong together.

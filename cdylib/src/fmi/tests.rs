@@ -742,3 +742,68 @@ fn unsupported_functions_leave_the_state_unchanged() {
         fmi2FreeInstance(c);
     }
 }
+
+/// Issue 17, item 2: the FMU's calculated parameter `unconverged_modes_unstable_below` is the
+/// flagged speed (the flutter speed the FMU reports, the model's at M), 0 when not flagged, and
+/// the warning goes to the logger (fmi2Warning, logStatusWarning) when logging is on.
+#[test]
+fn the_unconverged_mode_flag_is_a_variable_and_a_logged_warning() {
+    let (settings, design) = crate::tests::flagged_case();
+    let core = towsteer_core::PlateModel::new(settings.clone())
+        .unwrap()
+        .analyse(&design)
+        .unwrap();
+    let flag = core.unconverged.expect("the case is flagged by the core");
+    let res = FmuResources::new(design, settings);
+    let warnings = |c| -> Vec<(String, String)> {
+        logged(c)
+            .into_iter()
+            .filter(|(s, _, _)| *s == FMI2_WARNING)
+            .map(|(_, cat, m)| (cat, m))
+            .collect()
+    };
+    for logging_on in [true, false] {
+        let c = instantiate(&res, logging_on);
+        unsafe {
+            assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+            assert_eq!(real(c, VR_UNCONVERGED), flag.speed);
+            assert_eq!(real(c, VR_FLUTTER), flag.speed);
+            let logged = warnings(c);
+            if logging_on {
+                assert_eq!(
+                    logged,
+                    [("logStatusWarning".to_string(), core.warning().unwrap())]
+                );
+            } else {
+                assert!(logged.is_empty(), "{logged:?}");
+                // Switched on for the category, it is logged at the next analysis.
+                let cat = [c"logStatusWarning".as_ptr()];
+                assert_eq!(fmi2SetDebugLogging(c, 1, 1, cat.as_ptr()), FMI2_OK);
+                assert_eq!(fmi2SetReal(c, &VR_T0, 1, &21.0), FMI2_OK);
+                assert!(real(c, VR_UNCONVERGED) >= 0.0);
+                assert_eq!(fmi2SetReal(c, &VR_T0, 1, &20.0), FMI2_OK);
+                assert_eq!(real(c, VR_UNCONVERGED), flag.speed);
+                assert!(!warnings(c).is_empty());
+            }
+            fmi2FreeInstance(c);
+        }
+    }
+    // The paper's plate: converged, 0 and no warning.
+    let c = instantiate(&c1(), true);
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(real(c, VR_UNCONVERGED), 0.0);
+        assert!((real(c, VR_FLUTTER) - 31.149).abs() < 0.02);
+        assert!(warnings(c).is_empty());
+        fmi2FreeInstance(c);
+    }
+    // The model description declares it as a calculated parameter.
+    let xml = model_description(&res, "2026-01-01T00:00:00Z");
+    let at = xml
+        .find("name=\"unconverged_modes_unstable_below\"")
+        .unwrap();
+    let e = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
+    assert!(e.contains("causality=\"calculatedParameter\""), "{e}");
+    assert!(e.contains("unit=\"m/s\""), "{e}");
+    assert!(xml.contains("<Category name=\"logStatusWarning\""));
+}
