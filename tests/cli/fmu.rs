@@ -151,6 +151,16 @@ fn build_library() {
     });
 }
 
+/// Runs `towsteer export-fmu PATH ARGS...` (the binary of this build).
+fn export_fmu(path: &Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_towsteer"))
+        .arg("export-fmu")
+        .arg(path)
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 /// The C1 FMU, exported once per test run by the `towsteer` binary of this build, which finds
 /// the libtowsteer.so next to it ([`build_library`]).
 fn c1_fmu() -> PathBuf {
@@ -160,12 +170,7 @@ fn c1_fmu() -> PathBuf {
         let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu");
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("c1.fmu");
-        let out = Command::new(env!("CARGO_BIN_EXE_towsteer"))
-            .arg("export-fmu")
-            .arg(&path)
-            .args(["--layup", "0,-45,45"])
-            .output()
-            .unwrap();
+        let out = export_fmu(&path, &["--layup", "0,-45,45"]);
         assert!(
             out.status.success(),
             "export-fmu failed: {}",
@@ -279,14 +284,7 @@ fn nm_lists_the_34_fmi_functions() {
 #[test]
 fn export_fmu_errors_name_the_problem() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-errors");
-    let run = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_towsteer"))
-            .arg("export-fmu")
-            .arg(dir.join("x.fmu"))
-            .args(args)
-            .output()
-            .unwrap()
-    };
+    let run = |args: &[&str]| export_fmu(&dir.join("x.fmu"), args);
     let o = run(&["--library", "/nonexistent/libtowsteer.so"]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
@@ -364,15 +362,7 @@ fn export_fmu_reads_a_bounded_library_and_writes_atomically() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-atomic");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let export = |path: &Path, args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_towsteer"))
-            .arg("export-fmu")
-            .arg(path)
-            .args(args)
-            .output()
-            .unwrap()
-    };
-    let o = export(&dir.join("x.fmu"), &["--library", "/dev/zero"]);
+    let o = export_fmu(&dir.join("x.fmu"), &["--library", "/dev/zero"]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -386,7 +376,7 @@ fn export_fmu_reads_a_bounded_library_and_writes_atomically() {
         .status()
         .unwrap()
         .success());
-    let o = export(&fifo, &[]);
+    let o = export_fmu(&fifo, &[]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("is a FIFO: refusing to replace it"), "{err}");
@@ -398,7 +388,7 @@ fn export_fmu_reads_a_bounded_library_and_writes_atomically() {
     // A regular target is replaced through a temporary: nothing else is left in the directory.
     let fmu = dir.join("c1.fmu");
     std::fs::write(&fmu, b"previous").unwrap();
-    let o = export(&fmu, &[]);
+    let o = export_fmu(&fmu, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(&std::fs::read(&fmu).unwrap()[..2], b"PK");
     let mut names: Vec<String> = std::fs::read_dir(&dir)
@@ -591,20 +581,9 @@ fn an_unconverged_instability_is_flagged_by_export_fmu_and_the_fmu() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-flagged");
     std::fs::create_dir_all(&dir).unwrap();
     let fmu = dir.join("flagged.fmu");
-    let out = Command::new(env!("CARGO_BIN_EXE_towsteer"))
-        .arg("export-fmu")
-        .arg(&fmu)
-        .args(["--layup", "-50", "--t0", "20", "--t1", "40", "--terms", "8"])
-        .args([
-            "--air-density",
-            "0.3",
-            "--damping-required",
-            "0.15",
-            "--v-max",
-            "400",
-        ])
-        .output()
-        .unwrap();
+    let flags = "--layup -50 --t0 20 --t1 40 --terms 8 --air-density 0.3 --damping-required 0.15";
+    let flags: Vec<&str> = flags.split(' ').chain(["--v-max", "400"]).collect();
+    let out = export_fmu(&fmu, &flags);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(

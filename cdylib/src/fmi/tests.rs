@@ -134,6 +134,21 @@ fn the_communication_point_must_match_whatever_the_step_size() {
     }
 }
 
+/// The serialised form of `state`, by fmi2SerializedFMUstateSize and fmi2SerializeFMUstate.
+fn serialised(c: Fmi2Component, state: Fmi2FmuState) -> Vec<c_char> {
+    let mut size = 0;
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(c, state, &mut size) },
+        FMI2_OK
+    );
+    let mut bytes = vec![0 as c_char; size];
+    assert_eq!(
+        unsafe { fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size) },
+        FMI2_OK
+    );
+    bytes
+}
+
 /// Saves the state of `c`, changes it with `edit`, and returns the status of restoring it
 /// directly and of restoring it through its serialised form (the instance is reset to step
 /// mode between the two).
@@ -144,13 +159,8 @@ fn restore_edited(c: Fmi2Component, edit: impl Fn(&mut Snapshot)) -> (Fmi2Status
         let good = (*state.cast::<Snapshot>()).clone();
         edit(&mut *state.cast::<Snapshot>());
         let direct = fmi2SetFMUstate(c, state);
-        let mut size = 0;
-        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), FMI2_OK);
-        let mut bytes = vec![0 as c_char; size];
-        assert_eq!(
-            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size),
-            FMI2_OK
-        );
+        let bytes = serialised(c, state);
+        let size = bytes.len();
         // Back to the good state for the second route.
         *state.cast::<Snapshot>() = good;
         assert_eq!(fmi2SetFMUstate(c, state), FMI2_OK);
@@ -213,13 +223,8 @@ fn every_single_byte_flip_of_a_serialised_state_is_rejected() {
         assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), FMI2_OK);
         let mut state: Fmi2FmuState = std::ptr::null_mut();
         assert_eq!(fmi2GetFMUstate(c, &mut state), FMI2_OK);
-        let mut size = 0;
-        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), FMI2_OK);
-        let mut bytes = vec![0 as c_char; size];
-        assert_eq!(
-            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size),
-            FMI2_OK
-        );
+        let bytes = serialised(c, state);
+        let size = bytes.len();
         let mut accepted = Vec::new();
         for k in 0..size {
             for flip in [0x01u8, 0x80, 0xff] {
@@ -661,18 +666,14 @@ fn a_saved_state_continues_bit_for_bit() {
         let first = run(c);
         assert_eq!(fmi2SetFMUstate(c, state), FMI2_OK);
         assert_eq!(run(c), first);
-        let mut size = 0;
-        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), FMI2_OK);
-        let mut bytes = vec![0 as c_char; size + 1];
+        let bytes = serialised(c, state);
+        let size = bytes.len();
+        let mut longer = vec![0 as c_char; size + 1];
         assert_eq!(
-            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size + 1),
+            fmi2SerializeFMUstate(c, state, longer.as_mut_ptr(), size + 1),
             FMI2_ERROR
         );
         assert_logged_error(c, "but the serialised state has");
-        assert_eq!(
-            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size),
-            FMI2_OK
-        );
         let mut other: Fmi2FmuState = std::ptr::null_mut();
         assert_eq!(
             fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut other),
