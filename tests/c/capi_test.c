@@ -98,6 +98,14 @@ static void test_flutter(TsModel *m) {
   CHECK(ts_model_set_parameter(m, "T0_deg", 0.0) == TS_OK);
   CHECK(ts_model_set_parameter(m, "T1_deg", 0.0) == TS_OK);
 
+  /* C1's flutter mode is converged in M: no flag, an empty warning (issue 17). */
+  CHECK(isnan(output(m, "unconverged_modes_unstable_below")));
+  char warning[512];
+  size_t needed = 0;
+  CHECK(ts_model_warning(m, warning, sizeof warning, &needed) == TS_OK);
+  CHECK(needed == 1 && warning[0] == '\0');
+  CHECK_ERR(ts_model_warning(m, warning, 0, &needed), TS_ERR_BUFFER_TOO_SMALL, "needs 1");
+
   /* The margin at 35 m/s (above flutter) is negative. */
   CHECK(ts_model_set_parameter(m, "airspeed", 35.0) == TS_OK);
   CHECK(ts_model_evaluate(m, &s) == TS_OK);
