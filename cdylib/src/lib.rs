@@ -2,9 +2,10 @@
 //!
 //! The C ABI of towsteer: a shared library `libtowsteer.so` with the header
 //! `include/towsteer.h`, generated from this crate by cbindgen (config `cdylib/cbindgen.toml`):
-//! the types here, the functions in `exports.rs`. It is a thin shell over `towsteer-core`: an opaque [`TsModel`] handle holds the settings,
-//! the design, the airspeed and gust input, the cached plate model, aeroelastic system and
-//! time-response model, the state and the cached discretisation.
+//! the types here, the functions in `exports.rs`. It is a thin shell over `towsteer-core`: an
+//! opaque [`TsModel`] handle holds the settings, the design, the airspeed and gust input, the
+//! cached plate model, aeroelastic system and time-response model, the state, the cached
+//! discretisation and the cached stability analysis.
 //!
 //! Every exported function runs inside a panic boundary; failures return a [`TsStatus`] code
 //! and leave a message readable with [`ts_last_error_message`]. A failed call leaves the model

@@ -3,8 +3,9 @@
 //! them), and the model description and resources that `towsteer export-fmu` packs next to this
 //! library in the `.fmu` archive.
 //!
-//! An instance wraps one [`TsModel`] (the same model, exact zero-order-hold time response and
-//! stability analysis as the `ts_*` API). It follows the FMI 2.0 co-simulation state machine:
+//! An instance wraps one [`TsModel`](crate::TsModel) (the same model, exact zero-order-hold
+//! time response and stability analysis as the `ts_*` API). It follows the FMI 2.0
+//! co-simulation state machine:
 //!
 //! ```text
 //! fmi2Instantiate -> instantiated --fmi2EnterInitializationMode--> initialisation mode
@@ -36,11 +37,12 @@
 //! of this library's version, so fmi2Instantiate rejects a model description, resources or
 //! binary that do not belong together.
 //!
-//! The module by concern: [`types`] (the C types of the FMI 2.0 headers), `instance` (one instance and its
-//! state machine), `snapshot` (FMU states: saving, validating, restoring, serialising, and
-//! their six exports) and `exports` (the panic boundary and the other exports). What the FMU
-//! declares (variables, resources, GUID, `modelDescription.xml`) is the crate `towsteer-fmi`,
-//! which `towsteer export-fmu` uses too; its main items are re-exported here.
+//! The module by concern: [`types`] (the C types of the FMI 2.0 headers), `instance` (one
+//! instance and its state machine), `snapshot` (FMU states: saving, validating, restoring,
+//! serialising, and their six exports) and `exports` (the panic boundary and the other
+//! exports). What the FMU declares (variables, resources, GUID, `modelDescription.xml`) is the
+//! crate `towsteer-fmi`, which `towsteer export-fmu` uses too; its main items are re-exported
+//! here.
 
 // The FMI standard names its functions in camel case (fmi2GetReal, ...).
 #![allow(non_snake_case)]
