@@ -1,24 +1,30 @@
 //! `towsteer export-fmu`: writes an FMI 2.0 co-simulation FMU of a design, a zip archive of
 //!
-//! - `modelDescription.xml` (from `towsteer::fmi::model_description`, the same crate as the
-//!   binary, so the variables and their value references agree);
+//! - `modelDescription.xml` (from `towsteer_fmi::model_description`: the crate `towsteer-fmi`
+//!   declares the variables and their value references for this tool and for the library);
 //! - `binaries/linux64/towsteer.so`: the shared library `libtowsteer.so` of the `towsteer-capi`
 //!   crate, which exports both the `ts_*` API and the 34 FMI 2.0 functions;
 //! - `resources/model.json`: the design and settings, read by fmi2Instantiate (its GUID is a
 //!   hash of this file and of the library version);
 //! - `documentation/index.html`.
 //!
-//! The library is found with `--library`, else in the executable's `deps/` directory (where
-//! cargo puts it when it builds this tool: `towsteer-capi` is a dependency), next to the
-//! executable, or in `../lib/`.
+//! The tool does not depend on the library's crate; it takes the library from, in this order:
+//!
+//! 1. `--library PATH`;
+//! 2. `libtowsteer.so` next to the executable: cargo puts both in `target/<profile>/`, so
+//!    `cargo build --release -p towsteer-capi` followed by `cargo run --release -- export-fmu`
+//!    finds it;
+//! 3. `../lib/libtowsteer.so` from the executable's directory (an installed `bin/` + `lib/`).
+//!
+//! Otherwise it stops with an error that names the places it looked and the build command.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use towsteer::fmi::{self, FmuResources};
 use towsteer_core::PlateModel;
+use towsteer_fmi::{self as fmi, FmuResources};
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
@@ -32,8 +38,8 @@ pub struct ExportFmuArgs {
     path: PathBuf,
     #[command(flatten)]
     design: DesignArgs,
-    /// The libtowsteer.so to pack (default: the one in this executable's deps/ directory, else
-    /// next to it, else in ../lib/).
+    /// The libtowsteer.so to pack (default: the one next to this executable, as `cargo build
+    /// --release -p towsteer-capi` puts it, else in ../lib/).
     #[arg(long)]
     library: Option<PathBuf>,
 }
@@ -48,10 +54,7 @@ fn library_candidates() -> Vec<PathBuf> {
     let Some(dir) = exe.parent() else {
         return Vec::new();
     };
-    // deps/ first: cargo rebuilds it with this executable, whereas the copy next to it is
-    // only refreshed by builds that name towsteer-capi itself.
     vec![
-        dir.join("deps").join(LIBRARY_NAME),
         dir.join(LIBRARY_NAME),
         dir.join("..").join("lib").join(LIBRARY_NAME),
     ]
@@ -122,7 +125,7 @@ fn find_library(explicit: Option<&Path>) -> Result<(PathBuf, Vec<u8>), Failure> 
     let searched: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
     Err(Failure::input(format!(
         "cannot find {LIBRARY_NAME} (searched: {}); build it with `cargo build --release -p \
-         towsteer-capi` or pass --library PATH",
+         towsteer-capi` (it is written next to target/release/towsteer) or pass --library PATH",
         if searched.is_empty() {
             "nothing: the executable's directory is unknown".to_string()
         } else {
@@ -167,7 +170,12 @@ fn html_escape(s: &str) -> String {
 }
 
 /// `documentation/index.html`: what the FMU models, its variables and how it steps.
-fn documentation(res: &FmuResources, flutter: Option<f64>, divergence: Option<f64>) -> String {
+fn documentation(
+    res: &FmuResources,
+    flutter: Option<f64>,
+    divergence: Option<f64>,
+    warning: Option<&str>,
+) -> String {
     let d = &res.design;
     let layup: Vec<String> = d.layup.iter().map(|a| format!("{a}")).collect();
     let mut rows = String::new();
@@ -188,6 +196,9 @@ fn documentation(res: &FmuResources, flutter: Option<f64>, divergence: Option<f6
         );
     }
     let v_max = res.settings.v_max;
+    let warning = warning.map_or(String::new(), |w| {
+        format!("<p><strong>{}</strong></p>\n", html_escape(w))
+    });
     format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>towsteer FMU</title></head>
@@ -199,7 +210,7 @@ the tip, modelled with {terms} spanwise Rayleigh-Ritz terms and strip-theory qua
 aerodynamics: A q'' + rho V B q' + (rho V<sup>2</sup> C + E) q = -rho V w<sub>g</sub> G.</p>
 <p>Flutter speed {flutter}; divergence speed {divergence} (at the start value of the air
 density).</p>
-<h2>Stepping</h2>
+{warning}<h2>Stepping</h2>
 <p>The inputs are held over each communication step and <code>fmi2DoStep</code> advances the
 state by the exact zero-order-hold discretisation of the linear system over that step (one
 matrix exponential, computed anew whenever the airspeed or the step size changes, so variable
@@ -258,10 +269,17 @@ pub fn run(args: &ExportFmuArgs) -> Result<ExitCode, Failure> {
     let res = FmuResources::new(design, settings);
     let json = res.to_json();
     let xml = fmi::model_description(&res, &now_utc());
+    // Issue 17: a first instability in a mode not converged in M is said, here and in the FMU
+    // (the variable unconverged_modes_unstable_below and a logged warning).
+    let warning = result.warning();
+    if let Some(w) = &warning {
+        eprintln!("{w}");
+    }
     let html = documentation(
         &res,
         result.flutter.map(|f| f.speed),
         result.divergence_speed,
+        warning.as_deref(),
     );
     let binary = format!("binaries/linux64/{}.so", fmi::MODEL_IDENTIFIER);
     let resource = format!("resources/{}", fmi::RESOURCE_FILE);

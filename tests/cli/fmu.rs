@@ -108,20 +108,69 @@ fn python() -> Option<PathBuf> {
     }
 }
 
+/// Builds libtowsteer.so (crate towsteer-capi, which the tool does not depend on) into the
+/// directory of the `towsteer` binary of this build, with the same profile, once per test run:
+/// `export-fmu` then finds it next to the executable, as after the README's
+/// `cargo build --release -p towsteer-capi`. Cargo does nothing when it is up to date.
+fn build_library() {
+    static BUILT: OnceLock<()> = OnceLock::new();
+    BUILT.get_or_init(|| {
+        let exe = PathBuf::from(env!("CARGO_BIN_EXE_towsteer"));
+        let dir = exe.parent().unwrap();
+        // `cargo test` builds the tool with the test profile into target/debug/, `cargo test
+        // --release` with the release profile into target/release/.
+        let profile = match dir.file_name().and_then(|n| n.to_str()) {
+            Some("release") => "release",
+            _ => "test",
+        };
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let out = Command::new(cargo)
+            .args([
+                "build",
+                "-p",
+                "towsteer-capi",
+                "--lib",
+                "--profile",
+                profile,
+            ])
+            .arg("--target-dir")
+            .arg(target_dir())
+            .current_dir(workspace())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "cargo build -p towsteer-capi failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            dir.join("libtowsteer.so").is_file(),
+            "cargo build -p towsteer-capi --profile {profile} did not write {}/libtowsteer.so",
+            dir.display()
+        );
+    });
+}
+
+/// Runs `towsteer export-fmu PATH ARGS...` (the binary of this build).
+fn export_fmu(path: &Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_towsteer"))
+        .arg("export-fmu")
+        .arg(path)
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 /// The C1 FMU, exported once per test run by the `towsteer` binary of this build, which finds
-/// the libtowsteer.so that cargo built with it.
+/// the libtowsteer.so next to it ([`build_library`]).
 fn c1_fmu() -> PathBuf {
     static FMU: OnceLock<PathBuf> = OnceLock::new();
     FMU.get_or_init(|| {
+        build_library();
         let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu");
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("c1.fmu");
-        let out = Command::new(env!("CARGO_BIN_EXE_towsteer"))
-            .arg("export-fmu")
-            .arg(&path)
-            .args(["--layup", "0,-45,45"])
-            .output()
-            .unwrap();
+        let out = export_fmu(&path, &["--layup", "0,-45,45"]);
         assert!(
             out.status.success(),
             "export-fmu failed: {}",
@@ -201,7 +250,7 @@ fn the_archive_holds_the_fmi_files_deflated() {
     }
     // The GUID of the description is the one the binary expects from the resources.
     let json = String::from_utf8(unzip(&fmu, "resources/model.json")).unwrap();
-    let guid = towsteer::fmi::guid(&json);
+    let guid = towsteer_fmi::guid(&json);
     assert!(xml.contains(&format!("guid=\"{guid}\"")), "{guid}");
 }
 
@@ -225,7 +274,7 @@ fn nm_lists_the_34_fmi_functions() {
             _ => None,
         })
         .collect();
-    let expected: BTreeSet<&str> = towsteer::fmi::EXPORTS.into_iter().collect();
+    let expected: BTreeSet<&str> = towsteer_fmi::EXPORTS.into_iter().collect();
     assert_eq!(expected.len(), 34);
     assert_eq!(exported, expected);
     // The ts_* C API is in the same library.
@@ -235,14 +284,7 @@ fn nm_lists_the_34_fmi_functions() {
 #[test]
 fn export_fmu_errors_name_the_problem() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-errors");
-    let run = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_towsteer"))
-            .arg("export-fmu")
-            .arg(dir.join("x.fmu"))
-            .args(args)
-            .output()
-            .unwrap()
-    };
+    let run = |args: &[&str]| export_fmu(&dir.join("x.fmu"), args);
     let o = run(&["--library", "/nonexistent/libtowsteer.so"]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
@@ -258,22 +300,69 @@ fn export_fmu_errors_name_the_problem() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("terms"));
 }
 
+/// The library lookup of src/fmu.rs: without --library, the libtowsteer.so next to the
+/// executable, else ../lib/; when there is none, the error names where it looked and how to
+/// build it. Checked with a copy of the executable in a directory of its own.
+#[test]
+fn export_fmu_finds_the_library_next_to_the_executable_or_says_how_to_build_it() {
+    build_library();
+    let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-lookup");
+    let _ = std::fs::remove_dir_all(&root);
+    let bin = root.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let exe = bin.join("towsteer");
+    // A hard link, not a copy: another test thread that spawns a process while the copy is
+    // open for writing would make executing it fail with ETXTBSY.
+    std::fs::hard_link(env!("CARGO_BIN_EXE_towsteer"), &exe).unwrap();
+    let export = || {
+        Command::new(&exe)
+            .arg("export-fmu")
+            .arg(root.join("x.fmu"))
+            .output()
+            .unwrap()
+    };
+    let o = export();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for needle in [
+        "cannot find libtowsteer.so".to_string(),
+        bin.join("libtowsteer.so").display().to_string(),
+        bin.join("../lib/libtowsteer.so").display().to_string(),
+        "cargo build --release -p towsteer-capi".to_string(),
+        "--library PATH".to_string(),
+    ] {
+        assert!(err.contains(&needle), "{needle:?} not in: {err}");
+    }
+    let built = Path::new(env!("CARGO_BIN_EXE_towsteer"))
+        .parent()
+        .unwrap()
+        .join("libtowsteer.so");
+    // An installed layout: bin/towsteer and lib/libtowsteer.so.
+    std::fs::create_dir_all(root.join("lib")).unwrap();
+    std::fs::copy(&built, root.join("lib/libtowsteer.so")).unwrap();
+    let o = export();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("lib/libtowsteer.so"));
+    // Next to the executable comes first.
+    std::fs::copy(&built, bin.join("libtowsteer.so")).unwrap();
+    let o = export();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains(&format!("from {}", bin.join("libtowsteer.so").display())),
+        "{out}"
+    );
+}
+
 /// Issue 18: `--library /dev/zero` read until memory ran out; export-fmu wrote in place (a kill
 /// mid-write destroyed the previous FMU) and would replace a FIFO with a regular file.
 #[test]
 fn export_fmu_reads_a_bounded_library_and_writes_atomically() {
+    build_library();
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-atomic");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let export = |path: &Path, args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_towsteer"))
-            .arg("export-fmu")
-            .arg(path)
-            .args(args)
-            .output()
-            .unwrap()
-    };
-    let o = export(&dir.join("x.fmu"), &["--library", "/dev/zero"]);
+    let o = export_fmu(&dir.join("x.fmu"), &["--library", "/dev/zero"]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -287,7 +376,7 @@ fn export_fmu_reads_a_bounded_library_and_writes_atomically() {
         .status()
         .unwrap()
         .success());
-    let o = export(&fifo, &[]);
+    let o = export_fmu(&fifo, &[]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("is a FIFO: refusing to replace it"), "{err}");
@@ -299,7 +388,7 @@ fn export_fmu_reads_a_bounded_library_and_writes_atomically() {
     // A regular target is replaced through a temporary: nothing else is left in the directory.
     let fmu = dir.join("c1.fmu");
     std::fs::write(&fmu, b"previous").unwrap();
-    let o = export(&fmu, &[]);
+    let o = export_fmu(&fmu, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(&std::fs::read(&fmu).unwrap()[..2], b"PK");
     let mut names: Vec<String> = std::fs::read_dir(&dir)
@@ -359,6 +448,8 @@ fn fmpy_simulates_decay_growth_and_the_flutter_onset() {
     // The outputs of the stability analysis: docs/model.md section 8 (C1: 31.149, 75.63 m/s).
     assert!((num(&d["flutter_speed"]) - 31.149).abs() < 0.02, "{d}");
     assert!((num(&d["divergence_speed"]) - 75.63).abs() < 0.05, "{d}");
+    // Converged: the unconverged-mode variable is 0.
+    assert_eq!(num(&d["unconverged_modes_unstable_below"]), 0.0, "{d}");
 
     // 35 m/s: growth at the rate of the unstable eigenvalue of S(V), within 1 %.
     let g = &r["grow35"];
@@ -476,4 +567,46 @@ fn the_python_example_runs() {
     assert!(stdout.contains("flutter speed 31.149 m/s"), "{stdout}");
     assert!(stdout.contains("25 m/s: decays"), "{stdout}");
     assert!(stdout.contains("35 m/s: grows"), "{stdout}");
+}
+
+/// Issue 17, item 2, through the CLI and a host: a design whose first instability is in a mode
+/// not converged in M (the paper's plate, [-50]s, T0 = 20, T1 = 40 deg, M = 8, air density 0.3,
+/// required damping 0.15, v_max 400 m/s: 309.40 m/s at 227.3 Hz, none below 400 m/s at M = 12;
+/// the same case as the C API's unit test). `export-fmu` prints the warning and writes it into
+/// the documentation; in FMPy the variable `unconverged_modes_unstable_below` is that speed
+/// (also the reported flutter speed) and the logger receives the warning.
+#[test]
+fn an_unconverged_instability_is_flagged_by_export_fmu_and_the_fmu() {
+    build_library();
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-flagged");
+    std::fs::create_dir_all(&dir).unwrap();
+    let fmu = dir.join("flagged.fmu");
+    let flags = "--layup -50 --t0 20 --t1 40 --terms 8 --air-density 0.3 --damping-required 0.15";
+    let flags: Vec<&str> = flags.split(' ').chain(["--v-max", "400"]).collect();
+    let out = export_fmu(&fmu, &flags);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning: the first instability (309.40 m/s, 227.3 Hz) is in a mode that is not converged in M"),
+        "{stderr}"
+    );
+    let html = String::from_utf8(unzip(&fmu, "documentation/index.html")).unwrap();
+    assert!(html.contains("not converged in M"), "{html}");
+
+    let Some(py) = python() else { return };
+    let script = workspace().join("tests/fmu/fmpy_checks.py");
+    let r = run_python(&py, &[&script, Path::new("flagged"), &fmu]);
+    let v = num(&r["unconverged_modes_unstable_below"]);
+    assert!((v - 309.40).abs() < 0.01, "{r}");
+    assert_eq!(v, num(&r["flutter_speed"]), "{r}");
+    let warnings = r["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1, "{r}");
+    assert_eq!(warnings[0]["category"], "logStatusWarning", "{r}");
+    assert!(
+        warnings[0]["message"]
+            .as_str()
+            .unwrap()
+            .contains("is in a mode that is not converged in M"),
+        "{r}"
+    );
 }
