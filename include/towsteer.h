@@ -17,7 +17,7 @@
 #define TOWSTEER_VERSION_MAJOR 0
 
 // Minor version of the library.
-#define TOWSTEER_VERSION_MINOR 1
+#define TOWSTEER_VERSION_MINOR 2
 
 // Patch version of the library.
 #define TOWSTEER_VERSION_PATCH 0
@@ -77,13 +77,15 @@ typedef struct TsStability {
   double instability_speed;
   // The current airspeed (m/s) at which the margin fields below are evaluated.
   double airspeed;
-  // Smallest damping ratio -Re(lambda)/|lambda| over the oscillatory roots of S(V) at the
-  // current airspeed (negative: unstable), +INFINITY when no root is oscillatory.
+  // Smallest damping ratio -Re(lambda)/|lambda| over the converged oscillatory roots of S(V)
+  // at the current airspeed (frequency at most `converged_below_hz`; negative: unstable),
+  // +INFINITY when there is none. The all-roots figure is `all_roots_min_damping_ratio`.
   double min_damping_ratio;
-  // Largest real part of any root of S(V) at the current airspeed (1/s): the asymptotic
-  // growth (positive) or decay (negative) rate of a free response.
+  // Largest real part (1/s) of the converged roots of S(V) at the current airspeed: the
+  // growth (positive) or decay (negative) rate of the modes the stability answer is about.
   double max_growth_rate;
-  // Frequency Im(lambda)/2pi (Hz) of the root with the largest real part (0 if it is real).
+  // Frequency Im(lambda)/2pi (Hz) of the converged root with the largest real part (0 if it
+  // is real).
   double dominant_frequency_hz;
   // Number of entries written to `frequencies_hz` (at most TS_MAX_MODES).
   size_t n_frequencies;
@@ -96,6 +98,17 @@ typedef struct TsStability {
   // Smallest radius of curvature of any fibre of the tow paths (m), +INFINITY for straight
   // fibres (docs/model.md section 3).
   double min_steering_radius;
+  // Upper frequency (Hz) of the converged roots: the in-vacuo natural frequency f_{n/2} of
+  // the n = 2M modes (the lower half of the Ritz spectrum, where Rayleigh-Ritz frequencies
+  // are converged; the bound of the unconverged-mode check of the flutter search).
+  double converged_below_hz;
+  // Smallest damping ratio over every oscillatory root of S(V), converged or not (at high
+  // frequency a Ritz mode of the discretisation, not of the plate).
+  double all_roots_min_damping_ratio;
+  // Largest real part (1/s) of every root of S(V), converged or not: the asymptotic growth or
+  // decay rate of a free response of the discretised model, which a simulated tip response
+  // follows once its converged modes have decayed.
+  double all_roots_max_growth_rate;
 } TsStability;
 
 #ifdef __cplusplus
@@ -247,7 +260,8 @@ int ts_model_reset(struct TsModel *model);
 // down): q = w_tip E^-1 F / (F^T E^-1 F). The shape includes the bend-twist coupling twist.
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (a tip deflection that is not
-// finite, or so large that the state overflows), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from
+// finite or not within [-span, span], the range of the FMU's `W0`, beyond which a linear plate
+// model means nothing), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from
 // a deferred rebuild that fails (the values set cannot be modelled, see
 // ts_model_set_parameter), or TS_ERR_PANIC. On error the state is unchanged.
 //

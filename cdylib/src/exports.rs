@@ -323,7 +323,8 @@ pub unsafe extern "C" fn ts_model_reset(model: *mut TsModel) -> c_int {
 /// down): q = w_tip E^-1 F / (F^T E^-1 F). The shape includes the bend-twist coupling twist.
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (a tip deflection that is not
-/// finite, or so large that the state overflows), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from
+/// finite or not within [-span, span], the range of the FMU's `W0`, beyond which a linear plate
+/// model means nothing), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from
 /// a deferred rebuild that fails (the values set cannot be modelled, see
 /// ts_model_set_parameter), or TS_ERR_PANIC. On error the state is unchanged.
 ///
@@ -338,11 +339,19 @@ pub unsafe extern "C" fn ts_model_reset_tip_deflection(
         let m = model_mut(model)?;
         let w = finite("tip_deflection", tip_deflection)?;
         m.ensure_built()?;
-        let z = m.built.response.static_tip_state(w);
-        if let Some(bad) = z.iter().find(|x| !x.is_finite()) {
+        let span = m.settings.span;
+        if w.abs() > span {
             return Err(Failure::invalid(format!(
-                "tip_deflection {w:e} m is out of range: the static state it scales has the \
-                 non-finite entry {bad}; the state is unchanged"
+                "tip_deflection {w:e} m is out of range: it must lie in [-{span}, {span}] m \
+                 (the span); the state is unchanged"
+            )));
+        }
+        let z = m.built.response.static_tip_state(w);
+        if !crate::model::within_state_limit(&z) {
+            return Err(Failure::invalid(format!(
+                "tip_deflection {w:e} m is out of range: the static state it scales exceeds \
+                 {:e}; the state is unchanged",
+                crate::model::STATE_LIMIT
             )));
         }
         m.z = z;

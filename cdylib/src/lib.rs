@@ -42,7 +42,7 @@ pub use model::TsModel;
 /// Major version of the library (TOWSTEER_VERSION_MAJOR in the header).
 pub const TOWSTEER_VERSION_MAJOR: u32 = 0;
 /// Minor version of the library.
-pub const TOWSTEER_VERSION_MINOR: u32 = 1;
+pub const TOWSTEER_VERSION_MINOR: u32 = 2;
 /// Patch version of the library.
 pub const TOWSTEER_VERSION_PATCH: u32 = 0;
 
@@ -107,13 +107,15 @@ pub struct TsStability {
     pub instability_speed: f64,
     /// The current airspeed (m/s) at which the margin fields below are evaluated.
     pub airspeed: f64,
-    /// Smallest damping ratio -Re(lambda)/|lambda| over the oscillatory roots of S(V) at the
-    /// current airspeed (negative: unstable), +INFINITY when no root is oscillatory.
+    /// Smallest damping ratio -Re(lambda)/|lambda| over the converged oscillatory roots of S(V)
+    /// at the current airspeed (frequency at most `converged_below_hz`; negative: unstable),
+    /// +INFINITY when there is none. The all-roots figure is `all_roots_min_damping_ratio`.
     pub min_damping_ratio: f64,
-    /// Largest real part of any root of S(V) at the current airspeed (1/s): the asymptotic
-    /// growth (positive) or decay (negative) rate of a free response.
+    /// Largest real part (1/s) of the converged roots of S(V) at the current airspeed: the
+    /// growth (positive) or decay (negative) rate of the modes the stability answer is about.
     pub max_growth_rate: f64,
-    /// Frequency Im(lambda)/2pi (Hz) of the root with the largest real part (0 if it is real).
+    /// Frequency Im(lambda)/2pi (Hz) of the converged root with the largest real part (0 if it
+    /// is real).
     pub dominant_frequency_hz: f64,
     /// Number of entries written to `frequencies_hz` (at most TS_MAX_MODES).
     pub n_frequencies: usize,
@@ -126,6 +128,17 @@ pub struct TsStability {
     /// Smallest radius of curvature of any fibre of the tow paths (m), +INFINITY for straight
     /// fibres (docs/model.md section 3).
     pub min_steering_radius: f64,
+    /// Upper frequency (Hz) of the converged roots: the in-vacuo natural frequency f_{n/2} of
+    /// the n = 2M modes (the lower half of the Ritz spectrum, where Rayleigh-Ritz frequencies
+    /// are converged; the bound of the unconverged-mode check of the flutter search).
+    pub converged_below_hz: f64,
+    /// Smallest damping ratio over every oscillatory root of S(V), converged or not (at high
+    /// frequency a Ritz mode of the discretisation, not of the plate).
+    pub all_roots_min_damping_ratio: f64,
+    /// Largest real part (1/s) of every root of S(V), converged or not: the asymptotic growth or
+    /// decay rate of a free response of the discretised model, which a simulated tip response
+    /// follows once its converged modes have decayed.
+    pub all_roots_max_growth_rate: f64,
 }
 
 #[cfg(test)]

@@ -34,6 +34,19 @@ impl Built {
     }
 }
 
+/// The largest magnitude a state entry may reach (balanced modal coordinates, of the order of
+/// m and m/s). Far beyond any motion of a linear plate model, and far enough below the overflow
+/// threshold that the physical state and the outputs, sums of such entries times mode-shape
+/// values, stay finite: a step or a reset that would exceed it is refused (the fuzzer found
+/// `ts_model_reset_tip_deflection(1e308)` giving finite modal entries but an infinite physical
+/// state and NaN tip twist).
+pub(crate) const STATE_LIMIT: f64 = 1e100;
+
+/// Whether every entry of a state is below [`STATE_LIMIT`] in magnitude (NaN is not).
+pub(crate) fn within_state_limit(z: &[f64]) -> bool {
+    z.iter().all(|v| v.abs() < STATE_LIMIT)
+}
+
 /// An opaque plate model with its design, airspeed, gust input and time-response state.
 /// Create it with `ts_model_new`, free it with `ts_model_free`. A model may be moved between
 /// threads but not used from two threads at once, not even through the functions that take a
@@ -110,9 +123,13 @@ impl TsModel {
             };
             self.builds += 1;
             let n = built.response.state_dim();
-            self.z = if n == self.z.len() {
+            let carried = (n == self.z.len()).then(|| {
                 let x = self.built.response.to_physical(&self.z);
                 built.response.from_physical(&x)
+            });
+            // A state that the new model cannot hold below the limit starts again at rest.
+            self.z = if let Some(z) = carried.filter(|z| within_state_limit(z)) {
+                z
             } else {
                 self.time = 0.0;
                 vec![0.0; n]
@@ -184,6 +201,9 @@ impl TsModel {
             natural_frequencies_hz: [0.0; TS_MAX_MODES],
             min_steering_radius: min_steering_radius_of(&self.design, self.settings.span)
                 .unwrap_or(inf),
+            converged_below_hz: inf,
+            all_roots_min_damping_ratio: inf,
+            all_roots_max_growth_rate: -inf,
         };
         for (slot, f) in out
             .natural_frequencies_hz
@@ -193,12 +213,15 @@ impl TsModel {
             *slot = *f;
             out.n_natural_frequencies += 1;
         }
-        // The margin at the current airspeed: every root of the full model.
+        // The margin at the current airspeed: the converged roots, and every root.
         let m = stability::margin(self.built.response.modal(), self.airspeed)
             .map_err(|e| Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string()))?;
         out.min_damping_ratio = m.min_damping_ratio;
         out.max_growth_rate = m.max_growth_rate;
         out.dominant_frequency_hz = m.dominant_frequency_hz;
+        out.converged_below_hz = m.converged_below_hz;
+        out.all_roots_min_damping_ratio = m.all_roots_min_damping_ratio;
+        out.all_roots_max_growth_rate = m.all_roots_max_growth_rate;
         for (slot, f) in out.frequencies_hz.iter_mut().zip(&m.frequencies_hz) {
             *slot = *f;
             out.n_frequencies += 1;
@@ -226,11 +249,12 @@ impl TsModel {
             unreachable!("the discretisation was just cached")
         };
         d.step(&self.z, self.gust_velocity, &mut self.scratch);
-        if !self.scratch.iter().all(|v| v.is_finite()) {
+        if !within_state_limit(&self.scratch) {
             return Err(Failure::new(
                 TsStatus::TS_ERR_NUMERICAL,
                 format!(
-                    "the response overflows at t = {} s (V = {} m/s); state left unchanged",
+                    "the response grows beyond {STATE_LIMIT:e} (it overflows) at t = {} s \
+                     (V = {} m/s); state left unchanged",
                     self.time + dt,
                     self.airspeed
                 ),

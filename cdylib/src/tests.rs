@@ -70,6 +70,37 @@ fn reset_tip_deflection_rejects_a_value_whose_state_overflows() {
     unsafe { ts_model_free(m) };
 }
 
+/// Found by the C API fuzzer (tests/fuzz/fuzz_capi.c, seeds 4 and 9): on a one-ply [30]s
+/// plate, ts_model_reset_tip_deflection(1e308) gave finite modal entries, so it was accepted,
+/// but a physical state and a tip twist that overflow (ts_model_get_state: inf, tip_twist: NaN,
+/// both with TS_OK, and again after a rebuild carried the state over). A tip deflection must now
+/// lie within the span, as the FMU's W0 does, and no state exceeds the state limit.
+#[test]
+fn tip_deflections_beyond_the_span_are_refused_and_states_stay_finite() {
+    let m = ts_model_new();
+    let layup = [30.0];
+    assert_eq!(unsafe { ts_model_set_layup(m, layup.as_ptr(), 1) }, 0);
+    for w in [1e308, 1e3, 0.305] {
+        let code = unsafe { ts_model_reset_tip_deflection(m, w) };
+        assert_eq!(code, TsStatus::TS_ERR_INVALID_VALUE as c_int, "{w}");
+        assert!(
+            last_error().contains("must lie in [-0.3048, 0.3048] m"),
+            "{}",
+            last_error()
+        );
+    }
+    assert_eq!(unsafe { ts_model_reset_tip_deflection(m, -0.3048) }, 0);
+    assert_eq!(set(m, "T1_deg", -79.4), 0);
+    let n = unsafe { ts_model_state_dim(m) };
+    let mut x = vec![0.0; n];
+    assert_eq!(unsafe { ts_model_get_state(m, x.as_mut_ptr(), n) }, 0);
+    assert!(x.iter().all(|v| v.is_finite()), "{x:?}");
+    for name in ["tip_deflection", "tip_twist"] {
+        assert!(output(m, name).is_finite(), "{name}");
+    }
+    unsafe { ts_model_free(m) };
+}
+
 /// Issue 18: each set_parameter rebuilt the whole model, so T0 then T1 built it twice.
 #[test]
 fn setting_several_parameters_builds_the_model_once() {

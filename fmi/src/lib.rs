@@ -161,8 +161,12 @@ pub const VR_MAX_GROWTH: u32 = 11;
 pub const VR_MIN_RADIUS: u32 = 12;
 /// Value reference of `unconverged_modes_unstable_below`.
 pub const VR_UNCONVERGED: u32 = 13;
+/// Value reference of `all_roots_min_damping_ratio`.
+pub const VR_ALL_MIN_DAMPING: u32 = 14;
+/// Value reference of `all_roots_max_growth_rate`.
+pub const VR_ALL_MAX_GROWTH: u32 = 15;
 /// The largest value reference below the plies.
-pub const VR_LAST: u32 = VR_UNCONVERGED;
+pub const VR_LAST: u32 = VR_ALL_MAX_GROWTH;
 /// Value reference of `ply1_deg`; ply k (1-based) has VR_PLY0 + k - 1.
 pub const VR_PLY0: u32 = 100;
 
@@ -321,7 +325,7 @@ pub fn variables(res: &FmuResources) -> Vec<Variable> {
             Output,
             "continuous",
             "",
-            "Smallest damping ratio of the oscillatory roots at the current airspeed (negative: unstable)",
+            "Smallest damping ratio of the converged oscillatory roots of S(V) at the current airspeed (negative: unstable); converged: frequency at most the in-vacuo natural frequency f_{n/2} of the n = 2M modes, the lower half of the Ritz spectrum",
             None,
         ),
         v(
@@ -330,7 +334,25 @@ pub fn variables(res: &FmuResources) -> Vec<Variable> {
             Output,
             "continuous",
             "1/s",
-            "Largest real part of the roots of S(V) at the current airspeed (positive: unstable)",
+            "Largest real part of the converged roots of S(V) at the current airspeed (positive: unstable; converged as for min_damping_ratio)",
+            None,
+        ),
+        v(
+            VR_ALL_MIN_DAMPING,
+            "all_roots_min_damping_ratio",
+            Output,
+            "continuous",
+            "",
+            "Smallest damping ratio of every oscillatory root of S(V) at the current airspeed, converged or not (the top of the Ritz spectrum is a property of the discretisation)",
+            None,
+        ),
+        v(
+            VR_ALL_MAX_GROWTH,
+            "all_roots_max_growth_rate",
+            Output,
+            "continuous",
+            "1/s",
+            "Largest real part of every root of S(V) at the current airspeed, converged or not: the rate a long simulated free response follows",
             None,
         ),
         v(
@@ -477,7 +499,7 @@ pub fn model_description(res: &FmuResources, generation_date: &str) -> String {
     let index = |vr: u32| vars.iter().position(|v| v.vr == vr).map_or(0, |i| i + 1);
     let airspeed = index(VR_AIRSPEED);
     let deps = |v: &Variable| match v.vr {
-        VR_MIN_DAMPING | VR_MAX_GROWTH => {
+        VR_MIN_DAMPING | VR_MAX_GROWTH | VR_ALL_MIN_DAMPING | VR_ALL_MAX_GROWTH => {
             format!(" dependencies=\"{airspeed}\" dependenciesKind=\"dependent\"")
         }
         _ => " dependencies=\"\"".to_string(),

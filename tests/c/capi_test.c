@@ -198,10 +198,17 @@ static void test_free_response(TsModel *m) {
     CHECK(output(m, "time") == 0.0);
     int peaks = 0;
     const double rate = envelope_rate(m, dt, 1.0, 3.0, &peaks);
-    printf("V = %.0f m/s: least-damped root %.4f 1/s at %.3f Hz; envelope %.4f 1/s (%d peaks)\n",
-           speeds[i], s.max_growth_rate, s.dominant_frequency_hz, rate, peaks);
+    printf("V = %.0f m/s: least-damped converged root %.4f 1/s at %.3f Hz (below %.0f Hz); "
+           "of all roots %.4f 1/s; envelope %.4f 1/s (%d peaks)\n",
+           speeds[i], s.max_growth_rate, s.dominant_frequency_hz, s.converged_below_hz,
+           s.all_roots_max_growth_rate, rate, peaks);
     CHECK(peaks > 20);
-    CHECK(fabs(rate - s.max_growth_rate) <= 0.03 * fabs(s.max_growth_rate));
+    CHECK(s.all_roots_max_growth_rate >= s.max_growth_rate);
+    CHECK(s.all_roots_min_damping_ratio <= s.min_damping_ratio);
+    CHECK(s.dominant_frequency_hz <= s.converged_below_hz);
+    /* The tail of a simulated response follows the slowest root of the discretised model (at
+       25 m/s a 29.7 kHz Ritz mode; the converged flutter mode at 39.5 Hz decays faster). */
+    CHECK(fabs(rate - s.all_roots_max_growth_rate) <= 0.03 * fabs(s.all_roots_max_growth_rate));
     CHECK(close_rel(output(m, "time"), 3.0, 1e-9));
     if (speeds[i] > 31.149) {
       CHECK(fabs(output(m, "tip_deflection")) > 1e-3);

@@ -88,11 +88,13 @@ void state_matrix(const Model &m, const char *path) {
 }
 
 // Free response from a 1 mm tip deflection: the envelope of the tip deflection between t = 1 s
-// and t = 3 s decays (25 m/s) or grows (35 m/s) at the rate of the least-damped root.
+// and t = 3 s decays (25 m/s) or grows (35 m/s) at the rate of the slowest root of all.
 void free_response(const Model &m) {
   for (double speed : {25.0, 35.0}) {
     CHECK(ts_model_set_parameter(m.get(), "airspeed", speed) == TS_OK);
-    const double sigma = evaluate(m).max_growth_rate;
+    // The slowest root of the discretised model: at 25 m/s a 29.7 kHz Ritz mode, not the
+    // converged flutter mode of max_growth_rate.
+    const double sigma = evaluate(m).all_roots_max_growth_rate;
     CHECK(ts_model_reset_tip_deflection(m.get(), 1e-3) == TS_OK);
     const double dt = 1e-4;
     std::vector<double> w;

@@ -344,6 +344,8 @@ impl Instance {
             VR_UNCONVERGED => self.stability()?.unconverged_below,
             VR_MIN_DAMPING => self.margin()?.min_damping_ratio,
             VR_MAX_GROWTH => self.margin()?.max_growth_rate,
+            VR_ALL_MIN_DAMPING => self.margin()?.all_roots_min_damping_ratio,
+            VR_ALL_MAX_GROWTH => self.margin()?.all_roots_max_growth_rate,
             VR_MIN_RADIUS => min_steering_radius_of(&p.design, self.resources.settings.span)
                 .unwrap_or(f64::INFINITY),
             _ => match vr

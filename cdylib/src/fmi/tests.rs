@@ -295,6 +295,10 @@ fn a_run_through_the_state_machine() {
         assert!(w.is_finite() && (w - 2e-3).abs() > 1e-6, "{w}");
         assert_eq!(real(c, VR_AIRSPEED), 20.0);
         assert!(real(c, VR_MIN_DAMPING) > 0.0, "stable at 20 m/s");
+        // Issue 18: the margins are over the converged roots; the all-roots figures, named so,
+        // are those of the top of the Ritz spectrum (slower decay, far smaller damping ratio).
+        assert!(real(c, VR_ALL_MAX_GROWTH) > real(c, VR_MAX_GROWTH));
+        assert!(real(c, VR_ALL_MIN_DAMPING) < real(c, VR_MIN_DAMPING));
         assert_eq!(fmi2Terminate(c), FMI2_OK);
         assert_eq!(mode(c), Mode::Terminated);
         // Outputs stay readable after the end.

@@ -13,11 +13,14 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use towsteer::fmi::{guid, variables, FmuResources, RESOURCE_FILE};
 use towsteer_core::{Design, Settings};
+use towsteer_fmi::{guid, variables, FmuResources, RESOURCE_FILE};
 
-/// Seeds run on every test run: 1-4 are the first ones tried; none has failed yet.
-const REGRESSION_SEEDS: &[u64] = &[1, 2, 3, 4];
+/// Seeds run on every test run: 1-4 are the first ones tried; the C API harness failed on 4
+/// and 9 (a tip deflection of 1e308 accepted, then a NaN tip twist and an infinite state with
+/// TS_OK; `tip_deflections_beyond_the_span_are_refused_and_states_stay_finite` in
+/// cdylib/src/tests.rs).
+const REGRESSION_SEEDS: &[u64] = &[1, 2, 3, 4, 9];
 
 /// Random calls per seed when `TOWSTEER_FUZZ_CALLS` is not set.
 const CALLS: u64 = 4000;
