@@ -22,7 +22,7 @@ fn buffer_message(buf: &[u8], status: i32) -> String {
 }
 
 /// A strategy instance made by a library; destroyed (and the library released) on drop.
-struct Instance {
+pub(super) struct Instance {
     strategy: LibraryStrategy,
     name: String,
     ptr: *mut c_void,
@@ -35,7 +35,7 @@ unsafe impl Send for Instance {}
 unsafe impl Sync for Instance {}
 
 impl Instance {
-    fn create(
+    pub(super) fn create(
         strategy: LibraryStrategy,
         name: &str,
         params: &[(String, String)],
@@ -107,7 +107,7 @@ impl Drop for Instance {
 /// A sampler from a plugin library. Its output is checked: every coordinate must lie in
 /// [0, 1).
 pub struct PluginSampler {
-    instance: Instance,
+    pub(super) instance: Instance,
 }
 
 impl std::fmt::Debug for PluginSampler {
@@ -152,7 +152,7 @@ impl std::fmt::Debug for PluginObjective {
 }
 
 impl PluginObjective {
-    fn new(instance: Instance) -> Result<Self, PluginError> {
+    pub(super) fn new(instance: Instance) -> Result<Self, PluginError> {
         let name = instance.name.clone();
         let t = instance.strategy.table;
         let (Some(count), Some(vname), Some(vsense)) = (t.value_count, t.value_name, t.value_sense)

@@ -20,10 +20,10 @@ struct LoadedLibrary {
 
 /// A strategy table of a loaded library, with the library kept alive.
 #[derive(Clone)]
-struct LibraryStrategy {
+pub(super) struct LibraryStrategy {
     /// Keeps the library loaded while the table (and any instance made from it) is alive.
     _library: Arc<LoadedLibrary>,
-    table: TspStrategy,
+    pub(super) table: TspStrategy,
 }
 
 // SAFETY: the table's pointers point into the library, which `library` keeps loaded; the ABI
@@ -36,7 +36,7 @@ unsafe impl Sync for LibraryStrategy {}
 ///
 /// # Safety
 /// `p` is NULL or a NUL-terminated string.
-unsafe fn table_string(p: *const c_char) -> Option<String> {
+pub(super) unsafe fn table_string(p: *const c_char) -> Option<String> {
     if p.is_null() {
         return None;
     }
@@ -47,27 +47,25 @@ unsafe fn table_string(p: *const c_char) -> Option<String> {
         .map(str::to_string)
 }
 
-    /// dlopen, entry, tables.
-    fn open_in_process(path: &Path) -> Result<Vec<Entry>, PluginError> {
-        // SAFETY: loading a library runs its initialisers; loading a plugin means trusting it.
-        let library = unsafe { libloading::Library::new(path) }
-            .map_err(|e| load_error(path, format!("not a loadable shared library: {e}")))?;
-        // SAFETY: the symbol has the type the ABI prescribes; checked by the version below.
-        let entry: TspEntryFn = unsafe {
-            *library.get::<TspEntryFn>(TSP_ENTRY_SYMBOL).map_err(|e| {
-                load_error(
-                    path,
-                    format!("not a towsteer plugin: no entry symbol 'towsteer_plugin_entry' ({e})"),
-                )
-            })?
-        };
-        // SAFETY: the entry function takes no arguments; Rust plugins catch their panics.
-        let table = unsafe { entry() };
-        let library = Arc::new(LoadedLibrary { _library: library });
-        // SAFETY: `table` is what the entry returned, read as the ABI prescribes.
-        unsafe { read_library(path, table, &library) }
-
-    }
+/// dlopen, entry, tables.
+pub(super) fn open_in_process(path: &Path) -> Result<Vec<Entry>, PluginError> {
+    // SAFETY: loading a library runs its initialisers; loading a plugin means trusting it.
+    let library = unsafe { libloading::Library::new(path) }
+        .map_err(|e| load_error(path, format!("not a loadable shared library: {e}")))?;
+    // SAFETY: the symbol has the type the ABI prescribes; checked by the version below.
+    let entry: TspEntryFn = unsafe {
+        *library.get::<TspEntryFn>(TSP_ENTRY_SYMBOL).map_err(|e| {
+            load_error(
+                path,
+                format!("not a towsteer plugin: no entry symbol 'towsteer_plugin_entry' ({e})"),
+            )
+        })?
+    };
+    // SAFETY: the entry function takes no arguments; Rust plugins catch their panics.
+    let table = unsafe { entry() };
+    let library = Arc::new(LoadedLibrary { _library: library });
+    // SAFETY: `table` is what the entry returned, read as the ABI prescribes.
+    unsafe { read_library(path, table, &library) }
 }
 
 /// Reads and checks the tables a library's entry returned.

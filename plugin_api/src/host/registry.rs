@@ -15,16 +15,16 @@ use crate::{
 };
 
 #[derive(Clone)]
-enum Source {
+pub(super) enum Source {
     Builtin(&'static StrategyDef),
     Library(LibraryStrategy),
     Process(Arc<Connection>),
 }
 
 #[derive(Clone)]
-struct Entry {
-    info: StrategyInfo,
-    source: Source,
+pub(super) struct Entry {
+    pub(super) info: StrategyInfo,
+    pub(super) source: Source,
 }
 
 /// The strategies the optimiser can select by name: the built-ins and those of the plugin
@@ -204,7 +204,7 @@ impl Registry {
             .canonicalize()
             .map_err(|e| load_error(given, format!("cannot open: {e}")))?;
         let new = match &self.isolation {
-            Isolation::InProcess => Self::open_in_process(&path)?,
+            Isolation::InProcess => open_in_process(&path)?,
             Isolation::OutOfProcess(host) => {
                 let (conn, strategies) = Connection::open(host, &path)?;
                 strategies
@@ -218,7 +218,6 @@ impl Registry {
         };
         self.register(&path, new)
     }
-
 
     /// Adds the strategies of one library, unless a name is taken.
     fn register(&self, path: &Path, new: Vec<Entry>) -> Result<Vec<String>, PluginError> {
@@ -295,3 +294,5 @@ impl Registry {
                 format!("{PLUGIN_PATH_VAR} is not valid UTF-8"),
             )),
         }
+    }
+}

@@ -301,7 +301,7 @@ impl Connection {
     }
 
     /// Makes an instance in the child; its id and, for an objective, its values.
-    fn create(
+    pub(super) fn create(
         &self,
         kind: StrategyKind,
         name: &str,
@@ -329,7 +329,7 @@ impl Connection {
     }
 
     /// The numbers of a `NUMBERS` answer into `out`.
-    fn numbers(
+    pub(super) fn numbers(
         &self,
         strategy: &str,
         request: &mut Frame,
@@ -344,7 +344,7 @@ impl Connection {
             .map_err(|m| self.error(strategy, self.malformed(&mut link, &m, doing)))
     }
 
-    fn destroy(&self, id: u64) {
+    pub(super) fn destroy(&self, id: u64) {
         let mut link = self.lock();
         if link.dead.is_none() {
             if let Some(w) = link.stdin.as_mut() {
@@ -353,7 +353,6 @@ impl Connection {
         }
     }
 }
-
 
 impl Drop for Connection {
     fn drop(&mut self) {

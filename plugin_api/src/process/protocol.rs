@@ -19,40 +19,40 @@ pub(super) const ERROR: u8 = 0x82;
 pub(super) const CREATED: u8 = 0x83;
 pub(super) const NUMBERS: u8 = 0x84;
 
-struct Frame(Vec<u8>);
+pub(super) struct Frame(Vec<u8>);
 
 impl Frame {
-    fn new(tag: u8) -> Self {
+    pub(super) fn new(tag: u8) -> Self {
         let mut v = Vec::with_capacity(64);
         v.extend_from_slice(&[0; 4]);
         v.push(tag);
         Self(v)
     }
-    fn u8(&mut self, x: u8) -> &mut Self {
+    pub(super) fn u8(&mut self, x: u8) -> &mut Self {
         self.0.push(x);
         self
     }
-    fn u32(&mut self, x: u32) -> &mut Self {
+    pub(super) fn u32(&mut self, x: u32) -> &mut Self {
         self.0.extend_from_slice(&x.to_le_bytes());
         self
     }
-    fn u64(&mut self, x: u64) -> &mut Self {
+    pub(super) fn u64(&mut self, x: u64) -> &mut Self {
         self.0.extend_from_slice(&x.to_le_bytes());
         self
     }
-    fn f64s(&mut self, xs: &[f64]) -> &mut Self {
+    pub(super) fn f64s(&mut self, xs: &[f64]) -> &mut Self {
         self.0.reserve(xs.len() * 8);
         for x in xs {
             self.0.extend_from_slice(&x.to_bits().to_le_bytes());
         }
         self
     }
-    fn str(&mut self, s: &str) -> &mut Self {
+    pub(super) fn str(&mut self, s: &str) -> &mut Self {
         self.u32(s.len() as u32);
         self.0.extend_from_slice(s.as_bytes());
         self
     }
-    fn sample(&mut self, s: &StabilitySample) -> &mut Self {
+    pub(super) fn sample(&mut self, s: &StabilitySample) -> &mut Self {
         self.f64s(&[
             s.instability_speed,
             s.flutter_speed,
@@ -61,7 +61,7 @@ impl Frame {
         ])
     }
     /// The bytes to write: the length prefix filled in.
-    fn finish(&mut self) -> &[u8] {
+    pub(super) fn finish(&mut self) -> &[u8] {
         let len = (self.0.len() - 4) as u32;
         self.0[..4].copy_from_slice(&len.to_le_bytes());
         &self.0
@@ -69,7 +69,7 @@ impl Frame {
 }
 
 /// Reads the fields of a payload; every read checks the length.
-struct Fields<'a>(&'a [u8]);
+pub(super) struct Fields<'a>(pub(super) &'a [u8]);
 
 impl<'a> Fields<'a> {
     fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
@@ -80,30 +80,30 @@ impl<'a> Fields<'a> {
         self.0 = b;
         Ok(a)
     }
-    fn u8(&mut self) -> Result<u8, String> {
+    pub(super) fn u8(&mut self) -> Result<u8, String> {
         Ok(self.take(1)?[0])
     }
-    fn u32(&mut self) -> Result<u32, String> {
+    pub(super) fn u32(&mut self) -> Result<u32, String> {
         Ok(u32::from_le_bytes(
             self.take(4)?.try_into().unwrap_or([0; 4]),
         ))
     }
-    fn u64(&mut self) -> Result<u64, String> {
+    pub(super) fn u64(&mut self) -> Result<u64, String> {
         Ok(u64::from_le_bytes(
             self.take(8)?.try_into().unwrap_or([0; 8]),
         ))
     }
-    fn usize(&mut self) -> Result<usize, String> {
+    pub(super) fn usize(&mut self) -> Result<usize, String> {
         usize::try_from(self.u64()?).map_err(|_| "a count that does not fit".to_string())
     }
-    fn f64(&mut self) -> Result<f64, String> {
+    pub(super) fn f64(&mut self) -> Result<f64, String> {
         Ok(f64::from_bits(self.u64()?))
     }
-    fn str(&mut self) -> Result<String, String> {
+    pub(super) fn str(&mut self) -> Result<String, String> {
         let n = self.u32()? as usize;
         String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "a string not UTF-8".to_string())
     }
-    fn sample(&mut self) -> Result<StabilitySample, String> {
+    pub(super) fn sample(&mut self) -> Result<StabilitySample, String> {
         Ok(StabilitySample {
             instability_speed: self.f64()?,
             flutter_speed: self.f64()?,
@@ -112,14 +112,14 @@ impl<'a> Fields<'a> {
         })
     }
     /// `n` f64 into `out`.
-    fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), String> {
+    pub(super) fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), String> {
         let bytes = self.take(out.len() * 8)?;
         for (o, b) in out.iter_mut().zip(bytes.chunks_exact(8)) {
             *o = f64::from_bits(u64::from_le_bytes(b.try_into().unwrap_or([0; 8])));
         }
         Ok(())
     }
-    fn end(&self) -> Result<(), String> {
+    pub(super) fn end(&self) -> Result<(), String> {
         if self.0.is_empty() {
             Ok(())
         } else {
@@ -128,7 +128,7 @@ impl<'a> Fields<'a> {
     }
 }
 
-fn put_error(e: &PluginError) -> Frame {
+pub(super) fn put_error(e: &PluginError) -> Frame {
     let mut f = Frame::new(ERROR);
     match e {
         PluginError::Load { path, message } => f.u8(1).str(path).str(message),
@@ -138,7 +138,7 @@ fn put_error(e: &PluginError) -> Frame {
     f
 }
 
-fn get_error(f: &mut Fields) -> Result<PluginError, String> {
+pub(super) fn get_error(f: &mut Fields) -> Result<PluginError, String> {
     let tag = f.u8()?;
     let (a, b) = (f.str()?, f.str()?);
     f.end()?;
@@ -156,7 +156,7 @@ fn get_error(f: &mut Fields) -> Result<PluginError, String> {
 
 /// Reads one frame's payload; `None` at a clean end of the stream. The payload grows as bytes
 /// arrive, so a lying length prefix costs no allocation.
-fn read_frame(r: &mut impl Read) -> io::Result<Option<Vec<u8>>> {
+pub(super) fn read_frame(r: &mut impl Read) -> io::Result<Option<Vec<u8>>> {
     let mut len = [0u8; 4];
     match r.read_exact(&mut len) {
         Ok(()) => {}
@@ -173,7 +173,7 @@ fn read_frame(r: &mut impl Read) -> io::Result<Option<Vec<u8>>> {
 }
 
 /// The value names and senses of a `CREATED` answer.
-fn parse_created(payload: &[u8]) -> Result<Vec<(String, Sense)>, String> {
+pub(super) fn parse_created(payload: &[u8]) -> Result<Vec<(String, Sense)>, String> {
     let mut f = Fields(payload);
     if f.u8()? != CREATED {
         return Err("not CREATED".to_string());
@@ -194,7 +194,7 @@ fn parse_created(payload: &[u8]) -> Result<Vec<(String, Sense)>, String> {
 }
 
 /// The numbers of a `NUMBERS` answer into `out`, which must hold exactly as many.
-fn parse_numbers(payload: &[u8], out: &mut [f64]) -> Result<(), String> {
+pub(super) fn parse_numbers(payload: &[u8], out: &mut [f64]) -> Result<(), String> {
     let mut f = Fields(payload);
     if f.u8()? != NUMBERS {
         return Err("not NUMBERS".to_string());
@@ -207,7 +207,7 @@ fn parse_numbers(payload: &[u8], out: &mut [f64]) -> Result<(), String> {
     f.end()
 }
 
-fn numbers(xs: &[f64]) -> Frame {
+pub(super) fn numbers(xs: &[f64]) -> Frame {
     let mut f = Frame::new(NUMBERS);
     f.u64(xs.len() as u64).f64s(xs);
     f

@@ -4,8 +4,8 @@
 
 use std::sync::Arc;
 
-use super::protocol::{EVALUATE, SAMPLE};
-use super::{protocol::Frame, Connection};
+use super::protocol::{Frame, EVALUATE, SAMPLE};
+use super::Connection;
 use crate::host::{check_coordinates, check_values};
 use crate::{Objective, PluginError, Sampler, Sense, StabilitySample, StrategyKind};
 
