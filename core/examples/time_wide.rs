@@ -11,60 +11,11 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 use std::time::Instant;
-use towsteer_core::settings::limits;
 use towsteer_core::{Design, PlateModel, Settings};
 
-fn draw(rng: &mut ChaCha8Rng) -> (Settings, Design) {
-    let mut log = |(lo, hi): (f64, f64)| -> f64 { rng.random_range(lo.ln()..=hi.ln()).exp() };
-    let span = log(limits::SPAN);
-    let chord = log((
-        limits::CHORD.0.max(span / limits::ASPECT_RATIO.1),
-        limits::CHORD.1.min(span / limits::ASPECT_RATIO.0),
-    ));
-    let ply_thickness = log(limits::PLY_THICKNESS);
-    let (e1, e2, g12) = (
-        log(limits::MODULUS),
-        log(limits::MODULUS),
-        log(limits::MODULUS),
-    );
-    let density = log(limits::DENSITY);
-    let air_density = log(limits::AIR_DENSITY);
-    let lift_slope = log(limits::LIFT_SLOPE);
-    let tip_loss_exponent = log(limits::TIP_LOSS_EXPONENT);
-    let v_max = log(limits::V_MAX);
-    let nu12 = rng.random_range(limits::NU12.0..=limits::NU12.1.min(0.999 * (e1 / e2).sqrt()));
-    let eccentricity = rng.random_range(limits::ECCENTRICITY.0..=limits::ECCENTRICITY.1);
-    let pitch_damping = rng
-        .random_range(limits::PITCH_DAMPING.0..limits::pitch_damping_max(eccentricity, lift_slope));
-    let terms = rng.random_range(1..=towsteer_core::settings::MAX_TERMS);
-    let plies = rng.random_range(1..=4);
-    let layup = (0..plies).map(|_| rng.random_range(-90.0..=90.0)).collect();
-    let design = Design::new(
-        layup,
-        rng.random_range(-90.0..=90.0),
-        rng.random_range(-90.0..=90.0),
-    );
-    let settings = Settings {
-        span,
-        chord,
-        ply_thickness,
-        e1,
-        e2,
-        g12,
-        nu12,
-        density,
-        air_density,
-        lift_slope,
-        tip_loss_exponent,
-        eccentricity,
-        pitch_damping,
-        terms,
-        gauss_points: 64.max(terms + 2),
-        v_max,
-        ..Settings::default()
-    };
-    (settings, design)
-}
+/// The oracle's draw (core/tests/it/draw.rs), with M over its whole range.
+#[path = "../tests/it/draw.rs"]
+mod draw;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = std::env::args()
@@ -99,7 +50,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut worst = (0.0, String::new());
     let mut errors = 0;
     for _ in 0..n {
-        let (s, d) = draw(&mut rng);
+        let (s, d) = draw::draw(&mut rng, |rng| {
+            rng.random_range(1..=towsteer_core::settings::MAX_TERMS)
+        });
         let model = PlateModel::new(s.clone())?;
         let t = Instant::now();
         let r = black_box(model.analyse(black_box(&d)));

@@ -19,22 +19,7 @@
 #include <string.h>
 
 #include "towsteer.h"
-
-static uint64_t rng_state;
-
-/* splitmix64: small, portable, and the same sequence on every machine. */
-static uint64_t next_u64(void) {
-    uint64_t z = (rng_state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-
-static size_t below(size_t n) { return (size_t)(next_u64() % n); }
-
-static double uniform(double lo, double hi) {
-    return lo + (hi - lo) * (double)(next_u64() >> 11) / 9007199254740992.0;
-}
+#include "fuzz_common.h"
 
 static unsigned long long seed;
 static long call_index;

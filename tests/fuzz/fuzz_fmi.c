@@ -20,6 +20,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fuzz_common.h"
+
 /* FMI 2.0 types (fmi2TypesPlatform.h, fmi2FunctionTypes.h). */
 typedef void *fmi2Component;
 typedef void *fmi2ComponentEnvironment;
@@ -90,22 +92,6 @@ fmi2Status fmi2GetRealStatus(fmi2Component, fmi2StatusKind, fmi2Real *);
 fmi2Status fmi2GetIntegerStatus(fmi2Component, fmi2StatusKind, fmi2Integer *);
 fmi2Status fmi2GetBooleanStatus(fmi2Component, fmi2StatusKind, fmi2Boolean *);
 fmi2Status fmi2GetStringStatus(fmi2Component, fmi2StatusKind, fmi2String *);
-
-static uint64_t rng_state;
-
-/* splitmix64: small, portable, and the same sequence on every machine. */
-static uint64_t next_u64(void) {
-    uint64_t z = (rng_state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-
-static size_t below(size_t n) { return (size_t)(next_u64() % n); }
-
-static double uniform(double lo, double hi) {
-    return lo + (hi - lo) * (double)(next_u64() >> 11) / 9007199254740992.0;
-}
 
 static unsigned long long seed;
 static long call_index;

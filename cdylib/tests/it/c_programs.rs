@@ -54,10 +54,21 @@ fn expected_state_matrix(dir: &Path) -> PathBuf {
     path
 }
 
-fn compile(compiler: &str, std: &str, source: &str, exe: &Path, lib: &Path) {
-    let out = Command::new(compiler)
-        .arg(format!("-std={std}"))
+/// The command that compiles `source` (a path from the workspace root) into `exe` against the
+/// header and the `libtowsteer.so` in `lib`, with every warning an error; `extra` flags go
+/// before the sources (the fuzzers add the sanitizers).
+pub(crate) fn compile_command(
+    compiler: &str,
+    std: &str,
+    extra: &[&str],
+    source: &str,
+    exe: &Path,
+    lib: &Path,
+) -> Command {
+    let mut cmd = Command::new(compiler);
+    cmd.arg(format!("-std={std}"))
         .args(["-Wall", "-Wextra", "-Werror", "-pedantic", "-g", "-O1"])
+        .args(extra)
         .arg("-I")
         .arg(workspace().join("include"))
         .arg(workspace().join(source))
@@ -66,7 +77,12 @@ fn compile(compiler: &str, std: &str, source: &str, exe: &Path, lib: &Path) {
         .arg(format!("-L{}", lib.display()))
         .arg("-ltowsteer")
         .arg(format!("-Wl,-rpath,{}", lib.display()))
-        .arg("-lm")
+        .arg("-lm");
+    cmd
+}
+
+fn compile(compiler: &str, std: &str, source: &str, exe: &Path, lib: &Path) {
+    let out = compile_command(compiler, std, &[], source, exe, lib)
         .output()
         .unwrap_or_else(|e| panic!("cannot run {compiler}: {e}"));
     assert!(

@@ -25,10 +25,6 @@ const REGRESSION_SEEDS: &[u64] = &[1, 2, 3, 4, 9];
 /// Random calls per seed when `TOWSTEER_FUZZ_CALLS` is not set.
 const CALLS: u64 = 4000;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
 fn env_number(name: &str, default: u64) -> u64 {
     std::env::var(name)
         .ok()
@@ -46,19 +42,12 @@ fn seeds() -> Vec<u64> {
 /// Compiles `source` with ASan and UBSan, or `None` (with a loud note) when the sanitizer
 /// runtime is missing and `CI` is not set.
 fn compile(source: &str, exe: &Path, lib: &Path) -> Option<()> {
-    let out = Command::new("cc")
-        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
-        .args(["-fsanitize=address,undefined", "-fno-sanitize-recover=all"])
-        .arg("-fno-omit-frame-pointer")
-        .arg("-I")
-        .arg(workspace().join("include"))
-        .arg(workspace().join(source))
-        .arg("-o")
-        .arg(exe)
-        .arg(format!("-L{}", lib.display()))
-        .arg("-ltowsteer")
-        .arg(format!("-Wl,-rpath,{}", lib.display()))
-        .arg("-lm")
+    let sanitizers = [
+        "-fsanitize=address,undefined",
+        "-fno-sanitize-recover=all",
+        "-fno-omit-frame-pointer",
+    ];
+    let out = crate::c_programs::compile_command("cc", "c99", &sanitizers, source, exe, lib)
         .output()
         .expect("cc runs");
     if out.status.success() {

@@ -4,6 +4,7 @@
 
 mod common;
 mod convergence;
+mod draw;
 mod generic_system;
 mod hump;
 mod laminate;

@@ -17,7 +17,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use towsteer_core::settings::limits;
+
 use towsteer_core::{Design, ModalSystem, PlateModel, Settings, StabilityResult};
 
 /// Seed of the committed run.
@@ -144,55 +144,11 @@ fn brute_force(modal: &ModalSystem, v_max: f64) -> Option<f64> {
     None
 }
 
-/// A design and its settings drawn uniformly (log-uniformly for scales) over the accepted range.
+/// A design and its settings drawn over the accepted range, M among the values of the suite.
 fn draw(rng: &mut ChaCha8Rng) -> (Settings, Design) {
-    let mut log = |(lo, hi): (f64, f64)| -> f64 { (rng.random_range(lo.ln()..=hi.ln())).exp() };
-    let span = log(limits::SPAN);
-    let (ar_lo, ar_hi) = limits::ASPECT_RATIO;
-    let chord_lo = limits::CHORD.0.max(span / ar_hi);
-    let chord_hi = limits::CHORD.1.min(span / ar_lo);
-    let chord = log((chord_lo, chord_hi));
-    let ply_thickness = log(limits::PLY_THICKNESS);
-    let e1 = log(limits::MODULUS);
-    let e2 = log(limits::MODULUS);
-    let g12 = log(limits::MODULUS);
-    let density = log(limits::DENSITY);
-    let air_density = log(limits::AIR_DENSITY);
-    let lift_slope = log(limits::LIFT_SLOPE);
-    let tip_loss_exponent = log(limits::TIP_LOSS_EXPONENT);
-    let v_max = log(limits::V_MAX);
-    let nu_max = limits::NU12.1.min(0.999 * (e1 / e2).sqrt());
-    let nu12 = rng.random_range(limits::NU12.0..=nu_max);
-    let eccentricity = rng.random_range(limits::ECCENTRICITY.0..=limits::ECCENTRICITY.1);
-    let pd_hi = limits::pitch_damping_max(eccentricity, lift_slope);
-    let pitch_damping = rng.random_range(limits::PITCH_DAMPING.0..pd_hi);
-    let terms = *[12, 12, 12, 8, 10, 14].get(rng.random_range(0..6)).unwrap();
-    let plies = rng.random_range(1..=4);
-    let layup = (0..plies).map(|_| rng.random_range(-90.0..=90.0)).collect();
-    let design = Design::new(
-        layup,
-        rng.random_range(-90.0..=90.0),
-        rng.random_range(-90.0..=90.0),
-    );
-    let settings = Settings {
-        span,
-        chord,
-        ply_thickness,
-        e1,
-        e2,
-        g12,
-        nu12,
-        density,
-        air_density,
-        lift_slope,
-        tip_loss_exponent,
-        eccentricity,
-        pitch_damping,
-        terms,
-        v_max,
-        ..Settings::default()
-    };
-    (settings, design)
+    crate::draw::draw(rng, |rng| {
+        *[12, 12, 12, 8, 10, 14].get(rng.random_range(0..6)).unwrap()
+    })
 }
 
 /// The outcome of one comparison.

@@ -19,14 +19,14 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-fn sphere() -> FnProblem<fn(&[f64]) -> f64> {
+pub(crate) fn sphere() -> FnProblem<fn(&[f64]) -> f64> {
     fn f(x: &[f64]) -> f64 {
         x.iter().map(|v| (v - 0.3) * (v - 0.3)).sum()
     }
     FnProblem::new(vec![(-1.0, 1.0); 3], f as fn(&[f64]) -> f64)
 }
 
-const DE: DeOptions = DeOptions {
+pub(crate) const DE: DeOptions = DeOptions {
     population: 8,
     generations: 6,
     f: 0.7,
@@ -253,7 +253,7 @@ fn a_corrupted_checkpoint_fails_its_digest() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-struct TwoObjectives;
+pub(crate) struct TwoObjectives;
 
 impl Problem for TwoObjectives {
     fn bounds(&self) -> &[(f64, f64)] {
@@ -270,7 +270,7 @@ impl Problem for TwoObjectives {
     }
 }
 
-const GDE3: ParetoOptions = ParetoOptions {
+pub(crate) const GDE3: ParetoOptions = ParetoOptions {
     population: 6,
     generations: 5,
     f: 0.5,

@@ -16,59 +16,16 @@ use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
 use towsteer_optim::checkpoint;
 use towsteer_optim::de::{self, Checkpointing};
-use towsteer_optim::pareto::{self, ParetoOptions};
-use towsteer_optim::problem::FnProblem;
-use towsteer_optim::{DeOptions, OptimError, Problem};
-use towsteer_plugin_api::Sense;
+use towsteer_optim::pareto;
+use towsteer_optim::OptimError;
+
+use crate::checkpoints::{sphere, TwoObjectives, DE, GDE3};
 
 /// Mutations per checkpoint kind when `TOWSTEER_FUZZ_CASES` is not set.
 const CASES: usize = 150;
 
 /// Longest a resume may take before it counts as a hang.
 const LIMIT: Duration = Duration::from_secs(30);
-
-const DE: DeOptions = DeOptions {
-    population: 8,
-    generations: 6,
-    f: 0.7,
-    cr: 0.9,
-    strategy: de::DeStrategy::Rand1Bin,
-    bounds: de::BoundHandling::Reflect,
-    jde: false,
-    seed: 3,
-};
-
-const GDE3: ParetoOptions = ParetoOptions {
-    population: 6,
-    generations: 5,
-    f: 0.5,
-    cr: 0.9,
-    seed: 2,
-};
-
-fn sphere() -> FnProblem<fn(&[f64]) -> f64> {
-    fn f(x: &[f64]) -> f64 {
-        x.iter().map(|v| (v - 0.3) * (v - 0.3)).sum()
-    }
-    FnProblem::new(vec![(-1.0, 1.0); 3], f as fn(&[f64]) -> f64)
-}
-
-struct TwoObjectives;
-
-impl Problem for TwoObjectives {
-    fn bounds(&self) -> &[(f64, f64)] {
-        &[(-90.0, 90.0); 2]
-    }
-    fn objectives(&self) -> Vec<(String, Sense)> {
-        vec![("a".into(), Sense::Minimise), ("b".into(), Sense::Minimise)]
-    }
-    fn evaluate(&self, xs: &[Vec<f64>]) -> Result<Vec<Option<Vec<f64>>>, OptimError> {
-        Ok(xs
-            .iter()
-            .map(|x| Some(vec![x[0] * x[0], (x[0] - 10.0).powi(2) + x[1].abs()]))
-            .collect())
-    }
-}
 
 fn cases() -> usize {
     std::env::var("TOWSTEER_FUZZ_CASES")
