@@ -203,13 +203,68 @@ impl PlateModel {
         }))
     }
 
+    /// The flutter margins of a design whose analysis (by [`PlateModel::analyse`]) is `result`:
+    /// the instability speed at each of [`stability::MARGIN_DAMPING_RATIOS`] (the analysis
+    /// repeated with that required damping ratio, without the convergence check in M) and the
+    /// hump margin ([`stability::hump`]) below `result`'s instability speed. docs/model.md
+    /// section 6, "Flutter margins".
+    ///
+    /// ```
+    /// use towsteer_core::{Design, PlateModel, Settings};
+    /// let model = PlateModel::new(Settings::default()).unwrap();
+    /// let design = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
+    /// let m = model.margins(&design, &model.analyse(&design).unwrap()).unwrap();
+    /// let hump = m.hump.unwrap(); // a 47.6 Hz branch falls back to 0.016 at 33.5 m/s
+    /// assert!((hump.damping_ratio - 0.016).abs() < 1e-3);
+    /// assert!(m.speeds_at_damping[2].speed.unwrap() < hump.speed); // at 0.03 it counts
+    /// ```
+    pub fn margins(
+        &self,
+        design: &Design,
+        result: &StabilityResult,
+    ) -> Result<stability::FlutterMargins, Error> {
+        let speeds_at_damping = stability::MARGIN_DAMPING_RATIOS
+            .iter()
+            .map(|&damping_ratio| {
+                let opts = StabilityOptions {
+                    damping_required: damping_ratio,
+                    ..self.stability_options()
+                };
+                Ok(stability::SpeedAtDamping {
+                    damping_ratio,
+                    speed: self.analyse_with(design, &opts)?.instability_speed(),
+                })
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        let modal = self.modal(design)?;
+        let hump = stability::hump(
+            &modal,
+            result.instability_speed(),
+            self.settings.v_max,
+            self.settings.damping_required,
+        )?;
+        Ok(stability::FlutterMargins {
+            speeds_at_damping,
+            hump,
+        })
+    }
+
     /// [`PlateModel::analyse`] without the convergence check.
     fn analyse_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
+        self.analyse_with(design, &self.stability_options())
+    }
+
+    /// [`PlateModel::analyse_at_m`] with other options.
+    fn analyse_with(
+        &self,
+        design: &Design,
+        opts: &StabilityOptions,
+    ) -> Result<StabilityResult, Error> {
         // The caller may have left AVX state behind (see the function).
         linalg::clear_upper_vector_state();
         let e = self.stiffness(design)?;
         let modal = self.modal_of(design, &e)?;
-        let opts = self.stability_options();
+        let opts = *opts;
         Ok(match self.divergence(&e, opts.v_max)? {
             Some(divergence_speed) => {
                 stability::analyse_with_divergence(&modal, &opts, divergence_speed)?

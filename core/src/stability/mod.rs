@@ -37,7 +37,7 @@
 //! scan and its step control), `branches.rs` (branch tracking and matching), `hermite.rs` (the
 //! margin between two speeds), `truncation.rs` (validity of the reduction), `confirm.rs`
 //! (confirmation on the full model), `divergence.rs`, and the full-model summaries
-//! `margin.rs` and `sweep.rs`.
+//! `margin.rs` and `sweep.rs`, and the flutter margins of a design `margins.rs`.
 
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -51,6 +51,7 @@ mod confirm;
 mod divergence;
 mod hermite;
 mod margin;
+mod margins;
 mod qep;
 mod scan;
 mod sweep;
@@ -59,6 +60,9 @@ mod truncation;
 pub(crate) use divergence::divergence_from_eigenvalues;
 pub use divergence::divergence_speed;
 pub use margin::{converged_bound_hz, margin, Margin};
+pub use margins::{
+    hump, FlutterMargins, Hump, SpeedAtDamping, HUMP_MARGIN_WARNING, MARGIN_DAMPING_RATIOS,
+};
 pub use sweep::{sweep, SweepPoint};
 
 use qep::Workspace;

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::branches::{match_branches, near_real, Branch};
 use super::qep::{Qep, Workspace};
-use super::C64;
+use super::{Eigenpair, C64};
 use crate::error::NumericalError;
 use crate::linalg;
 use crate::system::ModalSystem;
@@ -23,6 +23,26 @@ pub struct SweepPoint {
 /// with mode tracking: each branch keeps its identity across speeds (adaptive substeps are taken
 /// between the requested speeds where the matching would be ambiguous).
 pub fn sweep(sys: &ModalSystem, speeds: &[f64]) -> Result<Vec<SweepPoint>, NumericalError> {
+    Ok(tracked(sys, speeds)?
+        .into_iter()
+        .zip(speeds)
+        .map(|(states, &speed)| SweepPoint {
+            speed,
+            modes: states
+                .iter()
+                .map(|p| p.as_ref().map(|p| (p.frequency_hz(), p.damping_ratio())))
+                .collect(),
+        })
+        .collect())
+}
+
+/// The tracking of [`sweep`]: at each requested speed, for each branch (index = the in-vacuo
+/// mode it starts from, then branches born later), its eigenpair of the full model, or `None`
+/// where the branch is not oscillatory.
+pub(super) fn tracked(
+    sys: &ModalSystem,
+    speeds: &[f64],
+) -> Result<Vec<Vec<Option<Eigenpair>>>, NumericalError> {
     linalg::clear_upper_vector_state();
     let n = sys.n;
     let qep = Qep::new(sys, n, 1e-6);
@@ -35,15 +55,14 @@ pub fn sweep(sys: &ModalSystem, speeds: &[f64]) -> Result<Vec<SweepPoint>, Numer
         .collect();
     let mut out = Vec::with_capacity(speeds.len());
     let mut v = 0.0;
-    let record = |branches: &[Branch], v: f64| SweepPoint {
-        speed: v,
-        modes: branches
+    let record = |branches: &[Branch], v: f64| -> Vec<Option<Eigenpair>> {
+        branches
             .iter()
             .map(|b| {
                 let p = b.last();
-                (p.speed == v).then(|| (p.frequency_hz(), p.damping_ratio()))
+                (p.speed == v).then(|| p.clone())
             })
-            .collect(),
+            .collect()
     };
     for &target in speeds {
         let mut h = target - v;
@@ -84,7 +103,7 @@ pub fn sweep(sys: &ModalSystem, speeds: &[f64]) -> Result<Vec<SweepPoint>, Numer
     }
     let width = branches.len();
     for p in &mut out {
-        p.modes.resize(width, None);
+        p.resize(width, None);
     }
     Ok(out)
 }

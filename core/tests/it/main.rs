@@ -9,6 +9,7 @@ mod generic_system;
 mod hump;
 mod laminate;
 mod margin;
+mod margins;
 mod oracle;
 mod reference;
 mod steering;

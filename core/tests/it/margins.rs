@@ -1,0 +1,130 @@
+//! Flutter margins (docs/model.md section 6, "Flutter margins"): the knife-edge designs of
+//! section 6 as regression cases, a hump with a clear margin against a brute-force check, the
+//! speeds at required damping ratios and designs without a hump.
+
+use crate::common::default_model;
+use towsteer_core::stability::{FlutterMargins, HUMP_MARGIN_WARNING};
+use towsteer_core::{Design, PlateModel};
+
+fn margins(model: &PlateModel, layup: &[f64], t0: f64, t1: f64) -> (Option<f64>, FlutterMargins) {
+    let design = Design::new(layup.to_vec(), t0, t1);
+    let r = model.analyse(&design).unwrap();
+    let m = model.margins(&design, &r).unwrap();
+    println!("{layup:?} {t0}/{t1}: V {:?}, {m:?}", r.instability_speed());
+    (r.instability_speed(), m)
+}
+
+/// The speeds at the required damping ratios never increase with the requirement.
+fn non_increasing(m: &FlutterMargins) {
+    let top = 1e300;
+    for w in m.speeds_at_damping.windows(2) {
+        assert!(w[0].damping_ratio < w[1].damping_ratio);
+        assert!(
+            w[1].speed.unwrap_or(top) <= w[0].speed.unwrap_or(top),
+            "{m:?}"
+        );
+    }
+}
+
+/// C1 knife edge [0/-45/45]s, T0/T1 = -11.0329/61.5508: at M = 12 the 47.1 Hz hump at
+/// 34.63 m/s stays just above the axis (flutter 41.51 m/s at zeta_req = 0); its margin is below
+/// 1e-5 in damping ratio, so already zeta_req = 0.005 puts the instability below the hump.
+#[test]
+fn c1_knife_edge_has_no_hump_margin() {
+    let model = default_model();
+    let (v, m) = margins(&model, &[0.0, -45.0, 45.0], -11.0329, 61.5508);
+    assert!((v.unwrap() - 41.508).abs() < 0.01);
+    let h = m.hump.unwrap();
+    assert!(h.damping_ratio.abs() < 1e-5, "{h:?}");
+    assert!((h.speed - 34.63).abs() < 0.02, "{h:?}");
+    assert!((h.frequency_hz - 47.1).abs() < 0.1, "{h:?}");
+    assert_eq!(h.mode, 2);
+    non_increasing(&m);
+    for s in &m.speeds_at_damping {
+        assert!(s.speed.unwrap() < h.speed, "{s:?}");
+    }
+    assert!(m.warning().unwrap().contains("hump margin"));
+}
+
+/// C2 knife edge [-45/45/45]s, T0/T1 = -82.61/-58.75: at M = 12 the hump crosses the axis by
+/// a damping ratio of 1.5e-6 (flutter 42.17 m/s on the 48.8 Hz branch, which recovers); the
+/// instability is itself the hump and its margin is that tiny negative damping ratio.
+#[test]
+fn c2_knife_edge_has_a_tiny_hump_margin() {
+    let model = default_model();
+    let (v, m) = margins(&model, &[-45.0, 45.0, 45.0], -82.61, -58.75);
+    let v = v.unwrap();
+    assert!((v - 42.166).abs() < 0.01, "{v}");
+    let h = m.hump.unwrap();
+    assert!(h.damping_ratio <= 0.0 && h.damping_ratio > -1e-5, "{h:?}");
+    assert!(h.speed > v && h.speed < v + 0.2, "{h:?}");
+    non_increasing(&m);
+    assert!(m.warning().is_some());
+}
+
+/// C1 steered (the paper's optimum, T0/T1 = -13.84/62.83): a 47.6 Hz branch falls back to a
+/// damping ratio of 0.016 at 33.46 m/s before flutter at 40.54 m/s. Checked against an
+/// independent brute force: faer's roots of the balanced state matrix on a 0.005 m/s grid
+/// around the reported speed, the root nearest the reported frequency, its least damping ratio.
+/// The speeds at the required damping ratios show the jump the margin predicts: above it
+/// (0.03) the instability drops below the hump, below it (0.005, 0.01) it stays near 40.5.
+#[test]
+fn c1_steered_hump_margin_matches_a_brute_force_scan() {
+    let model = default_model();
+    let layup = [0.0, -45.0, 45.0];
+    let (v, m) = margins(&model, &layup, -13.84, 62.83);
+    let h = m.hump.unwrap();
+    assert!((h.damping_ratio - 0.01605).abs() < 1e-4, "{h:?}");
+    assert!(h.damping_ratio > HUMP_MARGIN_WARNING && m.warning().is_none());
+    let modal = model
+        .modal(&Design::new(layup.to_vec(), -13.84, 62.83))
+        .unwrap();
+    let mut brute = (f64::INFINITY, 0.0);
+    for i in -100..=100 {
+        let speed = h.speed + 0.005 * i as f64;
+        let root = modal
+            .state_matrix(speed, modal.n)
+            .eigenvalues()
+            .unwrap()
+            .into_iter()
+            .filter(|l| l.im > 0.0)
+            .min_by(|a, b| {
+                let d = |l: &num_complex::Complex64| {
+                    (l.im / (2.0 * std::f64::consts::PI) - h.frequency_hz).abs()
+                };
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let zeta = -root.re / root.norm();
+        if zeta < brute.0 {
+            brute = (zeta, speed);
+        }
+    }
+    println!("brute force: {brute:?}");
+    assert!(
+        (brute.1 - h.speed).abs() < 0.3,
+        "interior minimum of the grid"
+    );
+    assert!(
+        (h.damping_ratio - brute.0).abs() < 1e-6,
+        "{h:?} vs {brute:?}"
+    );
+    non_increasing(&m);
+    let s = &m.speeds_at_damping;
+    assert!(s[0].speed.unwrap() > h.speed && s[1].speed.unwrap() > h.speed);
+    assert!(s[2].speed.unwrap() < h.speed);
+    assert!(s[1].speed.unwrap() <= v.unwrap());
+}
+
+/// C1 and C2 with straight fibres: the flutter branch falls through the axis without a dip
+/// before it, and no dip recovers within 15 % above the flutter speed.
+#[test]
+fn straight_fibre_designs_have_no_hump() {
+    let model = default_model();
+    for layup in [[0.0, -45.0, 45.0], [-45.0, 45.0, 45.0]] {
+        let (_, m) = margins(&model, &layup, 0.0, 0.0);
+        assert!(m.hump.is_none(), "{m:?}");
+        assert!(m.warning().is_none());
+        non_increasing(&m);
+    }
+}
