@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{Map, Value};
 use towsteer_core::laminate::{check_ply_count, min_steering_radius_of, steering_radii};
+use towsteer_core::stability::{FlutterMargins, Hump, SpeedAtDamping};
 use towsteer_core::{Design, PlateModel, Settings, StabilityResult};
 
 use crate::text::{radius, speed};
@@ -39,10 +40,24 @@ pub struct Report {
     /// The text printed with such a result.
     #[serde(skip_serializing_if = "Option::is_none")]
     warning: Option<String>,
+    /// The instability speed at required damping ratios 0.005, 0.01, 0.03 (docs/model.md
+    /// section 6, "Flutter margins").
+    speeds_at_damping: Vec<SpeedAtDamping>,
+    /// The least damping ratio of a branch dip below the instability speed, with its speed,
+    /// frequency and branch; null when none.
+    hump_margin: Option<Hump>,
+    /// Present when the hump margin is below 0.015 (MIL-A-8870C, g = 0.03): the text printed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    hump_margin_warning: Option<String>,
 }
 
 impl Report {
-    fn new(design: &Design, settings: &Settings, r: &StabilityResult) -> Self {
+    fn new(
+        design: &Design,
+        settings: &Settings,
+        r: &StabilityResult,
+        margins: &FlutterMargins,
+    ) -> Self {
         let radii = steering_radii(design, settings.span);
         Self {
             layup: design.layup.clone(),
@@ -62,8 +77,24 @@ impl Report {
                 .collect(),
             unconverged_modes_unstable_below: r.unconverged.map(|u| u.speed),
             warning: r.warning(),
+            speeds_at_damping: margins.speeds_at_damping.clone(),
+            hump_margin: margins.hump,
+            hump_margin_warning: margins.warning(),
         }
     }
+}
+
+/// The hump margin as the table prints it.
+fn hump(h: Option<Hump>) -> String {
+    h.map_or_else(
+        || "none (no branch dips below the instability speed)".to_string(),
+        |h| {
+            format!(
+                "damping ratio {:.3e} at {:.3} m/s, {:.3} Hz",
+                h.damping_ratio, h.speed, h.frequency_hz
+            )
+        },
+    )
 }
 
 fn table(report: &Report) -> String {
@@ -99,7 +130,17 @@ fn table(report: &Report) -> String {
         .collect();
     out += &format!("frequencies   {} Hz\n", f.join(", "));
     out += &format!("steering      {}\n", radius(report.min_steering_radius));
-    if let Some(w) = &report.warning {
+    out += &format!("hump margin   {}\n", hump(report.hump_margin));
+    let at: Vec<String> = report
+        .speeds_at_damping
+        .iter()
+        .map(|s| format!("{}: {}", s.damping_ratio, speed(s.speed, report.v_max)))
+        .collect();
+    out += &format!("at damping    {}\n", at.join(", "));
+    for w in [&report.warning, &report.hump_margin_warning]
+        .into_iter()
+        .flatten()
+    {
         out += &format!("{w}\n");
     }
     out
@@ -120,8 +161,12 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
     let (settings, design) = args.design.resolve()?;
     let model = PlateModel::new(settings.clone())?;
     let result = model.analyse(&design)?;
-    let report = Report::new(&design, &settings, &result);
-    if let Some(w) = &report.warning {
+    let margins = model.margins(&design, &result)?;
+    let report = Report::new(&design, &settings, &result, &margins);
+    for w in [&report.warning, &report.hump_margin_warning]
+        .into_iter()
+        .flatten()
+    {
         eprintln!("{w}");
     }
     if args.json {
@@ -292,16 +337,20 @@ fn batch_to(text: &str, base: &Settings, out: &mut dyn Write, err: &mut dyn Writ
         .filter(|(_, l)| !l.is_empty())
         .collect();
     let cache = Mutex::new(ModelCache::new());
-    // The JSON line and the warning to print with it.
-    let run = |line: &str| -> Result<(String, Option<String>), String> {
+    // The JSON line and the warnings to print with it.
+    let run = |line: &str| -> Result<(String, Vec<String>), String> {
         let (design, settings) = parse_line(line, base)?;
         let model = model_for(&cache, &settings)?;
         let r = model.analyse(&design).map_err(|e| e.to_string())?;
-        let json = serde_json::to_string(&Report::new(&design, &settings, &r))
+        let margins = model.margins(&design, &r).map_err(|e| e.to_string())?;
+        let json = serde_json::to_string(&Report::new(&design, &settings, &r, &margins))
             .map_err(|e| e.to_string())?;
-        Ok((json, r.warning()))
+        Ok((
+            json,
+            r.warning().into_iter().chain(margins.warning()).collect(),
+        ))
     };
-    type Line = Result<(String, Option<String>), String>;
+    type Line = Result<(String, Vec<String>), String>;
     let (tx, rx) = std::sync::mpsc::channel::<(usize, Line)>();
     let mut bad = 0;
     std::thread::scope(|scope| {
@@ -323,8 +372,8 @@ fn batch_to(text: &str, base: &Settings, out: &mut dyn Write, err: &mut dyn Writ
             while let Some(result) = pending.remove(&next) {
                 let line = lines[next].0;
                 match result {
-                    Ok((json, warning)) => {
-                        if let Some(w) = warning {
+                    Ok((json, warnings)) => {
+                        for w in warnings {
                             let _ = writeln!(err, "line {line}: {w}");
                         }
                         let _ = writeln!(out, "{json}");

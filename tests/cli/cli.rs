@@ -51,6 +51,83 @@ fn analyse_json_has_the_documented_fields() {
     assert!((f[0] - 9.620).abs() < 0.005);
 }
 
+/// Issue 16, item 4: the flutter margins in the table and JSON of `analyse` and in the batch,
+/// with the warning on the C1 knife edge (docs/model.md section 6, "Flutter margins").
+#[test]
+fn analyse_reports_the_flutter_margins_and_warns_on_a_knife_edge() {
+    let knife = [
+        "analyse", "--layup", "0,-45,45", "--t0", "-11.0329", "--t1", "61.5508",
+    ];
+    let o = towsteer(&[&knife[..], &["--json"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let text = stdout(&o);
+    let at = |key: &str| text.find(&format!("\"{key}\":")).unwrap();
+    assert!(
+        at("steering_radii") < at("speeds_at_damping")
+            && at("speeds_at_damping") < at("hump_margin")
+            && at("hump_margin") < at("hump_margin_warning"),
+        "new fields at the end: {text}"
+    );
+    let h = &v["hump_margin"];
+    assert!(h["damping_ratio"].as_f64().unwrap().abs() < 1e-5, "{h}");
+    assert!((h["speed"].as_f64().unwrap() - 34.63).abs() < 0.02, "{h}");
+    assert!(
+        (h["frequency_hz"].as_f64().unwrap() - 47.1).abs() < 0.1,
+        "{h}"
+    );
+    let at = v["speeds_at_damping"].as_array().unwrap();
+    let zetas: Vec<f64> = at
+        .iter()
+        .map(|s| s["damping_ratio"].as_f64().unwrap())
+        .collect();
+    assert_eq!(zetas, [0.005, 0.01, 0.03]);
+    assert!((at[1]["speed"].as_f64().unwrap() - 30.535).abs() < 0.01);
+    let warning = v["hump_margin_warning"].as_str().unwrap();
+    assert!(stderr(&o).contains(warning), "{}", stderr(&o));
+    let o = towsteer(&knife);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = stdout(&o);
+    assert!(table.contains("hump margin   damping ratio 7.7"), "{table}");
+    assert!(
+        table.contains("0.01: 30.535 m/s") && table.contains(warning),
+        "{table}"
+    );
+    // Straight fibres: no hump, null, no warning.
+    let o = towsteer(&["analyse", "--layup", "0,-45,45", "--json"]);
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert!(v["hump_margin"].is_null() && v.get("hump_margin_warning").is_none());
+    assert!(stderr(&o).is_empty(), "{}", stderr(&o));
+    // The batch: the same fields on every line, the warning with the line number.
+    let dir = scratch("margins_batch");
+    let batch = dir.join("designs.jsonl");
+    std::fs::write(
+        &batch,
+        "{\"layup\":[0,-45,45]}\n{\"layup\":[0,-45,45],\"t0\":-11.0329,\"t1\":61.5508}\n",
+    )
+    .unwrap();
+    let o = towsteer(&["analyse", "--batch", batch.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lines: Vec<Value> = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(lines[0]["hump_margin"].is_null());
+    assert_eq!(lines[1]["hump_margin"], v_hump(&knife));
+    assert!(
+        stderr(&o).contains("line 2: warning: hump margin"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("line 1"), "{}", stderr(&o));
+}
+
+fn v_hump(args: &[&str]) -> Value {
+    let o = towsteer(&[args, &["--json"]].concat());
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    v["hump_margin"].clone()
+}
+
 #[test]
 fn every_report_gives_the_steering_radius() {
     // The C1 optimum passes through 0 degrees in its first ply: R = s / |T1 - T0| (docs/model.md

@@ -66,9 +66,9 @@ impl FlutterMargins {
             .filter(|h| h.damping_ratio < HUMP_MARGIN_WARNING)
             .map(|h| {
                 format!(
-                    "warning: hump margin {:.2e}: a mode's damping ratio falls back to {:.2e} at \
-                     {:.2} m/s ({:.1} Hz) below the instability speed, less than the {} of \
-                     MIL-A-8870C (g = 0.03); the instability speed is sensitive to damping there",
+                    "warning: hump margin {:.2e}: a mode's damping ratio falls back to {:.2e} \
+                     after having risen, at {:.2} m/s ({:.1} Hz), less than the {} of \
+                     MIL-A-8870C (g = 0.03): the instability speed is sensitive to damping",
                     h.damping_ratio, h.damping_ratio, h.speed, h.frequency_hz, HUMP_MARGIN_WARNING
                 )
             })
