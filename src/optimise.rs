@@ -287,6 +287,7 @@ pub fn run(args: &OptimiseArgs) -> Result<ExitCode, Failure> {
     } else {
         print_optimum(&report, v_max);
     }
+    crate::text::warn(&report.margins, "the optimum");
     Ok(ExitCode::SUCCESS)
 }
 
@@ -306,6 +307,7 @@ fn print_optimum(r: &OptimumReport, v_max: f64) {
     println!("flutter         {}", speed(r.flutter_speed, v_max));
     println!("divergence      {}", speed(r.divergence_speed, v_max));
     println!("steering        {}", radius(r.min_steering_radius));
+    print!("{}", crate::text::margins(&r.margins, v_max, 16));
     if let (Some(bound), Some(active)) = (r.min_radius, r.min_radius_active) {
         println!(
             "constraint      min radius >= {bound} m: {}",

@@ -108,6 +108,12 @@ pub fn run(args: &ParetoArgs) -> Result<ExitCode, Failure> {
         &args.out.join("pareto.svg"),
         &front_svg(&title, &[("front", &r)]),
     )?;
+    for m in &r.front {
+        crate::text::warn(
+            &m.margins,
+            &format!("front member T0/T1 = {:.3}/{:.3}", m.t0, m.t1),
+        );
+    }
     if args.json {
         println!("{}", json(&r)?);
     } else {

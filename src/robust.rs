@@ -31,6 +31,7 @@ pub struct RobustArgs {
 /// `towsteer robust`.
 pub fn run(args: &RobustArgs) -> Result<ExitCode, Failure> {
     let (settings, design) = args.design.resolve()?;
+    let v_max = settings.v_max;
     let study = RobustnessStudy {
         min_radius: args.min_radius,
         ..RobustnessStudy::new(design, args.sampling.sampling()?)
@@ -40,12 +41,13 @@ pub fn run(args: &RobustArgs) -> Result<ExitCode, Failure> {
     if args.json {
         println!("{}", json(&r)?);
     } else {
-        print!("{}", table(&r));
+        print!("{}", table(&r, v_max));
     }
+    crate::text::warn(&r.margins, "the nominal design");
     Ok(ExitCode::SUCCESS)
 }
 
-fn table(r: &RobustReport) -> String {
+fn table(r: &RobustReport, v_max: f64) -> String {
     let mut out = format!("T0 / T1     {:.3} / {:.3} deg\n", r.t0, r.t1);
     out += &format!("nominal     {:.3} m/s\n", r.nominal);
     out += &format!("mean        {:.3} m/s  (f_eff, Eq. 22)\n", r.mean);
@@ -53,6 +55,7 @@ fn table(r: &RobustReport) -> String {
     out += &format!("std         {:.4} m/s\n", r.std);
     out += &format!("J           {:.5}  (Eq. 24)\n", r.j);
     out += &format!("steering    {}\n", radius(r.min_steering_radius));
+    out += &crate::text::margins(&r.margins, v_max, 12);
     if let Some(c) = &r.min_radius {
         out += &format!(
             "constraint  min radius >= {} m: nominal {}, {} of {} samples meet it\n",

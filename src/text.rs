@@ -1,6 +1,7 @@
 //! How the commands print numbers and reports.
 
 use serde::Serialize;
+use towsteer_optim::study::Margins;
 
 use crate::Failure;
 
@@ -19,6 +20,38 @@ pub fn radius(r: Option<f64>) -> String {
         || "straight fibres".to_string(),
         |r| format!("min radius {r:.3} m"),
     )
+}
+
+/// The flutter margins as the tables print them, two lines with `label` columns of `width`.
+pub fn margins(m: &Margins, v_max: f64, width: usize) -> String {
+    let hump = m.hump_margin.map_or_else(
+        || "none (no branch dips below the instability speed)".to_string(),
+        |h| {
+            format!(
+                "damping ratio {:.3e} at {:.3} m/s, {:.3} Hz",
+                h.damping_ratio, h.speed, h.frequency_hz
+            )
+        },
+    );
+    let at: Vec<String> = m
+        .speeds_at_damping
+        .iter()
+        .map(|s| format!("{}: {}", s.damping_ratio, speed(s.speed, v_max)))
+        .collect();
+    format!(
+        "{:width$}{hump}\n{:width$}{}\n",
+        "hump margin",
+        "at damping",
+        at.join(", ")
+    )
+}
+
+/// Prints the hump-margin warning of a reported design, if any, to standard error, after
+/// `what` (which design it is).
+pub fn warn(m: &Margins, what: &str) {
+    if let Some(w) = &m.hump_margin_warning {
+        eprintln!("{what}: {w}");
+    }
 }
 
 /// Serialises a report as compact JSON.

@@ -122,6 +122,69 @@ fn analyse_reports_the_flutter_margins_and_warns_on_a_knife_edge() {
     assert!(!stderr(&o).contains("line 1"), "{}", stderr(&o));
 }
 
+/// Issue 16, item 4: the study reports carry the margins of their designs, computed in the
+/// study (the library and the CLI print the same JSON, `tests/cli/study.rs`): the optimum's, the
+/// robust design's (with the warning on the C1 knife edge) and every Pareto member's.
+#[test]
+fn study_reports_give_the_flutter_margins() {
+    let o = towsteer(&[
+        "robust",
+        "--layup",
+        "0,-45,45",
+        "--t0",
+        "-11.0329",
+        "--t1",
+        "61.5508",
+        "--samples",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.find("\"sample_speeds\"").unwrap() < text.find("\"speeds_at_damping\"").unwrap());
+    let v: Value = serde_json::from_str(text.trim()).unwrap();
+    assert!(
+        v["hump_margin"]["damping_ratio"].as_f64().unwrap().abs() < 1e-5,
+        "{v}"
+    );
+    let w = v["hump_margin_warning"].as_str().unwrap();
+    assert!(
+        stderr(&o).contains(&format!("the nominal design: {w}")),
+        "{}",
+        stderr(&o)
+    );
+    let o = towsteer(&[
+        "optimise", "--layup", "0,-45,45", "--pop", "6", "--gens", "1", "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.find("\"history\"").unwrap() < text.find("\"speeds_at_damping\"").unwrap());
+    let v: Value = serde_json::from_str(text.trim()).unwrap();
+    assert_eq!(v["speeds_at_damping"].as_array().unwrap().len(), 3);
+    assert!(v.get("hump_margin").is_some());
+    let dir = scratch("margins_pareto");
+    let o = towsteer(&[
+        "pareto",
+        "--layup",
+        "0,-45,45",
+        "--pop",
+        "6",
+        "--gens",
+        "1",
+        "--samples",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    for m in v["front"].as_array().unwrap() {
+        assert_eq!(m["speeds_at_damping"].as_array().unwrap().len(), 3, "{m}");
+        assert!(m.get("hump_margin").is_some(), "{m}");
+    }
+}
+
 fn v_hump(args: &[&str]) -> Value {
     let o = towsteer(&[args, &["--json"]].concat());
     let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();

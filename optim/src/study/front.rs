@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::Design;
 
-use super::{infeasible, observe, CheckpointFile, Context, Sampling, ACTIVE};
+use super::{infeasible, observe, CheckpointFile, Context, Margins, Sampling, ACTIVE};
 use crate::error::OptimError;
 use crate::optimiser::Optimiser;
 use crate::pareto::{hypervolume_2d, FrontPoint, ParetoOptions};
@@ -87,14 +87,21 @@ impl FrontStudy {
         ctx.progress.finish();
         let r = r?;
         let span = ctx.evaluator.settings().span;
-        let member = |p: &FrontPoint| FrontMember {
+        let designs: Vec<Design> = r
+            .front
+            .iter()
+            .map(|p| problem.space().design(&p.x))
+            .collect();
+        let margins = ctx.margins(&designs)?;
+        let member = |(p, margins): (&FrontPoint, Margins)| FrontMember {
             t0: p.x[0],
             t1: p.x[1],
             mean: p.values[0],
             j: p.values[1],
             min_steering_radius: min_steering_radius_of(&problem.space().design(&p.x), span),
+            margins,
         };
-        let front: Vec<FrontMember> = r.front.iter().map(member).collect();
+        let front: Vec<FrontMember> = r.front.iter().zip(margins).map(member).collect();
         if let (Some(c), true) = (constraint, front.is_empty()) {
             return Err(infeasible(&c, &self.base));
         }
@@ -180,4 +187,8 @@ pub struct FrontMember {
     pub j: f64,
     /// Smallest radius of curvature of any fibre (m), null when straight.
     pub min_steering_radius: Option<f64>,
+    /// The member's nominal flutter margins (`speeds_at_damping`, `hump_margin`,
+    /// `hump_margin_warning`).
+    #[serde(flatten)]
+    pub margins: Margins,
 }

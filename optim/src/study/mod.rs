@@ -39,7 +39,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
-use towsteer_core::Design;
+use towsteer_core::stability::{Hump, SpeedAtDamping};
+use towsteer_core::{Design, PlateModel};
 use towsteer_plugin_api::{Objective, Registry, Sampler, StabilitySample};
 
 use crate::checkpoint::Checkpointing;
@@ -53,6 +54,7 @@ pub use manufacturable::{
     ConstrainedPick, Manufacturable, ManufacturableStudy, AFP_RADIUS, LOOSE_RADIUS, TRADE_OFF_RADII,
 };
 pub use optimum::{OptimumReport, OptimumStudy, Search};
+
 pub use reproduction::{
     Baseline, CaseResults, PaperCase, Reproduction, ReproductionReport, Step, Steps, ROBUST_J_CAP,
 };
@@ -123,11 +125,44 @@ impl<'a> Context<'a> {
             .transpose()
     }
 
+    /// The flutter margins of `designs` (docs/model.md section 6, "Flutter margins"), on a
+    /// plate model of the evaluator's settings, in parallel, in input order.
+    fn margins(&self, designs: &[Design]) -> Result<Vec<Margins>, OptimError> {
+        use rayon::prelude::*;
+        let model = PlateModel::new(self.evaluator.settings().clone())?;
+        designs
+            .par_iter()
+            .map(|d| {
+                let m = model.margins(d, &model.analyse(d)?)?;
+                Ok(Margins {
+                    hump_margin_warning: m.warning(),
+                    speeds_at_damping: m.speeds_at_damping,
+                    hump_margin: m.hump,
+                })
+            })
+            .collect()
+    }
+
     /// The stability of one design.
     fn stability(&self, design: &Design) -> Result<StabilitySample, OptimError> {
         let mut r = self.evaluator.evaluate(std::slice::from_ref(design));
         Ok(r.pop().expect("one result per design")?)
     }
+}
+
+/// The flutter margins of a reported design (docs/model.md section 6, "Flutter margins"):
+/// serialised at the end of each report that has them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Margins {
+    /// The instability speed at required damping ratios 0.005, 0.01 and 0.03.
+    #[serde(default)]
+    pub speeds_at_damping: Vec<SpeedAtDamping>,
+    /// The least damping ratio of a branch dip below the instability speed, null when none.
+    #[serde(default)]
+    pub hump_margin: Option<Hump>,
+    /// Present when the hump margin is below 0.015 (MIL-A-8870C, g = 0.03): the warning text.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hump_margin_warning: Option<String>,
 }
 
 /// How the neighbourhood of a design is sampled: N perturbations of T0 and T1, uniform in

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::Design;
 
-use super::{infeasible, observe, CheckpointFile, Context, Sampling, ACTIVE};
+use super::{infeasible, observe, CheckpointFile, Context, Margins, Sampling, ACTIVE};
 use crate::de::DeOptions;
 use crate::error::OptimError;
 use crate::optimiser::Optimiser;
@@ -152,6 +152,7 @@ impl OptimumStudy {
             return Err(infeasible(&c, &design));
         }
         let s = ctx.stability(&design)?;
+        let margins = ctx.margins(std::slice::from_ref(&design))?.remove(0);
         let span = ctx.evaluator.settings().span;
         Ok(OptimumReport {
             layup: design.layup.clone(),
@@ -172,6 +173,7 @@ impl OptimumStudy {
             generations: r.generations,
             seed: self.de.seed,
             history: r.history,
+            margins,
         })
     }
 }
@@ -222,4 +224,8 @@ pub struct OptimumReport {
     pub seed: u64,
     /// Best objective value per generation.
     pub history: Vec<f64>,
+    /// The optimum's flutter margins (`speeds_at_damping`, `hump_margin`,
+    /// `hump_margin_warning`).
+    #[serde(flatten)]
+    pub margins: Margins,
 }

@@ -5,7 +5,7 @@ use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::Design;
 use towsteer_plugin_api::StabilitySample;
 
-use super::{Context, Sampling};
+use super::{Context, Margins, Sampling};
 use crate::error::OptimError;
 use crate::robust::RobustSummary;
 use crate::space::perturb;
@@ -56,6 +56,7 @@ impl RobustnessStudy {
             Ok(v[0])
         };
         let s = RobustSummary::new(&nominal, &samples);
+        let margins = ctx.margins(std::slice::from_ref(design))?.remove(0);
         Ok(RobustReport {
             t0: design.t0,
             t1: design.t1,
@@ -77,6 +78,7 @@ impl RobustnessStudy {
             seed: self.sampling.seed,
             censored: s.censored,
             sample_speeds: samples.iter().map(|s| s.instability_speed).collect(),
+            margins,
         })
     }
 }
@@ -119,6 +121,10 @@ pub struct RobustReport {
     /// The instability speed of each sample, in sample order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sample_speeds: Vec<f64>,
+    /// The nominal design's flutter margins (`speeds_at_damping`, `hump_margin`,
+    /// `hump_margin_warning`).
+    #[serde(flatten)]
+    pub margins: Margins,
 }
 
 /// Whether a design and its perturbed samples meet a steering-radius bound.
