@@ -294,7 +294,13 @@ int ts_model_step(struct TsModel *model,
 // (m/s: when the first instability of ts_model_evaluate is in a mode not converged in M, i.e.
 // its speed moves by more than 1 % or its frequency by more than 5 %, or it vanishes, with
 // M + 4 spanwise terms, that instability speed, which is still the one reported; NAN when it
-// is converged or there is no instability below v_max; ts_model_warning gives the text).
+// is converged or there is no instability below v_max; ts_model_warning gives the text), and
+// the flutter margins (docs/model.md section 6, "Flutter margins"; computed on first request,
+// about 35 ms): `hump_margin` (the least damping ratio to which a branch falls back after having
+// risen, below the instability speed; NAN when no branch has such a dip), `hump_speed` (m/s)
+// and `hump_frequency_hz` (Hz) where it occurs (NAN when none), and `speed_at_damping_0.005`,
+// `speed_at_damping_0.01`, `speed_at_damping_0.03` (m/s: the instability speed at that required
+// damping ratio; +INFINITY when none below v_max).
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
 // TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see

@@ -72,6 +72,8 @@ pub struct TsModel {
     /// The stability analysis of `built` (`PlateModel::analyse`, with its convergence check in
     /// M), once computed; it does not depend on the airspeed.
     pub(crate) analysis: Option<StabilityResult>,
+    /// The flutter margins of `built` (`PlateModel::margins`), once computed.
+    pub(crate) margins: Option<stability::FlutterMargins>,
 }
 
 impl TsModel {
@@ -96,6 +98,7 @@ impl TsModel {
             time: 0.0,
             disc: None,
             analysis: None,
+            margins: None,
         })
     }
 
@@ -138,6 +141,7 @@ impl TsModel {
             self.built = built;
             self.disc = None;
             self.analysis = None;
+            self.margins = None;
             self.stale = false;
         }
         Ok(())
@@ -181,6 +185,48 @@ impl TsModel {
         self.analysis
             .as_ref()
             .ok_or_else(|| Failure::new(TsStatus::TS_ERR_PANIC, "internal: analysis missing"))
+    }
+
+    /// The flutter margins of the current settings and design (computed once per build; about
+    /// 35 ms on the paper's plate, so only when an output asks for them).
+    fn margins(&mut self) -> Result<&stability::FlutterMargins, Failure> {
+        if self.margins.is_none() {
+            let r = self.analysis()?.clone();
+            let m = self
+                .built
+                .plate
+                .margins(&self.design, &r)
+                .map_err(|e| Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string()))?;
+            self.margins = Some(m);
+        }
+        self.margins
+            .as_ref()
+            .ok_or_else(|| Failure::new(TsStatus::TS_ERR_PANIC, "internal: margins missing"))
+    }
+
+    /// The value of a margin output, `None` when `name` is not one: `hump_margin`,
+    /// `hump_speed`, `hump_frequency_hz` (NAN when there is no hump) and
+    /// `speed_at_damping_Z` for Z in [`stability::MARGIN_DAMPING_RATIOS`] (+INFINITY when none
+    /// below v_max, as `instability_speed`).
+    fn margin_output(&mut self, name: &str) -> Result<Option<f64>, Failure> {
+        let hump = |m: &stability::FlutterMargins, f: fn(&stability::Hump) -> f64| {
+            m.hump.as_ref().map_or(f64::NAN, f)
+        };
+        let at = name.strip_prefix("speed_at_damping_");
+        if !matches!(name, "hump_margin" | "hump_speed" | "hump_frequency_hz") && at.is_none() {
+            return Ok(None);
+        }
+        let m = self.margins()?;
+        Ok(match name {
+            "hump_margin" => Some(hump(m, |h| h.damping_ratio)),
+            "hump_speed" => Some(hump(m, |h| h.speed)),
+            "hump_frequency_hz" => Some(hump(m, |h| h.frequency_hz)),
+            _ => m
+                .speeds_at_damping
+                .iter()
+                .find(|s| at == Some(s.damping_ratio.to_string().as_str()))
+                .map(|s| s.speed.unwrap_or(f64::INFINITY)),
+        })
     }
 
     pub(crate) fn evaluate(&mut self) -> Result<TsStability, Failure> {
@@ -279,13 +325,17 @@ impl TsModel {
             "unconverged_modes_unstable_below" => {
                 Ok(self.analysis()?.unconverged.map_or(f64::NAN, |u| u.speed))
             }
-            _ => Err(Failure::new(
-                TsStatus::TS_ERR_UNKNOWN_NAME,
-                format!(
-                    "unknown output \"{name}\" (known: tip_deflection, tip_twist, time, \
-                     min_steering_radius, unconverged_modes_unstable_below)"
-                ),
-            )),
+            _ => self.margin_output(name)?.ok_or_else(|| {
+                Failure::new(
+                    TsStatus::TS_ERR_UNKNOWN_NAME,
+                    format!(
+                        "unknown output \"{name}\" (known: tip_deflection, tip_twist, time, \
+                         min_steering_radius, unconverged_modes_unstable_below, hump_margin, \
+                         hump_speed, hump_frequency_hz, speed_at_damping_0.005, \
+                         speed_at_damping_0.01, speed_at_damping_0.03)"
+                    ),
+                )
+            }),
         }
     }
 }

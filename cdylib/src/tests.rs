@@ -332,3 +332,42 @@ fn the_unconverged_mode_flag_is_an_output_and_a_warning() {
     assert_eq!(warning(m).1, "");
     unsafe { ts_model_free(m) };
 }
+
+/// Issue 16, item 4: the flutter margins are outputs, equal to the core's: the C1 knife edge
+/// (a hump margin below 1e-5 at 34.63 m/s), the paper's C1 with straight fibres (no hump: NAN).
+#[test]
+fn the_flutter_margins_are_outputs() {
+    let m = ts_model_new();
+    assert!(output(m, "hump_margin").is_nan() && output(m, "hump_speed").is_nan());
+    let straight = output(m, "speed_at_damping_0.01");
+    assert!((straight - 30.821).abs() < 0.01, "{straight}");
+    assert_eq!(set(m, "T0_deg", -11.0329), 0);
+    assert_eq!(set(m, "T1_deg", 61.5508), 0);
+    let design = Design::new(vec![0.0, -45.0, 45.0], -11.0329, 61.5508);
+    let plate = PlateModel::new(Settings::default()).unwrap();
+    let core = plate
+        .margins(&design, &plate.analyse(&design).unwrap())
+        .unwrap();
+    let hump = core.hump.unwrap();
+    assert_eq!(output(m, "hump_margin"), hump.damping_ratio);
+    assert_eq!(output(m, "hump_speed"), hump.speed);
+    assert_eq!(output(m, "hump_frequency_hz"), hump.frequency_hz);
+    assert!(hump.damping_ratio.abs() < 1e-5 && (hump.speed - 34.63).abs() < 0.02);
+    for (name, s) in [
+        "speed_at_damping_0.005",
+        "speed_at_damping_0.01",
+        "speed_at_damping_0.03",
+    ]
+    .into_iter()
+    .zip(&core.speeds_at_damping)
+    {
+        assert_eq!(output(m, name), s.speed.unwrap(), "{name}");
+    }
+    let name = CString::new("speed_at_damping_0.02").unwrap();
+    let mut v = 0.0;
+    assert_eq!(
+        unsafe { ts_model_get_output(m, name.as_ptr(), &mut v) },
+        TsStatus::TS_ERR_UNKNOWN_NAME as c_int
+    );
+    unsafe { ts_model_free(m) };
+}
