@@ -165,8 +165,15 @@ pub const VR_UNCONVERGED: u32 = 13;
 pub const VR_ALL_MIN_DAMPING: u32 = 14;
 /// Value reference of `all_roots_max_growth_rate`.
 pub const VR_ALL_MAX_GROWTH: u32 = 15;
+/// Value reference of `hump_margin`.
+pub const VR_HUMP_MARGIN: u32 = 16;
+/// Value reference of `hump_speed`.
+pub const VR_HUMP_SPEED: u32 = 17;
+/// Value references of `instability_speed_at_damping_0_005`, `_0_01` and `_0_03`, in the
+/// order of `towsteer_core::stability::MARGIN_DAMPING_RATIOS`.
+pub const VR_SPEEDS_AT_DAMPING: [u32; 3] = [18, 19, 20];
 /// The largest value reference below the plies.
-pub const VR_LAST: u32 = VR_ALL_MAX_GROWTH;
+pub const VR_LAST: u32 = 20;
 /// Value reference of `ply1_deg`; ply k (1-based) has VR_PLY0 + k - 1.
 pub const VR_PLY0: u32 = 100;
 
@@ -371,6 +378,51 @@ pub fn variables(res: &FmuResources) -> Vec<Variable> {
             "fixed",
             "m/s",
             "When the first instability is in a mode not converged in M (its speed moves by more than 1 % or its frequency by more than 5 %, or it vanishes, with M + 4 terms): that speed, which flutter_speed still reports, and a warning is logged (logStatusWarning); 0 when the instability is converged or there is none",
+            None,
+        ),
+        v(
+            VR_HUMP_MARGIN,
+            "hump_margin",
+            CalculatedParameter,
+            "fixed",
+            "",
+            "Hump margin: the least damping ratio to which an oscillatory branch falls back after having risen, below the instability speed (docs/model.md section 6, Flutter margins); below 0.015 (MIL-A-8870C, g = 0.03) a warning is logged (logStatusWarning); 1 when no branch has such a dip",
+            None,
+        ),
+        v(
+            VR_HUMP_SPEED,
+            "hump_speed",
+            CalculatedParameter,
+            "fixed",
+            "m/s",
+            "Airspeed of the hump margin; 0 when no branch has such a dip",
+            None,
+        ),
+        v(
+            VR_SPEEDS_AT_DAMPING[0],
+            "instability_speed_at_damping_0_005",
+            CalculatedParameter,
+            "fixed",
+            "m/s",
+            "Instability speed with a required damping ratio of 0.005 (+inf when none below v_max, as flutter_speed)",
+            None,
+        ),
+        v(
+            VR_SPEEDS_AT_DAMPING[1],
+            "instability_speed_at_damping_0_01",
+            CalculatedParameter,
+            "fixed",
+            "m/s",
+            "Instability speed with a required damping ratio of 0.01 (+inf when none below v_max, as flutter_speed)",
+            None,
+        ),
+        v(
+            VR_SPEEDS_AT_DAMPING[2],
+            "instability_speed_at_damping_0_03",
+            CalculatedParameter,
+            "fixed",
+            "m/s",
+            "Instability speed with a required damping ratio of 0.03 (+inf when none below v_max, as flutter_speed)",
             None,
         ),
     ]);

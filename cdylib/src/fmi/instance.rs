@@ -145,6 +145,8 @@ pub(super) struct Instance {
     pub(super) time: f64,
     /// The stability outputs of `built`.
     pub(super) stability: Option<Stability>,
+    /// Whether the hump-margin warning of the current build has been logged.
+    pub(super) hump_warned: bool,
     /// The margin at an airspeed.
     pub(super) margin: Option<Margin>,
     /// What [`Instance::log`] passed to the logger (status, category, message), for the unit
@@ -207,6 +209,7 @@ impl Instance {
             stop_time: None,
             time: 0.0,
             stability: None,
+            hump_warned: false,
             margin: None,
             resources,
             #[cfg(test)]
@@ -249,6 +252,7 @@ impl Instance {
             self.built = self.params.clone();
             self.stability = None;
             self.margin = None;
+            self.hump_warned = false;
         }
         if matches!(self.mode, Mode::Instantiated | Mode::Initialisation) {
             self.rest_at_initial_deflection();
@@ -316,6 +320,25 @@ impl Instance {
         Ok(s)
     }
 
+    /// A hump output of the C API (`hump_margin`, `hump_speed`), `none` when there is no hump
+    /// (an FMI Real is finite); the hump-margin warning is logged (status fmi2Warning, category
+    /// logStatusWarning) once per build when that logging is on.
+    fn hump(&mut self, name: &str, none: f64) -> Result<f64, Failure> {
+        let v = self.model.output(name)?;
+        let margin = self.model.output("hump_margin")?;
+        if self.log_warnings && !self.hump_warned && margin < stability::HUMP_MARGIN_WARNING {
+            self.hump_warned = true;
+            let w = format!(
+                "warning: hump margin {margin:.2e} below {} (MIL-A-8870C, g = 0.03) at {:.2} m/s: \
+                 the instability speed is sensitive to damping",
+                stability::HUMP_MARGIN_WARNING,
+                self.model.output("hump_speed")?
+            );
+            self.log(FMI2_WARNING, "logStatusWarning", &w);
+        }
+        Ok(if v.is_nan() { none } else { v })
+    }
+
     pub(super) fn margin(&mut self) -> Result<&Margin, Failure> {
         let v = self.model.airspeed;
         if self.margin.as_ref().is_none_or(|m| m.speed != v) {
@@ -346,6 +369,12 @@ impl Instance {
             VR_MAX_GROWTH => self.margin()?.max_growth_rate,
             VR_ALL_MIN_DAMPING => self.margin()?.all_roots_min_damping_ratio,
             VR_ALL_MAX_GROWTH => self.margin()?.all_roots_max_growth_rate,
+            VR_HUMP_MARGIN => self.hump("hump_margin", 1.0)?,
+            VR_HUMP_SPEED => self.hump("hump_speed", 0.0)?,
+            _ if VR_SPEEDS_AT_DAMPING.contains(&vr) => {
+                let at = ["0.005", "0.01", "0.03"][(vr - VR_SPEEDS_AT_DAMPING[0]) as usize];
+                self.model.output(&format!("speed_at_damping_{at}"))?
+            }
             VR_MIN_RADIUS => min_steering_radius_of(&p.design, self.resources.settings.span)
                 .unwrap_or(f64::INFINITY),
             _ => match vr

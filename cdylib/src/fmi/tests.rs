@@ -637,3 +637,42 @@ fn the_unconverged_mode_flag_is_a_variable_and_a_logged_warning() {
     assert!(e.contains("unit=\"m/s\""), "{e}");
     assert!(xml.contains("<Category name=\"logStatusWarning\""));
 }
+
+/// Issue 16, item 4: the flutter margins are calculated parameters (finite when there is no
+/// hump: margin 1, speed 0), equal to the C API's outputs, and a hump margin below 0.015 logs a
+/// warning: the C1 knife edge, and the paper's C1 with straight fibres.
+#[test]
+fn the_flutter_margins_are_calculated_parameters() {
+    let c = instantiate(&c1(), true);
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(real(c, VR_HUMP_MARGIN), 1.0);
+        assert_eq!(real(c, VR_HUMP_SPEED), 0.0);
+        assert!((real(c, VR_SPEEDS_AT_DAMPING[1]) - 30.821).abs() < 0.01);
+        assert!(logged(c).iter().all(|(s, _, _)| *s != FMI2_WARNING));
+        fmi2FreeInstance(c);
+    }
+    let design = Design::new(vec![0.0, -45.0, 45.0], -11.0329, 61.5508);
+    let plate = towsteer_core::PlateModel::new(Settings::default()).unwrap();
+    let core = plate
+        .margins(&design, &plate.analyse(&design).unwrap())
+        .unwrap();
+    let hump = core.hump.unwrap();
+    let c = instantiate(&FmuResources::new(design, Settings::default()), true);
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(real(c, VR_HUMP_MARGIN), hump.damping_ratio);
+        assert_eq!(real(c, VR_HUMP_SPEED), hump.speed);
+        for (vr, s) in VR_SPEEDS_AT_DAMPING.iter().zip(&core.speeds_at_damping) {
+            assert_eq!(real(c, *vr), s.speed.unwrap());
+        }
+        let warned: Vec<_> = logged(c)
+            .into_iter()
+            .filter(|(s, cat, m)| {
+                *s == FMI2_WARNING && cat == "logStatusWarning" && m.contains("hump margin")
+            })
+            .collect();
+        assert_eq!(warned.len(), 1, "{warned:?}");
+        fmi2FreeInstance(c);
+    }
+}
