@@ -29,7 +29,9 @@ impl From<OptimError> for Failure {
                 "no design within the bounds meets --min-radius {radius} m: the closest found has a steering radius of {} m (the constraint is infeasible here; widen the bounds or lower the radius)",
                 closest.map_or("infinite".into(), |r| format!("{r:.4}"))
             )),
-            OptimError::Strategy(_) | OptimError::Write { .. } => Self::run(e.to_string()),
+            OptimError::InfeasibleHumpMargin { .. }
+            | OptimError::Strategy(_)
+            | OptimError::Write { .. } => Self::run(e.to_string()),
         }
     }
 }
@@ -131,6 +133,11 @@ pub struct OptimiseArgs {
     /// feasibility-first (docs/model.md section 3). Default: none.
     #[arg(long, allow_hyphen_values = true)]
     min_radius: Option<f64>,
+    /// Smallest admissible hump margin of the optimum (a damping ratio, e.g. 0.015 from
+    /// MIL-A-8870C's g = 0.03), a constraint handled feasibility-first (docs/model.md section
+    /// 6, "Flutter margins"); each design's costs about 26 ms more. Default: none.
+    #[arg(long, allow_hyphen_values = true)]
+    min_hump_margin: Option<f64>,
     /// Objective strategy (maximised or minimised as it declares), e.g. instability-speed, or
     /// mean-effective with --samples for a robust single-objective optimum.
     #[arg(long, default_value = "instability-speed")]
@@ -262,6 +269,7 @@ impl OptimiseArgs {
                 per_ply: self.per_ply,
                 bounds,
                 min_radius: self.min_radius,
+                min_hump_margin: self.min_hump_margin,
             },
             objective: self.objective.clone(),
             sampling: Sampling {
@@ -308,6 +316,9 @@ fn print_optimum(r: &OptimumReport, v_max: f64) {
     println!("divergence      {}", speed(r.divergence_speed, v_max));
     println!("steering        {}", radius(r.min_steering_radius));
     print!("{}", crate::text::margins(&r.margins, v_max, 16));
+    if let Some(bound) = r.min_hump_margin {
+        println!("constraint      hump margin >= {bound}");
+    }
     if let (Some(bound), Some(active)) = (r.min_radius, r.min_radius_active) {
         println!(
             "constraint      min radius >= {bound} m: {}",

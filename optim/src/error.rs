@@ -38,6 +38,18 @@ pub enum OptimError {
         /// straight.
         closest: Option<f64>,
     },
+    /// No design found in the search space meets the hump-margin bound.
+    #[error(
+        "no design found within the bounds meets the minimum hump margin {bound}: the closest \
+         found has a hump margin of {closest:.3e} (the constraint is infeasible here, or the \
+         budget too small; widen the bounds, raise the budget or lower the bound)"
+    )]
+    InfeasibleHumpMargin {
+        /// The bound (damping ratio).
+        bound: f64,
+        /// The hump margin of the closest design found.
+        closest: f64,
+    },
     /// Writing a file (a checkpoint or a result) failed or was refused.
     #[error("cannot write {path}: {message}")]
     Write {

@@ -29,6 +29,6 @@ pub use de::{DeOptions, DeStrategy};
 pub use error::OptimError;
 pub use evaluate::{BatchEvaluator, RayonEvaluator};
 pub use optimiser::Optimiser;
-pub use problem::{DesignProblem, Problem};
+pub use problem::{DesignProblem, MinHumpMargin, Problem};
 pub use robust::{RobustOptions, RobustSummary};
 pub use space::{DesignSpace, Variable};

@@ -1,8 +1,9 @@
 //! Optimisation problems: points of a box -> objective values.
 
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
-use towsteer_core::Design;
+use towsteer_core::{Design, PlateModel};
 use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
 
 use crate::error::OptimError;
@@ -122,6 +123,74 @@ impl<F: Fn(&[f64]) -> f64 + Sync> Problem for FnProblem<F> {
     }
 }
 
+/// A lower bound on the hump margin of the nominal design (docs/model.md section 6, "Flutter
+/// margins"): the least damping ratio to which a branch falls back after having risen, below
+/// the instability speed. A design without such a dip meets it. Each design's hump margin costs
+/// about 26 ms (a tracked V-g grid), so it is computed once per design and kept.
+#[derive(Debug)]
+pub struct MinHumpMargin {
+    /// The smallest admissible hump margin (damping ratio).
+    pub bound: f64,
+    model: PlateModel,
+    seen: Mutex<HashMap<Vec<u64>, f64>>,
+}
+
+impl MinHumpMargin {
+    /// The constraint `hump margin >= bound` on designs of `model`; the bound must be a damping
+    /// ratio in (0, 1).
+    pub fn new(bound: f64, model: PlateModel) -> Result<Self, OptimError> {
+        if !(bound > 0.0 && bound < 1.0) {
+            return Err(OptimError::option(
+                "min-hump-margin",
+                bound,
+                "a damping ratio in (0, 1), e.g. 0.015 (MIL-A-8870C, g = 0.03)",
+            ));
+        }
+        Ok(Self {
+            bound,
+            model,
+            seen: Mutex::new(HashMap::new()),
+        })
+    }
+
+    /// The hump margin of `design` (`None`: no dip), or the analysis error.
+    pub fn hump_margin(&self, design: &Design) -> Result<Option<f64>, towsteer_core::Error> {
+        let r = self.model.analyse(design)?;
+        let s = self.model.settings();
+        Ok(towsteer_core::stability::hump(
+            &self.model.modal(design)?,
+            r.instability_speed(),
+            s.v_max,
+            s.damping_required,
+        )?
+        .map(|h| h.damping_ratio))
+    }
+
+    /// The relative violation max(0, 1 - h / bound) of `design` with hump margin h (above 1 for
+    /// a negative margin; 0 without a hump); a design that cannot be analysed violates it by
+    /// `f64::MAX`.
+    pub fn violation(&self, design: &Design) -> f64 {
+        let key: Vec<u64> = design
+            .layup
+            .iter()
+            .chain([design.t0, design.t1].iter())
+            .chain(design.ply_tow.iter().flatten().flatten())
+            .map(|v| v.to_bits())
+            .collect();
+        let lock = || self.seen.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(v) = lock().get(&key) {
+            return *v;
+        }
+        let v = match self.hump_margin(design) {
+            Ok(Some(h)) => (1.0 - h / self.bound).max(0.0),
+            Ok(None) => 0.0,
+            Err(_) => f64::MAX,
+        };
+        lock().insert(key, v);
+        v
+    }
+}
+
 /// Plate designs of a [`DesignSpace`], scored by objective strategies on the nominal design and
 /// (for robust problems) its perturbed neighbours. All designs of a batch, nominal and
 /// perturbed, go to the evaluator in one call.
@@ -132,6 +201,7 @@ pub struct DesignProblem<'a> {
     perturbations: Vec<[f64; 2]>,
     senses: Vec<(String, Sense)>,
     min_radius: Option<MinRadius>,
+    min_hump_margin: Option<Arc<MinHumpMargin>>,
 }
 
 impl<'a> DesignProblem<'a> {
@@ -158,12 +228,19 @@ impl<'a> DesignProblem<'a> {
             perturbations,
             senses,
             min_radius: None,
+            min_hump_margin: None,
         })
     }
 
     /// The problem with the steering-radius constraint `bound` on the nominal design.
     pub fn with_min_radius(mut self, bound: Option<MinRadius>) -> Self {
         self.min_radius = bound;
+        self
+    }
+
+    /// The problem with the hump-margin constraint `bound` on the nominal design.
+    pub fn with_min_hump_margin(mut self, bound: Option<Arc<MinHumpMargin>>) -> Self {
+        self.min_hump_margin = bound;
         self
     }
 
@@ -223,9 +300,16 @@ impl Problem for DesignProblem<'_> {
         self.senses.clone()
     }
 
+    /// The steering-radius violation plus the hump-margin violation (each relative to its
+    /// bound).
     fn violation(&self, x: &[f64]) -> f64 {
-        self.min_radius
-            .map_or(0.0, |c| c.violation(&self.space.design(x)))
+        let design = self.space.design(x);
+        let radius = self.min_radius.map_or(0.0, |c| c.violation(&design));
+        let hump = self
+            .min_hump_margin
+            .as_ref()
+            .map_or(0.0, |c| c.violation(&design));
+        radius + hump
     }
 
     fn evaluate(&self, xs: &[Vec<f64>]) -> Result<Vec<Option<Vec<f64>>>, OptimError> {

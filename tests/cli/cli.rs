@@ -185,6 +185,45 @@ fn study_reports_give_the_flutter_margins() {
     }
 }
 
+/// Issue 16, item 4: `--min-hump-margin` is a real constraint. The paper's DE budget (seed 1)
+/// on C1 finds 41.09 m/s with a hump margin of 0.013 (warned about); with the bound 0.03 the
+/// optimum meets it (0.032, 40.44 m/s), at a lower speed; bad bounds are clear errors.
+#[test]
+fn optimise_honours_a_minimum_hump_margin() {
+    let run = |extra: &[&str]| {
+        let o = towsteer(&[&["optimise", "--layup", "0,-45,45", "--json"], extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+        (v, stderr(&o))
+    };
+    let (free, err) = run(&[]);
+    let free_margin = free["hump_margin"]["damping_ratio"].as_f64().unwrap();
+    assert!(free_margin < 0.03, "{free}");
+    assert!(free.get("min_hump_margin").is_none());
+    assert_eq!(
+        free_margin < 0.015,
+        err.contains("the optimum: warning: hump margin"),
+        "{err}"
+    );
+    let (held, err) = run(&["--min-hump-margin", "0.03"]);
+    assert_eq!(held["min_hump_margin"], 0.03);
+    let margin = held["hump_margin"]["damping_ratio"]
+        .as_f64()
+        .unwrap_or(f64::INFINITY);
+    assert!(margin >= 0.03, "{held}");
+    assert!(!err.contains("warning"), "{err}");
+    let (v_free, v_held) = (
+        free["instability_speed"].as_f64().unwrap(),
+        held["instability_speed"].as_f64().unwrap(),
+    );
+    assert!(v_held < v_free, "{v_held} vs {v_free}");
+    for bad in ["0", "-0.01", "NaN", "1"] {
+        let o = towsteer(&["optimise", "--min-hump-margin", bad]);
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains("min-hump-margin"), "{}", stderr(&o));
+    }
+}
+
 fn v_hump(args: &[&str]) -> Value {
     let o = towsteer(&[args, &["--json"]].concat());
     let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();

@@ -1,6 +1,8 @@
 //! The optimum of the tow angles by differential evolution (paper section 4; robust objectives
 //! with samples, section 5).
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::Design;
@@ -9,7 +11,7 @@ use super::{infeasible, observe, CheckpointFile, Context, Margins, Sampling, ACT
 use crate::de::DeOptions;
 use crate::error::OptimError;
 use crate::optimiser::Optimiser;
-use crate::problem::DesignProblem;
+use crate::problem::{DesignProblem, MinHumpMargin};
 use crate::space::{DesignSpace, Variable};
 
 /// What is searched: the variables (one T0/T1 pair, or one per ply), their bounds (degrees)
@@ -23,6 +25,10 @@ pub struct Search {
     /// Smallest admissible steering radius of any fibre (m), handled feasibility-first; None
     /// for no constraint.
     pub min_radius: Option<f64>,
+    /// Smallest admissible hump margin of the nominal design (damping ratio, docs/model.md
+    /// section 6, "Flutter margins"), handled feasibility-first; None for no constraint.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_hump_margin: Option<f64>,
 }
 
 impl Default for Search {
@@ -32,6 +38,7 @@ impl Default for Search {
             per_ply: false,
             bounds: (-90.0, 90.0),
             min_radius: None,
+            min_hump_margin: None,
         }
     }
 }
@@ -87,8 +94,11 @@ impl OptimumStudy {
             self.sampling.amplitude,
             self.search
                 .min_radius
-                .map_or(String::new(), |r| format!(" min_radius={r}"))
-        )
+                .map_or(String::new(), |r| format!(" min_radius={r}")),
+        ) + &self
+            .search
+            .min_hump_margin
+            .map_or(String::new(), |h| format!(" min_hump_margin={h}"))
     }
 
     fn space(&self) -> Result<DesignSpace, OptimError> {
@@ -137,10 +147,19 @@ impl OptimumStudy {
             });
         }
         let constraint = ctx.min_radius(self.search.min_radius)?;
+        let hump_constraint = self
+            .search
+            .min_hump_margin
+            .map(|h| {
+                let model = towsteer_core::PlateModel::new(ctx.evaluator.settings().clone())?;
+                MinHumpMargin::new(h, model).map(Arc::new)
+            })
+            .transpose()?;
         let n_samples = perturbations.len();
         let problem =
             DesignProblem::new(self.space()?, ctx.evaluator, vec![objective], perturbations)?
-                .with_min_radius(constraint);
+                .with_min_radius(constraint)
+                .with_min_hump_margin(hump_constraint.clone());
         let fingerprint = self.fingerprint(ctx);
         let checkpoint = self.checkpoint.as_ref().map(|c| c.with(&fingerprint));
         let mut observer = observe(ctx.progress, label, self.de.generations);
@@ -149,7 +168,15 @@ impl OptimumStudy {
         let r = r?;
         let design = problem.space().design(&r.x);
         if let (Some(c), true) = (constraint, r.violation > 0.0) {
-            return Err(infeasible(&c, &design));
+            if c.violation(&design) > 0.0 {
+                return Err(infeasible(&c, &design));
+            }
+        }
+        if let (Some(c), true) = (&hump_constraint, r.violation > 0.0) {
+            return Err(OptimError::InfeasibleHumpMargin {
+                bound: c.bound,
+                closest: c.hump_margin(&design)?.unwrap_or(f64::INFINITY),
+            });
         }
         let s = ctx.stability(&design)?;
         let margins = ctx.margins(std::slice::from_ref(&design))?.remove(0);
@@ -173,6 +200,7 @@ impl OptimumStudy {
             generations: r.generations,
             seed: self.de.seed,
             history: r.history,
+            min_hump_margin: self.search.min_hump_margin,
             margins,
         })
     }
@@ -224,6 +252,9 @@ pub struct OptimumReport {
     pub seed: u64,
     /// Best objective value per generation.
     pub history: Vec<f64>,
+    /// The hump-margin constraint (damping ratio), absent when none was given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_hump_margin: Option<f64>,
     /// The optimum's flutter margins (`speeds_at_damping`, `hump_margin`,
     /// `hump_margin_warning`).
     #[serde(flatten)]
