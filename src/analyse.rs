@@ -40,8 +40,15 @@ pub struct Report {
     /// The text printed with such a result.
     #[serde(skip_serializing_if = "Option::is_none")]
     warning: Option<String>,
-    /// The instability speed at required damping ratios 0.005, 0.01, 0.03 (docs/model.md
-    /// section 6, "Flutter margins").
+    /// The flutter margins; absent with `--no-margins`.
+    #[serde(flatten)]
+    margins: Option<MarginReport>,
+}
+
+/// The flutter margins of a report (docs/model.md section 6, "Flutter margins").
+#[derive(Debug, Serialize)]
+struct MarginReport {
+    /// The instability speed at required damping ratios 0.005, 0.01, 0.03.
     speeds_at_damping: Vec<SpeedAtDamping>,
     /// The least damping ratio of a branch dip below the instability speed, with its speed,
     /// frequency and branch; null when none.
@@ -56,7 +63,7 @@ impl Report {
         design: &Design,
         settings: &Settings,
         r: &StabilityResult,
-        margins: &FlutterMargins,
+        margins: Option<&FlutterMargins>,
     ) -> Self {
         let radii = steering_radii(design, settings.span);
         Self {
@@ -77,10 +84,23 @@ impl Report {
                 .collect(),
             unconverged_modes_unstable_below: r.unconverged.map(|u| u.speed),
             warning: r.warning(),
-            speeds_at_damping: margins.speeds_at_damping.clone(),
-            hump_margin: margins.hump,
-            hump_margin_warning: margins.warning(),
+            margins: margins.map(|m| MarginReport {
+                speeds_at_damping: m.speeds_at_damping.clone(),
+                hump_margin: m.hump,
+                hump_margin_warning: m.warning(),
+            }),
         }
+    }
+}
+
+impl Report {
+    /// The warnings printed with the report: the unconverged-mode one, then the hump margin's.
+    fn warnings(&self) -> impl Iterator<Item = &String> {
+        let hump = self
+            .margins
+            .as_ref()
+            .and_then(|m| m.hump_margin_warning.as_ref());
+        self.warning.iter().chain(hump)
     }
 }
 
@@ -130,17 +150,16 @@ fn table(report: &Report) -> String {
         .collect();
     out += &format!("frequencies   {} Hz\n", f.join(", "));
     out += &format!("steering      {}\n", radius(report.min_steering_radius));
-    out += &format!("hump margin   {}\n", hump(report.hump_margin));
-    let at: Vec<String> = report
-        .speeds_at_damping
-        .iter()
-        .map(|s| format!("{}: {}", s.damping_ratio, speed(s.speed, report.v_max)))
-        .collect();
-    out += &format!("at damping    {}\n", at.join(", "));
-    for w in [&report.warning, &report.hump_margin_warning]
-        .into_iter()
-        .flatten()
-    {
+    if let Some(m) = &report.margins {
+        out += &format!("hump margin   {}\n", hump(m.hump_margin));
+        let at: Vec<String> = m
+            .speeds_at_damping
+            .iter()
+            .map(|s| format!("{}: {}", s.damping_ratio, speed(s.speed, report.v_max)))
+            .collect();
+        out += &format!("at damping    {}\n", at.join(", "));
+    }
+    for w in report.warnings() {
         out += &format!("{w}\n");
     }
     out
@@ -156,17 +175,18 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
             Failure::input(format!("cannot read batch file {}: {e}", path.display()))
         })?;
         let base = args.design.settings.settings()?;
-        return Ok(batch(&text, &base));
+        return Ok(batch(&text, &base, !args.no_margins));
     }
     let (settings, design) = args.design.resolve()?;
     let model = PlateModel::new(settings.clone())?;
     let result = model.analyse(&design)?;
-    let margins = model.margins(&design, &result)?;
-    let report = Report::new(&design, &settings, &result, &margins);
-    for w in [&report.warning, &report.hump_margin_warning]
-        .into_iter()
-        .flatten()
-    {
+    let margins = if args.no_margins {
+        None
+    } else {
+        Some(model.margins(&design, &result)?)
+    };
+    let report = Report::new(&design, &settings, &result, margins.as_ref());
+    for w in report.warnings() {
         eprintln!("{w}");
     }
     if args.json {
@@ -312,11 +332,11 @@ fn model_for(cache: &Mutex<ModelCache>, settings: &Settings) -> Result<Arc<Plate
     built
 }
 
-fn batch(text: &str, base: &Settings) -> ExitCode {
+fn batch(text: &str, base: &Settings, margins: bool) -> ExitCode {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let stderr = std::io::stderr();
-    let bad = batch_to(text, base, &mut out, &mut stderr.lock());
+    let bad = batch_to(text, base, margins, &mut out, &mut stderr.lock());
     if bad > 0 {
         ExitCode::from(1)
     } else {
@@ -326,8 +346,15 @@ fn batch(text: &str, base: &Settings) -> ExitCode {
 
 /// Runs a batch, writing one JSON line per input line to `out` in input order, each as soon as
 /// it and every line before it are done (the designs are analysed in parallel), and the errors
-/// to `err`. Returns the number of lines that failed.
-fn batch_to(text: &str, base: &Settings, out: &mut dyn Write, err: &mut dyn Write) -> usize {
+/// to `err`, with the flutter margins of each design when `margins` is set. Returns the number of
+/// lines that failed.
+fn batch_to(
+    text: &str,
+    base: &Settings,
+    margins: bool,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> usize {
     // A UTF-8 byte order mark at the start is not part of line 1.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let lines: Vec<(usize, &str)> = text
@@ -342,13 +369,14 @@ fn batch_to(text: &str, base: &Settings, out: &mut dyn Write, err: &mut dyn Writ
         let (design, settings) = parse_line(line, base)?;
         let model = model_for(&cache, &settings)?;
         let r = model.analyse(&design).map_err(|e| e.to_string())?;
-        let margins = model.margins(&design, &r).map_err(|e| e.to_string())?;
-        let json = serde_json::to_string(&Report::new(&design, &settings, &r, &margins))
-            .map_err(|e| e.to_string())?;
-        Ok((
-            json,
-            r.warning().into_iter().chain(margins.warning()).collect(),
-        ))
+        let m = if margins {
+            Some(model.margins(&design, &r).map_err(|e| e.to_string())?)
+        } else {
+            None
+        };
+        let report = Report::new(&design, &settings, &r, m.as_ref());
+        let json = serde_json::to_string(&report).map_err(|e| e.to_string())?;
+        Ok((json, report.warnings().cloned().collect()))
     };
     type Line = Result<(String, Vec<String>), String>;
     let (tx, rx) = std::sync::mpsc::channel::<(usize, Line)>();
@@ -405,7 +433,7 @@ mod tests {
 
     fn run(text: &str) -> (Vec<Value>, String, usize) {
         let (mut out, mut err) = (Vec::new(), Vec::new());
-        let bad = batch_to(text, &Settings::default(), &mut out, &mut err);
+        let bad = batch_to(text, &Settings::default(), true, &mut out, &mut err);
         let lines = String::from_utf8(out)
             .unwrap()
             .lines()

@@ -101,6 +101,11 @@ struct AnalyseArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Leave out the flutter margins (hump margin, speeds at required damping ratios): about
+    /// 30 ms a design on the paper's plate against 0.3 ms for the analysis itself, so a large
+    /// batch that needs only the speeds runs about 100 times faster without them.
+    #[arg(long)]
+    no_margins: bool,
 }
 
 #[derive(Debug, Args)]

@@ -153,7 +153,7 @@ fn mutated_batch_lines_are_answered_in_order_without_panics() {
         .map(|(i, _)| i + 1)
         .collect();
     let (mut out, mut err) = (Vec::new(), Vec::new());
-    let bad = super::batch_to(&text, &Settings::default(), &mut out, &mut err);
+    let bad = super::batch_to(&text, &Settings::default(), true, &mut out, &mut err);
     let out = String::from_utf8(out).expect("UTF-8 output");
     let answers: Vec<Value> = out
         .lines()

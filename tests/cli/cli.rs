@@ -230,6 +230,41 @@ fn v_hump(args: &[&str]) -> Value {
     v["hump_margin"].clone()
 }
 
+/// `--no-margins` leaves out exactly the flutter margins (they cost about 100 times the
+/// analysis), in the table, the JSON and the batch.
+#[test]
+fn no_margins_leaves_out_only_the_margins() {
+    let args = [
+        "analyse", "--layup", "0,-45,45", "--t0", "-13.84", "--t1", "62.83", "--json",
+    ];
+    let with: Value = serde_json::from_str(stdout(&towsteer(&args)).trim()).unwrap();
+    let o = towsteer(&[&args[..], &["--no-margins"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let without: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let mut stripped = with.as_object().unwrap().clone();
+    for key in ["speeds_at_damping", "hump_margin", "hump_margin_warning"] {
+        stripped.remove(key);
+    }
+    assert!(with.get("hump_margin").is_some());
+    assert_eq!(Value::Object(stripped), without);
+    let table = stdout(&towsteer(&[&args[..7], &["--no-margins"]].concat()));
+    assert!(
+        table.contains("flutter") && !table.contains("hump margin"),
+        "{table}"
+    );
+    let dir = scratch("no-margins");
+    let batch = dir.join("b.jsonl");
+    std::fs::write(
+        &batch,
+        "{\"layup\":[0,-45,45],\"t0\":-13.84,\"t1\":62.83}\n",
+    )
+    .unwrap();
+    let path = batch.to_str().unwrap();
+    let o = towsteer(&["analyse", "--batch", path, "--json", "--no-margins"]);
+    let line: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert!(line.get("hump_margin").is_none() && line.get("flutter_speed").is_some());
+}
+
 #[test]
 fn every_report_gives_the_steering_radius() {
     // The C1 optimum passes through 0 degrees in its first ply: R = s / |T1 - T0| (docs/model.md
