@@ -332,6 +332,42 @@ fn model_for(cache: &Mutex<ModelCache>, settings: &Settings) -> Result<Arc<Plate
     built
 }
 
+/// The JSON line of a batch line and the warnings to print with it, or why it failed.
+pub(crate) type Line = Result<(String, Vec<String>), String>;
+
+/// Analyses batch lines, with the base settings every line starts from and a model cache.
+pub(crate) struct LineAnalyser {
+    cache: Mutex<ModelCache>,
+    base: Settings,
+    margins: bool,
+}
+
+impl LineAnalyser {
+    /// The analyser of lines over `base`, with the flutter margins when `margins` is set.
+    pub(crate) fn new(base: Settings, margins: bool) -> Self {
+        Self {
+            cache: Mutex::new(ModelCache::new()),
+            base,
+            margins,
+        }
+    }
+
+    /// One line's JSON report and warnings.
+    pub(crate) fn run(&self, line: &str) -> Line {
+        let (design, settings) = parse_line(line, &self.base)?;
+        let model = model_for(&self.cache, &settings)?;
+        let r = model.analyse(&design).map_err(|e| e.to_string())?;
+        let m = if self.margins {
+            Some(model.margins(&design, &r).map_err(|e| e.to_string())?)
+        } else {
+            None
+        };
+        let report = Report::new(&design, &settings, &r, m.as_ref());
+        let json = serde_json::to_string(&report).map_err(|e| e.to_string())?;
+        Ok((json, report.warnings().cloned().collect()))
+    }
+}
+
 fn batch(text: &str, base: &Settings, margins: bool) -> ExitCode {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
@@ -363,34 +399,23 @@ fn batch_to(
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty())
         .collect();
-    let cache = Mutex::new(ModelCache::new());
-    // The JSON line and the warnings to print with it.
-    let run = |line: &str| -> Result<(String, Vec<String>), String> {
-        let (design, settings) = parse_line(line, base)?;
-        let model = model_for(&cache, &settings)?;
-        let r = model.analyse(&design).map_err(|e| e.to_string())?;
-        let m = if margins {
-            Some(model.margins(&design, &r).map_err(|e| e.to_string())?)
-        } else {
-            None
-        };
-        let report = Report::new(&design, &settings, &r, m.as_ref());
-        let json = serde_json::to_string(&report).map_err(|e| e.to_string())?;
-        Ok((json, report.warnings().cloned().collect()))
-    };
-    type Line = Result<(String, Vec<String>), String>;
     let (tx, rx) = std::sync::mpsc::channel::<(usize, Line)>();
     let mut bad = 0;
     std::thread::scope(|scope| {
         let lines = &lines;
-        let run = &run;
         scope.spawn(move || {
-            lines
-                .par_iter()
-                .enumerate()
-                .for_each_with(tx, |tx, (i, (_, l))| {
-                    let _ = tx.send((i, run(l)));
+            let text: Vec<&str> = lines.iter().map(|(_, l)| *l).collect();
+            #[cfg(feature = "mpi")]
+            if let Some(cluster) = crate::mpi::cluster().filter(|c| c.workers() > 0) {
+                cluster.lines(&text, base, margins, &mut |i, line| {
+                    let _ = tx.send((i, line));
                 });
+                return;
+            }
+            let analyser = LineAnalyser::new(base.clone(), margins);
+            text.par_iter().enumerate().for_each_with(tx, |tx, (i, l)| {
+                let _ = tx.send((i, analyser.run(l)));
+            });
         });
         // Print in input order: hold what finishes early until the lines before it are done.
         let mut pending: BTreeMap<usize, Line> = BTreeMap::new();

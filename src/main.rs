@@ -1,8 +1,11 @@
 //! `towsteer`: aeroelastic tailoring of tow-steered composite plates from the command line.
 
 mod analyse;
+mod engine;
 mod fmu;
 mod lp_optimise;
+#[cfg(feature = "mpi")]
+mod mpi;
 mod optimise;
 mod pareto;
 mod plugins;
@@ -25,6 +28,11 @@ use towsteer_core::{Design, Settings};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// What evaluates the designs of optimise, robust, pareto, reproduce, lp-optimise and
+    /// analyse --batch: the threads of this process, or the ranks of an MPI job
+    /// (mpirun -n N towsteer --engine mpi COMMAND ...; needs the cargo feature `mpi`).
+    #[arg(long, value_enum, global = true, default_value = "rayon")]
+    engine: engine::EngineArg,
 }
 
 #[derive(Debug, Subcommand)]
@@ -223,8 +231,38 @@ impl DesignArgs {
     }
 }
 
+impl Command {
+    /// Whether the command evaluates batches of designs (and so can run on `--engine mpi`).
+    fn evaluates_batches(&self) -> bool {
+        matches!(
+            self,
+            Self::Analyse(_)
+                | Self::Optimise(_)
+                | Self::Robust(_)
+                | Self::Pareto(_)
+                | Self::Reproduce(_)
+                | Self::LpOptimise(_)
+        )
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let session = if cli.engine == engine::EngineArg::Mpi && !cli.command.evaluates_batches() {
+        Err(Failure::input(
+            "--engine mpi applies to optimise, robust, pareto, reproduce, lp-optimise and analyse (--batch); this command runs in one process: leave --engine out",
+        ))
+    } else {
+        engine::Session::start(cli.engine)
+    };
+    let session = match session {
+        Ok(s) => s,
+        Err(f) => return fail(&f),
+    };
+    // An MPI worker rank analyses what rank 0 sends it, and only that.
+    if let Some(code) = session.serve() {
+        return code;
+    }
     let result = match cli.command {
         Command::Analyse(args) => analyse::run(&args),
         Command::Sweep(args) => sweep::run(&args),
@@ -237,11 +275,15 @@ fn main() -> ExitCode {
         Command::ExportFmu(args) => fmu::run(&args),
         Command::PluginHost(args) => plugins::run_host(&args),
     };
+    // Stops the MPI workers, finalises MPI.
+    drop(session);
     match result {
         Ok(code) => code,
-        Err(f) => {
-            eprintln!("error: {}", f.message);
-            ExitCode::from(f.code)
-        }
+        Err(f) => fail(&f),
     }
+}
+
+fn fail(f: &Failure) -> ExitCode {
+    eprintln!("error: {}", f.message);
+    ExitCode::from(f.code)
 }

@@ -11,7 +11,7 @@ use towsteer_optim::de::{BoundHandling, DeOptions, DeStrategy};
 use towsteer_optim::study::{
     CheckpointFile, Context, OptimumReport, OptimumStudy, Sampling, Search,
 };
-use towsteer_optim::{OptimError, RayonEvaluator};
+use towsteer_optim::{BatchEvaluator, OptimError};
 use towsteer_plugin_api::Registry;
 
 use crate::progress::Bars;
@@ -64,10 +64,10 @@ impl PluginArgs {
     }
 }
 
-/// What a study command runs its study on: the parallel evaluator of the settings, the
-/// strategies, progress bars.
+/// What a study command runs its study on: the evaluator of the settings on the engine of the
+/// process (`--engine`), the strategies, progress bars.
 pub struct Lab {
-    evaluator: RayonEvaluator,
+    evaluator: Box<dyn BatchEvaluator>,
     strategies: Registry,
     bars: Bars,
 }
@@ -76,7 +76,7 @@ impl Lab {
     /// The lab of `settings` with `strategies`.
     pub fn new(settings: Settings, strategies: Registry) -> Result<Self, Failure> {
         Ok(Self {
-            evaluator: RayonEvaluator::new(PlateModel::new(settings)?),
+            evaluator: crate::engine::evaluator(PlateModel::new(settings)?),
             strategies,
             bars: Bars::default(),
         })
@@ -84,7 +84,7 @@ impl Lab {
 
     /// The context of a study.
     pub fn context(&self) -> Context<'_> {
-        Context::new(&self.evaluator, &self.strategies).with_progress(&self.bars)
+        Context::new(&*self.evaluator, &self.strategies).with_progress(&self.bars)
     }
 }
 
