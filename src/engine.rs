@@ -3,6 +3,7 @@
 //! `mpirun` job, rank 0 running the command and the others analysing the designs it sends them.
 //! Both sit behind the `BatchEvaluator` seam and give the same numbers, bit for bit.
 
+use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -65,6 +66,9 @@ impl Session {
         }
         None
     }
+
+    /// Ends the engine: under MPI, rank 0 stops the workers, and MPI is finalised.
+    pub fn end(self) {}
 }
 
 /// The evaluator of `model`'s designs on the engine of this process, timed (see [`Stats`]).
@@ -80,8 +84,10 @@ pub fn evaluator(model: PlateModel) -> Box<dyn BatchEvaluator> {
 /// `TOWSTEER_ENGINE_STATS` is set (the scaling measurements of BENCHMARKS.md): the batches,
 /// the designs, the time inside `evaluate`, and the time between two batches (the optimiser's
 /// own work: selection, sampling, objectives, checkpoints).
-#[derive(Debug, Default, Clone, Copy)]
+#[derive(Debug, Default, Clone)]
 struct Stats {
+    /// How many batches of each size.
+    sizes: BTreeMap<usize, usize>,
     batches: usize,
     designs: usize,
     evaluating: Duration,
@@ -114,6 +120,7 @@ impl<E: BatchEvaluator> BatchEvaluator for Timed<E> {
             s.between += start.saturating_duration_since(last);
         }
         s.batches += 1;
+        *s.sizes.entry(designs.len()).or_default() += 1;
         s.designs += designs.len();
         s.evaluating += end - start;
         s.last_end = Some(end);
@@ -130,7 +137,7 @@ impl<E: BatchEvaluator> Drop for Timed<E> {
         if std::env::var_os("TOWSTEER_ENGINE_STATS").is_none() {
             return;
         }
-        let s = *self.stats.lock().unwrap_or_else(|p| p.into_inner());
+        let s = self.stats.lock().unwrap_or_else(|p| p.into_inner()).clone();
         let secs = s.evaluating.as_secs_f64();
         eprintln!(
             "{}",
@@ -142,6 +149,7 @@ impl<E: BatchEvaluator> Drop for Timed<E> {
                     "designs_per_s": if secs > 0.0 { s.designs as f64 / secs } else { 0.0 },
                     "between_batches_s": s.between.as_secs_f64(),
                     "between_per_batch_s": s.between.as_secs_f64() / s.batches.saturating_sub(1).max(1) as f64,
+                    "batch_sizes": s.sizes.iter().map(|(n, k)| [n, k]).collect::<Vec<_>>(),
                 }
             })
         );

@@ -275,8 +275,7 @@ fn main() -> ExitCode {
         Command::ExportFmu(args) => fmu::run(&args),
         Command::PluginHost(args) => plugins::run_host(&args),
     };
-    // Stops the MPI workers, finalises MPI.
-    drop(session);
+    session.end();
     match result {
         Ok(code) => code,
         Err(f) => fail(&f),
