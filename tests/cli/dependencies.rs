@@ -58,3 +58,23 @@ fn the_binary_links_no_blas_lapack_or_gfortran() {
         assert!(!libs.contains(banned), "towsteer links {banned}:\n{libs}");
     }
 }
+
+/// Issue 14: the default build links no MPI library (the MPI engine is behind the cargo feature
+/// `mpi`, which `cargo build --release --features mpi` turns on).
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn the_default_binary_links_no_mpi_library() {
+    let out = Command::new("ldd")
+        .arg(env!("CARGO_BIN_EXE_towsteer"))
+        .output()
+        .expect("ldd runs (Debian's libc-bin)");
+    let libs = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        libs.contains("libc.so"),
+        "ldd output not understood: {libs}"
+    );
+    assert!(
+        !libs.contains("libmpi"),
+        "the default build links MPI:\n{libs}"
+    );
+}

@@ -13,6 +13,7 @@ mod docs_refs;
 mod figures;
 mod fmu;
 mod lp_optimise;
+mod mpi;
 mod optimise;
 mod plugins;
 mod reproduce;
