@@ -95,6 +95,18 @@ pub struct Session {
 impl Session {
     /// Initialises MPI (every rank of the job calls this).
     pub fn start() -> Result<Self, Failure> {
+        // Checked before MPI starts, so that every rank fails alike.
+        let chunk = match std::env::var("TOWSTEER_MPI_CHUNK") {
+            Err(_) => None,
+            Ok(text) => match text.trim().parse::<usize>() {
+                Ok(n) if (1..=1_000_000).contains(&n) => Some(n),
+                _ => {
+                    return Err(Failure::input(format!(
+                        "TOWSTEER_MPI_CHUNK must be a whole number of designs in 1..=1000000, got '{text}'"
+                    )))
+                }
+            },
+        };
         let (universe, threading) = mpi::initialize_with_threading(Threading::Serialized)
             .ok_or_else(|| Failure::run("--engine mpi: MPI was already initialised"))?;
         if threading < Threading::Serialized {
@@ -105,17 +117,6 @@ impl Session {
         let world = universe.world();
         let (rank, size) = (world.rank(), world.size());
         if rank == 0 {
-            let chunk = match std::env::var("TOWSTEER_MPI_CHUNK") {
-                Err(_) => None,
-                Ok(text) => match text.trim().parse::<usize>() {
-                    Ok(n) if (1..=1_000_000).contains(&n) => Some(n),
-                    _ => {
-                        return Err(Failure::input(format!(
-                            "TOWSTEER_MPI_CHUNK must be a whole number of designs in 1..=1000000, got '{text}'"
-                        )))
-                    }
-                },
-            };
             let _ = CLUSTER.set(Cluster {
                 workers: (size - 1) as usize,
                 chunk,
@@ -202,15 +203,15 @@ impl Cluster {
     }
 
     /// Sends items `0..n` out in chunks of `header` + the encoded items and hands each item's
-    /// reply to `decode` as it comes back (in any order). A reply that does not decode is
-    /// handed over as `None` for each of its items.
+    /// reply to `decode` as it comes back (in any order). The items of a reply that does not
+    /// decode are not handed over: the caller does those itself.
     fn map(
         &self,
         kind: u64,
         header: &[u8],
         n: usize,
         encode: &dyn Fn(usize, &mut Writer),
-        decode: &mut dyn FnMut(usize, Option<&mut Reader>),
+        decode: &mut dyn FnMut(usize, &mut Reader),
     ) {
         if n == 0 {
             return;
@@ -256,8 +257,8 @@ impl Cluster {
             let (Some(first), Some(count)) = (r.usize(), r.usize()) else {
                 continue;
             };
-            for i in first..(first + count).min(n) {
-                decode(i, Some(&mut r));
+            for i in first..first.saturating_add(count).min(n) {
+                decode(i, &mut r);
             }
         }
     }
@@ -281,8 +282,7 @@ impl Cluster {
             lines.len(),
             &|i, w| w.bytes(lines[i].as_bytes()),
             &mut |i, r| {
-                let line = r.and_then(read_line);
-                if let Some(line) = line {
+                if let Some(line) = read_line(r) {
                     seen[i] = true;
                     done(i, line);
                 }
@@ -322,7 +322,7 @@ impl BatchEvaluator for MpiEvaluator {
             designs.len(),
             &|i, w| write_design(w, &designs[i]),
             &mut |i, r| {
-                if let Some(Some(s)) = r.map(read_sample) {
+                if let Some(s) = read_sample(r) {
                     out[i] = Some(Ok(s));
                 }
             },
