@@ -5,8 +5,9 @@
 //! plugins), the reports and files. Ranks 1..N are workers: they print nothing, write nothing,
 //! and analyse the chunks of designs rank 0 sends them until it sends stop.
 //!
-//! Scheduling is self-scheduling: rank 0 sends each worker one chunk, and a worker that returns
-//! its results gets the next chunk, so a worker with cheap designs simply gets more chunks.
+//! Scheduling is self-scheduling: rank 0 sends each worker two chunks (the one it analyses and
+//! the next, so that it never waits for rank 0 in between), and a worker that returns a chunk's
+//! results gets the next chunk, so a worker with cheap designs simply gets more chunks.
 //! Results come back tagged with the index of the chunk's first design, and the batch is
 //! returned in input order. Rank 0 does not analyse when it has workers: it stays free to answer
 //! them at once (a busy coordinator would hold every finished worker for a chunk's time), and at
@@ -58,6 +59,9 @@ const KIND_LINES: u64 = 2;
 /// The largest chunk: 64 designs are about 20 ms of analysis, small enough to balance the load.
 const MAX_CHUNK: usize = 64;
 
+/// The chunks a worker holds at once (the one it analyses and the next).
+const PIPELINE: usize = 2;
+
 /// The rank 0 side of the job, shared by the evaluators of a command.
 pub struct Cluster {
     /// Ranks 1..=workers analyse.
@@ -73,6 +77,9 @@ pub struct Cluster {
 #[derive(Debug, Default, Clone, Copy)]
 struct Counters {
     chunks: usize,
+    /// Rank 0's own time on the chunks (encoding, sending, receiving, decoding; not waiting):
+    /// the coordinator's cost per chunk, which bounds how many chunks a second it can serve.
+    busy: Duration,
     bytes_out: usize,
     bytes_in: usize,
 }
@@ -156,6 +163,7 @@ impl Drop for Session {
                     serde_json::json!({ "mpi_stats": {
                         "ranks": self.size, "workers": c.workers, "chunks": n.chunks,
                         "bytes_out": n.bytes_out, "bytes_in": n.bytes_in,
+                        "rank0_busy_s": n.busy.as_secs_f64(),
                     }})
                 );
             }
@@ -165,15 +173,17 @@ impl Drop for Session {
     }
 }
 
-/// Waits for a message from `source`: a nonblocking probe, spinning for a moment, then polling
-/// every 50 microseconds (a blocking probe would spin a core for as long as it waits).
+/// Waits for a message from `source`: nonblocking probes, yielding the core between them for the
+/// first millisecond (a chunk's reply or the next chunk usually comes that soon), then every 50
+/// microseconds (a blocking probe would spin a core for as long as it waits: between two
+/// generations, or while rank 0 waits for chunks of many milliseconds).
 fn wait<S: Source>(source: &S) -> (Message, Status) {
     let start = Instant::now();
     loop {
         if let Some(found) = source.immediate_matched_probe() {
             return found;
         }
-        if start.elapsed() < Duration::from_micros(200) {
+        if start.elapsed() < Duration::from_millis(1) {
             std::thread::yield_now();
         } else {
             std::thread::sleep(Duration::from_micros(50));
@@ -218,49 +228,78 @@ impl Cluster {
         }
         let mut counters = self.lock.lock().unwrap_or_else(|p| p.into_inner());
         let world = SimpleCommunicator::world();
+        let t = Instant::now();
         let size = self.chunk_size(n);
-        let mut next = 0;
-        let mut out = 0;
-        let send = |to: i32, next: &mut usize, counters: &mut Counters| {
-            let (a, b) = (*next, (*next + size).min(n));
-            let mut w = Writer::default();
-            w.u64(kind);
-            w.bytes(header);
-            w.u64(a as u64);
-            w.u64((b - a) as u64);
-            for i in a..b {
-                encode(i, &mut w);
+        // Every chunk encoded up front: the immediate sends borrow them until they complete.
+        let chunks: Vec<Vec<u8>> = (0..n)
+            .step_by(size)
+            .map(|a| {
+                let b = (a + size).min(n);
+                let mut w = Writer::default();
+                w.u64(kind);
+                w.bytes(header);
+                w.u64(a as u64);
+                w.u64((b - a) as u64);
+                for i in a..b {
+                    encode(i, &mut w);
+                }
+                w.0
+            })
+            .collect();
+        counters.chunks += chunks.len();
+        counters.bytes_out += chunks.iter().map(Vec::len).sum::<usize>();
+        counters.busy += t.elapsed();
+        mpi::request::scope(|scope| {
+            let mut sending = Vec::new();
+            let mut next = 0;
+            let mut out = 0;
+            // Each worker holds up to PIPELINE chunks: the one it analyses and the next, so
+            // that it never waits for rank 0 between two chunks.
+            let t = Instant::now();
+            for _ in 0..PIPELINE {
+                for r in 1..=self.workers as i32 {
+                    if next < chunks.len() {
+                        sending.push(world.process_at_rank(r).immediate_send_with_tag(
+                            scope,
+                            &chunks[next][..],
+                            TAG_WORK,
+                        ));
+                        next += 1;
+                        out += 1;
+                    }
+                }
             }
-            world.process_at_rank(to).send_with_tag(&w.0[..], TAG_WORK);
-            counters.chunks += 1;
-            counters.bytes_out += w.0.len();
-            *next = b;
-        };
-        for r in 1..=self.workers as i32 {
-            if next < n {
-                send(r, &mut next, &mut counters);
-                out += 1;
+            counters.busy += t.elapsed();
+            while out > 0 {
+                let found = wait(&world.any_process());
+                let t = Instant::now();
+                let (reply, status) = found.matched_receive_vec::<u8>();
+                out -= 1;
+                counters.bytes_in += reply.len();
+                if status.tag() == TAG_DONE && next < chunks.len() {
+                    sending.push(
+                        world
+                            .process_at_rank(status.source_rank())
+                            .immediate_send_with_tag(scope, &chunks[next][..], TAG_WORK),
+                    );
+                    next += 1;
+                    out += 1;
+                }
+                // Forget the sends that are done.
+                sending = sending.into_iter().filter_map(|r| r.test().err()).collect();
+                let mut r = Reader::new(&reply);
+                if let (TAG_DONE, Some(first), Some(count)) = (status.tag(), r.usize(), r.usize()) {
+                    for i in first..first.saturating_add(count).min(n) {
+                        decode(i, &mut r);
+                    }
+                }
+                counters.busy += t.elapsed();
             }
-        }
-        while out > 0 {
-            let (reply, status) = wait(&world.any_process()).matched_receive_vec::<u8>();
-            out -= 1;
-            counters.bytes_in += reply.len();
-            if status.tag() != TAG_DONE {
-                continue;
+            // Every chunk was answered, so every send has completed.
+            for r in sending {
+                r.wait();
             }
-            if next < n {
-                send(status.source_rank(), &mut next, &mut counters);
-                out += 1;
-            }
-            let mut r = Reader::new(&reply);
-            let (Some(first), Some(count)) = (r.usize(), r.usize()) else {
-                continue;
-            };
-            for i in first..first.saturating_add(count).min(n) {
-                decode(i, &mut r);
-            }
-        }
+        });
     }
 
     /// The lines of an `analyse --batch`, each line's result handed to `done` with its index
