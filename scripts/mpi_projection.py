@@ -19,6 +19,7 @@ chunks may be up to 3 times dearer than average; that costs at most one chunk mo
 """
 import json
 import math
+import os
 import sys
 
 runs = {}
@@ -43,6 +44,11 @@ c1, c64 = runs["mpi-n2-chunk1"], runs["mpi-n2-chunk64"]
 chunks = c1["mpi_stats"]["chunks"] - c64["mpi_stats"]["chunks"]
 latency = (c1["engine_stats"]["evaluating_s"] - c64["engine_stats"]["evaluating_s"]) / chunks
 coordinator = c1["mpi_stats"]["rank0_busy_s"] / c1["mpi_stats"]["chunks"]
+# LATENCY_US overrides l, to see how much of the projection is the measured latency (which on a
+# loaded machine is mostly the wait for a time slice).
+measured_latency = latency
+if os.environ.get("LATENCY_US"):
+    latency = float(os.environ["LATENCY_US"]) * 1e-6
 one_worker = c64["engine_stats"]
 o_d = max(
     0.0,
@@ -56,7 +62,8 @@ print("| --- | --- |")
 for label in ["rayon-1", "rayon-2", "rayon-3", "mpi-n1", "mpi-n2", "mpi-n3", "mpi-n4"]:
     if label in runs:
         print(f"| {label} | {ev(label)['designs_per_s']:.0f} |")
-print(f"\nt_d = {t_d * 1e3:.3f} ms a design (1 thread); cost of a chunk l = {latency * 1e6:.1f} us;"
+print(f"\nt_d = {t_d * 1e3:.3f} ms a design (1 thread); cost of a chunk l = {measured_latency * 1e6:.1f} us"
+      f" (projected with {latency * 1e6:.1f} us);"
       f" per-design message cost o_d = {o_d * 1e6:.2f} us; rank 0 per chunk h = {coordinator * 1e6:.2f} us")
 
 
