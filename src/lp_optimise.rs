@@ -28,6 +28,11 @@ pub struct LpOptimiseArgs {
     /// Seed of the differential evolution of the direct T0/T1 optimum.
     #[arg(long)]
     seed: Option<u64>,
+    /// Smallest admissible steering radius of any fibre (m), kept by the direct optimum
+    /// (feasibility-first) and by both retrievals (docs/model.md section 3); the continuous
+    /// bound ignores it and stays an upper bound. Default: none.
+    #[arg(long, allow_hyphen_values = true)]
+    min_radius: Option<f64>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -66,6 +71,7 @@ impl LpOptimiseArgs {
         if let Some(seed) = self.seed {
             study.de.seed = seed;
         }
+        study.min_radius = self.min_radius;
         Ok(study)
     }
 }
@@ -73,6 +79,14 @@ impl LpOptimiseArgs {
 fn speeds(flutter: Option<f64>, divergence: Option<f64>, v_max: f64) -> String {
     let s = |v: Option<f64>| v.map_or_else(|| format!("none below {v_max}"), |v| format!("{v:.3}"));
     format!("flutter {}, divergence {}", s(flutter), s(divergence))
+}
+
+/// The steering radius of a design, and whether it lies on the bound when there is one.
+fn steering(min_steering_radius: Option<f64>, active: Option<bool>) -> String {
+    match active {
+        Some(true) => format!("{}, on the bound", radius(min_steering_radius)),
+        _ => radius(min_steering_radius),
+    }
 }
 
 fn table(r: &LpReport) -> String {
@@ -106,7 +120,7 @@ fn table(r: &LpReport) -> String {
         b.instability_speed,
         speeds(b.flutter_speed, b.divergence_speed, r.v_max),
         b.rms_mismatch,
-        radius(b.min_steering_radius)
+        steering(b.min_steering_radius, b.min_radius_active)
     );
     let p = &r.retrieved_per_ply;
     let pairs: Vec<String> = p
@@ -120,17 +134,23 @@ fn table(r: &LpReport) -> String {
         p.instability_speed,
         speeds(p.flutter_speed, p.divergence_speed, r.v_max),
         p.rms_mismatch,
-        radius(p.min_steering_radius)
+        steering(p.min_steering_radius, p.min_radius_active)
     );
     let d = &r.direct;
     out += &format!(
-        "direct T0/T1  T0 = {:.2} deg, T1 = {:.2} deg: {:.3} m/s ({}; {} evaluations)\n",
+        "direct T0/T1  T0 = {:.2} deg, T1 = {:.2} deg: {:.3} m/s ({}; {}; {} evaluations)\n",
         d.t0,
         d.t1,
         d.instability_speed,
         speeds(d.flutter_speed, d.divergence_speed, r.v_max),
+        steering(d.min_steering_radius, d.min_radius_active),
         d.evaluations
     );
+    if let Some(bound) = r.min_radius {
+        out += &format!(
+            "constraint    min radius >= {bound} m (retrieved and direct designs; the continuous bound ignores it)\n"
+        );
+    }
     out
 }
 

@@ -7,10 +7,19 @@
 //! optimum. It is not convex: a grid over (T0, T1) in [-90, 90]^2 finds the basin and
 //! Levenberg-Marquardt refines the best grid points. [`retrieve_ply_tow_angles`] then frees a
 //! pair (T0_k, T1_k) per half-stack ply, refined by Levenberg-Marquardt from the shared one.
+//!
+//! Under a steering-radius bound ([`retrieve_tow_angles_within`]) every point the retrieval
+//! looks at is first projected onto the designs that meet it: a tow path's turn T1 - T0 is
+//! shrunk about its mid angle, which only narrows the range of fibre angles, so the radius
+//! grows monotonically and a bisection finds the largest turn that meets the bound (a straight
+//! fibre always does). The grid and every Levenberg-Marquardt step are projected, so the
+//! refinement slides along the bound instead of stopping where it first meets it, and the
+//! retrieved design keeps to it by construction.
 
 use serde::Serialize;
-use towsteer_core::laminate::{Laminate, LaminationParameters};
+use towsteer_core::laminate::{min_steering_radius, Laminate, LaminationParameters};
 use towsteer_core::{Design, PlateModel};
+use towsteer_optim::problem::MinRadius;
 
 use crate::error::LpError;
 use crate::region::to_array;
@@ -88,8 +97,15 @@ fn solve_dense(mut a: Vec<f64>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     Some(x)
 }
 
-/// Levenberg-Marquardt on the angles x (degrees) of the residual function `res`, from `x`.
-fn refine(res: &dyn Fn(&[f64]) -> Vec<f64>, mut x: Vec<f64>) -> (Vec<f64>, f64) {
+/// Levenberg-Marquardt on the angles x (degrees) of the residual function `res`, from `x`,
+/// every trial point mapped by `project` onto the admissible designs (the identity without a
+/// constraint).
+fn refine(
+    res: &dyn Fn(&[f64]) -> Vec<f64>,
+    project: &dyn Fn(&[f64]) -> Vec<f64>,
+    x: Vec<f64>,
+) -> (Vec<f64>, f64) {
+    let mut x = project(&x);
     let nx = x.len();
     let mut r = res(&x);
     let mut f = cost(&r);
@@ -125,11 +141,18 @@ fn refine(res: &dyn Fn(&[f64]) -> Vec<f64>, mut x: Vec<f64>) -> (Vec<f64>, f64) 
                 mu *= 10.0;
                 continue;
             };
-            let xn: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + b).collect();
+            let step: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + b).collect();
+            let xn = project(&step);
             let rn = res(&xn);
             let fnew = cost(&rn);
             if fnew < f {
-                let small = d.iter().map(|v| v.abs()).sum::<f64>() < 1e-9;
+                // The step taken: d itself unless the projection moved the trial point.
+                let taken = if xn == step {
+                    d.iter().map(|v| v.abs()).sum::<f64>()
+                } else {
+                    xn.iter().zip(&x).map(|(a, b)| (a - b).abs()).sum::<f64>()
+                };
+                let small = taken < 1e-9;
                 x = xn;
                 r = rn;
                 f = fnew;
@@ -164,6 +187,40 @@ fn checked_target(
     Ok((0..SAMPLES)
         .map(|s| model.interpolate(stations, s as f64 / (SAMPLES - 1) as f64))
         .collect())
+}
+
+/// The tow path (t0, t1) (degrees) of the plies at `angles` (degrees) with its turn shrunk
+/// about its mid angle just enough that every one of those plies meets `bound`; unchanged when
+/// they already do.
+fn shrink_turn(angles: &[f64], t0: f64, t1: f64, bound: &MinRadius) -> (f64, f64) {
+    let path = |c: f64| {
+        let (mid, half) = (0.5 * (t0 + t1), 0.5 * c * (t1 - t0));
+        (mid - half, mid + half)
+    };
+    // As `laminate::steering_radii` computes it, to the last bit, so that the path returned
+    // meets `MinRadius::violation` exactly.
+    let radius = |c: f64| {
+        let (p0, p1) = path(c);
+        angles
+            .iter()
+            .map(|a| min_steering_radius((a + p0).to_radians(), (a + p1).to_radians(), bound.span))
+            .fold(f64::INFINITY, f64::min)
+    };
+    if radius(1.0) >= bound.radius {
+        return (t0, t1);
+    }
+    // radius(0) is infinite (straight fibres) and radius(c) falls as c grows: keep `lo`
+    // admissible. 60 halvings take the bracket to round-off.
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let c = 0.5 * (lo + hi);
+        if radius(c) >= bound.radius {
+            lo = c;
+        } else {
+            hi = c;
+        }
+    }
+    path(lo)
 }
 
 /// Shifts a tow path by a multiple of 180 degrees (which changes no fibre direction) so that
@@ -202,20 +259,40 @@ pub fn retrieve_tow_angles(
     layup: &[f64],
     stations: &[LaminationParameters],
 ) -> Result<Retrieved, LpError> {
+    retrieve_tow_angles_within(plate, model, layup, stations, None)
+}
+
+/// [`retrieve_tow_angles`] among the designs that meet the steering-radius bound `min_radius`
+/// (none: every design); the retrieved design meets it.
+pub fn retrieve_tow_angles_within(
+    plate: &PlateModel,
+    model: &StationModel,
+    layup: &[f64],
+    stations: &[LaminationParameters],
+    min_radius: Option<MinRadius>,
+) -> Result<Retrieved, LpError> {
     let target = checked_target(model, layup, stations)?;
     let res = |x: &[f64]| residuals(model, &Design::new(layup.to_vec(), x[0], x[1]), &target);
+    let project = |x: &[f64]| match &min_radius {
+        Some(b) => {
+            let (t0, t1) = shrink_turn(layup, x[0], x[1], b);
+            vec![t0, t1]
+        }
+        None => x.to_vec(),
+    };
     // Grid over one period of the angles (180 degrees) in 7.5-degree steps.
     let grid: Vec<f64> = (0..24).map(|i| -90.0 + 7.5 * i as f64).collect();
     let mut starts: Vec<(f64, [f64; 2])> = Vec::new();
     for &t0 in &grid {
         for &t1 in &grid {
-            starts.push((cost(&res(&[t0, t1])), [t0, t1]));
+            let x = project(&[t0, t1]);
+            starts.push((cost(&res(&x)), [x[0], x[1]]));
         }
     }
     starts.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best = (vec![0.0, 0.0], f64::INFINITY);
     for &(_, x0) in starts.iter().take(8) {
-        let (x, f) = refine(&res, x0.to_vec());
+        let (x, f) = refine(&res, &project, x0.to_vec());
         if f < best.1 {
             best = (x, f);
         }
@@ -234,14 +311,38 @@ pub fn retrieve_ply_tow_angles(
     layup: &[f64],
     stations: &[LaminationParameters],
 ) -> Result<Retrieved, LpError> {
-    let shared = retrieve_tow_angles(plate, model, layup, stations)?;
+    retrieve_ply_tow_angles_within(plate, model, layup, stations, None)
+}
+
+/// [`retrieve_ply_tow_angles`] among the designs that meet the steering-radius bound
+/// `min_radius` (none: every design); the retrieved design meets it.
+pub fn retrieve_ply_tow_angles_within(
+    plate: &PlateModel,
+    model: &StationModel,
+    layup: &[f64],
+    stations: &[LaminationParameters],
+    min_radius: Option<MinRadius>,
+) -> Result<Retrieved, LpError> {
+    let shared = retrieve_tow_angles_within(plate, model, layup, stations, min_radius)?;
     let target = checked_target(model, layup, stations)?;
     let design = |x: &[f64]| {
         Design::with_ply_tow(layup.to_vec(), x.chunks(2).map(|p| [p[0], p[1]]).collect())
     };
     let res = |x: &[f64]| residuals(model, &design(x), &target);
+    // Each ply's path is shrunk on its own: its radius depends on its own angles only.
+    let project = |x: &[f64]| match &min_radius {
+        Some(b) => x
+            .chunks(2)
+            .zip(layup)
+            .flat_map(|(p, &a)| {
+                let (t0, t1) = shrink_turn(&[a], p[0], p[1], b);
+                [t0, t1]
+            })
+            .collect(),
+        None => x.to_vec(),
+    };
     let x0: Vec<f64> = layup.iter().flat_map(|_| [shared.t0, shared.t1]).collect();
-    let (x, f) = refine(&res, x0);
+    let (x, f) = refine(&res, &project, x0);
     let x: Vec<f64> = x
         .chunks(2)
         .flat_map(|p| {
@@ -250,4 +351,31 @@ pub fn retrieve_ply_tow_angles(
         })
         .collect();
     analysed(plate, &design(&x), shared.t0, shared.t1, f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The projection meets the bound, lies on it, keeps the mid angle, and leaves a path that
+    /// already meets it alone.
+    #[test]
+    fn shrinking_the_turn_meets_the_bound_exactly() {
+        let bound = MinRadius::new(0.5, 0.3048).unwrap();
+        let plies = [0.0, -45.0, 45.0];
+        // The paper's C1 optimum: R = 0.228 m.
+        let (t0, t1) = shrink_turn(&plies, -13.84, 62.83, &bound);
+        let r = towsteer_core::laminate::min_steering_radius_of(
+            &Design::new(plies.to_vec(), t0, t1),
+            0.3048,
+        )
+        .unwrap();
+        assert!(r >= 0.5 && r < 0.5 * (1.0 + 1e-12), "{r}");
+        assert!((0.5 * (t0 + t1) - 0.5 * (62.83 - 13.84)).abs() < 1e-12);
+        assert!(t1 - t0 < 62.83 + 13.84);
+        // A gentle path is unchanged, bit for bit.
+        assert_eq!(shrink_turn(&plies, 10.0, 20.0, &bound), (10.0, 20.0));
+        // So is a straight one.
+        assert_eq!(shrink_turn(&plies, 7.0, 7.0, &bound), (7.0, 7.0));
+    }
 }

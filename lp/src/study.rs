@@ -7,12 +7,13 @@
 use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::{Design, PlateModel};
-use towsteer_optim::study::{Context, OptimumReport, OptimumStudy};
+use towsteer_optim::problem::MinRadius;
+use towsteer_optim::study::{Context, OptimumReport, OptimumStudy, Search, ACTIVE};
 use towsteer_optim::DeOptions;
 
 use crate::error::LpError;
 use crate::optimise::{maximise_instability_speed, ContinuousOptimum, ScpOptions};
-use crate::retrieve::{retrieve_ply_tow_angles, retrieve_tow_angles, Retrieved};
+use crate::retrieve::{retrieve_ply_tow_angles_within, retrieve_tow_angles_within, Retrieved};
 use crate::stations::StationModel;
 
 /// The continuous optimum of a laminate's lamination parameters at K spanwise stations, and
@@ -27,6 +28,11 @@ pub struct LpStudy {
     pub de: DeOptions,
     /// The sequential convex programme.
     pub scp: ScpOptions,
+    /// Smallest admissible steering radius of any fibre (m; none: no bound), kept by the
+    /// direct optimum (feasibility-first) and by both retrievals (projected). The continuous
+    /// optimum ignores it, so it stays an upper bound of the designs that meet it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_radius: Option<f64>,
 }
 
 impl LpStudy {
@@ -37,6 +43,7 @@ impl LpStudy {
             stations,
             de: DeOptions::default(),
             scp: ScpOptions::default(),
+            min_radius: None,
         }
     }
 
@@ -54,8 +61,16 @@ impl LpStudy {
             });
         }
         let plate = PlateModel::new(ctx.evaluator.settings().clone())?;
+        let bound = self
+            .min_radius
+            .map(|r| MinRadius::new(r, plate.settings().span))
+            .transpose()?;
         let direct = OptimumStudy {
             de: self.de,
+            search: Search {
+                min_radius: self.min_radius,
+                ..Search::default()
+            },
             ..OptimumStudy::new(base)
         }
         .run(ctx)?;
@@ -69,9 +84,9 @@ impl LpStudy {
             .iter()
             .map(|z| crate::region::from_array(*z))
             .collect();
-        let back = retrieve_tow_angles(&plate, &st, layup, &lp)?;
-        let per_ply = retrieve_ply_tow_angles(&plate, &st, layup, &lp)?;
-        Ok(LpReport::new(&st, opt, back, per_ply, direct))
+        let back = retrieve_tow_angles_within(&plate, &st, layup, &lp, bound)?;
+        let per_ply = retrieve_ply_tow_angles_within(&plate, &st, layup, &lp, bound)?;
+        Ok(LpReport::new(&st, opt, back, per_ply, direct, bound))
     }
 }
 
@@ -126,6 +141,9 @@ pub struct RetrievedReport {
     pub rms_mismatch: f64,
     /// Smallest fibre radius of curvature (m), null when straight.
     pub min_steering_radius: Option<f64>,
+    /// Whether the design lies on the steering-radius bound (within 1 %); absent without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_radius_active: Option<bool>,
 }
 
 /// The fibre angles retrieved per ply.
@@ -145,6 +163,9 @@ pub struct PerPlyReport {
     pub rms_mismatch: f64,
     /// Smallest fibre radius of curvature (m), null when straight.
     pub min_steering_radius: Option<f64>,
+    /// Whether the design lies on the steering-radius bound (within 1 %); absent without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_radius_active: Option<bool>,
 }
 
 /// The direct T0/T1 optimum.
@@ -162,6 +183,12 @@ pub struct Direct {
     pub divergence_speed: Option<f64>,
     /// Designs evaluated.
     pub evaluations: usize,
+    /// Smallest fibre radius of curvature (m), null when straight.
+    #[serde(default)]
+    pub min_steering_radius: Option<f64>,
+    /// Whether the design lies on the steering-radius bound (within 1 %); absent without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_radius_active: Option<bool>,
 }
 
 /// What an [`LpStudy`] found.
@@ -173,6 +200,9 @@ pub struct LpReport {
     pub terms: usize,
     /// The analysis ceiling (m/s).
     pub v_max: f64,
+    /// The steering-radius bound (m) the designs keep to; absent without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_radius: Option<f64>,
     /// The continuous optimum (the upper bound).
     pub continuous: Continuous,
     /// Retrieved, one shared T0/T1 pair.
@@ -192,6 +222,7 @@ impl LpReport {
         back: Retrieved,
         per_ply: Retrieved,
         direct: OptimumReport,
+        bound: Option<MinRadius>,
     ) -> Self {
         let span = st.settings().span;
         let shared = Design::new(back.layup.clone(), back.t0, back.t1);
@@ -203,6 +234,7 @@ impl LpReport {
             stations: st.stations(),
             terms: st.settings().terms,
             v_max: st.settings().v_max,
+            min_radius: bound.map(|b| b.radius),
             continuous: Continuous {
                 instability_speed: opt.instability_speed,
                 flutter_speed: opt.flutter_speed,
@@ -231,6 +263,7 @@ impl LpReport {
                 divergence_speed: back.divergence_speed,
                 rms_mismatch: back.rms_mismatch,
                 min_steering_radius: min_steering_radius_of(&shared, span),
+                min_radius_active: bound.map(|b| b.active(&shared, ACTIVE)),
             },
             retrieved_per_ply: PerPlyReport {
                 layup: per_ply.layup,
@@ -240,6 +273,7 @@ impl LpReport {
                 divergence_speed: per_ply.divergence_speed,
                 rms_mismatch: per_ply.rms_mismatch,
                 min_steering_radius: min_steering_radius_of(&own, span),
+                min_radius_active: bound.map(|b| b.active(&own, ACTIVE)),
             },
             direct: Direct {
                 t0: direct.t0,
@@ -248,6 +282,8 @@ impl LpReport {
                 flutter_speed: direct.flutter_speed,
                 divergence_speed: direct.divergence_speed,
                 evaluations: direct.evaluations,
+                min_steering_radius: direct.min_steering_radius,
+                min_radius_active: direct.min_radius_active,
             },
             warnings: opt.warnings,
         }

@@ -79,3 +79,49 @@ fn bad_layup_is_rejected() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("'x'"));
 }
+
+/// Issue 16, item 2: `--min-radius` binds the direct optimum and both retrievals; on C1 the
+/// unconstrained designs turn at about 0.24 m, so under 0.5 m both retrievals lie on the bound.
+#[test]
+fn min_radius_binds_the_direct_and_retrieved_designs() {
+    let o = towsteer(&[
+        "lp-optimise",
+        "--stations",
+        "3",
+        "--min-radius",
+        "0.5",
+        "--json",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["min_radius"].as_f64(), Some(0.5));
+    for key in ["retrieved", "retrieved_per_ply", "direct"] {
+        let r = v[key]["min_steering_radius"].as_f64().unwrap();
+        assert!(r >= 0.5 * (1.0 - 1e-12), "{key}: radius {r}");
+        // The retrievals start from paths that turn too tightly, so they end on the bound;
+        // the direct optimum of the paper's budget need not (0.805 m at seed 1).
+        let active = v[key]["min_radius_active"].as_bool().unwrap();
+        assert_eq!(active, r <= 0.5 * 1.01, "{key}: radius {r}");
+        if key != "direct" {
+            assert!(active, "{key}: radius {r}");
+        }
+    }
+    // The continuous bound ignores the radius, so it bounds the constrained designs too.
+    let continuous = v["continuous"]["instability_speed"].as_f64().unwrap();
+    assert!(continuous >= v["direct"]["instability_speed"].as_f64().unwrap() - 1e-9);
+    let table = towsteer(&["lp-optimise", "--stations", "3", "--min-radius", "0.5"]);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(text.contains("min radius >= 0.5 m"), "{text}");
+    assert!(text.contains("on the bound"), "{text}");
+}
+
+#[test]
+fn bad_min_radius_is_rejected_with_its_value() {
+    for bad in ["-1", "0", "NaN", "inf"] {
+        let o = towsteer(&["lp-optimise", "--min-radius", bad]);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("min-radius"), "{bad}: {err}");
+    }
+}

@@ -83,3 +83,53 @@ fn too_few_stations_are_rejected() {
     let err = StationModel::new(&plate, &[0.0], 1).unwrap_err();
     assert!(err.to_string().contains("stations"), "{err}");
 }
+
+/// Issue 16, item 2: under a steering-radius bound the retrieval keeps to it. The C1 optimum's
+/// own parameters (R = 0.228 m) retrieved under R >= 0.5 m: both designs meet the bound and lie
+/// on it (the unconstrained answer is outside, so the constrained one is on the boundary), and
+/// they match worse than without the bound; a bound the unconstrained answer meets changes
+/// nothing, bit for bit.
+#[test]
+fn retrieval_under_a_steering_radius_bound_keeps_to_it() {
+    use towsteer_core::laminate::min_steering_radius_of;
+    use towsteer_lp::retrieve::{retrieve_ply_tow_angles_within, retrieve_tow_angles_within};
+    use towsteer_optim::problem::MinRadius;
+
+    let plate = PlateModel::new(Settings::default()).unwrap();
+    let span = plate.settings().span;
+    let layup = [0.0, -45.0, 45.0];
+    let st = StationModel::new(&plate, &layup, 9).unwrap();
+    let lp = st.sample(&Design::new(layup.to_vec(), -13.84, 62.83));
+    let free = retrieve_tow_angles(&plate, &st, &layup, &lp).unwrap();
+    let free_radius =
+        min_steering_radius_of(&Design::new(layup.to_vec(), free.t0, free.t1), span).unwrap();
+    assert!(free_radius < 0.3, "{free_radius}");
+
+    let bound = MinRadius::new(0.5, span).unwrap();
+    let shared = retrieve_tow_angles_within(&plate, &st, &layup, &lp, Some(bound)).unwrap();
+    let design = Design::new(layup.to_vec(), shared.t0, shared.t1);
+    assert!(bound.violation(&design) == 0.0, "{shared:?}");
+    assert!(bound.active(&design, 1e-6), "{shared:?}");
+    assert!(
+        shared.rms_mismatch > free.rms_mismatch,
+        "{shared:?} {free:?}"
+    );
+    assert_eq!(
+        plate.analyse(&design).unwrap().instability_speed().unwrap(),
+        shared.instability_speed
+    );
+
+    let own = retrieve_ply_tow_angles_within(&plate, &st, &layup, &lp, Some(bound)).unwrap();
+    let pairs = own.ply_tow.clone().unwrap();
+    let design = Design::with_ply_tow(layup.to_vec(), pairs);
+    assert!(bound.violation(&design) == 0.0, "{own:?}");
+    assert!(bound.active(&design, 1e-6), "{own:?}");
+    // Freeing a pair per ply matches at least as well under the same bound.
+    assert!(own.rms_mismatch <= shared.rms_mismatch + 1e-12, "{own:?}");
+
+    let loose = MinRadius::new(0.5 * free_radius, span).unwrap();
+    assert_eq!(
+        retrieve_tow_angles_within(&plate, &st, &layup, &lp, Some(loose)).unwrap(),
+        free
+    );
+}

@@ -230,7 +230,7 @@ impl CheckpointFile {
 }
 
 /// A relative margin within which a design "lies on" the steering-radius bound.
-const ACTIVE: f64 = 0.01;
+pub const ACTIVE: f64 = 0.01;
 
 /// The error when the best design found does not meet the steering-radius bound.
 fn infeasible(c: &MinRadius, best: &Design) -> OptimError {
