@@ -37,6 +37,11 @@ pub struct ParetoArgs {
     /// (docs/model.md section 3). Default: none.
     #[arg(long, allow_hyphen_values = true)]
     min_radius: Option<f64>,
+    /// Smallest admissible hump margin of every member's nominal design (a damping ratio, e.g.
+    /// 0.015 from MIL-A-8870C's g = 0.03), handled by constrained domination (docs/model.md
+    /// section 6, "Flutter margins"); each design costs about 26 ms more. Default: none.
+    #[arg(long, allow_hyphen_values = true)]
+    min_hump_margin: Option<f64>,
     #[command(flatten)]
     checkpoint: CheckpointArgs,
     #[command(flatten)]
@@ -61,6 +66,7 @@ impl ParetoArgs {
             },
             reference: [m, j],
             min_radius: self.min_radius,
+            min_hump_margin: self.min_hump_margin,
             checkpoint: self.checkpoint.file(),
             ..FrontStudy::new(design, sampling)
         })
@@ -131,6 +137,15 @@ pub fn run(args: &ParetoArgs) -> Result<ExitCode, Failure> {
             r.evaluations,
             r.analyses
         );
+        if let Some(bound) = r.min_radius {
+            println!(
+                "constraint: min radius >= {bound} m ({} members on the bound)",
+                r.min_radius_active_members
+            );
+        }
+        if let Some(bound) = r.min_hump_margin {
+            println!("constraint: hump margin >= {bound} (every member)");
+        }
         println!(
             "wrote front.csv, front.json, pareto.svg in {}",
             args.out.display()

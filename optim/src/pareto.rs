@@ -198,6 +198,10 @@ pub struct ParetoResult {
     pub generations: usize,
     /// False when stopped by the observer before the last generation.
     pub finished: bool,
+    /// When no point met the constraints (an empty front): the final population's member of
+    /// least violation, for the report of an infeasible problem.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub least_violating: Option<Vec<f64>>,
 }
 
 /// The resumable state of a GDE3 run.
@@ -486,8 +490,19 @@ pub fn run(
             break;
         }
     }
+    let front = front_of(&state.archive, &senses);
+    // Violations are cached by the problem, so this costs no analysis of its own.
+    let least_violating = front.is_empty().then(|| {
+        state
+            .population
+            .iter()
+            .map(|m| (problem.violation(&m.0), &m.0))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, x)| x.clone())
+    });
     Ok(ParetoResult {
-        front: front_of(&state.archive, &senses),
+        front,
+        least_violating: least_violating.flatten(),
         objectives: objectives
             .into_iter()
             .map(|(name, s)| ObjectiveInfo {

@@ -485,3 +485,115 @@ fn a_bad_min_radius_is_rejected_with_its_value() {
         );
     }
 }
+
+/// Issue 16, item 5: a constraint no design in the bounds meets is a clear error (exit 1), not
+/// a silent unconstrained answer, and a front writes nothing. A radius of 1,000 km admits only
+/// exactly straight fibres, which differential evolution does not land on; on [45/-45/0]s with
+/// T0, T1 in [27, 30] degrees every design has a hump (0.0085 at 27/27, 0.021 at 30/32), so a
+/// hump margin of 0.5 cannot be met.
+#[test]
+fn a_constraint_no_design_meets_is_reported_as_infeasible() {
+    let o = towsteer(&[
+        "optimise",
+        "--min-radius",
+        "1e6",
+        "--pop",
+        "8",
+        "--gens",
+        "3",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no design within the bounds meets --min-radius 1000000 m")
+            && err.contains("infeasible"),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty());
+
+    let dir = scratch("pareto-infeasible");
+    let o = towsteer(&[
+        "pareto",
+        "--min-radius",
+        "1e6",
+        "--pop",
+        "6",
+        "--gens",
+        "2",
+        "--samples",
+        "4",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("meets --min-radius"), "{err}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "files written");
+
+    let o = towsteer(&[
+        "optimise",
+        "--layup",
+        "45,-45,0",
+        "--bounds=27,30",
+        "--min-hump-margin",
+        "0.5",
+        "--pop",
+        "6",
+        "--gens",
+        "2",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no design found within the bounds meets the minimum hump margin 0.5")
+            && err.contains("the closest found has a hump margin of"),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty());
+}
+
+/// Issue 16, item 4: `pareto --min-hump-margin` binds every front member (constrained
+/// domination), and the report names the bound. Seed 2 on C1: the unconstrained front has a
+/// member (T0/T1 = -34.2/66.8) whose hump margin is 0.058, below the bound 0.1.
+#[test]
+fn pareto_honours_a_minimum_hump_margin() {
+    let front = |name: &str, extra: &[&str]| {
+        let dir = scratch(name);
+        let args = [
+            "pareto",
+            "--layup",
+            "0,-45,45",
+            "--seed",
+            "2",
+            "--pop",
+            "8",
+            "--gens",
+            "3",
+            "--samples",
+            "6",
+            "--json",
+            "--out",
+        ];
+        let p = json(&towsteer(
+            &[&args[..], &[dir.to_str().unwrap()], extra].concat(),
+        ));
+        let margins: Vec<f64> = p["front"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| {
+                m["hump_margin"]["damping_ratio"]
+                    .as_f64()
+                    .unwrap_or(f64::INFINITY)
+            })
+            .collect();
+        (p, margins)
+    };
+    let (free, margins) = front("pareto-hump-free", &[]);
+    assert!(free.get("min_hump_margin").is_none());
+    assert!(margins.iter().any(|&h| h < 0.1), "{margins:?}");
+    let (held, margins) = front("pareto-hump", &["--min-hump-margin", "0.1"]);
+    assert_eq!(held["min_hump_margin"], 0.1);
+    assert!(!margins.is_empty());
+    assert!(margins.iter().all(|&h| h >= 0.1), "{margins:?}");
+}

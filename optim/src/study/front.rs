@@ -1,6 +1,8 @@
 //! The robust Pareto front of the tow angles (paper section 5, Figure 8): maximise the mean
 //! instability speed f_eff (Eq. 22), minimise the variation J (Eq. 24), by GDE3.
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::Design;
@@ -9,7 +11,7 @@ use super::{infeasible, observe, CheckpointFile, Context, Margins, Sampling, ACT
 use crate::error::OptimError;
 use crate::optimiser::Optimiser;
 use crate::pareto::{hypervolume_2d, FrontPoint, ParetoOptions};
-use crate::problem::DesignProblem;
+use crate::problem::{DesignProblem, MinHumpMargin};
 use crate::space::DesignSpace;
 
 /// The robust Pareto front of the tow angles of `base` (T0, T1 in [-90, 90] degrees).
@@ -26,6 +28,11 @@ pub struct FrontStudy {
     /// Smallest admissible steering radius of any fibre (m), by constrained domination; None
     /// for no constraint.
     pub min_radius: Option<f64>,
+    /// Smallest admissible hump margin of a member's nominal design (damping ratio,
+    /// docs/model.md section 6, "Flutter margins"), by constrained domination; None for no
+    /// constraint.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_hump_margin: Option<f64>,
     /// Checkpoint of the run, if any.
     pub checkpoint: Option<CheckpointFile>,
 }
@@ -43,6 +50,7 @@ impl FrontStudy {
             sampling,
             reference: [0.0, 1.0],
             min_radius: None,
+            min_hump_margin: None,
             checkpoint: None,
         }
     }
@@ -58,7 +66,9 @@ impl FrontStudy {
             self.sampling.amplitude,
             self.min_radius
                 .map_or(String::new(), |r| format!(" min_radius={r}"))
-        )
+        ) + &self
+            .min_hump_margin
+            .map_or(String::new(), |h| format!(" min_hump_margin={h}"))
     }
 
     /// Runs the study.
@@ -70,6 +80,13 @@ impl FrontStudy {
     pub(crate) fn run_as(&self, ctx: &Context<'_>, label: &str) -> Result<FrontReport, OptimError> {
         let perturbations = self.sampling.perturbations(ctx)?;
         let constraint = ctx.min_radius(self.min_radius)?;
+        let hump_constraint = self
+            .min_hump_margin
+            .map(|h| {
+                let model = towsteer_core::PlateModel::new(ctx.evaluator.settings().clone())?;
+                MinHumpMargin::new(h, model).map(Arc::new)
+            })
+            .transpose()?;
         let problem = DesignProblem::new(
             DesignSpace::tow_angles(self.base.clone()),
             ctx.evaluator,
@@ -79,7 +96,8 @@ impl FrontStudy {
             ],
             perturbations,
         )?
-        .with_min_radius(constraint);
+        .with_min_radius(constraint)
+        .with_min_hump_margin(hump_constraint.clone());
         let fingerprint = self.fingerprint(ctx);
         let checkpoint = self.checkpoint.as_ref().map(|c| c.with(&fingerprint));
         let mut observer = observe(ctx.progress, label, self.gde3.generations);
@@ -102,8 +120,22 @@ impl FrontStudy {
             margins,
         };
         let front: Vec<FrontMember> = r.front.iter().zip(margins).map(member).collect();
-        if let (Some(c), true) = (constraint, front.is_empty()) {
-            return Err(infeasible(&c, &self.base));
+        if front.is_empty() {
+            // The archive keeps feasible points only: no design met the bounds.
+            let least = r
+                .least_violating
+                .as_ref()
+                .map(|x| problem.space().design(x));
+            let closest = least.as_ref().unwrap_or(&self.base);
+            if let Some(c) = constraint.filter(|c| c.violation(closest) > 0.0) {
+                return Err(infeasible(&c, closest));
+            }
+            if let Some(c) = &hump_constraint {
+                return Err(OptimError::InfeasibleHumpMargin {
+                    bound: c.bound,
+                    closest: c.hump_margin(closest)?.unwrap_or(f64::INFINITY),
+                });
+            }
         }
         let active = r
             .front
@@ -126,6 +158,7 @@ impl FrontStudy {
             seed: self.gde3.seed,
             min_radius: constraint.map(|c| c.radius),
             min_radius_active_members: active,
+            min_hump_margin: hump_constraint.map(|c| c.bound),
         })
     }
 }
@@ -159,6 +192,9 @@ pub struct FrontReport {
     pub min_radius: Option<f64>,
     /// Front members on the constraint (radius within 1 % of the bound).
     pub min_radius_active_members: usize,
+    /// The hump-margin constraint (damping ratio), absent when none was given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_hump_margin: Option<f64>,
 }
 
 impl FrontReport {
