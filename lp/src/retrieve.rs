@@ -370,7 +370,7 @@ mod tests {
             0.3048,
         )
         .unwrap();
-        assert!(r >= 0.5 && r < 0.5 * (1.0 + 1e-12), "{r}");
+        assert!((0.5..0.5 * (1.0 + 1e-12)).contains(&r), "{r}");
         assert!((0.5 * (t0 + t1) - 0.5 * (62.83 - 13.84)).abs() < 1e-12);
         assert!(t1 - t0 < 62.83 + 13.84);
         // A gentle path is unchanged, bit for bit.
