@@ -4,7 +4,8 @@
 use std::fmt::Write as _;
 
 use towsteer_optim::study::{
-    Reproduction, ReproductionReport, RobustReport, AFP_RADIUS, LOOSE_RADIUS, ROBUST_J_CAP,
+    DesignUnderBoth, Margins, Reproduction, ReproductionReport, RobustReport, AFP_RADIUS,
+    LOOSE_RADIUS, ROBUST_J_CAP,
 };
 
 fn opt(v: Option<f64>) -> String {
@@ -29,6 +30,25 @@ pub fn summary(r: &ReproductionReport) -> String {
                 e.t0, e.t1, e.instability_speed
             ))
         );
+        if let Some(b) = c.damping_requirement.as_ref().and_then(|d| {
+            d.budgets.iter().max_by(|a, b| {
+                a.damped
+                    .instability_speed
+                    .total_cmp(&b.damped.instability_speed)
+            })
+        }) {
+            let d = &b.damped_speeds;
+            let _ = writeln!(
+                s,
+                "{}: under zeta >= 0.015 (MIL-A-8870C) the optimum T0/T1 = {:.2}/{:.2} keeps {:.2} m/s ({:.2} at zero damping); the zero-damping optimum keeps {:.2}",
+                c.case,
+                d.t0,
+                d.t1,
+                d.at_required_damping,
+                d.at_zero_damping,
+                b.zero_damping.at_required_damping
+            );
+        }
         if let Some(p) = &c.robust_pick {
             let _ = writeln!(
                 s,
@@ -232,6 +252,7 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
         }
     }
     manufacturable_md(&mut s, r);
+    damping_md(&mut s, r);
     let _ = writeln!(s, "## Cost\n");
     let _ = writeln!(s, "| step | seconds |");
     let _ = writeln!(s, "| --- | --- |");
@@ -330,6 +351,84 @@ fn manufacturable_md(s: &mut String, r: &ReproductionReport) {
                     let _ = writeln!(s, "| {} | {} | 0 | - | - | - |", c.case, p.min_radius);
                 }
             }
+        }
+    }
+    let _ = writeln!(s);
+}
+
+/// The optima under a damping requirement beside those of the paper's zero-damping definition,
+/// with their margins.
+fn damping_md(s: &mut String, r: &ReproductionReport) {
+    let Some(first) = r.cases.iter().find_map(|c| c.damping_requirement.as_ref()) else {
+        return;
+    };
+    let z = first.damping_ratio;
+    let _ = writeln!(s, "## Under a damping requirement (flutter margins)\n");
+    let _ = writeln!(
+        s,
+        "The paper's instability speed is where a mode's damping first reaches zero. Maximising \
+         it drives the optimisers onto knife edges, where a hump mode just touches the axis \
+         below the reported speed (docs/model.md section 6, \"Flutter margins\"). Flutter \
+         clearance asks instead for damping: {} ({z} as a damping ratio). Below, \
+         at each budget, the optimum of the paper's definition and the optimum of the \
+         instability speed at zeta_req = {z}, each analysed under both definitions, with its \
+         margins on the zero-damping model: the hump margin (the least damping ratio a branch \
+         falls back to below the instability speed; \"none\" when no branch dips) and the \
+         instability speed at required damping ratios 0.005 / 0.01 / 0.03.\n",
+        first.source
+    );
+    let _ = writeln!(
+        s,
+        "| case | budget | optimised for | T0/T1 (deg) | V at zeta = 0 (m/s) | V at zeta = {z} (m/s) | hump margin | V at 0.005 / 0.01 / 0.03 (m/s) |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let row =
+        |s: &mut String, case: &str, budget: &str, what: &str, d: &DesignUnderBoth, m: &Margins| {
+            let hump = m.hump_margin.as_ref().map_or("none".into(), |h| {
+                format!(
+                    "{:.2e} at {:.2} m/s{}",
+                    h.damping_ratio,
+                    h.speed,
+                    if m.hump_margin_warning.is_some() {
+                        " (warning)"
+                    } else {
+                        ""
+                    }
+                )
+            });
+            let at: Vec<String> = m.speeds_at_damping.iter().map(|a| opt(a.speed)).collect();
+            let _ = writeln!(
+                s,
+                "| {case} | {budget} | {what} | {:.2}/{:.2} | {:.2} | {:.2} | {hump} | {} |",
+                d.t0,
+                d.t1,
+                d.at_zero_damping,
+                d.at_required_damping,
+                at.join(" / ")
+            );
+        };
+    for c in &r.cases {
+        let Some(d) = &c.damping_requirement else {
+            continue;
+        };
+        let free = std::iter::once(&c.optimum).chain(&c.extended_optimum);
+        for (b, free) in d.budgets.iter().zip(free) {
+            row(
+                s,
+                &c.case,
+                &b.budget,
+                "zeta = 0 (paper)",
+                &b.zero_damping,
+                &free.margins,
+            );
+            row(
+                s,
+                &c.case,
+                &b.budget,
+                &format!("zeta = {z}"),
+                &b.damped_speeds,
+                &b.damped.margins,
+            );
         }
     }
     let _ = writeln!(s);

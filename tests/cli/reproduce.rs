@@ -112,6 +112,47 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
         .unwrap();
     assert_eq!(at_04["min_radius_active"], true, "{at_04}");
     assert!(f(at_04, &["min_steering_radius"]) < 0.4 * 1.01);
+    // Issue 16, item 4: the optima under the damping requirement zeta >= 0.015 (MIL-A-8870C,
+    // g = 0.03), at both budgets, beside the zero-damping ones. Each damped optimum keeps at
+    // least the zero-damping optimum's speed at that requirement (C1: 40.75 against 29.66 at
+    // the extended budget), and gives up speed at zero damping for it; its margins are there.
+    for c in cases {
+        let d = &c["damping_requirement"];
+        assert_eq!(f(d, &["damping_ratio"]), 0.015);
+        assert!(d["source"].as_str().unwrap().contains("MIL-A-8870C"));
+        let budgets = d["budgets"].as_array().unwrap();
+        assert_eq!(budgets.len(), 2);
+        for (b, free) in budgets.iter().zip(["optimum", "extended_optimum"]) {
+            let (zero, damped) = (&b["zero_damping"], &b["damped_speeds"]);
+            assert_eq!(f(zero, &["t0"]), f(c, &[free, "t0"]));
+            assert_eq!(
+                f(zero, &["at_zero_damping"]),
+                f(c, &[free, "instability_speed"])
+            );
+            assert_eq!(
+                f(damped, &["at_required_damping"]),
+                f(b, &["damped", "instability_speed"])
+            );
+            assert!(
+                f(damped, &["at_required_damping"]) >= f(zero, &["at_required_damping"]) - 1e-9,
+                "{}: {b}",
+                c["case"]
+            );
+            assert!(f(damped, &["at_required_damping"]) <= f(damped, &["at_zero_damping"]) + 1e-9);
+            assert!(f(zero, &["at_zero_damping"]) >= f(damped, &["at_zero_damping"]) - 0.05);
+            assert_eq!(
+                b["damped"]["speeds_at_damping"].as_array().unwrap().len(),
+                3
+            );
+            assert!(b["damped"].get("hump_margin").is_some(), "{b}");
+        }
+    }
+    let c1_extended = &c1["damping_requirement"]["budgets"][1];
+    assert!(
+        f(c1_extended, &["damped_speeds", "at_required_damping"])
+            > f(c1_extended, &["zero_damping", "at_required_damping"]) + 5.0,
+        "{c1_extended}"
+    );
     // The report and every figure are there, with the paper's numbers beside ours.
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for needle in [
@@ -124,6 +165,8 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
         "-13.84/62.83",
         "hypervolume",
         "## Under a minimum steering radius (fibre placement)",
+        "## Under a damping requirement (flutter margins)",
+        "| C1 | jDE 40 x 60 | zeta = 0.015 |",
     ] {
         assert!(report.contains(needle), "report.md lacks {needle}");
     }

@@ -56,7 +56,8 @@ pub use manufacturable::{
 pub use optimum::{OptimumReport, OptimumStudy, Search};
 
 pub use reproduction::{
-    Baseline, CaseResults, PaperCase, Reproduction, ReproductionReport, Step, Steps, ROBUST_J_CAP,
+    Baseline, CaseResults, DampedPair, DampingRequirement, DesignUnderBoth, PaperCase,
+    Reproduction, ReproductionReport, Step, Steps, REQUIRED_DAMPING, ROBUST_J_CAP,
 };
 pub use robustness::{RadiusCheck, RobustReport, RobustnessStudy};
 

@@ -13,10 +13,19 @@ use super::{
 };
 use crate::de::DeOptions;
 use crate::error::OptimError;
+use crate::evaluate::RayonEvaluator;
 
 /// J at most this for the robust design picked from a front (issue 6: a C1 design with J at
 /// most 0.012; the paper's robust C1: 0.0084).
 pub const ROBUST_J_CAP: f64 = 0.012;
+
+/// The damping requirement of the optima "under a damping requirement": MIL-A-8870C (Airplane
+/// strength and rigidity: vibration, flutter and divergence, 1993, section 3.1.1) asks for a
+/// structural damping coefficient g >= 0.03 on every mode at all speeds up to the limit speed,
+/// i.e. a damping ratio zeta = g / 2 >= 0.015 (the threshold of the hump-margin warning,
+/// `towsteer_core::stability::HUMP_MARGIN_WARNING`). The instability speed at this required
+/// damping ratio is then the highest limit speed the damping criterion allows.
+pub const REQUIRED_DAMPING: f64 = towsteer_core::stability::HUMP_MARGIN_WARNING;
 
 /// One of the paper's laminates with the values the paper reports for it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -116,6 +125,10 @@ pub struct Steps {
     pub front: FrontStudy,
     /// Under a minimum steering radius (issue 16).
     pub manufacturable: ManufacturableStudy,
+    /// The optimum of the instability speed at the required damping ratio [`REQUIRED_DAMPING`]
+    /// (the paper's budget, then the extended one when asked for), run on a plate model of the
+    /// evaluator's settings with that requirement.
+    pub damped: Vec<OptimumStudy>,
 }
 
 /// A [`Step`] is one of the studies of this module, or the analysis of one design.
@@ -131,6 +144,8 @@ pub enum Step {
     Front(FrontStudy),
     /// The studies under a steering-radius bound.
     Manufacturable(ManufacturableStudy),
+    /// An optimum at the required damping ratio [`REQUIRED_DAMPING`].
+    DampedOptimum(OptimumStudy),
 }
 
 impl Steps {
@@ -148,6 +163,7 @@ impl Steps {
             Step::Front(self.front.clone()),
             Step::Manufacturable(self.manufacturable.clone()),
         ]);
+        v.extend(self.damped.iter().cloned().map(Step::DampedOptimum));
         v
     }
 }
@@ -193,6 +209,9 @@ impl Reproduction {
         });
         let paper_optimum = case.design(case.optimum.0, case.optimum.1);
         let robustness = |d: Design| RobustnessStudy::new(d, self.sampling());
+        let damped = std::iter::once(optimum.clone())
+            .chain(extended.clone())
+            .collect();
         Steps {
             baseline: base.clone(),
             optimum,
@@ -206,6 +225,7 @@ impl Reproduction {
                 sampling: self.sampling(),
                 j_cap: ROBUST_J_CAP,
             },
+            damped,
         }
     }
 
@@ -233,6 +253,7 @@ impl Reproduction {
                     + 3 * (samples + 1)
                     + c.robust_pick_check.as_ref().map_or(0, |r| r.samples + 1)
                     + c.manufacturable.analyses()
+                    + c.damping_requirement.as_ref().map_or(0, |d| d.analyses())
                     + 2
             })
             .sum();
@@ -292,6 +313,13 @@ impl Reproduction {
             "{name} under a minimum steering radius ({} radii, 2 fronts)",
             super::TRADE_OFF_RADII.len()
         ));
+        let zero_damping: Vec<&OptimumReport> =
+            std::iter::once(&optimum).chain(&extended_optimum).collect();
+        let damping_requirement =
+            DampingRequirement::run(ctx, model, name, &steps.damped, &zero_damping)?;
+        clock.mark(format!(
+            "{name} under the damping requirement zeta >= {REQUIRED_DAMPING}"
+        ));
         Ok(CaseResults {
             case: name.clone(),
             baseline,
@@ -305,7 +333,117 @@ impl Reproduction {
             robust_pick,
             robust_pick_check,
             manufacturable,
+            damping_requirement: Some(damping_requirement),
         })
+    }
+}
+
+/// The optima under the damping requirement [`REQUIRED_DAMPING`] beside those of the paper's
+/// definition (zero damping), each design analysed under both definitions, with its margins.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DampingRequirement {
+    /// The required damping ratio.
+    pub damping_ratio: f64,
+    /// Where it comes from.
+    pub source: String,
+    /// One row per budget (the paper's, then the extended one): the two optima.
+    pub budgets: Vec<DampedPair>,
+}
+
+/// The optimum of the paper's definition and the optimum under the requirement, at one budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DampedPair {
+    /// "DE 20 x 20" or "jDE 40 x 60".
+    pub budget: String,
+    /// The zero-damping optimum (its report, with margins, is the deterministic optimum's).
+    pub zero_damping: DesignUnderBoth,
+    /// The optimum of the instability speed at the required damping ratio (its
+    /// `instability_speed`), with its margins on the model of the paper's definition.
+    pub damped: OptimumReport,
+    /// The damped optimum's speeds under both definitions.
+    pub damped_speeds: DesignUnderBoth,
+}
+
+/// A design's instability speed under both definitions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DesignUnderBoth {
+    /// Root tow angle (degrees).
+    pub t0: f64,
+    /// Tip tow angle (degrees).
+    pub t1: f64,
+    /// Instability speed with zero required damping, the paper's definition (m/s; v_max when
+    /// none below it).
+    pub at_zero_damping: f64,
+    /// Instability speed at the required damping ratio (m/s; v_max when none below it).
+    pub at_required_damping: f64,
+}
+
+impl DampingRequirement {
+    /// Runs `studies` (one per budget) on a plate model of the evaluator's settings with the
+    /// requirement, beside the zero-damping optima `zero_damping` of the same budgets. The
+    /// evaluator's model is the zero-damping one, so these optimisations run on a local
+    /// evaluator (about 1-4 ms a design; their answer does not depend on where they run).
+    fn run(
+        ctx: &Context<'_>,
+        model: &PlateModel,
+        name: &str,
+        studies: &[OptimumStudy],
+        zero_damping: &[&OptimumReport],
+    ) -> Result<Self, OptimError> {
+        let damped_model = PlateModel::new(Settings {
+            damping_required: REQUIRED_DAMPING,
+            ..model.settings().clone()
+        })?;
+        let evaluator = RayonEvaluator::new(damped_model.clone());
+        let damped_ctx = Context {
+            evaluator: &evaluator,
+            ..*ctx
+        };
+        let both = |design: &Design| -> Result<DesignUnderBoth, OptimError> {
+            let speed = |m: &PlateModel| -> Result<f64, OptimError> {
+                let r = m.analyse(design)?;
+                Ok(r.instability_speed().unwrap_or(r.v_max))
+            };
+            Ok(DesignUnderBoth {
+                t0: design.tow(0).0,
+                t1: design.tow(0).1,
+                at_zero_damping: speed(model)?,
+                at_required_damping: speed(&damped_model)?,
+            })
+        };
+        let mut budgets = Vec::new();
+        for (study, free) in studies.iter().zip(zero_damping) {
+            let budget = format!(
+                "{} {} x {}",
+                if study.de.jde { "jDE" } else { "DE" },
+                study.de.population,
+                study.de.generations
+            );
+            let mut damped = study.run_as(&damped_ctx, &format!("{name} damped {budget}"))?;
+            let free_design = Design::new(study.base.layup.clone(), free.t0, free.t1);
+            let damped_design = Design::new(study.base.layup.clone(), damped.t0, damped.t1);
+            // Margins on the model of the paper's definition, as for every other optimum, so
+            // that the two rows compare.
+            damped.margins = ctx.margins(std::slice::from_ref(&damped_design))?.remove(0);
+            budgets.push(DampedPair {
+                budget,
+                zero_damping: both(&free_design)?,
+                damped_speeds: both(&damped_design)?,
+                damped,
+            });
+        }
+        Ok(Self {
+            damping_ratio: REQUIRED_DAMPING,
+            source: "MIL-A-8870C section 3.1.1: structural damping g >= 0.03 on every mode up \
+                     to the limit speed, zeta = g / 2"
+                .into(),
+            budgets,
+        })
+    }
+
+    /// Plate analyses run: the optimisations and four analyses per budget.
+    pub fn analyses(&self) -> usize {
+        self.budgets.iter().map(|b| b.damped.analyses + 4).sum()
     }
 }
 
@@ -393,6 +531,9 @@ pub struct CaseResults {
     pub robust_pick_check: Option<RobustReport>,
     /// The study under a fibre-placement limit (issue 16).
     pub manufacturable: Manufacturable,
+    /// The optima under the damping requirement [`REQUIRED_DAMPING`] (issue 16).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_requirement: Option<DampingRequirement>,
 }
 
 /// What `towsteer reproduce` writes as results.json.
