@@ -146,6 +146,14 @@ fn table(r: &LpReport) -> String {
         steering(d.min_steering_radius, d.min_radius_active),
         d.evaluations
     );
+    for (label, m) in [
+        ("retrieved design", &b.margins),
+        ("per-ply design", &p.margins),
+        ("direct optimum", &d.margins),
+    ] {
+        out += &format!("margins of the {label}:\n");
+        out += &crate::text::margins(m, r.v_max, 16);
+    }
     if let Some(bound) = r.min_radius {
         out += &format!(
             "constraint    min radius >= {bound} m (retrieved and direct designs; the continuous bound ignores it)\n"
@@ -164,6 +172,9 @@ pub fn run(args: &LpOptimiseArgs) -> Result<ExitCode, Failure> {
     for w in &r.warnings {
         eprintln!("warning: {w}");
     }
+    crate::text::warn(&r.retrieved.margins, "the retrieved design");
+    crate::text::warn(&r.retrieved_per_ply.margins, "the per-ply design");
+    crate::text::warn(&r.direct.margins, "the direct optimum");
     if args.json {
         let text = serde_json::to_string_pretty(&r)
             .map_err(|e| Failure::run(format!("cannot write the JSON report: {e}")))?;

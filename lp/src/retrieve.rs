@@ -48,6 +48,16 @@ pub struct Retrieved {
     pub divergence_speed: Option<f64>,
 }
 
+impl Retrieved {
+    /// The retrieved design.
+    pub fn design(&self) -> Design {
+        match &self.ply_tow {
+            Some(pairs) => Design::with_ply_tow(self.layup.clone(), pairs.clone()),
+            None => Design::new(self.layup.clone(), self.t0, self.t1),
+        }
+    }
+}
+
 /// Spanwise sample points of the mismatch.
 const SAMPLES: usize = 41;
 

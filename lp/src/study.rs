@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::{Design, PlateModel};
 use towsteer_optim::problem::MinRadius;
-use towsteer_optim::study::{Context, OptimumReport, OptimumStudy, Search, ACTIVE};
+use towsteer_optim::study::{Context, Margins, OptimumReport, OptimumStudy, Search, ACTIVE};
 use towsteer_optim::DeOptions;
 
 use crate::error::LpError;
@@ -86,7 +86,15 @@ impl LpStudy {
             .collect();
         let back = retrieve_tow_angles_within(&plate, &st, layup, &lp, bound)?;
         let per_ply = retrieve_ply_tow_angles_within(&plate, &st, layup, &lp, bound)?;
-        Ok(LpReport::new(&st, opt, back, per_ply, direct, bound))
+        let margins = ctx.margins(&[back.design(), per_ply.design()])?;
+        Ok(LpReport::new(
+            &st,
+            opt,
+            (back, per_ply),
+            margins,
+            direct,
+            bound,
+        ))
     }
 }
 
@@ -144,6 +152,9 @@ pub struct RetrievedReport {
     /// Whether the design lies on the steering-radius bound (within 1 %); absent without one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_radius_active: Option<bool>,
+    /// Its flutter margins (`speeds_at_damping`, `hump_margin`, `hump_margin_warning`).
+    #[serde(flatten)]
+    pub margins: Margins,
 }
 
 /// The fibre angles retrieved per ply.
@@ -166,6 +177,9 @@ pub struct PerPlyReport {
     /// Whether the design lies on the steering-radius bound (within 1 %); absent without one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_radius_active: Option<bool>,
+    /// Its flutter margins (`speeds_at_damping`, `hump_margin`, `hump_margin_warning`).
+    #[serde(flatten)]
+    pub margins: Margins,
 }
 
 /// The direct T0/T1 optimum.
@@ -189,6 +203,9 @@ pub struct Direct {
     /// Whether the design lies on the steering-radius bound (within 1 %); absent without one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_radius_active: Option<bool>,
+    /// Its flutter margins (`speeds_at_damping`, `hump_margin`, `hump_margin_warning`).
+    #[serde(flatten)]
+    pub margins: Margins,
 }
 
 /// What an [`LpStudy`] found.
@@ -219,17 +236,15 @@ impl LpReport {
     fn new(
         st: &StationModel,
         opt: ContinuousOptimum,
-        back: Retrieved,
-        per_ply: Retrieved,
+        (back, per_ply): (Retrieved, Retrieved),
+        margins: Vec<Margins>,
         direct: OptimumReport,
         bound: Option<MinRadius>,
     ) -> Self {
         let span = st.settings().span;
-        let shared = Design::new(back.layup.clone(), back.t0, back.t1);
-        let own = Design::with_ply_tow(
-            per_ply.layup.clone(),
-            per_ply.ply_tow.clone().unwrap_or_default(),
-        );
+        let (shared, own) = (back.design(), per_ply.design());
+        let mut margins = margins.into_iter();
+        let mut next = || margins.next().expect("the margins of both retrievals");
         Self {
             stations: st.stations(),
             terms: st.settings().terms,
@@ -264,6 +279,7 @@ impl LpReport {
                 rms_mismatch: back.rms_mismatch,
                 min_steering_radius: min_steering_radius_of(&shared, span),
                 min_radius_active: bound.map(|b| b.active(&shared, ACTIVE)),
+                margins: next(),
             },
             retrieved_per_ply: PerPlyReport {
                 layup: per_ply.layup,
@@ -274,6 +290,7 @@ impl LpReport {
                 rms_mismatch: per_ply.rms_mismatch,
                 min_steering_radius: min_steering_radius_of(&own, span),
                 min_radius_active: bound.map(|b| b.active(&own, ACTIVE)),
+                margins: next(),
             },
             direct: Direct {
                 t0: direct.t0,
@@ -284,6 +301,7 @@ impl LpReport {
                 evaluations: direct.evaluations,
                 min_steering_radius: direct.min_steering_radius,
                 min_radius_active: direct.min_radius_active,
+                margins: direct.margins,
             },
             warnings: opt.warnings,
         }

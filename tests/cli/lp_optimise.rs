@@ -55,6 +55,15 @@ fn json_report_has_continuous_retrieved_and_direct() {
         towsteer_core::laminate::min_steering_radius_of(&shared, 0.3048)
     );
     assert!(per_ply["min_steering_radius"].as_f64().unwrap() > 0.0);
+    // Issue 16, item 4: every design of the report carries its flutter margins.
+    for key in ["retrieved", "retrieved_per_ply", "direct"] {
+        assert_eq!(
+            v[key]["speeds_at_damping"].as_array().unwrap().len(),
+            3,
+            "{key}"
+        );
+        assert!(v[key].get("hump_margin").is_some(), "{key}");
+    }
     let direct = v["direct"]["instability_speed"].as_f64().unwrap();
     assert!(v["direct"]["t0"].is_f64() && v["direct"]["t1"].is_f64());
     // DE with the paper's budget lands near the reference optimum.
@@ -114,6 +123,7 @@ fn min_radius_binds_the_direct_and_retrieved_designs() {
     let text = String::from_utf8_lossy(&table.stdout);
     assert!(text.contains("min radius >= 0.5 m"), "{text}");
     assert!(text.contains("on the bound"), "{text}");
+    assert!(text.contains("margins of the direct optimum:"), "{text}");
 }
 
 #[test]

@@ -128,7 +128,7 @@ impl<'a> Context<'a> {
 
     /// The flutter margins of `designs` (docs/model.md section 6, "Flutter margins"), on a
     /// plate model of the evaluator's settings, in parallel, in input order.
-    fn margins(&self, designs: &[Design]) -> Result<Vec<Margins>, OptimError> {
+    pub fn margins(&self, designs: &[Design]) -> Result<Vec<Margins>, OptimError> {
         use rayon::prelude::*;
         let model = PlateModel::new(self.evaluator.settings().clone())?;
         designs
