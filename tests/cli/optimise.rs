@@ -440,9 +440,9 @@ fn min_radius_is_honoured_and_active_where_it_binds() {
         "--min-radius",
         "0.5",
         "--pop",
-        "8",
+        "16",
         "--gens",
-        "3",
+        "20",
         "--samples",
         "10",
         "--out",
@@ -450,10 +450,19 @@ fn min_radius_is_honoured_and_active_where_it_binds() {
         "--json",
     ]));
     assert_eq!(p["min_radius"], 0.5);
-    for m in p["front"].as_array().unwrap() {
+    let front = p["front"].as_array().unwrap();
+    for m in front {
         let r = m["min_steering_radius"].as_f64().unwrap_or(f64::INFINITY);
         assert!(r >= 0.5, "front member below the bound: {m}");
     }
+    // The unconstrained front's fastest members turn at 0.25 m, so the bound binds at the
+    // fast end: the member of highest mean lies near it (0.528 m at this budget; GDE3 closes
+    // on a binding bound slowly, so the tolerance is 10 %, not the 1 % of "active").
+    let fastest = front
+        .iter()
+        .max_by(|a, b| f(a, "mean").total_cmp(&f(b, "mean")))
+        .unwrap();
+    assert!(f(fastest, "min_steering_radius") < 0.55, "{fastest}");
 
     let q = json(&towsteer(&[
         "robust",
