@@ -479,7 +479,18 @@ fn min_radius_is_honoured_and_active_where_it_binds() {
         "--json",
     ]));
     assert_eq!(q["min_radius"]["nominal_meets"], true);
-    assert!(q["min_radius"]["samples_meeting"].as_u64().unwrap() <= 8);
+    // Each sample's check, in the order of `sample_speeds`; the count is theirs.
+    let meets: Vec<bool> = q["min_radius"]["sample_meets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m.as_bool().unwrap())
+        .collect();
+    assert_eq!(meets.len(), q["sample_speeds"].as_array().unwrap().len());
+    assert_eq!(
+        meets.iter().filter(|&&m| m).count() as u64,
+        q["min_radius"]["samples_meeting"].as_u64().unwrap()
+    );
 }
 
 #[test]

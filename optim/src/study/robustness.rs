@@ -62,10 +62,15 @@ impl RobustnessStudy {
             t1: design.t1,
             nominal: s.nominal,
             min_steering_radius: min_steering_radius_of(design, ctx.evaluator.settings().span),
-            min_radius: constraint.map(|c| RadiusCheck {
-                radius: c.radius,
-                nominal_meets: c.violation(design) == 0.0,
-                samples_meeting: designs.iter().filter(|d| c.violation(d) == 0.0).count(),
+            min_radius: constraint.map(|c| {
+                let sample_meets: Vec<bool> =
+                    designs.iter().map(|d| c.violation(d) == 0.0).collect();
+                RadiusCheck {
+                    radius: c.radius,
+                    nominal_meets: c.violation(design) == 0.0,
+                    samples_meeting: sample_meets.iter().filter(|&&m| m).count(),
+                    sample_meets,
+                }
             }),
             mean: value(mean.as_ref())?,
             min: s.min,
@@ -136,4 +141,7 @@ pub struct RadiusCheck {
     pub nominal_meets: bool,
     /// How many perturbed samples meet it.
     pub samples_meeting: usize,
+    /// Whether each perturbed sample meets it, in the order of `sample_speeds`.
+    #[serde(default)]
+    pub sample_meets: Vec<bool>,
 }
