@@ -35,6 +35,7 @@ pub mod response;
 pub mod ritz;
 pub mod settings;
 pub mod stability;
+pub mod theodorsen;
 pub mod system;
 
 pub use error::{Error, NumericalError, SettingsError, SystemError};
