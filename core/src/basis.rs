@@ -48,6 +48,35 @@ impl SpanwiseBasis {
         }
     }
 
+    /// The torsion functions g_k(xi) = xi P_k(2 xi - 1), k = 0..terms-1, of a cantilevered rod
+    /// (g = 0 at the root, the slope free), tabulated like [`SpanwiseBasis::new`] (`d2f` holds
+    /// g''). They span the polynomials of degree 1..=terms that vanish at xi = 0.
+    pub fn torsion(terms: usize, points: &[f64]) -> Self {
+        let n = points.len();
+        let mut f = vec![0.0; n * terms];
+        let mut df = vec![0.0; n * terms];
+        let mut d2f = vec![0.0; n * terms];
+        let mut p = vec![0.0; terms];
+        let mut dp = vec![0.0; terms];
+        let mut d2p = vec![0.0; terms];
+        for (g, &xi) in points.iter().enumerate() {
+            shifted_legendre(xi, &mut p, &mut dp, &mut d2p);
+            for k in 0..terms {
+                // g = xi P(u), u = 2 xi - 1, dP/dxi = 2 P'(u).
+                f[g * terms + k] = xi * p[k];
+                df[g * terms + k] = p[k] + 2.0 * xi * dp[k];
+                d2f[g * terms + k] = 4.0 * dp[k] + 4.0 * xi * d2p[k];
+            }
+        }
+        Self {
+            terms,
+            points: points.to_vec(),
+            f,
+            df,
+            d2f,
+        }
+    }
+
     /// f_k at point index g.
     pub fn value(&self, g: usize, k: usize) -> f64 {
         self.f[g * self.terms + k]
@@ -108,6 +137,25 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn torsion_derivatives_match_finite_differences() {
+        let pts = [0.1, 0.37, 0.8, 1.0];
+        let h = 1e-5;
+        let b = SpanwiseBasis::torsion(8, &pts);
+        let bp = SpanwiseBasis::torsion(8, &pts.map(|x| x + h));
+        let bm = SpanwiseBasis::torsion(8, &pts.map(|x| x - h));
+        for i in 0..pts.len() * 8 {
+            let fd1 = (bp.f[i] - bm.f[i]) / (2.0 * h);
+            let fd2 = (bp.f[i] - 2.0 * b.f[i] + bm.f[i]) / (h * h);
+            assert!((fd1 - b.df[i]).abs() < 1e-6 * (1.0 + b.df[i].abs()));
+            assert!((fd2 - b.d2f[i]).abs() < 1e-3 * (1.0 + b.d2f[i].abs()));
+        }
+        assert!(SpanwiseBasis::torsion(6, &[0.0])
+            .f
+            .iter()
+            .all(|&v| v == 0.0));
     }
 
     #[test]

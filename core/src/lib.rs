@@ -33,13 +33,17 @@ pub mod plate;
 pub mod quadrature;
 pub mod response;
 pub mod ritz;
+pub mod section;
 pub mod settings;
 pub mod stability;
-pub mod theodorsen;
 pub mod system;
+pub mod theodorsen;
+pub mod unsteady;
 
 pub use error::{Error, NumericalError, SettingsError, SystemError};
 pub use plate::PlateModel;
+pub use section::WingSection;
 pub use settings::{Design, Settings};
 pub use stability::{FlutterPoint, StabilityOptions, StabilityResult, UnconvergedInstability};
 pub use system::{AeroelasticSystem, ModalSystem};
+pub use unsteady::{AeroModel, UnsteadyMatrices, UnsteadySystem};

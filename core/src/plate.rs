@@ -12,6 +12,7 @@ use crate::ritz::{mass_matrix, stiffness_matrix, Quadrature};
 use crate::settings::{Design, Settings};
 use crate::stability::{self, StabilityOptions, StabilityResult};
 use crate::system::{row_major, AeroelasticSystem, ModalSystem};
+use crate::unsteady::{AeroModel, UnsteadyMatrices, UnsteadySystem};
 
 /// A plate model for one set of [`Settings`]: everything that does not depend on the design
 /// (quadrature, basis, aerodynamic matrices, the mass matrix per unit surface density and its
@@ -67,14 +68,7 @@ impl PlateModel {
     }
 
     fn strip(s: &Settings) -> StripTheory {
-        StripTheory {
-            span: s.span,
-            chord: s.chord,
-            lift_slope: s.lift_slope,
-            tip_loss_exponent: s.tip_loss_exponent,
-            eccentricity: s.eccentricity,
-            pitch_damping: s.pitch_damping,
-        }
+        strip_theory(s)
     }
 
     /// The settings of this model.
@@ -316,6 +310,43 @@ impl PlateModel {
 }
 
 impl PlateModel {
+    /// The unsteady (Theodorsen, finite-state) system of a design: the plate's A and E with the
+    /// strip matrices of [`UnsteadyMatrices::plate`] (docs/model.md section 12).
+    ///
+    /// ```
+    /// use towsteer_core::{Design, PlateModel, Settings};
+    /// let model = PlateModel::new(Settings { terms: 6, ..Settings::default() }).unwrap();
+    /// let sys = model.unsteady_system(&Design::c1()).unwrap();
+    /// assert_eq!(sys.state_dim(), 48); // 4n: [q; q'] and two Jones lag states per coordinate
+    /// ```
+    pub fn unsteady_system(&self, design: &Design) -> Result<UnsteadySystem, Error> {
+        let sys = self.system(design)?;
+        UnsteadySystem::new(
+            sys.mass().clone(),
+            sys.stiffness().clone(),
+            &UnsteadyMatrices::plate(&self.settings, &self.quad),
+            self.settings.air_density,
+        )
+    }
+
+    /// [`PlateModel::analyse`] with the aerodynamic model `aero`: quasi-steady is exactly
+    /// [`PlateModel::analyse`]; unsteady is [`UnsteadySystem::analyse`] of
+    /// [`PlateModel::unsteady_system`] with the settings' ceiling and required damping.
+    pub fn analyse_with_aero(
+        &self,
+        design: &Design,
+        aero: AeroModel,
+    ) -> Result<StabilityResult, Error> {
+        match aero {
+            AeroModel::QuasiSteady => self.analyse(design),
+            AeroModel::Unsteady => self
+                .unsteady_system(design)?
+                .analyse(self.settings.v_max, self.settings.damping_required),
+        }
+    }
+}
+
+impl PlateModel {
     /// The gust forcing vector G of A q'' + rho V B q' + (rho V^2 C + E) q = -rho V w_g G for an
     /// upward vertical gust w_g (m/s), which raises the angle of attack by w_g / V:
     /// G_i = int_0^s [c a_w Z_i / 2 - c^2 e a_w Theta_i / 2] dx (the strip terms of the first
@@ -369,6 +400,18 @@ impl PlateModel {
             t[m + k] = tip.value(0, k) / self.settings.chord;
         }
         (w, t)
+    }
+}
+
+/// The strip theory of the plate settings `s`.
+pub(crate) fn strip_theory(s: &Settings) -> StripTheory {
+    StripTheory {
+        span: s.span,
+        chord: s.chord,
+        lift_slope: s.lift_slope,
+        tip_loss_exponent: s.tip_loss_exponent,
+        eccentricity: s.eccentricity,
+        pitch_damping: s.pitch_damping,
     }
 }
 

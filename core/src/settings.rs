@@ -144,7 +144,12 @@ fn finite(field: &'static str, value: f64) -> Result<f64, SettingsError> {
     }
 }
 
-fn in_range(field: &'static str, value: f64, min: f64, max: f64) -> Result<f64, SettingsError> {
+pub(crate) fn in_range(
+    field: &'static str,
+    value: f64,
+    min: f64,
+    max: f64,
+) -> Result<f64, SettingsError> {
     finite(field, value)?;
     if (min..=max).contains(&value) {
         Ok(value)
@@ -160,7 +165,11 @@ fn in_range(field: &'static str, value: f64, min: f64, max: f64) -> Result<f64, 
 
 /// [`in_range`] for a range of [`limits`]; a zero or negative value of a quantity whose range is
 /// positive is reported as not positive (the message the interfaces have always given).
-fn within(field: &'static str, value: f64, (min, max): (f64, f64)) -> Result<f64, SettingsError> {
+pub(crate) fn within(
+    field: &'static str,
+    value: f64,
+    (min, max): (f64, f64),
+) -> Result<f64, SettingsError> {
     finite(field, value)?;
     if min > 0.0 && value <= 0.0 {
         return Err(SettingsError::NotPositive { field, value });

@@ -194,6 +194,11 @@ mod tests {
             "max |C_J - C| on (0, 2] = {worst}"
         );
         let rel = |k: f64| (jones(k) - theodorsen(k)).norm() / theodorsen(k).norm();
-        assert!(rel(0.47) < 0.024 && rel(0.1) < 0.012, "{} {}", rel(0.47), rel(0.1));
+        assert!(
+            rel(0.47) < 0.024 && rel(0.1) < 0.012,
+            "{} {}",
+            rel(0.47),
+            rel(0.1)
+        );
     }
 }

@@ -54,6 +54,7 @@ mod margin;
 mod margins;
 mod qep;
 mod scan;
+pub mod state;
 mod sweep;
 mod truncation;
 

@@ -15,3 +15,4 @@ mod reference;
 mod steering;
 mod structure;
 mod sweep;
+mod unsteady;

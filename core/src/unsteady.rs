@@ -1,0 +1,586 @@
+//! Unsteady strip theory (Theodorsen) on the Ritz functions, its finite-state form with
+//! R. T. Jones' two-lag approximation of the Wagner function, and the p-k method with the exact
+//! C(k) (docs/model.md section 12).
+//!
+//! Per strip, with the plunge h (positive down) and nose-up twist alpha at the reference axis,
+//! the semichord b, Theodorsen's a (the axis behind mid-chord in semichords), the arm e_ac of the
+//! aerodynamic centre ahead of the axis and the three-quarter-chord point d = b (1/2 - a) behind
+//! the axis, the lift (up) and moment (nose up) are
+//!
+//! L = pi rho b^2 (h'' + V alpha' - b a alpha'') + 1/2 rho V c a_w C(k) w,
+//! M = pi rho b^2 (b a h'' - V b (1/2 - a) alpha' - b^2 (1/8 + a^2) alpha'') + e_ac L_c,
+//! w = V alpha + h' + d alpha' (the downwash at three-quarter chord),
+//!
+//! and the virtual work int (-L dh + M dalpha) dy gives, with the strip matrices below,
+//!
+//! (A + rho Ma) q'' + rho V Da q' + E q = -rho V C(k) [V Wt q + D q'],  D = Wz + d Wt.
+
+use faer::{Mat, Side};
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, NumericalError};
+use crate::ritz::Quadrature;
+use crate::section::WingSection;
+use crate::settings::Settings;
+use crate::stability::state::{state_flutter, StateScan};
+use crate::stability::{self, FlutterPoint, StabilityResult};
+use crate::system::{row_major, AeroelasticSystem, ModalSystem};
+use crate::theodorsen::JONES;
+
+/// Which aerodynamic model an analysis uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AeroModel {
+    /// The paper's quasi-steady strip theory (docs/model.md section 5): the default.
+    #[default]
+    QuasiSteady,
+    /// Theodorsen's unsteady strip theory in finite-state form (Jones' two lags per
+    /// generalised coordinate): state dimension 4n instead of 2n.
+    Unsteady,
+}
+
+impl std::str::FromStr for AeroModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "quasi-steady" => Ok(Self::QuasiSteady),
+            "unsteady" => Ok(Self::Unsteady),
+            _ => Err(format!(
+                "aerodynamic model must be quasi-steady or unsteady, got {s:?}"
+            )),
+        }
+    }
+}
+
+impl AeroModel {
+    /// The dimension of the state of a model with `dofs` generalised coordinates: 2n
+    /// quasi-steady, 4n unsteady ([q; q'] and the two Jones lag states of each coordinate).
+    pub fn state_dim(self, dofs: usize) -> usize {
+        match self {
+            Self::QuasiSteady => 2 * dofs,
+            Self::Unsteady => 4 * dofs,
+        }
+    }
+}
+
+/// The strip matrices of unsteady strip theory (all n x n, per unit rho):
+///
+/// Ma_ij = pi int b^2 [Z_i Z_j - b a (Z_i T_j + T_i Z_j) + b^2 (1/8 + a^2) T_i T_j] dy (apparent mass),
+/// Da_ij = pi int b^2 [Z_i T_j + b (1/2 - a) T_i T_j] dy (apparent damping, times V),
+/// Wz_ij = int c a_w / 2 (Z_i - e_ac T_i) Z_j dy, Wt_ij = int c a_w / 2 (Z_i - e_ac T_i) T_j dy
+/// (circulatory), and Tt_ij = int T_i T_j dy for the quasi-steady pitch damping; Z and T are the
+/// plunge and twist of coordinate i along the span.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnsteadyMatrices {
+    /// Semichord b (m).
+    pub semichord: f64,
+    /// Chord c (m).
+    pub chord: f64,
+    /// Theodorsen's a.
+    pub a: f64,
+    /// Apparent mass Ma.
+    pub ma: Mat<f64>,
+    /// Apparent damping Da.
+    pub da: Mat<f64>,
+    /// Circulatory plunge-rate matrix Wz.
+    pub wz: Mat<f64>,
+    /// Circulatory twist matrix Wt.
+    pub wt: Mat<f64>,
+    /// int T_i T_j dy.
+    pub tt: Mat<f64>,
+}
+
+/// One spanwise quadrature point of the strip integrals.
+struct Strip<'a> {
+    /// dy weight (m).
+    weight: f64,
+    /// Lift slope a_w.
+    lift_slope: f64,
+    /// Tip-loss factor of the strip (1 without tip loss), which scales the apparent-mass terms.
+    tip_factor: f64,
+    /// Plunge of each coordinate.
+    z: &'a [f64],
+    /// Twist of each coordinate.
+    t: &'a [f64],
+}
+
+impl UnsteadyMatrices {
+    fn assemble<'a>(
+        n: usize,
+        chord: f64,
+        a: f64,
+        e_ac: f64,
+        strips: impl Iterator<Item = Strip<'a>>,
+    ) -> Self {
+        let b = chord / 2.0;
+        let pi = std::f64::consts::PI;
+        let z0 = || Mat::<f64>::zeros(n, n);
+        let (mut ma, mut da, mut wz, mut wt, mut tt) = (z0(), z0(), z0(), z0(), z0());
+        for s in strips {
+            let w = s.weight;
+            let pb2 = w * s.tip_factor * pi * b * b;
+            let half = w * chord * s.lift_slope / 2.0;
+            for i in 0..n {
+                let (zi, ti) = (s.z[i], s.t[i]);
+                let fi = half * (zi - e_ac * ti);
+                for j in 0..n {
+                    let (zj, tj) = (s.z[j], s.t[j]);
+                    ma[(i, j)] += pb2
+                        * (zi * zj - b * a * (zi * tj + ti * zj)
+                            + b * b * (0.125 + a * a) * ti * tj);
+                    da[(i, j)] += pb2 * (zi * tj + b * (0.5 - a) * ti * tj);
+                    wz[(i, j)] += fi * zj;
+                    wt[(i, j)] += fi * tj;
+                    tt[(i, j)] += w * ti * tj;
+                }
+            }
+        }
+        Self {
+            semichord: b,
+            chord,
+            a,
+            ma,
+            da,
+            wz,
+            wt,
+            tt,
+        }
+    }
+
+    /// The matrices of the paper's plate (docs/model.md section 12): the reference axis at
+    /// mid-chord (a = 0), the aerodynamic centre e c ahead of it, and the tip-loss factor
+    /// 1 - (x/s)^p on the whole strip loading (the lift slope a_w of the circulatory terms and the
+    /// apparent-mass terms alike, so that each strip stays a scaled two-dimensional section: with
+    /// the factor on the circulatory terms only, the strip damping is indefinite near the tip and
+    /// the highest Ritz modes flutter at any speed).
+    pub fn plate(settings: &Settings, quad: &Quadrature) -> Self {
+        let m = quad.terms();
+        let n = 2 * m;
+        let strip = crate::plate::strip_theory(settings);
+        let (s, c) = (settings.span, settings.chord);
+        let mut z = vec![0.0; n];
+        let mut t = vec![0.0; n];
+        let rows: Vec<(f64, f64, f64, Vec<f64>, Vec<f64>)> = quad
+            .basis
+            .points
+            .iter()
+            .zip(&quad.weights)
+            .enumerate()
+            .map(|(p, (&xi, &w))| {
+                for k in 0..m {
+                    let f = quad.basis.value(p, k);
+                    z[k] = f;
+                    t[m + k] = f / c;
+                }
+                let tip = 1.0 - xi.powf(settings.tip_loss_exponent);
+                (s * w, strip.lift_slope_at(xi), tip, z.clone(), t.clone())
+            })
+            .collect();
+        Self::assemble(
+            n,
+            c,
+            0.0,
+            settings.eccentricity * c,
+            rows.iter().map(|(w, aw, tip, z, t)| Strip {
+                weight: *w,
+                lift_slope: *aw,
+                tip_factor: *tip,
+                z,
+                t,
+            }),
+        )
+    }
+
+    /// The matrices of a uniform wing section (no tip loss; the aerodynamic centre at the
+    /// quarter chord).
+    pub fn section(section: &WingSection) -> Self {
+        let (f, g, w) = section.tables();
+        let m = section.terms;
+        let n = 2 * m;
+        let rows: Vec<(Vec<f64>, Vec<f64>)> = (0..w.len())
+            .map(|p| {
+                let mut z = vec![0.0; n];
+                let mut t = vec![0.0; n];
+                z[..m].copy_from_slice(&f.f[p * m..(p + 1) * m]);
+                t[m..].copy_from_slice(&g.f[p * m..(p + 1) * m]);
+                (z, t)
+            })
+            .collect();
+        Self::assemble(
+            n,
+            section.chord,
+            section.theodorsen_a(),
+            section.eccentricity() * section.chord,
+            rows.iter().zip(&w).map(|((z, t), &wp)| Strip {
+                weight: wp * section.half_span,
+                lift_slope: section.lift_slope,
+                tip_factor: 1.0,
+                z,
+                t,
+            }),
+        )
+    }
+
+    /// Number of generalised coordinates n.
+    pub fn dofs(&self) -> usize {
+        self.ma.nrows()
+    }
+
+    /// The three-quarter-chord point behind the axis, d = b (1/2 - a) (m).
+    pub fn collocation(&self) -> f64 {
+        self.semichord * (0.5 - self.a)
+    }
+
+    /// The quasi-steady limit (B, C): C(k) = 1, no apparent mass, the downwash at the
+    /// aerodynamic centre instead of the three-quarter chord (no pitch-rate lift), and the
+    /// empirical pitch damping M_thetadot in its place: B = Wz - c^3 M_thetadot / 8 Tt, C = Wt.
+    /// For the plate these are the matrices of [`crate::aero::StripTheory::matrices`] (the same
+    /// integrals summed in another order: equal to round-off).
+    pub fn quasi_steady(&self, pitch_damping: f64) -> (Mat<f64>, Mat<f64>) {
+        let c3 = self.chord.powi(3);
+        let b = Mat::from_fn(self.dofs(), self.dofs(), |i, j| {
+            self.wz[(i, j)] - c3 * pitch_damping / 8.0 * self.tt[(i, j)]
+        });
+        (b, self.wt.clone())
+    }
+}
+
+/// The unsteady aeroelastic system of one structure at one air density, in the mass-normalised
+/// in-vacuo modal coordinates q = Phi r of its structure (docs/model.md section 12):
+///
+/// * finite state: the state x = [Omega r; r'; Omega y1; Omega y2] of dimension 4n with the Jones
+///   lag states y_j' = r - beta_j y_j, beta_j = b_j V / b;
+/// * p-k: the 2n x 2n state matrix of the frequency-domain aerodynamics at a reduced frequency.
+///
+/// ```
+/// use towsteer_core::{section::WingSection, unsteady::UnsteadySystem, theodorsen};
+/// let sys = UnsteadySystem::section(&WingSection::goland()).unwrap();
+/// assert_eq!(sys.state_dim(), 80);
+/// let r = sys.analyse(150.0, 0.0).unwrap();
+/// let f = r.flutter.unwrap();
+/// assert!((f.speed - 137.0).abs() < 1.4); // Goland: 137 m/s (within 1 %)
+/// ```
+#[derive(Debug, Clone)]
+pub struct UnsteadySystem {
+    /// The structure with the static aerodynamic stiffness (for divergence and the in-vacuo
+    /// modes): B = Wz, C = Wt projected.
+    modal: ModalSystem,
+    n: usize,
+    rho: f64,
+    b: f64,
+    /// Mt^-1 Omega^2, Mt^-1 Wt, Mt^-1 D, Mt^-1 Da (row-major), Mt = I + rho Ma (modal).
+    p_omega: Vec<f64>,
+    p_wt: Vec<f64>,
+    p_d: Vec<f64>,
+    p_da: Vec<f64>,
+    omega: Vec<f64>,
+}
+
+impl UnsteadySystem {
+    /// The unsteady system of structure (A, E) with the strip matrices `aero` at density `rho`.
+    pub fn new(a: Mat<f64>, e: Mat<f64>, aero: &UnsteadyMatrices, rho: f64) -> Result<Self, Error> {
+        let n = a.nrows();
+        let sys = AeroelasticSystem::new(a, aero.wz.clone(), aero.wt.clone(), e, rho)?;
+        let modal = sys.modal()?;
+        let phi = &modal.phi;
+        let project = |m: &Mat<f64>| phi.transpose() * m * phi;
+        let ma = project(&aero.ma);
+        let mt = Mat::from_fn(n, n, |i, j| {
+            let s = 0.5 * (ma[(i, j)] + ma[(j, i)]);
+            f64::from(u8::from(i == j)) + rho * s
+        });
+        let llt = mt
+            .llt(Side::Lower)
+            .map_err(|_| NumericalError::SymmetricEigen { n })?;
+        use faer::linalg::solvers::Solve;
+        let d = aero.collocation();
+        let wt = project(&aero.wt);
+        let dd = project(&Mat::from_fn(n, n, |i, j| {
+            aero.wz[(i, j)] + d * aero.wt[(i, j)]
+        }));
+        let da = project(&aero.da);
+        let om2 = Mat::from_fn(n, n, |i, j| if i == j { modal.omega2[i] } else { 0.0 });
+        let solve = |m: &Mat<f64>| row_major(&llt.solve(m));
+        let omega = modal.balancing();
+        crate::linalg::clear_upper_vector_state();
+        Ok(Self {
+            n,
+            rho,
+            b: aero.semichord,
+            p_omega: solve(&om2),
+            p_wt: solve(&wt),
+            p_d: solve(&dd),
+            p_da: solve(&da),
+            omega,
+            modal,
+        })
+    }
+
+    /// The unsteady system of a wing section.
+    pub fn section(section: &WingSection) -> Result<Self, Error> {
+        let (a, e) = section.structure()?;
+        Self::new(
+            a,
+            e,
+            &UnsteadyMatrices::section(section),
+            section.air_density,
+        )
+    }
+
+    /// Generalised coordinates n.
+    pub fn dofs(&self) -> usize {
+        self.n
+    }
+
+    /// State dimension of the finite-state model, 4n.
+    pub fn state_dim(&self) -> usize {
+        4 * self.n
+    }
+
+    /// The modal structure with the static (zero-frequency) aerodynamic stiffness Wt as its C.
+    pub fn modal(&self) -> &ModalSystem {
+        &self.modal
+    }
+
+    /// Natural frequencies (Hz), ascending.
+    pub fn natural_frequencies_hz(&self) -> Vec<f64> {
+        self.modal.natural_frequencies_hz()
+    }
+
+    /// The finite-state matrix at speed `v` (row-major, 4n x 4n), for the state
+    /// [Omega r; r'; Omega y1; Omega y2]:
+    ///
+    /// r'' = -Mt^-1 [(Omega^2 + rho V (c0 V Wt + S1 D)) r + rho V (Da + c0 D) r'
+    ///        + sum_j rho V A_j beta_j (V Wt - beta_j D) y_j],
+    /// y_j' = r - beta_j y_j, c0 = 1 - A1 - A2, S1 = A1 beta1 + A2 beta2.
+    pub fn state_matrix(&self, v: f64) -> Vec<f64> {
+        let mut s = vec![0.0; self.state_dim() * self.state_dim()];
+        self.write_state_matrix(v, &mut s);
+        s
+    }
+
+    fn write_state_matrix(&self, v: f64, s: &mut [f64]) {
+        let n = self.n;
+        let big = 4 * n;
+        let rho = self.rho;
+        let beta = JONES.map(|(_, bj)| bj * v / self.b);
+        let c0 = 1.0 - JONES[0].0 - JONES[1].0;
+        let s1 = JONES[0].0 * beta[0] + JONES[1].0 * beta[1];
+        s.fill(0.0);
+        for i in 0..n {
+            s[i * big + n + i] = self.omega[i];
+            for (j, &bj) in beta.iter().enumerate() {
+                let row = (2 + j) * n + i;
+                s[row * big + i] = 1.0;
+                s[row * big + (2 + j) * n + i] = -bj;
+            }
+            let row = (n + i) * big;
+            for c in 0..n {
+                let ic = i * n + c;
+                let (w, dd) = (self.p_wt[ic], self.p_d[ic]);
+                let fr = self.p_omega[ic] + rho * v * (c0 * v * w + s1 * dd);
+                s[row + c] = -fr / self.omega[c];
+                s[row + n + c] = -rho * v * (self.p_da[ic] + c0 * dd);
+                for (j, &bj) in beta.iter().enumerate() {
+                    let fj = rho * v * JONES[j].0 * bj * (v * w - bj * dd);
+                    s[row + (2 + j) * n + c] = -fj / self.omega[c];
+                }
+            }
+        }
+    }
+
+    /// The p-k state matrix (row-major, 2n x 2n, state [Omega r; r']) at speed `v`, reduced
+    /// frequency `k` and lift deficiency `c = F + iG`: the frequency-domain aerodynamics split
+    /// into a real stiffness rho V^2 [F Wt - G k / b D] and damping rho V [Da + F D + G b / k Wt],
+    /// exact at p = i k V / b.
+    pub fn pk_matrix(&self, v: f64, k: f64, c: Complex64, s: &mut [f64]) {
+        let n = self.n;
+        let big = 2 * n;
+        let rho = self.rho;
+        let k = k.max(1e-9);
+        let (f, g) = (c.re, c.im);
+        s.fill(0.0);
+        for i in 0..n {
+            s[i * big + n + i] = self.omega[i];
+            let row = (n + i) * big;
+            for col in 0..n {
+                let ic = i * n + col;
+                let (w, dd) = (self.p_wt[ic], self.p_d[ic]);
+                let stiff = self.p_omega[ic] + rho * v * v * (f * w - g * k / self.b * dd);
+                let damp = rho * v * (self.p_da[ic] + f * dd + g * self.b / k * w);
+                s[row + col] = -stiff / self.omega[col];
+                s[row + n + col] = -damp;
+            }
+        }
+    }
+
+    /// Flutter (dense state scan of the finite-state model, [`state_flutter`]), divergence (the
+    /// static problem, where C(0) = 1: det(Omega^2 + rho V^2 Wt) = 0) and the natural
+    /// frequencies, with the ceiling `v_max` and required damping ratio `zeta`. The scan step
+    /// is v_max / 300.
+    pub fn analyse(&self, v_max: f64, zeta: f64) -> Result<StabilityResult, Error> {
+        let scan = StateScan {
+            v_min: v_max / 300.0,
+            v_max,
+            step: v_max / 300.0,
+            damping_required: zeta,
+        };
+        let dim = self.state_dim();
+        let (flutter, scan_speeds) =
+            state_flutter(dim, |v, s| self.write_state_matrix(v, s), &scan)?;
+        let divergence_speed = stability::divergence_speed(&self.modal, v_max)?;
+        Ok(StabilityResult {
+            flutter,
+            divergence_speed,
+            natural_frequencies_hz: self.natural_frequencies_hz(),
+            v_max,
+            scan_speeds,
+            unconverged: None,
+        })
+    }
+
+    /// The p-k roots at speed `v`: for each `start` eigenvalue (the previous speed's roots), the
+    /// root of the p-k matrix at k = Im(p) b / V iterated to a fixed point with `c_of_k`.
+    fn pk_roots(
+        &self,
+        v: f64,
+        start: &[Complex64],
+        c_of_k: &dyn Fn(f64) -> Complex64,
+        ws: &mut PkWorkspace,
+    ) -> Result<Vec<Complex64>, Error> {
+        let mut out = Vec::with_capacity(start.len());
+        for &p0 in start {
+            let mut p = p0;
+            let mut k = p.im * self.b / v;
+            let mut converged = false;
+            // h(k) = Im p(k) b / V - k = 0: fixed-point steps first, then secant steps (with
+            // the last two iterates), which also converge where the fixed point oscillates.
+            let mut prev: Option<(f64, f64)> = None;
+            for it in 0..PK_ITERATIONS {
+                self.pk_matrix(v, k, c_of_k(k), &mut ws.s);
+                crate::eig::eigenvalues(&mut ws.s, 2 * self.n, &mut ws.eigs, &mut ws.eig)
+                    .map_err(NumericalError::from)?;
+                // The root nearest the last one (continuity in k), from the previous speed's root.
+                p = ws
+                    .eigs
+                    .iter()
+                    .filter(|z| z.im > 0.0)
+                    .min_by(|a, b| (**a - p).norm().total_cmp(&(**b - p).norm()))
+                    .copied()
+                    .unwrap_or(Complex64::new(p.re, 0.0));
+                let h = p.im * self.b / v - k;
+                if h.abs() <= 1e-11 * k.max(1e-3) {
+                    converged = true;
+                    break;
+                }
+                let next = match prev {
+                    Some((k1, h1)) if it >= 3 && (h - h1).abs() > 0.0 => {
+                        let step = -h * (k - k1) / (h - h1);
+                        // Keep the secant step within a factor of the fixed-point step.
+                        k + step.clamp(-4.0 * h.abs(), 4.0 * h.abs())
+                    }
+                    _ => k + h,
+                };
+                prev = Some((k, h));
+                k = next.max(1e-9);
+            }
+            // A strongly damped root (damping ratio above 0.05) may have no p-k fixed point
+            // (the method is exact only on the axis); its last iterate is kept, since it cannot
+            // be a crossing. A root near the axis must converge.
+            if !converged && p.re > -0.05 * p.norm() {
+                return Err(NumericalError::Refinement {
+                    speed: v,
+                    re: p.re,
+                    im: p.im,
+                }
+                .into());
+            }
+            out.push(p);
+        }
+        Ok(out)
+    }
+
+    /// The p-k flutter point with lift deficiency `c_of_k` ([`crate::theodorsen::theodorsen`]
+    /// for the exact C(k)), following the lowest `modes` in-vacuo modes from `step` m/s in steps
+    /// of `step` up to `v_max`, the crossing located by bisection to 1e-9 relative. A mode whose
+    /// root becomes real stops being followed (divergence is a static question,
+    /// [`UnsteadySystem::analyse`]).
+    pub fn pk_flutter(
+        &self,
+        c_of_k: &dyn Fn(f64) -> Complex64,
+        modes: usize,
+        step: f64,
+        v_max: f64,
+    ) -> Result<Option<FlutterPoint>, Error> {
+        let modes = modes.min(self.n);
+        let mut ws = PkWorkspace::new(2 * self.n);
+        let mut roots: Vec<Complex64> = (0..modes)
+            .map(|i| Complex64::new(0.0, self.omega[i]))
+            .collect();
+        let mut v_prev = step;
+        roots = self.pk_roots(v_prev, &roots, c_of_k, &mut ws)?;
+        let steps = (v_max / step).ceil() as usize;
+        for i in 2..=steps {
+            let v = (i as f64 * step).min(v_max);
+            let next = self.pk_roots(v, &roots, c_of_k, &mut ws)?;
+            if let Some(m) = (0..modes).find(|&m| {
+                roots[m].im > 0.0 && next[m].im > 0.0 && roots[m].re < 0.0 && next[m].re >= 0.0
+            }) {
+                let (mut lo, mut hi) = (v_prev, v);
+                let (mut p_lo, mut p_hi) = (roots[m], next[m]);
+                for _ in 0..80 {
+                    if hi - lo <= 1e-9 * hi {
+                        break;
+                    }
+                    let mid = 0.5 * (lo + hi);
+                    let p = self.pk_roots(mid, &[p_lo], c_of_k, &mut ws)?[0];
+                    if p.re >= 0.0 {
+                        hi = mid;
+                        p_hi = p;
+                    } else {
+                        lo = mid;
+                        p_lo = p;
+                    }
+                }
+                return Ok(Some(FlutterPoint {
+                    speed: hi,
+                    frequency_hz: p_hi.im / std::f64::consts::TAU,
+                    mode: m,
+                }));
+            }
+            // Roots that became real are no longer followed.
+            roots = next
+                .into_iter()
+                .map(|p| {
+                    if p.im > 0.0 {
+                        p
+                    } else {
+                        Complex64::new(p.re, 0.0)
+                    }
+                })
+                .collect();
+            v_prev = v;
+        }
+        Ok(None)
+    }
+}
+
+/// Iterations of the p-k fixed point in k (it contracts fast: 5-10 are typical).
+const PK_ITERATIONS: usize = 200;
+
+struct PkWorkspace {
+    s: Vec<f64>,
+    eigs: Vec<Complex64>,
+    eig: crate::eig::EigWorkspace,
+}
+
+impl PkWorkspace {
+    fn new(dim: usize) -> Self {
+        Self {
+            s: vec![0.0; dim * dim],
+            eigs: vec![Complex64::new(0.0, 0.0); dim],
+            eig: crate::eig::EigWorkspace::new(dim),
+        }
+    }
+}
