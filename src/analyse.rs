@@ -10,7 +10,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 use towsteer_core::laminate::{check_ply_count, min_steering_radius_of, steering_radii};
 use towsteer_core::stability::{FlutterMargins, Hump, SpeedAtDamping};
-use towsteer_core::{Design, PlateModel, Settings, StabilityResult};
+use towsteer_core::{AeroModel, Design, PlateModel, Settings, StabilityResult};
 
 use crate::text::{radius, speed};
 use crate::{AnalyseArgs, Failure};
@@ -40,9 +40,13 @@ pub struct Report {
     /// The text printed with such a result.
     #[serde(skip_serializing_if = "Option::is_none")]
     warning: Option<String>,
-    /// The flutter margins; absent with `--no-margins`.
+    /// The flutter margins; absent with `--no-margins` or `--aero unsteady`.
     #[serde(flatten)]
     margins: Option<MarginReport>,
+    /// `unsteady` with `--aero unsteady`; absent for the default quasi-steady model, whose
+    /// report is unchanged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    aero_model: Option<AeroModel>,
 }
 
 /// The flutter margins of a report (docs/model.md section 6, "Flutter margins").
@@ -89,6 +93,7 @@ impl Report {
                 hump_margin: m.hump,
                 hump_margin_warning: m.warning(),
             }),
+            aero_model: None,
         }
     }
 }
@@ -126,6 +131,9 @@ fn table(report: &Report) -> String {
         report.t1,
         report.terms
     );
+    if report.aero_model == Some(AeroModel::Unsteady) {
+        out += "aerodynamics  unsteady (Theodorsen, finite state; no margins)\n";
+    }
     out += &format!(
         "flutter       {}",
         speed(report.flutter_speed, report.v_max)
@@ -167,7 +175,15 @@ fn table(report: &Report) -> String {
 
 /// Runs the command.
 pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
+    if let Some(section) = &args.section {
+        return section::run(section, args.aero, args.json);
+    }
     if let Some(path) = &args.batch {
+        if args.aero == AeroModel::Unsteady {
+            return Err(Failure::input(
+                "--batch does not take --aero unsteady yet: analyse the designs one by one",
+            ));
+        }
         if !args.json {
             return Err(Failure::input("--batch writes JSON lines: add --json"));
         }
@@ -179,13 +195,16 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
     }
     let (settings, design) = args.design.resolve()?;
     let model = PlateModel::new(settings.clone())?;
-    let result = model.analyse(&design)?;
-    let margins = if args.no_margins {
+    let result = model.analyse_with_aero(&design, args.aero)?;
+    let margins = if args.no_margins || args.aero == AeroModel::Unsteady {
         None
     } else {
         Some(model.margins(&design, &result)?)
     };
-    let report = Report::new(&design, &settings, &result, margins.as_ref());
+    let mut report = Report::new(&design, &settings, &result, margins.as_ref());
+    if args.aero == AeroModel::Unsteady {
+        report.aero_model = Some(args.aero);
+    }
     for w in report.warnings() {
         eprintln!("{w}");
     }
@@ -426,6 +445,7 @@ fn batch_to(
 
 #[cfg(test)]
 mod fuzz;
+mod section;
 
 #[cfg(test)]
 mod tests {

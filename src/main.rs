@@ -106,6 +106,17 @@ struct AnalyseArgs {
     /// batch that needs only the speeds runs about 100 times faster without them.
     #[arg(long)]
     no_margins: bool,
+    /// Aerodynamic model: quasi-steady (the paper's strip theory, the default) or unsteady
+    /// (Theodorsen strip theory in finite-state form, docs/model.md section 12; the flutter
+    /// margins are not computed with it, and --batch does not take it yet).
+    #[arg(long, default_value = "quasi-steady")]
+    aero: towsteer_core::AeroModel,
+    /// Analyse a uniform wing section instead of the plate: `goland`, or a JSON file of
+    /// section fields (half_span, chord, mass_per_length, inertia_per_length about the elastic
+    /// axis, elastic_axis, centre_of_gravity, bending_stiffness, torsional_stiffness, ...;
+    /// missing ones take the Goland values). The plate's design and settings are then ignored.
+    #[arg(long)]
+    section: Option<String>,
 }
 
 #[derive(Debug, Args)]

@@ -17,3 +17,4 @@ mod optimise;
 mod plugins;
 mod reproduce;
 mod study;
+mod unsteady;
