@@ -1,12 +1,12 @@
 //! Speed of the core: one full evaluation (stiffness assembly, modal form, flutter and
 //! divergence) of the C1 steered design at the default setting, and batch throughput in
-//! designs per second on 1 and 2 threads. Run with `cargo bench -p towsteer-core --bench core`;
+//! designs per second on 1 and 2 threads; the C1 steered evaluation with the unsteady model. Run with `cargo bench -p towsteer-core --bench core`;
 //! the internal kernels against faer are in `kernels.rs`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
 use std::hint::black_box;
-use towsteer_core::{Design, PlateModel, Settings};
+use towsteer_core::{AeroModel, Design, PlateModel, Settings};
 
 fn evaluate(c: &mut Criterion) {
     let model = PlateModel::new(Settings::default()).unwrap();
@@ -14,6 +14,17 @@ fn evaluate(c: &mut Criterion) {
     let mut g = c.benchmark_group("evaluate");
     g.bench_function("c1_steered", |b| {
         b.iter(|| black_box(model.analyse(black_box(&c1)).unwrap()))
+    });
+    // The same evaluation with the unsteady (finite-state Theodorsen) model, issue 15: the
+    // ratio to c1_steered goes in BENCHMARKS.md.
+    g.bench_function("c1_steered_unsteady", |b| {
+        b.iter(|| {
+            black_box(
+                model
+                    .analyse_with_aero(black_box(&c1), AeroModel::Unsteady)
+                    .unwrap(),
+            )
+        })
     });
     g.bench_function("c1_baseline", |b| {
         b.iter(|| black_box(model.analyse(&Design::c1()).unwrap()))

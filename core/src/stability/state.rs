@@ -137,21 +137,55 @@ pub fn state_flutter(
     Ok((None, env.evaluations))
 }
 
-/// The crossing in (lo, hi) with g(lo) < 0 <= g(hi), to round-off.
+/// The crossing in (lo, hi) with g(lo) < 0 <= g(hi), to 1e-10 relative: the Illinois variant
+/// of regula falsi (superlinear on the smooth envelope), with a bisection step whenever two
+/// steps in a row have not halved the bracket, so it is never much slower than bisection.
 fn bisect<F: FnMut(f64, &mut [f64])>(
     env: &mut Envelope<F>,
     mut lo: f64,
     mut hi: f64,
 ) -> Result<f64, NumericalError> {
+    let mut g_lo = env.at(lo)?.0;
+    let mut g_hi = env.at(hi)?.0;
+    let mut side = 0i8;
+    // The bracket at the last time it halved, and the steps since.
+    let (mut width, mut stalled) = (hi - lo, 0);
     for _ in 0..REFINE_ITERATIONS {
-        let mid = 0.5 * (lo + hi);
         if hi - lo <= 1e-10 * hi {
             break;
         }
-        if env.at(mid)?.0 >= 0.0 {
-            hi = mid;
+        let secant = if g_lo.is_finite() && g_hi.is_finite() && g_hi > g_lo {
+            lo - g_lo * (hi - lo) / (g_hi - g_lo)
         } else {
-            lo = mid;
+            f64::NAN
+        };
+        let x = if secant > lo && secant < hi && stalled < 2 {
+            secant
+        } else {
+            stalled = 0;
+            0.5 * (lo + hi)
+        };
+        let g = env.at(x)?.0;
+        if g >= 0.0 {
+            hi = x;
+            g_hi = g;
+            if side == 1 {
+                g_lo *= 0.5;
+            }
+            side = 1;
+        } else {
+            lo = x;
+            g_lo = g;
+            if side == -1 {
+                g_hi *= 0.5;
+            }
+            side = -1;
+        }
+        if hi - lo <= 0.5 * width {
+            width = hi - lo;
+            stalled = 0;
+        } else {
+            stalled += 1;
         }
     }
     Ok(hi)
