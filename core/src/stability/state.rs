@@ -5,7 +5,7 @@
 //!
 //! The search samples the margin envelope g(V) = max over the oscillatory eigenvalues of
 //! Re lambda + zeta_req |lambda| on a uniform grid of speeds (dense eigen solves), and refines
-//! (a) every sign change from negative to non-negative by bisection and (b) every interior local
+//! (a) every sign change from negative to non-negative by regula falsi and (b) every interior local
 //! maximum of the sampled envelope by golden-section search, so that a hump whose peak lies
 //! between two samples is found when the samples show the rise and fall. Unlike the tracked scan
 //! it cannot see a hump narrower than the grid step that leaves no local maximum among the
