@@ -92,7 +92,7 @@ pub struct UnsteadyMatrices {
 }
 
 /// One spanwise quadrature point of the strip integrals.
-struct Strip<'a> {
+struct Strip {
     /// dy weight (m).
     weight: f64,
     /// Lift slope a_w.
@@ -100,19 +100,13 @@ struct Strip<'a> {
     /// Tip-loss factor of the strip (1 without tip loss), which scales the apparent-mass terms.
     tip_factor: f64,
     /// Plunge of each coordinate.
-    z: &'a [f64],
+    z: Vec<f64>,
     /// Twist of each coordinate.
-    t: &'a [f64],
+    t: Vec<f64>,
 }
 
 impl UnsteadyMatrices {
-    fn assemble<'a>(
-        n: usize,
-        chord: f64,
-        a: f64,
-        e_ac: f64,
-        strips: impl Iterator<Item = Strip<'a>>,
-    ) -> Self {
+    fn assemble(n: usize, chord: f64, a: f64, e_ac: f64, strips: &[Strip]) -> Self {
         let b = chord / 2.0;
         let pi = std::f64::consts::PI;
         let z0 = || Mat::<f64>::zeros(n, n);
@@ -161,7 +155,7 @@ impl UnsteadyMatrices {
         let (s, c) = (settings.span, settings.chord);
         let mut z = vec![0.0; n];
         let mut t = vec![0.0; n];
-        let rows: Vec<(f64, f64, f64, Vec<f64>, Vec<f64>)> = quad
+        let rows: Vec<Strip> = quad
             .basis
             .points
             .iter()
@@ -173,23 +167,16 @@ impl UnsteadyMatrices {
                     z[k] = f;
                     t[m + k] = f / c;
                 }
-                let tip = 1.0 - xi.powf(settings.tip_loss_exponent);
-                (s * w, strip.lift_slope_at(xi), tip, z.clone(), t.clone())
+                Strip {
+                    weight: s * w,
+                    lift_slope: strip.lift_slope_at(xi),
+                    tip_factor: 1.0 - xi.powf(settings.tip_loss_exponent),
+                    z: z.clone(),
+                    t: t.clone(),
+                }
             })
             .collect();
-        Self::assemble(
-            n,
-            c,
-            0.0,
-            settings.eccentricity * c,
-            rows.iter().map(|(w, aw, tip, z, t)| Strip {
-                weight: *w,
-                lift_slope: *aw,
-                tip_factor: *tip,
-                z,
-                t,
-            }),
-        )
+        Self::assemble(n, c, 0.0, settings.eccentricity * c, &rows)
     }
 
     /// The matrices of a uniform wing section (no tip loss; the aerodynamic centre at the
@@ -198,13 +185,19 @@ impl UnsteadyMatrices {
         let (f, g, w) = section.tables();
         let m = section.terms;
         let n = 2 * m;
-        let rows: Vec<(Vec<f64>, Vec<f64>)> = (0..w.len())
+        let rows: Vec<Strip> = (0..w.len())
             .map(|p| {
                 let mut z = vec![0.0; n];
                 let mut t = vec![0.0; n];
                 z[..m].copy_from_slice(&f.f[p * m..(p + 1) * m]);
                 t[m..].copy_from_slice(&g.f[p * m..(p + 1) * m]);
-                (z, t)
+                Strip {
+                    weight: w[p] * section.half_span,
+                    lift_slope: section.lift_slope,
+                    tip_factor: 1.0,
+                    z,
+                    t,
+                }
             })
             .collect();
         Self::assemble(
@@ -212,13 +205,7 @@ impl UnsteadyMatrices {
             section.chord,
             section.theodorsen_a(),
             section.eccentricity() * section.chord,
-            rows.iter().zip(&w).map(|((z, t), &wp)| Strip {
-                weight: wp * section.half_span,
-                lift_slope: section.lift_slope,
-                tip_factor: 1.0,
-                z,
-                t,
-            }),
+            &rows,
         )
     }
 
@@ -563,6 +550,72 @@ impl UnsteadySystem {
             v_prev = v;
         }
         Ok(None)
+    }
+}
+
+impl UnsteadySystem {
+    /// A V-g / V-f sweep by the p-k method with lift deficiency `c_of_k`: the lowest `modes`
+    /// in-vacuo modes followed through the ascending `speeds` (each > 0), as frequency (Hz)
+    /// and damping ratio -Re p / |p| per mode (`None` once a root has become real). Exact on
+    /// the axis, so the damping ratio crosses zero at the p-k flutter speed.
+    ///
+    /// ```
+    /// use towsteer_core::{section::WingSection, theodorsen::theodorsen, UnsteadySystem};
+    /// let sys = UnsteadySystem::section(&WingSection::goland()).unwrap();
+    /// let pts = sys.pk_sweep(&theodorsen, 3, &[50.0, 100.0, 130.0, 145.0]).unwrap();
+    /// let torsion: Vec<f64> = pts.iter().map(|p| p.modes[1].unwrap().1).collect();
+    /// assert!(torsion[2] > 0.0 && torsion[3] < 0.0); // flutter at 136.95 m/s
+    /// ```
+    pub fn pk_sweep(
+        &self,
+        c_of_k: &dyn Fn(f64) -> Complex64,
+        modes: usize,
+        speeds: &[f64],
+    ) -> Result<Vec<stability::SweepPoint>, Error> {
+        let modes = modes.min(self.n);
+        let mut ws = PkWorkspace::new(2 * self.n);
+        let mut roots: Vec<Complex64> = (0..modes)
+            .map(|i| Complex64::new(0.0, self.omega[i]))
+            .collect();
+        let mut out = Vec::with_capacity(speeds.len());
+        let mut v_prev = 0.0;
+        for &v in speeds {
+            if !(v > v_prev && v.is_finite()) {
+                return Err(crate::error::SettingsError::OutOfRange {
+                    field: "p-k sweep speed (ascending, positive)",
+                    value: v,
+                    min: v_prev,
+                    max: f64::INFINITY,
+                }
+                .into());
+            }
+            // Steps of at most 1 % of the largest frequency's k change keep the roots followed:
+            // substeps of at most 2 m/s between the requested speeds.
+            let sub = ((v - v_prev) / 2.0).ceil().max(1.0) as usize;
+            for i in 1..=sub {
+                let vi = v_prev + (v - v_prev) * i as f64 / sub as f64;
+                roots = self
+                    .pk_roots(vi, &roots, c_of_k, &mut ws)?
+                    .into_iter()
+                    .map(|p| {
+                        if p.im > 0.0 {
+                            p
+                        } else {
+                            Complex64::new(p.re, 0.0)
+                        }
+                    })
+                    .collect();
+            }
+            out.push(stability::SweepPoint {
+                speed: v,
+                modes: roots
+                    .iter()
+                    .map(|p| (p.im > 0.0).then(|| (p.im / std::f64::consts::TAU, -p.re / p.norm())))
+                    .collect(),
+            });
+            v_prev = v;
+        }
+        Ok(out)
     }
 }
 
