@@ -407,6 +407,14 @@ impl UnsteadySystem {
     /// frequencies, with the ceiling `v_max` and required damping ratio `zeta`. The scan step
     /// is v_max / 300.
     pub fn analyse(&self, v_max: f64, zeta: f64) -> Result<StabilityResult, Error> {
+        use crate::settings::{limits, within};
+        within("v_max", v_max, limits::V_MAX)?;
+        crate::settings::in_range(
+            "damping_required",
+            zeta,
+            limits::DAMPING_REQUIRED.0,
+            limits::DAMPING_REQUIRED.1,
+        )?;
         let scan = StateScan {
             v_min: v_max / 300.0,
             v_max,
@@ -500,6 +508,11 @@ impl UnsteadySystem {
         step: f64,
         v_max: f64,
     ) -> Result<Option<FlutterPoint>, Error> {
+        use crate::settings::{in_range, limits, within};
+        within("v_max", v_max, limits::V_MAX)?;
+        // At most 10^5 speeds: the step is bounded below by v_max / 1e5.
+        in_range("p-k speed step", step, v_max * 1e-5, v_max)?;
+        in_range("p-k modes", modes as f64, 1.0, self.n as f64)?;
         let modes = modes.min(self.n);
         let mut ws = PkWorkspace::new(2 * self.n);
         let mut roots: Vec<Complex64> = (0..modes)
@@ -580,12 +593,13 @@ impl UnsteadySystem {
         let mut out = Vec::with_capacity(speeds.len());
         let mut v_prev = 0.0;
         for &v in speeds {
-            if !(v > v_prev && v.is_finite()) {
+            let v_top = crate::settings::limits::V_MAX.1;
+            if !(v > v_prev && v <= v_top) {
                 return Err(crate::error::SettingsError::OutOfRange {
                     field: "p-k sweep speed (ascending, positive)",
                     value: v,
                     min: v_prev,
-                    max: f64::INFINITY,
+                    max: v_top,
                 }
                 .into());
             }

@@ -327,7 +327,27 @@ fn bad_sections_are_rejected() {
     .validate()
     .unwrap_err();
     assert_eq!(e.to_string(), "bending_stiffness must be positive, got -1");
-    assert!(UnsteadySystem::section(&WingSection { terms: 0, ..g }).is_err());
+    assert!(UnsteadySystem::section(&WingSection {
+        terms: 0,
+        ..g.clone()
+    })
+    .is_err());
+    let sys = UnsteadySystem::section(&g).unwrap();
+    let e = sys.analyse(-5.0, 0.0).unwrap_err();
+    assert_eq!(e.to_string(), "v_max must be positive, got -5");
+    let e = sys.analyse(150.0, f64::NAN).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "damping_required must be a finite number, got NaN"
+    );
+    let e = sys.pk_flutter(&theodorsen, 4, 0.0, 150.0).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("p-k speed step must lie in [0.0015, 150], got 0"),
+        "{e}"
+    );
+    let e = sys.pk_flutter(&theodorsen, 0, 1.0, 150.0).unwrap_err();
+    assert_eq!(e.to_string(), "p-k modes must lie in [1, 20], got 0");
     assert_eq!("unsteady".parse::<AeroModel>(), Ok(AeroModel::Unsteady));
     assert!("steady"
         .parse::<AeroModel>()
