@@ -331,7 +331,10 @@ impl PlateModel {
 
     /// [`PlateModel::analyse`] with the aerodynamic model `aero`: quasi-steady is exactly
     /// [`PlateModel::analyse`]; unsteady is [`UnsteadySystem::analyse`] of
-    /// [`PlateModel::unsteady_system`] with the settings' ceiling and required damping.
+    /// [`PlateModel::unsteady_system`] with the settings' ceiling and required damping, with the
+    /// same convergence check in M as [`PlateModel::analyse`] (a flutter in the upper half of
+    /// the Ritz spectrum is repeated at M +- 4 and flagged when it moves by more than 1 % in
+    /// speed or 5 % in frequency).
     pub fn analyse_with_aero(
         &self,
         design: &Design,
@@ -339,10 +342,43 @@ impl PlateModel {
     ) -> Result<StabilityResult, Error> {
         match aero {
             AeroModel::QuasiSteady => self.analyse(design),
-            AeroModel::Unsteady => self
-                .unsteady_system(design)?
-                .analyse(self.settings.v_max, self.settings.damping_required),
+            AeroModel::Unsteady => {
+                let mut r = self.analyse_unsteady_at_m(design)?;
+                if let (Some(f), Some(v)) = (r.flutter, r.instability_speed()) {
+                    let upper = stability::converged_bound_hz(&r.natural_frequencies_hz);
+                    if f.speed <= v && f.frequency_hz > upper {
+                        let terms = self.check_terms();
+                        let check = PlateModel::new(Settings {
+                            terms,
+                            gauss_points: self.settings.gauss_points.max(terms + 2),
+                            ..self.settings.clone()
+                        })?;
+                        let other = check.analyse_unsteady_at_m(design)?;
+                        let converged = match (other.instability_speed(), other.flutter) {
+                            (Some(v), Some(g)) => {
+                                (v - f.speed).abs() <= 0.01 * f.speed
+                                    && (g.frequency_hz - f.frequency_hz).abs()
+                                        <= 0.05 * f.frequency_hz
+                            }
+                            _ => false,
+                        };
+                        r.unconverged = (!converged).then_some(stability::UnconvergedInstability {
+                            speed: f.speed,
+                            frequency_hz: f.frequency_hz,
+                            terms: self.settings.terms,
+                            check_terms: terms,
+                            check_speed: other.instability_speed(),
+                        });
+                    }
+                }
+                Ok(r)
+            }
         }
+    }
+
+    fn analyse_unsteady_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
+        self.unsteady_system(design)?
+            .analyse(self.settings.v_max, self.settings.damping_required)
     }
 }
 
