@@ -4,12 +4,25 @@
 use std::fmt::Write as _;
 
 use towsteer_optim::study::{
-    DesignUnderBoth, Margins, Reproduction, ReproductionReport, RobustReport, AFP_RADIUS,
-    LOOSE_RADIUS, ROBUST_J_CAP,
+    DesignUnderBoth, Margins, Reproduction, ReproductionReport, RobustReport, UnsteadySpeeds,
+    AFP_RADIUS, LOOSE_RADIUS, ROBUST_J_CAP,
 };
 
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(|| "none".into(), |v| format!("{v:.2}"))
+}
+
+/// A design's instability under the unsteady model: the speed, and the frequency when it is a
+/// flutter; "-" when not computed.
+fn unsteady(u: Option<&UnsteadySpeeds>) -> String {
+    match u {
+        None => "-".into(),
+        Some(u) => match (u.flutter_speed, u.flutter_frequency_hz, u.divergence_speed) {
+            (Some(v), Some(f), _) if v <= u.instability_speed => format!("{v:.2} ({f:.1} Hz)"),
+            (_, _, Some(d)) => format!("{d:.2} (divergence)"),
+            _ => format!("none below {:.0}", u.instability_speed),
+        },
+    }
 }
 
 pub fn summary(r: &ReproductionReport) -> String {
@@ -101,9 +114,15 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
     let _ = writeln!(s, "## Baselines (Figure 5)\n");
     let _ = writeln!(
         s,
-        "| case | flutter (m/s) | divergence (m/s) | f1..f4 (Hz) | figure |"
+        "'Unsteady': the same design under Theodorsen strip theory in R. T. Jones' finite-state \
+         form (docs/model.md section 12), instability speed and, for flutter, its frequency; the \
+         designs are those of the quasi-steady study.\n"
     );
-    let _ = writeln!(s, "| --- | --- | --- | --- | --- |");
+    let _ = writeln!(
+        s,
+        "| case | flutter (m/s) | divergence (m/s) | f1..f4 (Hz) | unsteady (m/s) | figure |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- |");
     for c in &r.cases {
         let f: Vec<String> = c
             .baseline
@@ -113,12 +132,13 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
             .collect();
         let _ = writeln!(
             s,
-            "| {} | {} ({}) | {} | {} | fig5_{}_baseline.svg |",
+            "| {} | {} ({}) | {} | {} | {} | fig5_{}_baseline.svg |",
             c.case,
             opt(c.baseline.flutter_speed),
             c.baseline.paper_flutter_speed,
             opt(c.baseline.divergence_speed),
             f.join(", "),
+            unsteady(c.unsteady.as_ref().map(|u| &u.baseline)),
             c.case.to_lowercase()
         );
     }
@@ -131,11 +151,11 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
     );
     let _ = writeln!(
         s,
-        "| case | baseline (m/s) | paper optimum T0/T1 | paper speed | same design, converged model | our optimum T0/T1 | speed (m/s) | improvement | extended T0/T1 | speed (m/s) |"
+        "| case | baseline (m/s) | paper optimum T0/T1 | paper speed | same design, converged model | same design, unsteady | our optimum T0/T1 | speed (m/s) | improvement | unsteady | extended T0/T1 | speed (m/s) | unsteady |"
     );
     let _ = writeln!(
         s,
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     );
     for (c, case) in r.cases.iter().zip(&study.cases) {
         let (et, ev) = c
@@ -147,9 +167,10 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
                     format!("{:.2}", e.instability_speed),
                 )
             });
+        let u = c.unsteady.as_ref();
         let _ = writeln!(
             s,
-            "| {} | {:.2} ({}) | {}/{} | {} | {:.2} | {:.2}/{:.2} | {:.2} | {:.0} % ({:.0} %) | {} | {} |",
+            "| {} | {:.2} ({}) | {}/{} | {} | {:.2} | {} | {:.2}/{:.2} | {:.2} | {:.0} % ({:.0} %) | {} | {} | {} | {} |",
             c.case,
             c.baseline.instability_speed,
             case.baseline,
@@ -157,13 +178,16 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
             case.optimum.1,
             case.optimum.2,
             c.paper_optimum_converged.instability_speed,
+            unsteady(u.map(|u| &u.paper_optimum)),
             c.optimum.t0,
             c.optimum.t1,
             c.optimum.instability_speed,
             100.0 * (c.optimum.instability_speed / c.baseline.instability_speed - 1.0),
             100.0 * (case.optimum.2 / case.baseline - 1.0),
+            unsteady(u.map(|u| &u.optimum)),
             et,
-            ev
+            ev,
+            unsteady(u.and_then(|u| u.extended_optimum.as_ref()))
         );
     }
     let _ = writeln!(s, "\n## Perturbation study (Table 3, Figure 7)\n");

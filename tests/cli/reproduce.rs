@@ -153,6 +153,18 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
             > f(c1_extended, &["zero_damping", "at_required_damping"]) + 5.0,
         "{c1_extended}"
     );
+    // Issue 15: the unsteady column. The baselines under the finite-state unsteady model
+    // (docs/model.md section 12: C1 36.784 m/s at 25.01 Hz, C2 48.705 at 23.93 Hz) and the
+    // paper's C1 optimum, which loses speed there (36.050 against 40.543 quasi-steady).
+    for (c, v, hz) in [(c1, 36.784, 25.01), (c2, 48.705, 23.93)] {
+        let u = &c["unsteady"]["baseline"];
+        assert!((f(u, &["flutter_speed"]) - v).abs() < 0.01, "{u}");
+        assert!((f(u, &["flutter_frequency_hz"]) - hz).abs() < 0.01, "{u}");
+        for key in ["paper_optimum", "optimum", "extended_optimum"] {
+            assert!(f(&c["unsteady"][key], &["instability_speed"]) > 0.0);
+        }
+    }
+    assert!((f(&c1["unsteady"]["paper_optimum"], &["instability_speed"]) - 36.050).abs() < 0.01);
     // The report and every figure are there, with the paper's numbers beside ours.
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for needle in [
@@ -167,6 +179,8 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
         "## Under a minimum steering radius (fibre placement)",
         "## Under a damping requirement (flutter margins)",
         "| C1 | jDE 40 x 60 | zeta = 0.015 |",
+        "| unsteady (m/s) |",
+        "36.78 (25.0 Hz)",
     ] {
         assert!(report.contains(needle), "report.md lacks {needle}");
     }

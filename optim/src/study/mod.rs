@@ -57,7 +57,8 @@ pub use optimum::{OptimumReport, OptimumStudy, Search};
 
 pub use reproduction::{
     Baseline, CaseResults, DampedPair, DampingRequirement, DesignUnderBoth, PaperCase,
-    Reproduction, ReproductionReport, Step, Steps, REQUIRED_DAMPING, ROBUST_J_CAP,
+    Reproduction, ReproductionReport, Step, Steps, UnsteadyColumn, UnsteadySpeeds,
+    REQUIRED_DAMPING, ROBUST_J_CAP,
 };
 pub use robustness::{RadiusCheck, RobustReport, RobustnessStudy};
 

@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
-use towsteer_core::{Design, PlateModel, Settings};
+use towsteer_core::{AeroModel, Design, PlateModel, Settings};
 
 use super::{
     Context, FrontMember, FrontReport, FrontStudy, Manufacturable, ManufacturableStudy,
@@ -254,6 +254,9 @@ impl Reproduction {
                     + c.robust_pick_check.as_ref().map_or(0, |r| r.samples + 1)
                     + c.manufacturable.analyses()
                     + c.damping_requirement.as_ref().map_or(0, |d| d.analyses())
+                    + c.unsteady
+                        .as_ref()
+                        .map_or(0, |u| 3 + usize::from(u.extended_optimum.is_some()))
                     + 2
             })
             .sum();
@@ -313,6 +316,17 @@ impl Reproduction {
             "{name} under a minimum steering radius ({} radii, 2 fronts)",
             super::TRADE_OFF_RADII.len()
         ));
+        let unsteady = UnsteadyColumn::of(
+            model,
+            &steps.baseline,
+            &steps.paper_optimum,
+            &case.design(optimum.t0, optimum.t1),
+            extended_optimum
+                .as_ref()
+                .map(|e| case.design(e.t0, e.t1))
+                .as_ref(),
+        )?;
+        clock.mark(format!("{name} unsteady aerodynamics (4 designs)"));
         let zero_damping: Vec<&OptimumReport> =
             std::iter::once(&optimum).chain(&extended_optimum).collect();
         let damping_requirement =
@@ -334,6 +348,71 @@ impl Reproduction {
             robust_pick_check,
             manufacturable,
             damping_requirement: Some(damping_requirement),
+            unsteady: Some(unsteady),
+        })
+    }
+}
+
+/// The instability of one design under the unsteady aerodynamics (Theodorsen strip theory in
+/// R. T. Jones' finite-state form, docs/model.md section 12).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct UnsteadySpeeds {
+    /// Root tow angle (degrees).
+    pub t0: f64,
+    /// Tip tow angle (degrees).
+    pub t1: f64,
+    /// Flutter speed (m/s) or null.
+    pub flutter_speed: Option<f64>,
+    /// Flutter frequency (Hz) or null.
+    pub flutter_frequency_hz: Option<f64>,
+    /// Divergence speed (m/s) or null.
+    pub divergence_speed: Option<f64>,
+    /// min(flutter, divergence), v_max when neither.
+    pub instability_speed: f64,
+}
+
+impl UnsteadySpeeds {
+    fn of(model: &PlateModel, design: &Design) -> Result<Self, OptimError> {
+        let r = model.analyse_with_aero(design, AeroModel::Unsteady)?;
+        Ok(Self {
+            t0: design.tow(0).0,
+            t1: design.tow(0).1,
+            flutter_speed: r.flutter.map(|f| f.speed),
+            flutter_frequency_hz: r.flutter.map(|f| f.frequency_hz),
+            divergence_speed: r.divergence_speed,
+            instability_speed: r.instability_speed().unwrap_or(r.v_max),
+        })
+    }
+}
+
+/// The paper's designs and our optima under the unsteady aerodynamics, beside the quasi-steady
+/// results of the other steps (the designs are those of the quasi-steady study, not optima of
+/// the unsteady model).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UnsteadyColumn {
+    /// The straight-fibre baseline.
+    pub baseline: UnsteadySpeeds,
+    /// The paper's deterministic optimum.
+    pub paper_optimum: UnsteadySpeeds,
+    /// Our optimum at the paper's budget.
+    pub optimum: UnsteadySpeeds,
+    /// The extended search's optimum, when run.
+    pub extended_optimum: Option<UnsteadySpeeds>,
+}
+
+impl UnsteadyColumn {
+    fn of(
+        model: &PlateModel,
+        baseline: &Design,
+        paper_optimum: &Design,
+        optimum: &Design,
+        extended: Option<&Design>,
+    ) -> Result<Self, OptimError> {
+        Ok(Self {
+            baseline: UnsteadySpeeds::of(model, baseline)?,
+            paper_optimum: UnsteadySpeeds::of(model, paper_optimum)?,
+            optimum: UnsteadySpeeds::of(model, optimum)?,
+            extended_optimum: extended.map(|d| UnsteadySpeeds::of(model, d)).transpose()?,
         })
     }
 }
@@ -534,6 +613,9 @@ pub struct CaseResults {
     /// The optima under the damping requirement [`REQUIRED_DAMPING`] (issue 16).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping_requirement: Option<DampingRequirement>,
+    /// The baseline, the paper's optimum and ours under the unsteady aerodynamics (issue 15).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unsteady: Option<UnsteadyColumn>,
 }
 
 /// What `towsteer reproduce` writes as results.json.
