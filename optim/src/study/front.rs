@@ -69,6 +69,7 @@ impl FrontStudy {
         ) + &self
             .min_hump_margin
             .map_or(String::new(), |h| format!(" min_hump_margin={h}"))
+            + &super::aero_fingerprint(ctx)
     }
 
     /// Runs the study.
@@ -83,6 +84,14 @@ impl FrontStudy {
         let hump_constraint = self
             .min_hump_margin
             .map(|h| {
+                if ctx.evaluator.aero() != towsteer_core::AeroModel::QuasiSteady {
+                    return Err(OptimError::option(
+                        "min-hump-margin",
+                        h,
+                        "no hump-margin bound under the unsteady model (the hump margin is the \
+                         quasi-steady tracked search's)",
+                    ));
+                }
                 let model = towsteer_core::PlateModel::new(ctx.evaluator.settings().clone())?;
                 MinHumpMargin::new(h, model).map(Arc::new)
             })

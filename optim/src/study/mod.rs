@@ -131,6 +131,9 @@ impl<'a> Context<'a> {
     /// plate model of the evaluator's settings, in parallel, in input order.
     pub fn margins(&self, designs: &[Design]) -> Result<Vec<Margins>, OptimError> {
         use rayon::prelude::*;
+        if self.evaluator.aero() != towsteer_core::AeroModel::QuasiSteady {
+            return Ok(designs.iter().map(|_| Margins::not_computed()).collect());
+        }
         let model = PlateModel::new(self.evaluator.settings().clone())?;
         designs
             .par_iter()
@@ -140,6 +143,7 @@ impl<'a> Context<'a> {
                     hump_margin_warning: m.warning(),
                     speeds_at_damping: m.speeds_at_damping,
                     hump_margin: m.hump,
+                    margins_not_computed: None,
                 })
             })
             .collect()
@@ -165,6 +169,27 @@ pub struct Margins {
     /// Present when the hump margin is below 0.015 (MIL-A-8870C, g = 0.03): the warning text.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hump_margin_warning: Option<String>,
+    /// Present when the margins were not computed (the unsteady model): why. The other fields
+    /// are then empty, not "no hump".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margins_not_computed: Option<String>,
+}
+
+impl Margins {
+    /// The margins of a design analysed under the unsteady model, which the tracked search
+    /// behind them does not cover.
+    pub fn not_computed() -> Self {
+        Self {
+            speeds_at_damping: Vec::new(),
+            hump_margin: None,
+            hump_margin_warning: None,
+            margins_not_computed: Some(
+                "the flutter margins are computed by the quasi-steady tracked search only \
+                 (docs/model.md section 12); not under the unsteady model"
+                    .into(),
+            ),
+        }
+    }
 }
 
 /// How the neighbourhood of a design is sampled: N perturbations of T0 and T1, uniform in
@@ -228,6 +253,15 @@ impl CheckpointFile {
             resume: self.resume,
             fingerprint,
         }
+    }
+}
+
+/// The aerodynamic model in a checkpoint's fingerprint: nothing for the quasi-steady default
+/// (so that its checkpoints stay valid), " aero=unsteady" otherwise.
+fn aero_fingerprint(ctx: &Context<'_>) -> String {
+    match ctx.evaluator.aero() {
+        towsteer_core::AeroModel::QuasiSteady => String::new(),
+        towsteer_core::AeroModel::Unsteady => " aero=unsteady".into(),
     }
 }
 

@@ -99,6 +99,7 @@ impl OptimumStudy {
             .search
             .min_hump_margin
             .map_or(String::new(), |h| format!(" min_hump_margin={h}"))
+            + &super::aero_fingerprint(ctx)
     }
 
     fn space(&self) -> Result<DesignSpace, OptimError> {
@@ -151,6 +152,14 @@ impl OptimumStudy {
             .search
             .min_hump_margin
             .map(|h| {
+                if ctx.evaluator.aero() != towsteer_core::AeroModel::QuasiSteady {
+                    return Err(OptimError::option(
+                        "min-hump-margin",
+                        h,
+                        "no hump-margin bound under the unsteady model (the hump margin is the \
+                         quasi-steady tracked search's)",
+                    ));
+                }
                 let model = towsteer_core::PlateModel::new(ctx.evaluator.settings().clone())?;
                 MinHumpMargin::new(h, model).map(Arc::new)
             })

@@ -139,3 +139,51 @@ fn interrupted_and_resumed_run_equals_uninterrupted_run() {
     assert_eq!(names, vec![std::ffi::OsString::from("de.json")]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 15, item 5: a study runs under the unsteady model through its evaluator. The C1
+/// baseline flutters at 36.784 m/s under it (docs/model.md section 12), the optimum's report
+/// says that the (quasi-steady) flutter margins were not computed, and a hump-margin bound is
+/// refused rather than evaluated on the other model.
+#[test]
+fn studies_run_under_the_unsteady_model() {
+    use towsteer_core::AeroModel;
+    use towsteer_optim::study::Search;
+    use towsteer_optim::BatchEvaluator;
+
+    let evaluator = RayonEvaluator::with_aero(model(), AeroModel::Unsteady);
+    assert_eq!(evaluator.aero(), AeroModel::Unsteady);
+    let s = evaluator.evaluate(&[Design::c1()]).remove(0).unwrap();
+    assert!((s.flutter_speed - 36.784).abs() < 1e-3, "{s:?}");
+    let strategies = Registry::with_builtins();
+    let ctx = Context::new(&evaluator, &strategies);
+    let study = OptimumStudy {
+        de: DeOptions {
+            population: 6,
+            generations: 1,
+            ..DeOptions::default()
+        },
+        ..OptimumStudy::new(Design::c1())
+    };
+    let r = study.run(&ctx).unwrap();
+    let check = model()
+        .analyse_with_aero(
+            &Design::new(r.layup.clone(), r.t0, r.t1),
+            AeroModel::Unsteady,
+        )
+        .unwrap();
+    assert_eq!(check.instability_speed(), Some(r.instability_speed));
+    assert!(r.margins.margins_not_computed.is_some(), "{r:?}");
+    assert!(r.margins.speeds_at_damping.is_empty());
+    let bound = OptimumStudy {
+        search: Search {
+            min_hump_margin: Some(0.015),
+            ..Search::default()
+        },
+        ..study
+    };
+    let e = bound.run(&ctx).unwrap_err().to_string();
+    assert!(
+        e.contains("min-hump-margin") && e.contains("unsteady"),
+        "{e}"
+    );
+}
