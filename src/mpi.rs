@@ -35,8 +35,8 @@ use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::Threading;
 use rayon::prelude::*;
-use towsteer_core::{Design, Error, PlateModel, Settings};
-use towsteer_optim::evaluate::stability_sample;
+use towsteer_core::{AeroModel, Design, Error, PlateModel, Settings};
+use towsteer_optim::evaluate::stability_sample_with;
 use towsteer_optim::BatchEvaluator;
 use towsteer_plugin_api::StabilitySample;
 
@@ -192,13 +192,16 @@ fn wait<S: Source>(source: &S) -> (Message, Status) {
 }
 
 impl Cluster {
-    /// The evaluator of `model`'s designs on this job.
-    pub fn evaluator(&'static self, model: PlateModel) -> MpiEvaluator {
-        let settings = serde_json::to_vec(model.settings()).unwrap_or_default();
+    /// The evaluator of `model`'s designs under `aero` on this job.
+    pub fn evaluator(&'static self, model: PlateModel, aero: AeroModel) -> MpiEvaluator {
+        let mut header = Writer::default();
+        header.u64(aero_code(aero));
+        header.bytes(&serde_json::to_vec(model.settings()).unwrap_or_default());
         MpiEvaluator {
             cluster: self,
             model,
-            settings,
+            aero,
+            header: header.0,
         }
     }
 
@@ -341,8 +344,25 @@ impl Cluster {
 pub struct MpiEvaluator {
     cluster: &'static Cluster,
     model: PlateModel,
-    /// The model's settings as JSON, the header of every chunk.
-    settings: Vec<u8>,
+    aero: AeroModel,
+    /// The header of every chunk: the aerodynamic model and the model's settings as JSON.
+    header: Vec<u8>,
+}
+
+/// The aerodynamic model on the wire.
+fn aero_code(aero: AeroModel) -> u64 {
+    match aero {
+        AeroModel::QuasiSteady => 0,
+        AeroModel::Unsteady => 1,
+    }
+}
+
+fn aero_of(code: u64) -> Option<AeroModel> {
+    match code {
+        0 => Some(AeroModel::QuasiSteady),
+        1 => Some(AeroModel::Unsteady),
+        _ => None,
+    }
 }
 
 impl BatchEvaluator for MpiEvaluator {
@@ -351,13 +371,13 @@ impl BatchEvaluator for MpiEvaluator {
             return designs
                 .par_iter()
                 .with_min_len(1)
-                .map(|d| stability_sample(&self.model, d))
+                .map(|d| stability_sample_with(&self.model, self.aero, d))
                 .collect();
         }
         let mut out: Vec<Option<Result<StabilitySample, Error>>> = vec![None; designs.len()];
         self.cluster.map(
             KIND_STABILITY,
-            &self.settings,
+            &self.header,
             designs.len(),
             &|i, w| write_design(w, &designs[i]),
             &mut |i, r| {
@@ -370,19 +390,27 @@ impl BatchEvaluator for MpiEvaluator {
         // for the typed error the single-process run gives.
         out.into_iter()
             .zip(designs)
-            .map(|(r, d)| r.unwrap_or_else(|| stability_sample(&self.model, d)))
+            .map(|(r, d)| r.unwrap_or_else(|| stability_sample_with(&self.model, self.aero, d)))
             .collect()
     }
 
     fn settings(&self) -> &Settings {
         self.model.settings()
     }
+
+    fn aero(&self) -> AeroModel {
+        self.aero
+    }
 }
+
+/// A worker's model: the chunk header it was built from, and the aerodynamic model and plate
+/// model of that header (or why they could not be built).
+type WorkerModel = (Vec<u8>, Result<(AeroModel, PlateModel), String>);
 
 /// A worker rank: chunks from rank 0 until stop.
 fn serve(world: &SimpleCommunicator) {
     let root = world.process_at_rank(0);
-    let mut model: Option<(Vec<u8>, Result<PlateModel, String>)> = None;
+    let mut model: Option<WorkerModel> = None;
     let mut analyser: Option<(Vec<u8>, LineAnalyser)> = None;
     loop {
         let (buf, status) = wait(&root).matched_receive_vec::<u8>();
@@ -414,7 +442,7 @@ fn serve(world: &SimpleCommunicator) {
 /// The reply to one chunk, `None` when it does not decode.
 fn work(
     buf: &[u8],
-    model: &mut Option<(Vec<u8>, Result<PlateModel, String>)>,
+    model: &mut Option<WorkerModel>,
     analyser: &mut Option<(Vec<u8>, LineAnalyser)>,
 ) -> Option<Vec<u8>> {
     let mut r = Reader::new(buf);
@@ -427,16 +455,17 @@ fn work(
     match kind {
         KIND_STABILITY => {
             if model.as_ref().is_none_or(|(key, _)| key != header) {
-                *model = Some((header.to_vec(), model_of(header)));
+                let mut h = Reader::new(header);
+                let aero = aero_of(h.u64()?)?;
+                let built = model_of(h.bytes()?).map(|m| (aero, m));
+                *model = Some((header.to_vec(), built));
             }
             let m = model.as_ref().map(|(_, m)| m)?;
             for _ in 0..count {
                 let design = read_design(&mut r)?;
-                match m
-                    .as_ref()
-                    .map_err(Clone::clone)
-                    .and_then(|m| stability_sample(m, &design).map_err(|e| e.to_string()))
-                {
+                match m.as_ref().map_err(Clone::clone).and_then(|(aero, m)| {
+                    stability_sample_with(m, *aero, &design).map_err(|e| e.to_string())
+                }) {
                     Ok(s) => {
                         w.u64(0);
                         for x in [

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
-use towsteer_core::{PlateModel, Settings};
+use towsteer_core::{AeroModel, PlateModel, Settings};
 use towsteer_optim::de::{BoundHandling, DeOptions, DeStrategy};
 use towsteer_optim::study::{
     CheckpointFile, Context, OptimumReport, OptimumStudy, Sampling, Search,
@@ -76,7 +76,7 @@ impl Lab {
     /// The lab of `settings` with `strategies`.
     pub fn new(settings: Settings, strategies: Registry) -> Result<Self, Failure> {
         Ok(Self {
-            evaluator: crate::engine::evaluator(PlateModel::new(settings)?),
+            evaluator: crate::engine::evaluator(PlateModel::new(settings)?, AeroModel::QuasiSteady),
             strategies,
             bars: Bars::default(),
         })

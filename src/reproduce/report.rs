@@ -4,11 +4,25 @@
 use std::fmt::Write as _;
 
 use towsteer_optim::study::{
-    Reproduction, ReproductionReport, RobustReport, AFP_RADIUS, LOOSE_RADIUS, ROBUST_J_CAP,
+    DesignUnderBoth, Margins, Reproduction, ReproductionReport, RobustReport, UnsteadySpeeds,
+    AFP_RADIUS, LOOSE_RADIUS, ROBUST_J_CAP,
 };
 
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(|| "none".into(), |v| format!("{v:.2}"))
+}
+
+/// A design's instability under the unsteady model: the speed, and the frequency when it is a
+/// flutter; "-" when not computed.
+fn unsteady(u: Option<&UnsteadySpeeds>) -> String {
+    match u {
+        None => "-".into(),
+        Some(u) => match (u.flutter_speed, u.flutter_frequency_hz, u.divergence_speed) {
+            (Some(v), Some(f), _) if v <= u.instability_speed => format!("{v:.2} ({f:.1} Hz)"),
+            (_, _, Some(d)) => format!("{d:.2} (divergence)"),
+            _ => format!("none below {:.0}", u.instability_speed),
+        },
+    }
 }
 
 pub fn summary(r: &ReproductionReport) -> String {
@@ -29,6 +43,25 @@ pub fn summary(r: &ReproductionReport) -> String {
                 e.t0, e.t1, e.instability_speed
             ))
         );
+        if let Some(b) = c.damping_requirement.as_ref().and_then(|d| {
+            d.budgets.iter().max_by(|a, b| {
+                a.damped
+                    .instability_speed
+                    .total_cmp(&b.damped.instability_speed)
+            })
+        }) {
+            let d = &b.damped_speeds;
+            let _ = writeln!(
+                s,
+                "{}: under zeta >= 0.015 (MIL-A-8870C) the optimum T0/T1 = {:.2}/{:.2} keeps {:.2} m/s ({:.2} at zero damping); the zero-damping optimum keeps {:.2}",
+                c.case,
+                d.t0,
+                d.t1,
+                d.at_required_damping,
+                d.at_zero_damping,
+                b.zero_damping.at_required_damping
+            );
+        }
         if let Some(p) = &c.robust_pick {
             let _ = writeln!(
                 s,
@@ -81,9 +114,15 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
     let _ = writeln!(s, "## Baselines (Figure 5)\n");
     let _ = writeln!(
         s,
-        "| case | flutter (m/s) | divergence (m/s) | f1..f4 (Hz) | figure |"
+        "'Unsteady': the same design under Theodorsen strip theory in R. T. Jones' finite-state \
+         form (docs/model.md section 12), instability speed and, for flutter, its frequency; the \
+         designs are those of the quasi-steady study.\n"
     );
-    let _ = writeln!(s, "| --- | --- | --- | --- | --- |");
+    let _ = writeln!(
+        s,
+        "| case | flutter (m/s) | divergence (m/s) | f1..f4 (Hz) | unsteady (m/s) | figure |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- |");
     for c in &r.cases {
         let f: Vec<String> = c
             .baseline
@@ -93,12 +132,13 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
             .collect();
         let _ = writeln!(
             s,
-            "| {} | {} ({}) | {} | {} | fig5_{}_baseline.svg |",
+            "| {} | {} ({}) | {} | {} | {} | fig5_{}_baseline.svg |",
             c.case,
             opt(c.baseline.flutter_speed),
             c.baseline.paper_flutter_speed,
             opt(c.baseline.divergence_speed),
             f.join(", "),
+            unsteady(c.unsteady.as_ref().map(|u| &u.baseline)),
             c.case.to_lowercase()
         );
     }
@@ -111,11 +151,11 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
     );
     let _ = writeln!(
         s,
-        "| case | baseline (m/s) | paper optimum T0/T1 | paper speed | same design, converged model | our optimum T0/T1 | speed (m/s) | improvement | extended T0/T1 | speed (m/s) |"
+        "| case | baseline (m/s) | paper optimum T0/T1 | paper speed | same design, converged model | same design, unsteady | our optimum T0/T1 | speed (m/s) | improvement | unsteady | extended T0/T1 | speed (m/s) | unsteady |"
     );
     let _ = writeln!(
         s,
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     );
     for (c, case) in r.cases.iter().zip(&study.cases) {
         let (et, ev) = c
@@ -127,9 +167,10 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
                     format!("{:.2}", e.instability_speed),
                 )
             });
+        let u = c.unsteady.as_ref();
         let _ = writeln!(
             s,
-            "| {} | {:.2} ({}) | {}/{} | {} | {:.2} | {:.2}/{:.2} | {:.2} | {:.0} % ({:.0} %) | {} | {} |",
+            "| {} | {:.2} ({}) | {}/{} | {} | {:.2} | {} | {:.2}/{:.2} | {:.2} | {:.0} % ({:.0} %) | {} | {} | {} | {} |",
             c.case,
             c.baseline.instability_speed,
             case.baseline,
@@ -137,13 +178,16 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
             case.optimum.1,
             case.optimum.2,
             c.paper_optimum_converged.instability_speed,
+            unsteady(u.map(|u| &u.paper_optimum)),
             c.optimum.t0,
             c.optimum.t1,
             c.optimum.instability_speed,
             100.0 * (c.optimum.instability_speed / c.baseline.instability_speed - 1.0),
             100.0 * (case.optimum.2 / case.baseline - 1.0),
+            unsteady(u.map(|u| &u.optimum)),
             et,
-            ev
+            ev,
+            unsteady(u.and_then(|u| u.extended_optimum.as_ref()))
         );
     }
     let _ = writeln!(s, "\n## Perturbation study (Table 3, Figure 7)\n");
@@ -232,6 +276,7 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
         }
     }
     manufacturable_md(&mut s, r);
+    damping_md(&mut s, r);
     let _ = writeln!(s, "## Cost\n");
     let _ = writeln!(s, "| step | seconds |");
     let _ = writeln!(s, "| --- | --- |");
@@ -330,6 +375,84 @@ fn manufacturable_md(s: &mut String, r: &ReproductionReport) {
                     let _ = writeln!(s, "| {} | {} | 0 | - | - | - |", c.case, p.min_radius);
                 }
             }
+        }
+    }
+    let _ = writeln!(s);
+}
+
+/// The optima under a damping requirement beside those of the paper's zero-damping definition,
+/// with their margins.
+fn damping_md(s: &mut String, r: &ReproductionReport) {
+    let Some(first) = r.cases.iter().find_map(|c| c.damping_requirement.as_ref()) else {
+        return;
+    };
+    let z = first.damping_ratio;
+    let _ = writeln!(s, "## Under a damping requirement (flutter margins)\n");
+    let _ = writeln!(
+        s,
+        "The paper's instability speed is where a mode's damping first reaches zero. Maximising \
+         it drives the optimisers onto knife edges, where a hump mode just touches the axis \
+         below the reported speed (docs/model.md section 6, \"Flutter margins\"). Flutter \
+         clearance asks instead for damping: {} ({z} as a damping ratio). Below, \
+         at each budget, the optimum of the paper's definition and the optimum of the \
+         instability speed at zeta_req = {z}, each analysed under both definitions, with its \
+         margins on the zero-damping model: the hump margin (the least damping ratio a branch \
+         falls back to below the instability speed; \"none\" when no branch dips) and the \
+         instability speed at required damping ratios 0.005 / 0.01 / 0.03.\n",
+        first.source
+    );
+    let _ = writeln!(
+        s,
+        "| case | budget | optimised for | T0/T1 (deg) | V at zeta = 0 (m/s) | V at zeta = {z} (m/s) | hump margin | V at 0.005 / 0.01 / 0.03 (m/s) |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let row =
+        |s: &mut String, case: &str, budget: &str, what: &str, d: &DesignUnderBoth, m: &Margins| {
+            let hump = m.hump_margin.as_ref().map_or("none".into(), |h| {
+                format!(
+                    "{:.2e} at {:.2} m/s{}",
+                    h.damping_ratio,
+                    h.speed,
+                    if m.hump_margin_warning.is_some() {
+                        " (warning)"
+                    } else {
+                        ""
+                    }
+                )
+            });
+            let at: Vec<String> = m.speeds_at_damping.iter().map(|a| opt(a.speed)).collect();
+            let _ = writeln!(
+                s,
+                "| {case} | {budget} | {what} | {:.2}/{:.2} | {:.2} | {:.2} | {hump} | {} |",
+                d.t0,
+                d.t1,
+                d.at_zero_damping,
+                d.at_required_damping,
+                at.join(" / ")
+            );
+        };
+    for c in &r.cases {
+        let Some(d) = &c.damping_requirement else {
+            continue;
+        };
+        let free = std::iter::once(&c.optimum).chain(&c.extended_optimum);
+        for (b, free) in d.budgets.iter().zip(free) {
+            row(
+                s,
+                &c.case,
+                &b.budget,
+                "zeta = 0 (paper)",
+                &b.zero_damping,
+                &free.margins,
+            );
+            row(
+                s,
+                &c.case,
+                &b.budget,
+                &format!("zeta = {z}"),
+                &b.damped_speeds,
+                &b.damped.margins,
+            );
         }
     }
     let _ = writeln!(s);

@@ -18,3 +18,4 @@ mod optimise;
 mod plugins;
 mod reproduce;
 mod study;
+mod unsteady;
