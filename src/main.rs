@@ -129,6 +129,11 @@ struct SweepArgs {
     /// Output directory (created if needed): sweep.csv and vg.svg.
     #[arg(long)]
     out: PathBuf,
+    /// Aerodynamic model: quasi-steady (the default) or unsteady (the V-g / V-f curves of the
+    /// eight lowest modes by the p-k method with Jones' C(k), whose crossings are the
+    /// finite-state model's; docs/model.md section 12).
+    #[arg(long, default_value = "quasi-steady")]
+    aero: towsteer_core::AeroModel,
 }
 
 /// A failure of a command: the message for the user and the exit code.

@@ -101,7 +101,13 @@ fn figures(settings: &Settings, r: &ReproductionReport) -> Result<Vec<(String, S
         let layup = &c.optimum.layup;
         let mut sweep = |fig: &str, what: &str, t0: f64, t1: f64| -> Result<(), Failure> {
             let d = Design::new(layup.clone(), t0, t1);
-            let (csv, svg, _) = sweep_files(settings, &d, 0.5, 121)?;
+            let (csv, svg, _) = sweep_files(
+                settings,
+                &d,
+                0.5,
+                121,
+                towsteer_core::AeroModel::QuasiSteady,
+            )?;
             files.push((format!("{fig}_{lower}_{what}.svg"), svg));
             files.push((format!("{fig}_{lower}_{what}.csv"), csv));
             Ok(())

@@ -4,25 +4,61 @@ use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use towsteer_core::stability::{self, StabilityResult};
-use towsteer_core::{Design, PlateModel, Settings};
+use towsteer_core::{AeroModel, Design, PlateModel, Settings};
 
 use crate::svg::{degrees, figure, Panel, Series};
 use crate::text::{out_dir, speed, write};
 use crate::{Failure, SweepArgs};
 
-/// The sweep of `design` at `count` speeds 0, step, 2 step, ...: the CSV of frequency and
-/// damping per mode per speed, the V-g / V-f SVG, and the stability result.
+/// Modes of the unsteady (p-k) sweep.
+const PK_MODES: usize = 8;
+
+/// The sweep of `design` at `count` speeds 0, step, 2 step, ... under `aero`: the CSV of
+/// frequency and damping per mode per speed, the V-g / V-f SVG, and the stability result.
+/// Quasi-steady: every branch of the tracked sweep; unsteady: the [`PK_MODES`] lowest modes
+/// by the p-k method with Jones' C(k) (the function the finite-state model realises), from the
+/// first step on; a mode whose p-k iteration has fallen onto a lower mode's root is left out at
+/// that speed.
 pub fn sweep_files(
     settings: &Settings,
     design: &Design,
     step: f64,
     count: usize,
+    aero: AeroModel,
 ) -> Result<(String, String, StabilityResult), Failure> {
     let model = PlateModel::new(settings.clone())?;
-    let modal = model.modal(design)?;
-    let result = model.analyse(design)?;
+    let result = model.analyse_with_aero(design, aero)?;
     let speeds: Vec<f64> = (0..count).map(|i| i as f64 * step).collect();
-    let points = stability::sweep(&modal, &speeds).map_err(|e| Failure::run(e.to_string()))?;
+    let points = match aero {
+        AeroModel::QuasiSteady => stability::sweep(&model.modal(design)?, &speeds)
+            .map_err(|e| Failure::run(e.to_string()))?,
+        // The p-k method starts above V = 0 (the reduced frequency is omega b / V).
+        AeroModel::Unsteady => {
+            let mut points = model.unsteady_system(design)?.pk_sweep(
+                &towsteer_core::theodorsen::jones,
+                PK_MODES,
+                &speeds[1..],
+            )?;
+            // Past a coalescence (bending-torsion flutter) the p-k iteration of both modes
+            // can converge to the same root: keep it once, so no curve is drawn twice and the
+            // lost partner shows as a gap rather than as a copy.
+            for p in &mut points {
+                for m in 1..p.modes.len() {
+                    if let Some(a) = p.modes[m] {
+                        let same = |b: &Option<(f64, f64)>| {
+                            b.is_some_and(|b| {
+                                (a.0 - b.0).abs() <= 1e-9 * a.0 && (a.1 - b.1).abs() <= 1e-9
+                            })
+                        };
+                        if p.modes[..m].iter().any(same) {
+                            p.modes[m] = None;
+                        }
+                    }
+                }
+            }
+            points
+        }
+    };
     let mut csv = String::from("speed_mps,mode,frequency_hz,damping_ratio\n");
     for p in &points {
         for (m, v) in p.modes.iter().enumerate() {
@@ -48,10 +84,14 @@ pub fn sweep_files(
     };
     let layup: Vec<String> = design.layup.iter().map(|a| format!("{a}")).collect();
     let title = format!(
-        "[{}]s, T0 = {}, T1 = {}: V-g and V-f",
+        "[{}]s, T0 = {}, T1 = {}: V-g and V-f{}",
         layup.join("/"),
         degrees(design.t0),
-        degrees(design.t1)
+        degrees(design.t1),
+        match aero {
+            AeroModel::QuasiSteady => "",
+            AeroModel::Unsteady => " (unsteady, p-k)",
+        }
     );
     let svg = figure(
         &title,
@@ -92,7 +132,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
     }
     out_dir(&args.out)?;
     let count = count + 1;
-    let (csv, svg, result) = sweep_files(&settings, &design, args.step, count)?;
+    let (csv, svg, result) = sweep_files(&settings, &design, args.step, count, args.aero)?;
     let csv_path = args.out.join("sweep.csv");
     let svg_path = args.out.join("vg.svg");
     write(&csv_path, &csv)?;
@@ -103,7 +143,8 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
     println!(
         "wrote {} ({} speeds) and {}",
         csv_path.display(),
-        count,
+        // The unsteady sweep starts at the first step.
+        count - usize::from(args.aero == AeroModel::Unsteady),
         svg_path.display()
     );
     Ok(ExitCode::SUCCESS)

@@ -75,3 +75,65 @@ fn analyse_the_plate_under_the_unsteady_model() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("quasi-steady or unsteady"));
 }
+
+/// `sweep --aero unsteady`: the p-k V-g / V-f curves of the eight lowest modes with Jones'
+/// C(k), whose crossing is the finite-state flutter speed (C1: 36.784 m/s at 25.0 Hz); no root
+/// appears twice at one speed (after the bending-torsion coalescence the p-k iteration of the
+/// second mode falls onto the first mode's root, and is left out).
+#[test]
+fn sweep_under_the_unsteady_model_crosses_at_its_flutter_speed() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sweep-unsteady");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = towsteer(&[
+        "sweep",
+        "--layup",
+        "0,-45,45",
+        "--v-max",
+        "60",
+        "--aero",
+        "unsteady",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("flutter     36.784 m/s"), "{out}");
+    assert!(out.contains("(120 speeds)"), "{out}");
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let rows: Vec<(f64, usize, f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].parse().unwrap(),
+                f[1].parse().unwrap(),
+                f[2].parse().unwrap(),
+                f[3].parse().unwrap(),
+            )
+        })
+        .collect();
+    assert!(rows.iter().all(|r| r.0 > 0.0 && (1..=8).contains(&r.1)));
+    // The least damped root changes sign between 36.5 and 37 m/s, at about 25 Hz.
+    let least = |v: f64| {
+        rows.iter()
+            .filter(|r| r.0 == v)
+            .min_by(|a, b| a.3.total_cmp(&b.3))
+            .copied()
+            .unwrap()
+    };
+    let (below, above) = (least(36.5), least(37.0));
+    assert!(below.3 > 0.0 && above.3 < 0.0, "{below:?} {above:?}");
+    assert!((above.2 - 25.0).abs() < 0.5, "{above:?}");
+    for v in [36.5, 37.0, 40.0] {
+        let at: Vec<_> = rows.iter().filter(|r| r.0 == v).collect();
+        for (i, a) in at.iter().enumerate() {
+            for b in &at[..i] {
+                assert!(
+                    a.2 != b.2 || a.3 != b.3,
+                    "a root twice at {v} m/s: {a:?} {b:?}"
+                );
+            }
+        }
+    }
+}
