@@ -232,7 +232,10 @@ fn plates_under_both_models() {
             assert!(rel(a, b) < 1e-9, "divergence is static: C(0) = 1");
         }
         assert!(u.unconverged.is_none(), "{design:?}: converged in M");
-        eprintln!("{design:?}: {} dense solves of the 4n state matrix", u.scan_speeds);
+        eprintln!(
+            "{design:?}: {} dense solves of the 4n state matrix",
+            u.scan_speeds
+        );
         let f = u.flutter.unwrap();
         assert!((f.speed - v_fs).abs() < 2e-3, "{design:?}: {}", f.speed);
         let sys = model.unsteady_system(&design).unwrap();
