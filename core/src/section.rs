@@ -37,7 +37,7 @@ pub const CANTILEVER_ROOTS: [f64; 3] = [
 /// let g = WingSection::goland();
 /// assert!(g.validate().is_ok());
 /// let w = g.natural_frequencies().unwrap();
-/// assert!((w[0] - 48.8).abs() < 0.1); // rad/s, coupled first bending
+/// assert!((w[0] - 48.152).abs() < 1e-3); // rad/s, coupled first bending (model.md, 12)
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

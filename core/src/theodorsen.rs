@@ -114,7 +114,7 @@ pub fn theodorsen(k: f64) -> Complex64 {
 ///
 /// ```
 /// let (c, cj) = (towsteer_core::theodorsen::theodorsen(0.5), towsteer_core::theodorsen::jones(0.5));
-/// assert!((c - cj).norm() < 0.01);
+/// assert!((c - cj).norm() < 0.015); // the largest error, 0.0145, is at k = 0.41
 /// ```
 pub fn jones(k: f64) -> Complex64 {
     let ik = Complex64::new(0.0, k);

@@ -360,3 +360,31 @@ fn bad_sections_are_rejected() {
         .contains("quasi-steady or unsteady"));
     assert_eq!(AeroModel::Unsteady.state_dim(24), 96);
 }
+
+/// The plate's unsteady flutter speed converges in M like the quasi-steady one (docs/model.md
+/// section 4): C1 and C2 at M = 10 and 16 agree with M = 12 to 1e-4.
+#[test]
+fn plate_unsteady_flutter_converges_in_m() {
+    for design in [Design::c1(), Design::c2()] {
+        let at = |terms: usize| {
+            PlateModel::new(Settings {
+                terms,
+                ..Settings::default()
+            })
+            .unwrap()
+            .analyse_with_aero(&design, AeroModel::Unsteady)
+            .unwrap()
+            .flutter
+            .unwrap()
+            .speed
+        };
+        let reference = at(12);
+        for m in [10, 16] {
+            let v = at(m);
+            assert!(
+                rel(v, reference) < 1e-4,
+                "{design:?} M = {m}: {v} vs {reference}"
+            );
+        }
+    }
+}
