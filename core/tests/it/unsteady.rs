@@ -388,3 +388,43 @@ fn plate_unsteady_flutter_converges_in_m() {
         }
     }
 }
+
+/// The generic state-matrix scan (`stability::state`) on the quasi-steady state matrix finds
+/// what the tracked, hump-safe search finds: C1 at 31.149 m/s, C2 at 39.470, and the hump case
+/// [0/-45/45]s, T0 = -11.062, T1 = 61.581, whose damping is positive only on 34.40..34.95 m/s,
+/// narrower than two grid steps (docs/model.md section 6), to 1e-6 relative.
+#[test]
+fn the_state_scan_agrees_with_the_tracked_search() {
+    use towsteer_core::stability::state::{state_flutter, StateScan};
+    let model = PlateModel::new(Settings::default()).unwrap();
+    for design in [
+        Design::c1(),
+        Design::c2(),
+        Design::new(vec![0.0, -45.0, 45.0], -11.062, 61.581),
+    ] {
+        let tracked = model.analyse(&design).unwrap().flutter.unwrap();
+        let modal = model.modal(&design).unwrap();
+        let n = 2 * modal.n;
+        let (f, _) = state_flutter(
+            n,
+            |v, s| {
+                let m = modal.state_matrix(v, modal.n);
+                for i in 0..n {
+                    for j in 0..n {
+                        s[i * n + j] = m[(i, j)];
+                    }
+                }
+            },
+            &StateScan::default(),
+        )
+        .unwrap();
+        let f = f.unwrap();
+        assert!(
+            rel(f.speed, tracked.speed) < 1e-6,
+            "{design:?}: {} vs {}",
+            f.speed,
+            tracked.speed
+        );
+        assert!(rel(f.frequency_hz, tracked.frequency_hz) < 1e-5);
+    }
+}
