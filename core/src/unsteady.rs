@@ -262,6 +262,12 @@ pub struct UnsteadySystem {
     p_d: Vec<f64>,
     p_da: Vec<f64>,
     omega: Vec<f64>,
+    /// The minimal lag realisation [Wt D] = G [P R] (rank r): Mt^-1 G (n x r), P and R (r x n),
+    /// row-major.
+    lag_rank: usize,
+    p_g: Vec<f64>,
+    lag_p: Vec<f64>,
+    lag_r: Vec<f64>,
 }
 
 impl UnsteadySystem {
@@ -290,8 +296,36 @@ impl UnsteadySystem {
         let om2 = Mat::from_fn(n, n, |i, j| if i == j { modal.omega2[i] } else { 0.0 });
         let solve = |m: &Mat<f64>| row_major(&llt.solve(m));
         let omega = modal.balancing();
+        // The downwash the lag filter acts on, V Wt r + D r', lies in the column space of
+        // [Wt D]: from its thin SVD U S V^T, G = U_r S_r, [P R] = V_r^T over the singular values
+        // above 1e-11 of the largest (the rest are round-off: for the plate the rank is M = n/2).
+        let wd = Mat::from_fn(
+            n,
+            2 * n,
+            |i, j| {
+                if j < n {
+                    wt[(i, j)]
+                } else {
+                    dd[(i, j - n)]
+                }
+            },
+        );
+        let svd = wd
+            .thin_svd()
+            .map_err(|_| NumericalError::SymmetricEigen { n })?;
+        let sv = svd.S();
+        let top = sv[0].abs();
+        let lag_rank = (0..n).filter(|&i| sv[i].abs() > 1e-11 * top).count();
+        let g = Mat::from_fn(n, lag_rank, |i, k| svd.U()[(i, k)] * sv[k]);
+        let lag_p = row_major(&Mat::from_fn(lag_rank, n, |k, c| svd.V()[(c, k)]));
+        let lag_r = row_major(&Mat::from_fn(lag_rank, n, |k, c| svd.V()[(n + c, k)]));
+        let p_g = solve(&g);
         crate::linalg::clear_upper_vector_state();
         Ok(Self {
+            lag_rank,
+            p_g,
+            lag_p,
+            lag_r,
             n,
             rho,
             b: aero.semichord,
@@ -377,6 +411,60 @@ impl UnsteadySystem {
         }
     }
 
+    /// Order of the minimal finite-state realisation, 2n + 2r (r = rank [Wt D]): the one the
+    /// flutter scan solves ([`UnsteadySystem::minimal_state_matrix`]).
+    pub fn minimal_state_dim(&self) -> usize {
+        2 * self.n + 2 * self.lag_rank
+    }
+
+    /// The finite-state matrix in its minimal realisation (row-major, 2n + 2r), for the state
+    /// [Omega r; r'; z1; z2] with lag states on the r-vector u = V P r + R r' of the downwash
+    /// coordinates ([Wt D] = G [P R]): z_j' = u - beta_j z_j and
+    /// r'' = -Mt^-1 [(Omega^2 + rho V^2 c0 Wt) r + rho V (Da + c0 D) r' + rho V sum_j A_j beta_j G z_j].
+    /// It has the eigenvalues of [`UnsteadySystem::state_matrix`] less 2 (n - r) real lag roots
+    /// -beta_j that no coordinate excites, so the same flutter points.
+    pub fn minimal_state_matrix(&self, v: f64) -> Vec<f64> {
+        let dim = self.minimal_state_dim();
+        let mut s = vec![0.0; dim * dim];
+        self.write_minimal_state_matrix(v, &mut s);
+        s
+    }
+
+    fn write_minimal_state_matrix(&self, v: f64, s: &mut [f64]) {
+        let (n, r) = (self.n, self.lag_rank);
+        let big = 2 * n + 2 * r;
+        let rho = self.rho;
+        let beta = JONES.map(|(_, bj)| bj * v / self.b);
+        let c0 = 1.0 - JONES[0].0 - JONES[1].0;
+        s.fill(0.0);
+        for i in 0..n {
+            s[i * big + n + i] = self.omega[i];
+            let row = (n + i) * big;
+            for c in 0..n {
+                let ic = i * n + c;
+                let fr = self.p_omega[ic] + rho * v * v * c0 * self.p_wt[ic];
+                s[row + c] = -fr / self.omega[c];
+                s[row + n + c] = -rho * v * (self.p_da[ic] + c0 * self.p_d[ic]);
+            }
+            for (j, &bj) in beta.iter().enumerate() {
+                let f = rho * v * JONES[j].0 * bj;
+                for k in 0..r {
+                    s[row + 2 * n + j * r + k] = -f * self.p_g[i * r + k];
+                }
+            }
+        }
+        for (j, &bj) in beta.iter().enumerate() {
+            for k in 0..r {
+                let row = (2 * n + j * r + k) * big;
+                for c in 0..n {
+                    s[row + c] = v * self.lag_p[k * n + c] / self.omega[c];
+                    s[row + n + c] = self.lag_r[k * n + c];
+                }
+                s[row + 2 * n + j * r + k] = -bj;
+            }
+        }
+    }
+
     /// The p-k state matrix (row-major, 2n x 2n, state [Omega r; r']) at speed `v`, reduced
     /// frequency `k` and lift deficiency `c = F + iG`: the frequency-domain aerodynamics split
     /// into a real stiffness rho V^2 [F Wt - G k / b D] and damping rho V [Da + F D + G b / k Wt],
@@ -402,7 +490,8 @@ impl UnsteadySystem {
         }
     }
 
-    /// Flutter (dense state scan of the finite-state model, [`state_flutter`]), divergence (the
+    /// Flutter (dense state scan, [`state_flutter`], of the finite-state model in its minimal
+    /// realisation [`UnsteadySystem::minimal_state_matrix`]), divergence (the
     /// static problem, where C(0) = 1: det(Omega^2 + rho V^2 Wt) = 0) and the natural
     /// frequencies, with the ceiling `v_max` and required damping ratio `zeta`. The scan step
     /// is v_max / 300.
@@ -421,9 +510,9 @@ impl UnsteadySystem {
             step: v_max / 300.0,
             damping_required: zeta,
         };
-        let dim = self.state_dim();
+        let dim = self.minimal_state_dim();
         let (flutter, scan_speeds) =
-            state_flutter(dim, |v, s| self.write_state_matrix(v, s), &scan)?;
+            state_flutter(dim, |v, s| self.write_minimal_state_matrix(v, s), &scan)?;
         let divergence_speed = stability::divergence_speed(&self.modal, v_max)?;
         Ok(StabilityResult {
             flutter,

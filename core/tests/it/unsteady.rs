@@ -428,3 +428,38 @@ fn the_state_scan_agrees_with_the_tracked_search() {
         assert!(rel(f.frequency_hz, tracked.frequency_hz) < 1e-5);
     }
 }
+
+/// The minimal lag realisation (lag states on the r = rank [Wt D] downwash coordinates: r = M
+/// for the plate, M + 1 for the section, whose bending and torsion functions span the
+/// polynomials of degree 1..M+1) has the flutter points of the per-coordinate 4n form to 1e-9.
+#[test]
+fn the_minimal_lag_realisation_has_the_same_flutter_points() {
+    use towsteer_core::stability::state::{state_flutter, StateScan};
+    let model = PlateModel::new(Settings::default()).unwrap();
+    let plate = model
+        .unsteady_system(&Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83))
+        .unwrap();
+    assert_eq!(plate.minimal_state_dim(), 72);
+    let goland = UnsteadySystem::section(&WingSection::goland()).unwrap();
+    assert_eq!(goland.minimal_state_dim(), 40 + 22);
+    for (sys, v_max) in [(&plate, 150.0), (&goland, 250.0)] {
+        let scan = StateScan {
+            v_min: v_max / 300.0,
+            v_max,
+            step: v_max / 300.0,
+            damping_required: 0.0,
+        };
+        let n = sys.state_dim();
+        let (full, _) =
+            state_flutter(n, |v, s| s.copy_from_slice(&sys.state_matrix(v)), &scan).unwrap();
+        let minimal = sys.analyse(v_max, 0.0).unwrap().flutter.unwrap();
+        let full = full.unwrap();
+        assert!(
+            rel(minimal.speed, full.speed) < 1e-9,
+            "{} vs {}",
+            minimal.speed,
+            full.speed
+        );
+        assert!(rel(minimal.frequency_hz, full.frequency_hz) < 1e-8);
+    }
+}
