@@ -360,3 +360,106 @@ fn bad_sections_are_rejected() {
         .contains("quasi-steady or unsteady"));
     assert_eq!(AeroModel::Unsteady.state_dim(24), 96);
 }
+
+/// The plate's unsteady flutter speed converges in M like the quasi-steady one (docs/model.md
+/// section 4): C1 and C2 at M = 10 and 16 agree with M = 12 to 1e-4.
+#[test]
+fn plate_unsteady_flutter_converges_in_m() {
+    for design in [Design::c1(), Design::c2()] {
+        let at = |terms: usize| {
+            PlateModel::new(Settings {
+                terms,
+                ..Settings::default()
+            })
+            .unwrap()
+            .analyse_with_aero(&design, AeroModel::Unsteady)
+            .unwrap()
+            .flutter
+            .unwrap()
+            .speed
+        };
+        let reference = at(12);
+        for m in [10, 16] {
+            let v = at(m);
+            assert!(
+                rel(v, reference) < 1e-4,
+                "{design:?} M = {m}: {v} vs {reference}"
+            );
+        }
+    }
+}
+
+/// The generic state-matrix scan (`stability::state`) on the quasi-steady state matrix finds
+/// what the tracked, hump-safe search finds: C1 at 31.149 m/s, C2 at 39.470, and the hump case
+/// [0/-45/45]s, T0 = -11.062, T1 = 61.581, whose damping is positive only on 34.40..34.95 m/s,
+/// narrower than two grid steps (docs/model.md section 6), to 1e-6 relative.
+#[test]
+fn the_state_scan_agrees_with_the_tracked_search() {
+    use towsteer_core::stability::state::{state_flutter, StateScan};
+    let model = PlateModel::new(Settings::default()).unwrap();
+    for design in [
+        Design::c1(),
+        Design::c2(),
+        Design::new(vec![0.0, -45.0, 45.0], -11.062, 61.581),
+    ] {
+        let tracked = model.analyse(&design).unwrap().flutter.unwrap();
+        let modal = model.modal(&design).unwrap();
+        let n = 2 * modal.n;
+        let (f, _) = state_flutter(
+            n,
+            |v, s| {
+                let m = modal.state_matrix(v, modal.n);
+                for i in 0..n {
+                    for j in 0..n {
+                        s[i * n + j] = m[(i, j)];
+                    }
+                }
+            },
+            &StateScan::default(),
+        )
+        .unwrap();
+        let f = f.unwrap();
+        assert!(
+            rel(f.speed, tracked.speed) < 1e-6,
+            "{design:?}: {} vs {}",
+            f.speed,
+            tracked.speed
+        );
+        assert!(rel(f.frequency_hz, tracked.frequency_hz) < 1e-5);
+    }
+}
+
+/// The minimal lag realisation (lag states on the r = rank [Wt D] downwash coordinates: r = M
+/// for the plate, M + 1 for the section, whose bending and torsion functions span the
+/// polynomials of degree 1..M+1) has the flutter points of the per-coordinate 4n form to 1e-9.
+#[test]
+fn the_minimal_lag_realisation_has_the_same_flutter_points() {
+    use towsteer_core::stability::state::{state_flutter, StateScan};
+    let model = PlateModel::new(Settings::default()).unwrap();
+    let plate = model
+        .unsteady_system(&Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83))
+        .unwrap();
+    assert_eq!(plate.minimal_state_dim(), 72);
+    let goland = UnsteadySystem::section(&WingSection::goland()).unwrap();
+    assert_eq!(goland.minimal_state_dim(), 40 + 22);
+    for (sys, v_max) in [(&plate, 150.0), (&goland, 250.0)] {
+        let scan = StateScan {
+            v_min: v_max / 300.0,
+            v_max,
+            step: v_max / 300.0,
+            damping_required: 0.0,
+        };
+        let n = sys.state_dim();
+        let (full, _) =
+            state_flutter(n, |v, s| s.copy_from_slice(&sys.state_matrix(v)), &scan).unwrap();
+        let minimal = sys.analyse(v_max, 0.0).unwrap().flutter.unwrap();
+        let full = full.unwrap();
+        assert!(
+            rel(minimal.speed, full.speed) < 1e-9,
+            "{} vs {}",
+            minimal.speed,
+            full.speed
+        );
+        assert!(rel(minimal.frequency_hz, full.frequency_hz) < 1e-8);
+    }
+}
