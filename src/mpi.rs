@@ -35,8 +35,8 @@ use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::Threading;
 use rayon::prelude::*;
-use towsteer_core::{Design, Error, PlateModel, Settings};
-use towsteer_optim::evaluate::stability_sample;
+use towsteer_core::{AeroModel, Design, Error, PlateModel, Settings};
+use towsteer_optim::evaluate::stability_sample_with;
 use towsteer_optim::BatchEvaluator;
 use towsteer_plugin_api::StabilitySample;
 
@@ -52,6 +52,8 @@ const TAG_STOP: i32 = 3;
 
 /// A chunk of designs to analyse with the settings in its header: [`StabilitySample`]s back.
 const KIND_STABILITY: u64 = 1;
+/// The same under the unsteady aerodynamic model.
+const KIND_STABILITY_UNSTEADY: u64 = 3;
 /// A chunk of `analyse --batch` lines with the base settings and margins flag in its header:
 /// each line's JSON report and warnings, or its error, back.
 const KIND_LINES: u64 = 2;
@@ -193,11 +195,12 @@ fn wait<S: Source>(source: &S) -> (Message, Status) {
 
 impl Cluster {
     /// The evaluator of `model`'s designs on this job.
-    pub fn evaluator(&'static self, model: PlateModel) -> MpiEvaluator {
+    pub fn evaluator(&'static self, model: PlateModel, aero: AeroModel) -> MpiEvaluator {
         let settings = serde_json::to_vec(model.settings()).unwrap_or_default();
         MpiEvaluator {
             cluster: self,
             model,
+            aero,
             settings,
         }
     }
@@ -341,6 +344,8 @@ impl Cluster {
 pub struct MpiEvaluator {
     cluster: &'static Cluster,
     model: PlateModel,
+    /// The aerodynamic model (the kind of every chunk says it).
+    aero: AeroModel,
     /// The model's settings as JSON, the header of every chunk.
     settings: Vec<u8>,
 }
@@ -351,12 +356,16 @@ impl BatchEvaluator for MpiEvaluator {
             return designs
                 .par_iter()
                 .with_min_len(1)
-                .map(|d| stability_sample(&self.model, d))
+                .map(|d| stability_sample_with(&self.model, self.aero, d))
                 .collect();
         }
+        let kind = match self.aero {
+            AeroModel::QuasiSteady => KIND_STABILITY,
+            AeroModel::Unsteady => KIND_STABILITY_UNSTEADY,
+        };
         let mut out: Vec<Option<Result<StabilitySample, Error>>> = vec![None; designs.len()];
         self.cluster.map(
-            KIND_STABILITY,
+            kind,
             &self.settings,
             designs.len(),
             &|i, w| write_design(w, &designs[i]),
@@ -370,12 +379,16 @@ impl BatchEvaluator for MpiEvaluator {
         // for the typed error the single-process run gives.
         out.into_iter()
             .zip(designs)
-            .map(|(r, d)| r.unwrap_or_else(|| stability_sample(&self.model, d)))
+            .map(|(r, d)| r.unwrap_or_else(|| stability_sample_with(&self.model, self.aero, d)))
             .collect()
     }
 
     fn settings(&self) -> &Settings {
         self.model.settings()
+    }
+
+    fn aero(&self) -> AeroModel {
+        self.aero
     }
 }
 
@@ -425,18 +438,21 @@ fn work(
     w.u64(first);
     w.u64(count as u64);
     match kind {
-        KIND_STABILITY => {
+        KIND_STABILITY | KIND_STABILITY_UNSTEADY => {
+            let aero = if kind == KIND_STABILITY {
+                AeroModel::QuasiSteady
+            } else {
+                AeroModel::Unsteady
+            };
             if model.as_ref().is_none_or(|(key, _)| key != header) {
                 *model = Some((header.to_vec(), model_of(header)));
             }
             let m = model.as_ref().map(|(_, m)| m)?;
             for _ in 0..count {
                 let design = read_design(&mut r)?;
-                match m
-                    .as_ref()
-                    .map_err(Clone::clone)
-                    .and_then(|m| stability_sample(m, &design).map_err(|e| e.to_string()))
-                {
+                match m.as_ref().map_err(Clone::clone).and_then(|m| {
+                    stability_sample_with(m, aero, &design).map_err(|e| e.to_string())
+                }) {
                     Ok(s) => {
                         w.u64(0);
                         for x in [

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
-use towsteer_core::{PlateModel, Settings};
+use towsteer_core::{AeroModel, PlateModel, Settings};
 use towsteer_optim::de::{BoundHandling, DeOptions, DeStrategy};
 use towsteer_optim::study::{
     CheckpointFile, Context, OptimumReport, OptimumStudy, Sampling, Search,
@@ -34,6 +34,17 @@ impl From<OptimError> for Failure {
             | OptimError::Write { .. } => Self::run(e.to_string()),
         }
     }
+}
+
+/// The aerodynamic model of a study command.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct AeroArgs {
+    /// Aerodynamic model: quasi-steady (the paper's strip theory, the default) or unsteady
+    /// (Theodorsen strip theory in finite-state form, docs/model.md section 12; about 50 ms a
+    /// design instead of 0.3 ms; the flutter margins and --min-hump-margin are quasi-steady
+    /// only).
+    #[arg(long, default_value = "quasi-steady")]
+    pub aero: AeroModel,
 }
 
 /// Where strategies come from.
@@ -73,10 +84,19 @@ pub struct Lab {
 }
 
 impl Lab {
-    /// The lab of `settings` with `strategies`.
+    /// The lab of `settings` with `strategies` (quasi-steady aerodynamics).
     pub fn new(settings: Settings, strategies: Registry) -> Result<Self, Failure> {
+        Self::with_aero(settings, strategies, AeroModel::QuasiSteady)
+    }
+
+    /// The lab of `settings` with `strategies` under the aerodynamic model `aero`.
+    pub fn with_aero(
+        settings: Settings,
+        strategies: Registry,
+        aero: AeroModel,
+    ) -> Result<Self, Failure> {
         Ok(Self {
-            evaluator: crate::engine::evaluator(PlateModel::new(settings)?),
+            evaluator: crate::engine::evaluator(PlateModel::new(settings)?, aero),
             strategies,
             bars: Bars::default(),
         })
@@ -155,6 +175,8 @@ pub struct OptimiseArgs {
     checkpoint: CheckpointArgs,
     #[command(flatten)]
     plugins: PluginArgs,
+    #[command(flatten)]
+    aero: AeroArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -288,7 +310,7 @@ pub fn run(args: &OptimiseArgs) -> Result<ExitCode, Failure> {
     let study = args.study()?;
     let settings = args.design.settings.settings()?;
     let v_max = settings.v_max;
-    let lab = Lab::new(settings, args.plugins.registry()?)?;
+    let lab = Lab::with_aero(settings, args.plugins.registry()?, args.aero.aero)?;
     let report = study.run(&lab.context())?;
     if args.json {
         println!("{}", json(&report)?);
@@ -302,6 +324,9 @@ pub fn run(args: &OptimiseArgs) -> Result<ExitCode, Failure> {
 fn print_optimum(r: &OptimumReport, v_max: f64) {
     let layup: Vec<String> = r.layup.iter().map(|a| format!("{a}")).collect();
     println!("design          [{}]s", layup.join("/"));
+    if r.aero_model.is_some() {
+        println!("aerodynamics    unsteady (Theodorsen, finite state)");
+    }
     match &r.ply_tow {
         Some(p) => {
             for (k, t) in p.iter().enumerate() {

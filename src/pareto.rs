@@ -9,7 +9,7 @@ use clap::Args;
 use towsteer_optim::pareto::ParetoOptions;
 use towsteer_optim::study::{FrontReport, FrontStudy};
 
-use crate::optimise::{count, pair, CheckpointArgs, Lab, PluginArgs, SamplingArgs};
+use crate::optimise::{count, pair, AeroArgs, CheckpointArgs, Lab, PluginArgs, SamplingArgs};
 use crate::svg::{figure, Panel, Series};
 use crate::text::{json, out_dir, write};
 use crate::{DesignArgs, Failure};
@@ -46,6 +46,8 @@ pub struct ParetoArgs {
     checkpoint: CheckpointArgs,
     #[command(flatten)]
     plugins: PluginArgs,
+    #[command(flatten)]
+    aero: AeroArgs,
     /// Print JSON instead of a summary.
     #[arg(long)]
     json: bool,
@@ -103,7 +105,7 @@ pub fn front_svg(title: &str, fronts: &[(&str, &FrontReport)]) -> String {
 pub fn run(args: &ParetoArgs) -> Result<ExitCode, Failure> {
     let study = args.study()?;
     let (settings, design) = args.design.resolve()?;
-    let lab = Lab::new(settings, args.plugins.registry()?)?;
+    let lab = Lab::with_aero(settings, args.plugins.registry()?, args.aero.aero)?;
     out_dir(&args.out)?;
     let r = study.run(&lab.context())?;
     let layup: Vec<String> = design.layup.iter().map(|a| format!("{a}")).collect();
@@ -137,6 +139,9 @@ pub fn run(args: &ParetoArgs) -> Result<ExitCode, Failure> {
             r.evaluations,
             r.analyses
         );
+        if r.aero_model.is_some() {
+            println!("aerodynamics: unsteady (Theodorsen, finite state)");
+        }
         if let Some(bound) = r.min_radius {
             println!(
                 "constraint: min radius >= {bound} m ({} members on the bound)",

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::Args;
 use towsteer_optim::study::{RobustReport, RobustnessStudy};
 
-use crate::optimise::{Lab, PluginArgs, SamplingArgs};
+use crate::optimise::{AeroArgs, Lab, PluginArgs, SamplingArgs};
 use crate::text::{json, radius};
 use crate::{DesignArgs, Failure};
 
@@ -23,6 +23,8 @@ pub struct RobustArgs {
     min_radius: Option<f64>,
     #[command(flatten)]
     plugins: PluginArgs,
+    #[command(flatten)]
+    aero: AeroArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -36,7 +38,7 @@ pub fn run(args: &RobustArgs) -> Result<ExitCode, Failure> {
         min_radius: args.min_radius,
         ..RobustnessStudy::new(design, args.sampling.sampling()?)
     };
-    let lab = Lab::new(settings, args.plugins.registry()?)?;
+    let lab = Lab::with_aero(settings, args.plugins.registry()?, args.aero.aero)?;
     let r = study.run(&lab.context())?;
     if args.json {
         println!("{}", json(&r)?);
@@ -49,6 +51,9 @@ pub fn run(args: &RobustArgs) -> Result<ExitCode, Failure> {
 
 fn table(r: &RobustReport, v_max: f64) -> String {
     let mut out = format!("T0 / T1     {:.3} / {:.3} deg\n", r.t0, r.t1);
+    if r.aero_model.is_some() {
+        out += "aero        unsteady (Theodorsen, finite state)\n";
+    }
     out += &format!("nominal     {:.3} m/s\n", r.nominal);
     out += &format!("mean        {:.3} m/s  (f_eff, Eq. 22)\n", r.mean);
     out += &format!("min / max   {:.3} / {:.3} m/s\n", r.min, r.max);

@@ -137,3 +137,90 @@ fn sweep_under_the_unsteady_model_crosses_at_its_flutter_speed() {
         }
     }
 }
+
+/// Issue 15, item 5: `optimise`, `robust` and `pareto` take `--aero unsteady`. Their reports
+/// name the model, say the quasi-steady flutter margins were not computed, and give the
+/// numbers `analyse --aero unsteady` gives for the same design; the quasi-steady reports do not
+/// change (no `aero_model` key); a hump-margin bound is refused under the unsteady model.
+#[test]
+fn studies_take_the_unsteady_model() {
+    let o = json(&[
+        "optimise", "--layup", "0,-45,45", "--aero", "unsteady", "--pop", "6", "--gens", "2",
+        "--json",
+    ]);
+    assert_eq!(o["aero_model"], "unsteady", "{o}");
+    assert!(o["margins_not_computed"].is_string(), "{o}");
+    let (t0, t1) = (o["t0"].as_f64().unwrap(), o["t1"].as_f64().unwrap());
+    let a = json(&[
+        "analyse",
+        "--layup",
+        "0,-45,45",
+        &format!("--t0={t0}"),
+        &format!("--t1={t1}"),
+        "--aero",
+        "unsteady",
+        "--json",
+    ]);
+    assert_eq!(a["instability_speed"], o["instability_speed"], "{a} {o}");
+
+    let r = json(&[
+        "robust",
+        "--layup",
+        "0,-45,45",
+        "--aero",
+        "unsteady",
+        "--samples",
+        "6",
+        "--json",
+    ]);
+    assert_eq!(r["aero_model"], "unsteady");
+    // The C1 baseline under the unsteady model: 36.784 m/s (docs/model.md section 12).
+    assert!(
+        (r["nominal"].as_f64().unwrap() - 36.784).abs() < 1e-3,
+        "{r}"
+    );
+
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("pareto-unsteady");
+    let _ = std::fs::remove_dir_all(&dir);
+    let p = json(&[
+        "pareto",
+        "--layup",
+        "0,-45,45",
+        "--aero",
+        "unsteady",
+        "--pop",
+        "6",
+        "--gens",
+        "1",
+        "--samples",
+        "4",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(p["aero_model"], "unsteady");
+    for m in p["front"].as_array().unwrap() {
+        assert!(m["margins_not_computed"].is_string(), "{m}");
+    }
+
+    let q = json(&["optimise", "--pop", "4", "--gens", "0", "--json"]);
+    assert!(q.get("aero_model").is_none() && q.get("margins_not_computed").is_none());
+
+    let e = towsteer(&[
+        "optimise",
+        "--aero",
+        "unsteady",
+        "--min-hump-margin",
+        "0.015",
+        "--pop",
+        "4",
+        "--gens",
+        "0",
+    ]);
+    assert!(!e.status.success());
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert!(
+        err.contains("min-hump-margin") && err.contains("unsteady"),
+        "{err}"
+    );
+}

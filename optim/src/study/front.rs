@@ -168,6 +168,7 @@ impl FrontStudy {
             min_radius: constraint.map(|c| c.radius),
             min_radius_active_members: active,
             min_hump_margin: hump_constraint.map(|c| c.bound),
+            aero_model: super::aero_of(ctx),
         })
     }
 }
@@ -204,6 +205,9 @@ pub struct FrontReport {
     /// The hump-margin constraint (damping ratio), absent when none was given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_hump_margin: Option<f64>,
+    /// The aerodynamic model, when not the quasi-steady default (`unsteady`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aero_model: Option<towsteer_core::AeroModel>,
 }
 
 impl FrontReport {

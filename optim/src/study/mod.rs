@@ -256,6 +256,13 @@ impl CheckpointFile {
     }
 }
 
+/// The aerodynamic model a report names: `None` for the quasi-steady default (whose reports
+/// are unchanged), the model otherwise.
+fn aero_of(ctx: &Context<'_>) -> Option<towsteer_core::AeroModel> {
+    let aero = ctx.evaluator.aero();
+    (aero != towsteer_core::AeroModel::QuasiSteady).then_some(aero)
+}
+
 /// The aerodynamic model in a checkpoint's fingerprint: nothing for the quasi-steady default
 /// (so that its checkpoints stay valid), " aero=unsteady" otherwise.
 fn aero_fingerprint(ctx: &Context<'_>) -> String {

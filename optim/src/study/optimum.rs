@@ -210,6 +210,7 @@ impl OptimumStudy {
             seed: self.de.seed,
             history: r.history,
             min_hump_margin: self.search.min_hump_margin,
+            aero_model: super::aero_of(ctx),
             margins,
         })
     }
@@ -264,6 +265,9 @@ pub struct OptimumReport {
     /// The hump-margin constraint (damping ratio), absent when none was given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_hump_margin: Option<f64>,
+    /// The aerodynamic model, when not the quasi-steady default (`unsteady`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aero_model: Option<towsteer_core::AeroModel>,
     /// The optimum's flutter margins (`speeds_at_damping`, `hump_margin`,
     /// `hump_margin_warning`).
     #[serde(flatten)]

@@ -83,6 +83,7 @@ impl RobustnessStudy {
             seed: self.sampling.seed,
             censored: s.censored,
             sample_speeds: samples.iter().map(|s| s.instability_speed).collect(),
+            aero_model: super::aero_of(ctx),
             margins,
         })
     }
@@ -126,6 +127,9 @@ pub struct RobustReport {
     /// The instability speed of each sample, in sample order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sample_speeds: Vec<f64>,
+    /// The aerodynamic model, when not the quasi-steady default (`unsteady`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aero_model: Option<towsteer_core::AeroModel>,
     /// The nominal design's flutter margins (`speeds_at_damping`, `hump_margin`,
     /// `hump_margin_warning`).
     #[serde(flatten)]
