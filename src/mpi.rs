@@ -52,6 +52,8 @@ const TAG_STOP: i32 = 3;
 
 /// A chunk of designs to analyse with the settings in its header: [`StabilitySample`]s back.
 const KIND_STABILITY: u64 = 1;
+/// The same under the unsteady aerodynamic model.
+const KIND_STABILITY_UNSTEADY: u64 = 3;
 /// A chunk of `analyse --batch` lines with the base settings and margins flag in its header:
 /// each line's JSON report and warnings, or its error, back.
 const KIND_LINES: u64 = 2;
@@ -192,16 +194,14 @@ fn wait<S: Source>(source: &S) -> (Message, Status) {
 }
 
 impl Cluster {
-    /// The evaluator of `model`'s designs under `aero` on this job.
+    /// The evaluator of `model`'s designs on this job.
     pub fn evaluator(&'static self, model: PlateModel, aero: AeroModel) -> MpiEvaluator {
-        let mut header = Writer::default();
-        header.u64(aero_code(aero));
-        header.bytes(&serde_json::to_vec(model.settings()).unwrap_or_default());
+        let settings = serde_json::to_vec(model.settings()).unwrap_or_default();
         MpiEvaluator {
             cluster: self,
             model,
             aero,
-            header: header.0,
+            settings,
         }
     }
 
@@ -344,25 +344,10 @@ impl Cluster {
 pub struct MpiEvaluator {
     cluster: &'static Cluster,
     model: PlateModel,
+    /// The aerodynamic model (the kind of every chunk says it).
     aero: AeroModel,
-    /// The header of every chunk: the aerodynamic model and the model's settings as JSON.
-    header: Vec<u8>,
-}
-
-/// The aerodynamic model on the wire.
-fn aero_code(aero: AeroModel) -> u64 {
-    match aero {
-        AeroModel::QuasiSteady => 0,
-        AeroModel::Unsteady => 1,
-    }
-}
-
-fn aero_of(code: u64) -> Option<AeroModel> {
-    match code {
-        0 => Some(AeroModel::QuasiSteady),
-        1 => Some(AeroModel::Unsteady),
-        _ => None,
-    }
+    /// The model's settings as JSON, the header of every chunk.
+    settings: Vec<u8>,
 }
 
 impl BatchEvaluator for MpiEvaluator {
@@ -374,10 +359,14 @@ impl BatchEvaluator for MpiEvaluator {
                 .map(|d| stability_sample_with(&self.model, self.aero, d))
                 .collect();
         }
+        let kind = match self.aero {
+            AeroModel::QuasiSteady => KIND_STABILITY,
+            AeroModel::Unsteady => KIND_STABILITY_UNSTEADY,
+        };
         let mut out: Vec<Option<Result<StabilitySample, Error>>> = vec![None; designs.len()];
         self.cluster.map(
-            KIND_STABILITY,
-            &self.header,
+            kind,
+            &self.settings,
             designs.len(),
             &|i, w| write_design(w, &designs[i]),
             &mut |i, r| {
@@ -403,14 +392,10 @@ impl BatchEvaluator for MpiEvaluator {
     }
 }
 
-/// A worker's model: the chunk header it was built from, and the aerodynamic model and plate
-/// model of that header (or why they could not be built).
-type WorkerModel = (Vec<u8>, Result<(AeroModel, PlateModel), String>);
-
 /// A worker rank: chunks from rank 0 until stop.
 fn serve(world: &SimpleCommunicator) {
     let root = world.process_at_rank(0);
-    let mut model: Option<WorkerModel> = None;
+    let mut model: Option<(Vec<u8>, Result<PlateModel, String>)> = None;
     let mut analyser: Option<(Vec<u8>, LineAnalyser)> = None;
     loop {
         let (buf, status) = wait(&root).matched_receive_vec::<u8>();
@@ -442,7 +427,7 @@ fn serve(world: &SimpleCommunicator) {
 /// The reply to one chunk, `None` when it does not decode.
 fn work(
     buf: &[u8],
-    model: &mut Option<WorkerModel>,
+    model: &mut Option<(Vec<u8>, Result<PlateModel, String>)>,
     analyser: &mut Option<(Vec<u8>, LineAnalyser)>,
 ) -> Option<Vec<u8>> {
     let mut r = Reader::new(buf);
@@ -453,18 +438,20 @@ fn work(
     w.u64(first);
     w.u64(count as u64);
     match kind {
-        KIND_STABILITY => {
+        KIND_STABILITY | KIND_STABILITY_UNSTEADY => {
+            let aero = if kind == KIND_STABILITY {
+                AeroModel::QuasiSteady
+            } else {
+                AeroModel::Unsteady
+            };
             if model.as_ref().is_none_or(|(key, _)| key != header) {
-                let mut h = Reader::new(header);
-                let aero = aero_of(h.u64()?)?;
-                let built = model_of(h.bytes()?).map(|m| (aero, m));
-                *model = Some((header.to_vec(), built));
+                *model = Some((header.to_vec(), model_of(header)));
             }
             let m = model.as_ref().map(|(_, m)| m)?;
             for _ in 0..count {
                 let design = read_design(&mut r)?;
-                match m.as_ref().map_err(Clone::clone).and_then(|(aero, m)| {
-                    stability_sample_with(m, *aero, &design).map_err(|e| e.to_string())
+                match m.as_ref().map_err(Clone::clone).and_then(|m| {
+                    stability_sample_with(m, aero, &design).map_err(|e| e.to_string())
                 }) {
                     Ok(s) => {
                         w.u64(0);
