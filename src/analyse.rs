@@ -179,11 +179,6 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
         return section::run(section, args.aero, args.json);
     }
     if let Some(path) = &args.batch {
-        if args.aero == AeroModel::Unsteady {
-            return Err(Failure::input(
-                "--batch does not take --aero unsteady yet: analyse the designs one by one",
-            ));
-        }
         if !args.json {
             return Err(Failure::input("--batch writes JSON lines: add --json"));
         }
@@ -191,7 +186,7 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
             Failure::input(format!("cannot read batch file {}: {e}", path.display()))
         })?;
         let base = args.design.settings.settings()?;
-        return Ok(batch(&text, &base, !args.no_margins));
+        return Ok(batch(&text, &base, !args.no_margins, args.aero));
     }
     let (settings, design) = args.design.resolve()?;
     let model = PlateModel::new(settings.clone())?;
@@ -359,15 +354,19 @@ pub(crate) struct LineAnalyser {
     cache: Mutex<ModelCache>,
     base: Settings,
     margins: bool,
+    aero: AeroModel,
 }
 
 impl LineAnalyser {
-    /// The analyser of lines over `base`, with the flutter margins when `margins` is set.
-    pub(crate) fn new(base: Settings, margins: bool) -> Self {
+    /// The analyser of lines over `base` under `aero`, with the flutter margins when
+    /// `margins` is set and the model is quasi-steady (they are the quasi-steady tracked
+    /// search's).
+    pub(crate) fn new(base: Settings, margins: bool, aero: AeroModel) -> Self {
         Self {
             cache: Mutex::new(ModelCache::new()),
             base,
-            margins,
+            margins: margins && aero == AeroModel::QuasiSteady,
+            aero,
         }
     }
 
@@ -375,23 +374,28 @@ impl LineAnalyser {
     pub(crate) fn run(&self, line: &str) -> Line {
         let (design, settings) = parse_line(line, &self.base)?;
         let model = model_for(&self.cache, &settings)?;
-        let r = model.analyse(&design).map_err(|e| e.to_string())?;
+        let r = model
+            .analyse_with_aero(&design, self.aero)
+            .map_err(|e| e.to_string())?;
         let m = if self.margins {
             Some(model.margins(&design, &r).map_err(|e| e.to_string())?)
         } else {
             None
         };
-        let report = Report::new(&design, &settings, &r, m.as_ref());
+        let mut report = Report::new(&design, &settings, &r, m.as_ref());
+        if self.aero == AeroModel::Unsteady {
+            report.aero_model = Some(self.aero);
+        }
         let json = serde_json::to_string(&report).map_err(|e| e.to_string())?;
         Ok((json, report.warnings().cloned().collect()))
     }
 }
 
-fn batch(text: &str, base: &Settings, margins: bool) -> ExitCode {
+fn batch(text: &str, base: &Settings, margins: bool, aero: AeroModel) -> ExitCode {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let stderr = std::io::stderr();
-    let bad = batch_to(text, base, margins, &mut out, &mut stderr.lock());
+    let bad = batch_to(text, base, margins, aero, &mut out, &mut stderr.lock());
     if bad > 0 {
         ExitCode::from(1)
     } else {
@@ -407,6 +411,7 @@ fn batch_to(
     text: &str,
     base: &Settings,
     margins: bool,
+    aero: AeroModel,
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> usize {
@@ -426,12 +431,12 @@ fn batch_to(
             let text: Vec<&str> = lines.iter().map(|(_, l)| *l).collect();
             #[cfg(feature = "mpi")]
             if let Some(cluster) = crate::mpi::cluster().filter(|c| c.workers() > 0) {
-                cluster.lines(&text, base, margins, &mut |i, line| {
+                cluster.lines(&text, base, margins, aero, &mut |i, line| {
                     let _ = tx.send((i, line));
                 });
                 return;
             }
-            let analyser = LineAnalyser::new(base.clone(), margins);
+            let analyser = LineAnalyser::new(base.clone(), margins, aero);
             text.par_iter().enumerate().for_each_with(tx, |tx, (i, l)| {
                 let _ = tx.send((i, analyser.run(l)));
             });
@@ -478,7 +483,14 @@ mod tests {
 
     fn run(text: &str) -> (Vec<Value>, String, usize) {
         let (mut out, mut err) = (Vec::new(), Vec::new());
-        let bad = batch_to(text, &Settings::default(), true, &mut out, &mut err);
+        let bad = batch_to(
+            text,
+            &Settings::default(),
+            true,
+            AeroModel::QuasiSteady,
+            &mut out,
+            &mut err,
+        );
         let lines = String::from_utf8(out)
             .unwrap()
             .lines()

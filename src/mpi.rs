@@ -54,7 +54,8 @@ const TAG_STOP: i32 = 3;
 const KIND_STABILITY: u64 = 1;
 /// The same under the unsteady aerodynamic model.
 const KIND_STABILITY_UNSTEADY: u64 = 3;
-/// A chunk of `analyse --batch` lines with the base settings and margins flag in its header:
+/// A chunk of `analyse --batch` lines with the base settings, the margins flag and the
+/// aerodynamic model (0 quasi-steady, 1 unsteady) in its header:
 /// each line's JSON report and warnings, or its error, back.
 const KIND_LINES: u64 = 2;
 
@@ -312,11 +313,13 @@ impl Cluster {
         lines: &[&str],
         base: &Settings,
         margins: bool,
+        aero: AeroModel,
         done: &mut dyn FnMut(usize, Line),
     ) {
         let mut header = Writer::default();
         header.bytes(&serde_json::to_vec(base).unwrap_or_default());
         header.u64(u64::from(margins));
+        header.u64(u64::from(aero == AeroModel::Unsteady));
         let mut seen = vec![false; lines.len()];
         self.map(
             KIND_LINES,
@@ -331,7 +334,7 @@ impl Cluster {
             },
         );
         // A reply that did not decode: those lines here.
-        let local = LineAnalyser::new(base.clone(), margins);
+        let local = LineAnalyser::new(base.clone(), margins, aero);
         for (i, seen) in seen.iter().enumerate() {
             if !seen {
                 done(i, local.run(lines[i]));
@@ -476,7 +479,12 @@ fn work(
                 let mut h = Reader::new(header);
                 let base: Settings = serde_json::from_slice(h.bytes()?).ok()?;
                 let margins = h.u64()? != 0;
-                *analyser = Some((header.to_vec(), LineAnalyser::new(base, margins)));
+                let aero = match h.u64()? {
+                    0 => AeroModel::QuasiSteady,
+                    1 => AeroModel::Unsteady,
+                    _ => return None,
+                };
+                *analyser = Some((header.to_vec(), LineAnalyser::new(base, margins, aero)));
             }
             let a = analyser.as_ref().map(|(_, a)| a)?;
             for _ in 0..count {

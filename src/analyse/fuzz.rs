@@ -10,7 +10,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
-use towsteer_core::Settings;
+use towsteer_core::{AeroModel, Settings};
 
 /// Mutated lines when `TOWSTEER_FUZZ_LINES` is not set.
 const LINES: usize = 200;
@@ -153,7 +153,14 @@ fn mutated_batch_lines_are_answered_in_order_without_panics() {
         .map(|(i, _)| i + 1)
         .collect();
     let (mut out, mut err) = (Vec::new(), Vec::new());
-    let bad = super::batch_to(&text, &Settings::default(), true, &mut out, &mut err);
+    let bad = super::batch_to(
+        &text,
+        &Settings::default(),
+        true,
+        AeroModel::QuasiSteady,
+        &mut out,
+        &mut err,
+    );
     let out = String::from_utf8(out).expect("UTF-8 output");
     let answers: Vec<Value> = out
         .lines()

@@ -224,3 +224,37 @@ fn studies_take_the_unsteady_model() {
         "{err}"
     );
 }
+
+/// `analyse --batch --aero unsteady`: every line under the unsteady model (C1 36.784 m/s, C2
+/// at M = 10 48.705 m/s, docs/model.md section 12), in input order, named in each line.
+#[test]
+fn a_batch_under_the_unsteady_model() {
+    let path = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("unsteady.jsonl");
+    std::fs::write(
+        &path,
+        "{\"layup\":[0,-45,45]}\n{\"layup\":[-45,45,45],\"terms\":10}\n",
+    )
+    .unwrap();
+    let o = towsteer(&[
+        "analyse",
+        "--batch",
+        path.to_str().unwrap(),
+        "--json",
+        "--aero",
+        "unsteady",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lines: Vec<Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2);
+    for (v, speed) in lines.iter().zip([36.784, 48.705]) {
+        assert_eq!(v["aero_model"], "unsteady", "{v}");
+        assert!(
+            (v["flutter_speed"].as_f64().unwrap() - speed).abs() < 1e-3,
+            "{v}"
+        );
+        assert!(v.get("hump_margin").is_none(), "{v}");
+    }
+}
