@@ -63,7 +63,10 @@ typedef enum TsMatrix {
 typedef struct TsModel TsModel;
 
 // Result of ts_model_evaluate. Speeds in m/s, frequencies in Hz; a speed is +INFINITY when
-// there is no such instability below `v_max`.
+// there is no such instability below `v_max`. With `aero_model` 1 (unsteady) the speeds are
+// those of the unsteady model (the core's `PlateModel::analyse_with_aero`), and S(V) below is
+// its 4n x 4n finite-state matrix (ts_model_state_matrix): the margin fields are over its 4n
+// roots, whose lag roots are real (and 0 at V = 0, where the growth rates are then 0).
 typedef struct TsStability {
   // Flutter speed (m/s), +INFINITY when none below v_max. When the first instability is in
   // a mode not converged in M, this is still the model's speed at M (conservative), and the
@@ -147,8 +150,20 @@ void ts_model_free(struct TsModel *model);
 //   air_density in [1e-3, 10] kg/m^3, v_max in [0.1, 400] m/s); a value outside is rejected with
 //   a message naming it and the range;
 // - `damping_required`: in [0, 0.5];
-// - `terms`: spanwise terms M, a whole number in [1, 30] (the state has 4M entries; changing it
-//   resets the state to zero); `gauss_points`: a whole number in [terms + 2, 1024].
+// - `terms`: spanwise terms M, a whole number in [1, 30] (the state has 4M entries, 8M with
+//   the unsteady model; changing it resets the state to zero); `gauss_points`: a whole number
+//   in [terms + 2, 1024];
+// - `aero_model`: the aerodynamic model, 0 (the default) for the paper's quasi-steady strip
+//   theory or 1 for Theodorsen's unsteady strip theory in finite-state form (R. T. Jones' two
+//   lag states per generalised coordinate, docs/model.md section 12); any other value is
+//   rejected. With 1: ts_model_state_dim is 4n = 8M and the state is
+//   [Omega r; r'; Omega y1; Omega y2] (see ts_model_state_matrix); changing it resets the state
+//   to zero; ts_model_evaluate reports the unsteady flutter, divergence and instability speeds
+//   and the margin at the current airspeed over the roots of the augmented matrix; the flutter
+//   margins (the hump and speed-at-damping outputs of ts_model_get_output) are NAN, since those of
+//   the unsteady model are not provided yet; ts_model_step refuses a gust_velocity other than 0
+//   (a gust input for the unsteady model is not provided yet); ts_model_matrix gives A and E
+//   but refuses the quasi-steady B and C.
 //
 // Each value is checked against its range at once. Changing anything but airspeed and
 // gust_velocity marks the model for a rebuild, done once by the next call that needs it
@@ -195,7 +210,8 @@ int ts_model_set_layup(struct TsModel *model, const double *half_stack_deg, size
 // valid for one write.
 int ts_model_get_layup(const struct TsModel *model, double *out, size_t len, size_t *n_plies);
 
-// Dimension 2n = 4M of the state [q; q'] (0 if `model` is NULL).
+// Dimension 2n = 4M of the state [q; q'], or with `aero_model` 1 4n = 8M of the state
+// [Omega r; r'; Omega y1; Omega y2] with the lag states (0 if `model` is NULL).
 //
 // # Safety
 // `model` is NULL or a live model.
@@ -204,6 +220,13 @@ size_t ts_model_state_dim(const struct TsModel *model);
 // Writes the state matrix S(V) = [0, I; -A^-1 (rho V^2 C + E), -rho V A^-1 B] (paper Eq. 20)
 // of the state [q; q'] at `airspeed` (m/s, >= 0) to `out`, row-major, (2n)^2 doubles
 // (2n = ts_model_state_dim). Does not change the model's current airspeed.
+//
+// With `aero_model` 1 it is instead the (4n)^2 finite-state matrix of the unsteady model
+// (docs/model.md section 12) for its state [Omega r; r'; Omega y1; Omega y2] (4n =
+// ts_model_state_dim): r the in-vacuo modal coordinates (q = Phi r, Phi mass-normalised),
+// Omega the diagonal of the natural circular frequencies, y1, y2 R. T. Jones' lag states of
+// each coordinate (y_j' = r - b_j V / b y_j). ts_model_step advances exactly this system and
+// ts_model_get_state returns the state in these coordinates.
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE (an
 // airspeed that is negative or not finite, or so large that S(V) overflows: about 1e150 m/s
@@ -219,10 +242,14 @@ int ts_model_state_matrix(struct TsModel *model,
                           size_t len);
 
 // Writes one of the matrices A, B, C, E (`which`, a TsMatrix value) of the current design to
-// `out`, row-major, n^2 doubles (n = ts_model_state_dim / 2).
+// `out`, row-major, n^2 doubles (n = 2M: ts_model_state_dim / 2, or / 4 with `aero_model` 1).
+// B and C are the quasi-steady aerodynamic matrices: with `aero_model` 1, which does not use
+// them, TS_MATRIX_B and TS_MATRIX_C return TS_ERR_INVALID_VALUE (the unsteady aerodynamics
+// are in ts_model_state_matrix); A and E, the structure, are given with either model.
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME (another `which`),
-// TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+// TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE (B or C with `aero_model` 1),
+// TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
 // ts_model_set_parameter), or
 // TS_ERR_PANIC.
 //
@@ -247,7 +274,8 @@ int ts_model_matrix(const struct TsModel *model,
 int ts_model_evaluate(struct TsModel *model,
                       struct TsStability *out);
 
-// Resets the time response: state at rest (q = q' = 0), time 0.
+// Resets the time response: state at rest (q = q' = 0, and the lag states 0 with
+// `aero_model` 1), time 0.
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER or TS_ERR_PANIC.
 //
@@ -258,6 +286,7 @@ int ts_model_reset(struct TsModel *model);
 // Resets the time response to rest (q' = 0, time 0) in the static shape of a point load at the
 // tip, on the reference axis, scaled to give the tip deflection `tip_deflection` (m, positive
 // down): q = w_tip E^-1 F / (F^T E^-1 F). The shape includes the bend-twist coupling twist.
+// With `aero_model` 1 the lag states start at 0.
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (a tip deflection that is not
 // finite or not within [-span, span], the range of the FMU's `W0`, beyond which a linear plate
@@ -275,9 +304,13 @@ int ts_model_reset_tip_deflection(struct TsModel *model, double tip_deflection);
 // dense mat-vec per step, no allocation). State components below 1e-150 (in the balanced
 // modal coordinates, of the order of m/s) are flushed to zero after each step: far below any
 // physical motion, and it keeps the cost of a step independent of how far a free response has
-// decayed (subnormal numbers are about 100 times slower).
+// decayed (subnormal numbers are about 100 times slower). With `aero_model` 1 it advances the
+// augmented state of ts_model_state_matrix, lag states included, in the same way; a gust input
+// for the unsteady model is not provided yet, so a gust_velocity other than 0 is then refused
+// (TS_ERR_INVALID_VALUE, state unchanged).
 //
-// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (`dt` not positive and finite),
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (`dt` not positive and finite, or a
+// gust_velocity other than 0 with `aero_model` 1),
 // TS_ERR_NUMERICAL (the discretisation or the response overflows; the state is then
 // unchanged), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
 // ts_model_set_parameter), or TS_ERR_PANIC.
@@ -300,7 +333,9 @@ int ts_model_step(struct TsModel *model,
 // risen, below the instability speed; NAN when no branch has such a dip), `hump_speed` (m/s)
 // and `hump_frequency_hz` (Hz) where it occurs (NAN when none), and `speed_at_damping_0.005`,
 // `speed_at_damping_0.01`, `speed_at_damping_0.03` (m/s: the instability speed at that required
-// damping ratio; +INFINITY when none below v_max).
+// damping ratio; +INFINITY when none below v_max). With `aero_model` 1 the flutter margins are
+// NAN: those of the unsteady model are not provided yet (docs/model.md section 12); the
+// tip outputs are those of its state.
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
 // TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
@@ -328,7 +363,10 @@ int ts_model_get_output(const struct TsModel *model, const char *name, double *o
 // or valid for one write.
 int ts_model_warning(const struct TsModel *model, char *out, size_t len, size_t *needed);
 
-// Writes the physical state [q; q'] of the time response (ts_model_state_dim doubles).
+// Writes the physical state [q; q'] of the time response (ts_model_state_dim doubles). With
+// `aero_model` 1 it writes the 4n state [Omega r; r'; Omega y1; Omega y2] in the coordinates
+// of ts_model_state_matrix (the in-vacuo modal coordinates of the unsteady model), so that
+// its derivative is that matrix times it.
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE or
 // TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see

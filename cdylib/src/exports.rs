@@ -65,8 +65,20 @@ pub unsafe extern "C" fn ts_model_free(model: *mut TsModel) {
 ///   air_density in [1e-3, 10] kg/m^3, v_max in [0.1, 400] m/s); a value outside is rejected with
 ///   a message naming it and the range;
 /// - `damping_required`: in [0, 0.5];
-/// - `terms`: spanwise terms M, a whole number in [1, 30] (the state has 4M entries; changing it
-///   resets the state to zero); `gauss_points`: a whole number in [terms + 2, 1024].
+/// - `terms`: spanwise terms M, a whole number in [1, 30] (the state has 4M entries, 8M with
+///   the unsteady model; changing it resets the state to zero); `gauss_points`: a whole number
+///   in [terms + 2, 1024];
+/// - `aero_model`: the aerodynamic model, 0 (the default) for the paper's quasi-steady strip
+///   theory or 1 for Theodorsen's unsteady strip theory in finite-state form (R. T. Jones' two
+///   lag states per generalised coordinate, docs/model.md section 12); any other value is
+///   rejected. With 1: ts_model_state_dim is 4n = 8M and the state is
+///   [Omega r; r'; Omega y1; Omega y2] (see ts_model_state_matrix); changing it resets the state
+///   to zero; ts_model_evaluate reports the unsteady flutter, divergence and instability speeds
+///   and the margin at the current airspeed over the roots of the augmented matrix; the flutter
+///   margins (the hump and speed-at-damping outputs of ts_model_get_output) are NAN, since those of
+///   the unsteady model are not provided yet; ts_model_step refuses a gust_velocity other than 0
+///   (a gust input for the unsteady model is not provided yet); ts_model_matrix gives A and E
+///   but refuses the quasi-steady B and C.
 ///
 /// Each value is checked against its range at once. Changing anything but airspeed and
 /// gust_velocity marks the model for a rebuild, done once by the next call that needs it
@@ -175,7 +187,8 @@ pub unsafe extern "C" fn ts_model_get_layup(
     })
 }
 
-/// Dimension 2n = 4M of the state [q; q'] (0 if `model` is NULL).
+/// Dimension 2n = 4M of the state [q; q'], or with `aero_model` 1 4n = 8M of the state
+/// [Omega r; r'; Omega y1; Omega y2] with the lag states (0 if `model` is NULL).
 ///
 /// # Safety
 /// `model` is NULL or a live model.
@@ -192,6 +205,13 @@ pub unsafe extern "C" fn ts_model_state_dim(model: *const TsModel) -> usize {
 /// Writes the state matrix S(V) = [0, I; -A^-1 (rho V^2 C + E), -rho V A^-1 B] (paper Eq. 20)
 /// of the state [q; q'] at `airspeed` (m/s, >= 0) to `out`, row-major, (2n)^2 doubles
 /// (2n = ts_model_state_dim). Does not change the model's current airspeed.
+///
+/// With `aero_model` 1 it is instead the (4n)^2 finite-state matrix of the unsteady model
+/// (docs/model.md section 12) for its state [Omega r; r'; Omega y1; Omega y2] (4n =
+/// ts_model_state_dim): r the in-vacuo modal coordinates (q = Phi r, Phi mass-normalised),
+/// Omega the diagonal of the natural circular frequencies, y1, y2 R. T. Jones' lag states of
+/// each coordinate (y_j' = r - b_j V / b y_j). ts_model_step advances exactly this system and
+/// ts_model_get_state returns the state in these coordinates.
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE (an
 /// airspeed that is negative or not finite, or so large that S(V) overflows: about 1e150 m/s
@@ -214,30 +234,33 @@ pub unsafe extern "C" fn ts_model_state_matrix(
         let n = m.state_dim();
         let out = out_slice(out, len, n * n)?;
         m.ensure_built()?;
-        let s = m.built.system.state_matrix(v);
-        if let Some(bad) = (0..n * n)
-            .map(|k| s[(k / n, k % n)])
-            .find(|x| !x.is_finite())
-        {
+        let s: Vec<f64> = match &m.built.unsteady {
+            None => {
+                let s = m.built.system.state_matrix(v);
+                (0..n * n).map(|k| s[(k / n, k % n)]).collect()
+            }
+            Some(u) => u.state_matrix(v),
+        };
+        if let Some(bad) = s.iter().find(|x| !x.is_finite()) {
             return Err(Failure::invalid(format!(
                 "airspeed {v:e} m/s is out of range: S(V) has the non-finite entry {bad} \
                  (rho V^2 overflows a double); out is not written"
             )));
         }
-        for i in 0..n {
-            for j in 0..n {
-                out[i * n + j] = s[(i, j)];
-            }
-        }
+        out.copy_from_slice(&s);
         Ok(())
     })
 }
 
 /// Writes one of the matrices A, B, C, E (`which`, a TsMatrix value) of the current design to
-/// `out`, row-major, n^2 doubles (n = ts_model_state_dim / 2).
+/// `out`, row-major, n^2 doubles (n = 2M: ts_model_state_dim / 2, or / 4 with `aero_model` 1).
+/// B and C are the quasi-steady aerodynamic matrices: with `aero_model` 1, which does not use
+/// them, TS_MATRIX_B and TS_MATRIX_C return TS_ERR_INVALID_VALUE (the unsteady aerodynamics
+/// are in ts_model_state_matrix); A and E, the structure, are given with either model.
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME (another `which`),
-/// TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
+/// TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE (B or C with `aero_model` 1),
+/// TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
 /// ts_model_set_parameter), or
 /// TS_ERR_PANIC.
 ///
@@ -255,6 +278,17 @@ pub unsafe extern "C" fn ts_model_matrix(
         let m = model_mut(model.cast_mut())?;
         m.ensure_built()?;
         let sys = &m.built.system;
+        if m.built.unsteady.is_some() && matches!(which, 1 | 2) {
+            return Err(Failure::invalid(format!(
+                "matrix {which} ({}) is a quasi-steady aerodynamic matrix, which aero_model 1 \
+                 (unsteady) does not use: its aerodynamics are in ts_model_state_matrix",
+                if which == 1 {
+                    "TS_MATRIX_B"
+                } else {
+                    "TS_MATRIX_C"
+                }
+            )));
+        }
         let mat = match which {
             0 => sys.mass(),
             1 => sys.aero_damping(),
@@ -302,7 +336,8 @@ pub unsafe extern "C" fn ts_model_evaluate(model: *mut TsModel, out: *mut TsStab
     })
 }
 
-/// Resets the time response: state at rest (q = q' = 0), time 0.
+/// Resets the time response: state at rest (q = q' = 0, and the lag states 0 with
+/// `aero_model` 1), time 0.
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER or TS_ERR_PANIC.
 ///
@@ -321,6 +356,7 @@ pub unsafe extern "C" fn ts_model_reset(model: *mut TsModel) -> c_int {
 /// Resets the time response to rest (q' = 0, time 0) in the static shape of a point load at the
 /// tip, on the reference axis, scaled to give the tip deflection `tip_deflection` (m, positive
 /// down): q = w_tip E^-1 F / (F^T E^-1 F). The shape includes the bend-twist coupling twist.
+/// With `aero_model` 1 the lag states start at 0.
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (a tip deflection that is not
 /// finite or not within [-span, span], the range of the FMU's `W0`, beyond which a linear plate
@@ -346,7 +382,7 @@ pub unsafe extern "C" fn ts_model_reset_tip_deflection(
                  (the span); the state is unchanged"
             )));
         }
-        let z = m.built.response.static_tip_state(w);
+        let z = m.built.static_tip_state(w);
         if !crate::model::within_state_limit(&z) {
             return Err(Failure::invalid(format!(
                 "tip_deflection {w:e} m is out of range: the static state it scales exceeds \
@@ -366,9 +402,13 @@ pub unsafe extern "C" fn ts_model_reset_tip_deflection(
 /// dense mat-vec per step, no allocation). State components below 1e-150 (in the balanced
 /// modal coordinates, of the order of m/s) are flushed to zero after each step: far below any
 /// physical motion, and it keeps the cost of a step independent of how far a free response has
-/// decayed (subnormal numbers are about 100 times slower).
+/// decayed (subnormal numbers are about 100 times slower). With `aero_model` 1 it advances the
+/// augmented state of ts_model_state_matrix, lag states included, in the same way; a gust input
+/// for the unsteady model is not provided yet, so a gust_velocity other than 0 is then refused
+/// (TS_ERR_INVALID_VALUE, state unchanged).
 ///
-/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (`dt` not positive and finite),
+/// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_INVALID_VALUE (`dt` not positive and finite, or a
+/// gust_velocity other than 0 with `aero_model` 1),
 /// TS_ERR_NUMERICAL (the discretisation or the response overflows; the state is then
 /// unchanged), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
 /// ts_model_set_parameter), or TS_ERR_PANIC.
@@ -393,7 +433,9 @@ pub unsafe extern "C" fn ts_model_step(model: *mut TsModel, dt: f64) -> c_int {
 /// risen, below the instability speed; NAN when no branch has such a dip), `hump_speed` (m/s)
 /// and `hump_frequency_hz` (Hz) where it occurs (NAN when none), and `speed_at_damping_0.005`,
 /// `speed_at_damping_0.01`, `speed_at_damping_0.03` (m/s: the instability speed at that required
-/// damping ratio; +INFINITY when none below v_max).
+/// damping ratio; +INFINITY when none below v_max). With `aero_model` 1 the flutter margins are
+/// NAN: those of the unsteady model are not provided yet (docs/model.md section 12); the
+/// tip outputs are those of its state.
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
 /// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
@@ -465,7 +507,10 @@ pub unsafe extern "C" fn ts_model_warning(
     })
 }
 
-/// Writes the physical state [q; q'] of the time response (ts_model_state_dim doubles).
+/// Writes the physical state [q; q'] of the time response (ts_model_state_dim doubles). With
+/// `aero_model` 1 it writes the 4n state [Omega r; r'; Omega y1; Omega y2] in the coordinates
+/// of ts_model_state_matrix (the in-vacuo modal coordinates of the unsteady model), so that
+/// its derivative is that matrix times it.
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE or
 /// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
@@ -483,7 +528,11 @@ pub unsafe extern "C" fn ts_model_get_state(
         let m = model_mut(model.cast_mut())?;
         m.ensure_built()?;
         let out = out_slice(out, len, m.z.len())?;
-        out.copy_from_slice(&m.built.response.to_physical(&m.z));
+        if m.built.unsteady.is_some() {
+            out.copy_from_slice(&m.z);
+        } else {
+            out.copy_from_slice(&m.built.response.to_physical(&m.z));
+        }
         Ok(())
     })
 }

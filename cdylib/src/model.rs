@@ -4,34 +4,199 @@
 
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::response::{Discretisation, TimeResponse};
-use towsteer_core::{stability, AeroelasticSystem, Design, PlateModel, Settings, StabilityResult};
+use towsteer_core::{
+    stability, AeroModel, AeroelasticSystem, Design, PlateModel, Settings, StabilityResult,
+    UnsteadySystem,
+};
 
 use crate::boundary::Failure;
 use crate::{TsStability, TsStatus, TS_MAX_MODES};
 
-/// Everything derived from (settings, design).
+/// Everything derived from (settings, design, aerodynamic model).
 pub(crate) struct Built {
     pub(crate) system: AeroelasticSystem,
     pub(crate) plate: PlateModel,
+    /// The time-response model of the quasi-steady state [Omega r; r'], or with the unsteady
+    /// model the outputs and maps of the first 2n entries of its state (the in-vacuo modes of
+    /// the unsteady system, so that both act on the same coordinates r).
     pub(crate) response: TimeResponse,
+    /// The unsteady (finite-state) system, with aero_model 1; its state is
+    /// [Omega r; r'; Omega y1; Omega y2] (docs/architecture.md, "The unsteady model from a
+    /// shell").
+    pub(crate) unsteady: Option<UnsteadySystem>,
 }
 
 impl Built {
-    pub(crate) fn new(settings: &Settings, design: &Design) -> Result<Self, Failure> {
-        Self::with_plate(PlateModel::new(settings.clone())?, design)
+    pub(crate) fn new(
+        settings: &Settings,
+        design: &Design,
+        aero: AeroModel,
+    ) -> Result<Self, Failure> {
+        Self::with_plate(PlateModel::new(settings.clone())?, design, aero)
     }
 
     /// The model of `design` on the design-independent part `plate`.
-    pub(crate) fn with_plate(plate: PlateModel, design: &Design) -> Result<Self, Failure> {
+    pub(crate) fn with_plate(
+        plate: PlateModel,
+        design: &Design,
+        aero: AeroModel,
+    ) -> Result<Self, Failure> {
         let system = plate.system(design)?;
-        let modal = plate.modal(design)?;
+        let (modal, unsteady) = match aero {
+            AeroModel::QuasiSteady => (plate.modal(design)?, None),
+            AeroModel::Unsteady => {
+                let u = plate.unsteady_system(design)?;
+                (u.modal().clone(), Some(u))
+            }
+        };
         let response = TimeResponse::new(&plate, &system, modal)?;
         Ok(Self {
             system,
             plate,
             response,
+            unsteady,
         })
     }
+
+    /// The aerodynamic model this was built with.
+    pub(crate) fn aero(&self) -> AeroModel {
+        if self.unsteady.is_some() {
+            AeroModel::Unsteady
+        } else {
+            AeroModel::QuasiSteady
+        }
+    }
+
+    /// Dimension of the time-response state: 2n, or 4n with the lag states.
+    pub(crate) fn state_dim(&self) -> usize {
+        self.aero().state_dim(self.system.dofs())
+    }
+
+    /// The exact (zero-order-hold) discretisation of the time-response state at `v` over `dt`.
+    /// The unsteady model has no gust input yet: its input column is zero (the step refuses a
+    /// gust velocity other than 0).
+    pub(crate) fn discretise(&self, v: f64, dt: f64) -> Result<Discretisation, Failure> {
+        let numerical = |e: towsteer_core::response::ResponseError| {
+            Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string())
+        };
+        match &self.unsteady {
+            None => self.response.discretise(v, dt).map_err(numerical),
+            Some(u) => {
+                let n = u.state_dim();
+                Discretisation::zero_order_hold(&u.state_matrix(v), &vec![0.0; n], n, dt)
+                    .map_err(numerical)
+            }
+        }
+    }
+
+    /// The physical state of the time-response state `z`: [q; q'], or with the unsteady model
+    /// [q; q'; Phi y1; Phi y2] (the lag states in the generalised coordinates q).
+    pub(crate) fn to_physical(&self, z: &[f64]) -> Vec<f64> {
+        let n = self.system.dofs();
+        let mut x = self.response.to_physical(&z[..2 * n]);
+        for lag in z[2 * n..].chunks_exact(n) {
+            let mut w = lag.to_vec();
+            w.resize(2 * n, 0.0);
+            x.extend_from_slice(&self.response.to_physical(&w)[..n]);
+        }
+        x
+    }
+
+    /// The time-response state of the physical state `x` (the inverse of
+    /// [`Built::to_physical`]).
+    pub(crate) fn state_from_physical(&self, x: &[f64]) -> Vec<f64> {
+        let n = self.system.dofs();
+        let mut z = self.response.from_physical(&x[..2 * n]);
+        for lag in x[2 * n..].chunks_exact(n) {
+            let mut w = lag.to_vec();
+            w.resize(2 * n, 0.0);
+            z.extend_from_slice(&self.response.from_physical(&w)[..n]);
+        }
+        z
+    }
+
+    /// The state at rest in the static tip-load shape of tip deflection `w` (the lag states
+    /// zero with the unsteady model).
+    pub(crate) fn static_tip_state(&self, w: f64) -> Vec<f64> {
+        let mut z = self.response.static_tip_state(w);
+        z.resize(self.state_dim(), 0.0);
+        z
+    }
+
+    /// The stability margin at airspeed `v` from the roots of the time-response state matrix:
+    /// [`stability::margin`] for the quasi-steady model; for the unsteady model the same
+    /// quantities over the 4n roots of its finite-state matrix, with the same converged bound
+    /// (the in-vacuo f_{n/2}): a real root counts as converged when |lambda| / 2 pi is below it,
+    /// as in [`stability::margin`]. The lag roots are real (-b_j V / b at the start); at V = 0
+    /// they are 0, so the growth rates are 0 there.
+    pub(crate) fn margin(&self, v: f64) -> Result<stability::Margin, Failure> {
+        let Some(u) = &self.unsteady else {
+            return stability::margin(self.response.modal(), v)
+                .map_err(|e| Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string()));
+        };
+        let dim = u.state_dim();
+        let s = u.state_matrix(v);
+        if let Some(bad) = s.iter().find(|x| !x.is_finite()) {
+            return Err(Failure::new(
+                TsStatus::TS_ERR_NUMERICAL,
+                format!("the unsteady state matrix at {v} m/s has the entry {bad}"),
+            ));
+        }
+        let eigs = faer::Mat::from_fn(dim, dim, |i, j| s[i * dim + j])
+            .eigenvalues()
+            .map_err(|e| {
+                Failure::new(
+                    TsStatus::TS_ERR_NUMERICAL,
+                    format!("eigenvalues of the unsteady state matrix at {v} m/s: {e:?}"),
+                )
+            })?;
+        let bound = stability::converged_bound_hz(&u.natural_frequencies_hz());
+        Ok(margin_of_roots(v, bound, eigs.iter().map(|l| (l.re, l.im))))
+    }
+}
+
+/// The margin of the roots (re, im) at speed `v` with the converged bound `bound` (Hz): the
+/// classification of [`stability::margin`].
+fn margin_of_roots(
+    v: f64,
+    bound: f64,
+    roots: impl Iterator<Item = (f64, f64)>,
+) -> stability::Margin {
+    let two_pi = std::f64::consts::TAU;
+    let mut out = stability::Margin {
+        speed: v,
+        converged_below_hz: bound,
+        min_damping_ratio: f64::INFINITY,
+        max_growth_rate: f64::NEG_INFINITY,
+        dominant_frequency_hz: 0.0,
+        all_roots_min_damping_ratio: f64::INFINITY,
+        all_roots_max_growth_rate: f64::NEG_INFINITY,
+        frequencies_hz: Vec::new(),
+    };
+    for (re, im) in roots {
+        let norm = re.hypot(im);
+        let frequency = im.abs() / two_pi;
+        let converged = if im == 0.0 {
+            norm / two_pi <= bound
+        } else {
+            frequency <= bound
+        };
+        out.all_roots_max_growth_rate = out.all_roots_max_growth_rate.max(re);
+        if converged && re > out.max_growth_rate {
+            out.max_growth_rate = re;
+            out.dominant_frequency_hz = frequency;
+        }
+        if im > 0.0 {
+            let zeta = -re / norm;
+            out.all_roots_min_damping_ratio = out.all_roots_min_damping_ratio.min(zeta);
+            if converged {
+                out.min_damping_ratio = out.min_damping_ratio.min(zeta);
+            }
+            out.frequencies_hz.push(frequency);
+        }
+    }
+    out.frequencies_hz.sort_by(f64::total_cmp);
+    out
 }
 
 /// The largest magnitude a state entry may reach (balanced modal coordinates, of the order of
@@ -54,6 +219,8 @@ pub(crate) fn within_state_limit(z: &[f64]) -> bool {
 pub struct TsModel {
     pub(crate) settings: Settings,
     pub(crate) design: Design,
+    /// The aerodynamic model (parameter `aero_model`: 0 quasi-steady, 1 unsteady).
+    pub(crate) aero: AeroModel,
     pub(crate) airspeed: f64,
     pub(crate) gust_velocity: f64,
     /// The model of `settings` and `design` unless `stale`; then the model of the values
@@ -78,16 +245,22 @@ pub struct TsModel {
 
 impl TsModel {
     pub(crate) fn new() -> Result<Self, Failure> {
-        Self::with(Settings::default(), Design::c1())
+        Self::with(Settings::default(), Design::c1(), AeroModel::QuasiSteady)
     }
 
-    /// A model of `settings` and `design` (both valid), at rest, airspeed 0.
-    pub(crate) fn with(settings: Settings, design: Design) -> Result<Self, Failure> {
-        let built = Built::new(&settings, &design)?;
-        let n = built.response.state_dim();
+    /// A model of `settings` and `design` (both valid) with the aerodynamic model `aero`, at
+    /// rest, airspeed 0.
+    pub(crate) fn with(
+        settings: Settings,
+        design: Design,
+        aero: AeroModel,
+    ) -> Result<Self, Failure> {
+        let built = Built::new(&settings, &design, aero)?;
+        let n = built.state_dim();
         Ok(Self {
             settings,
             design,
+            aero,
             airspeed: 0.0,
             gust_velocity: 0.0,
             built,
@@ -118,17 +291,17 @@ impl TsModel {
     /// otherwise.
     pub(crate) fn ensure_built(&mut self) -> Result<(), Failure> {
         if self.stale {
-            // A new design alone keeps the design-independent part of the model.
+            // A new design or aerodynamic model alone keeps the design-independent part.
             let built = if self.built.plate.settings() == &self.settings {
-                Built::with_plate(self.built.plate.clone(), &self.design)?
+                Built::with_plate(self.built.plate.clone(), &self.design, self.aero)?
             } else {
-                Built::new(&self.settings, &self.design)?
+                Built::new(&self.settings, &self.design, self.aero)?
             };
             self.builds += 1;
-            let n = built.response.state_dim();
+            let n = built.state_dim();
             let carried = (n == self.z.len()).then(|| {
-                let x = self.built.response.to_physical(&self.z);
-                built.response.from_physical(&x)
+                let x = self.built.to_physical(&self.z);
+                built.state_from_physical(&x)
             });
             // A state that the new model cannot hold below the limit starts again at rest.
             self.z = if let Some(z) = carried.filter(|z| within_state_limit(z)) {
@@ -159,9 +332,19 @@ impl TsModel {
         Ok(())
     }
 
-    /// Dimension of the state of the current settings (4M, built or not).
+    /// Stages the aerodynamic model; the model is rebuilt when next needed, and the state
+    /// (whose dimension changes) starts again at rest.
+    pub(crate) fn stage_aero(&mut self, aero: AeroModel) {
+        if aero != self.aero {
+            self.aero = aero;
+            self.stale = true;
+        }
+    }
+
+    /// Dimension of the state of the current settings and aerodynamic model (4M, or 8M with
+    /// the unsteady model's lag states; built or not).
     pub(crate) fn state_dim(&self) -> usize {
-        2 * 2 * self.settings.terms
+        self.aero.state_dim(2 * self.settings.terms)
     }
 
     /// The stability analysis of the current settings and design: flutter, divergence, natural
@@ -169,11 +352,12 @@ impl TsModel {
     pub(crate) fn analysis(&mut self) -> Result<&StabilityResult, Failure> {
         self.ensure_built()?;
         if self.analysis.is_none() {
-            // The same route as the core's `PlateModel::analyse`, so both report the same digits.
+            // The same route as the core's `PlateModel::analyse_with_aero`, so both report the
+            // same digits.
             let r = self
                 .built
                 .plate
-                .analyse(&self.design)
+                .analyse_with_aero(&self.design, self.aero)
                 .map_err(|e| match e {
                     towsteer_core::Error::Numerical(e) => {
                         Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string())
@@ -208,6 +392,9 @@ impl TsModel {
     /// `hump_speed`, `hump_frequency_hz` (NAN when there is no hump) and
     /// `speed_at_damping_Z` for Z in [`stability::MARGIN_DAMPING_RATIOS`] (+INFINITY when none
     /// below v_max, as `instability_speed`).
+    ///
+    /// With the unsteady model every margin output is NAN: its flutter margins are not provided
+    /// yet (docs/model.md section 12), as the CLI's `analyse --aero unsteady` leaves them out.
     fn margin_output(&mut self, name: &str) -> Result<Option<f64>, Failure> {
         let hump = |m: &stability::FlutterMargins, f: fn(&stability::Hump) -> f64| {
             m.hump.as_ref().map_or(f64::NAN, f)
@@ -215,6 +402,14 @@ impl TsModel {
         let at = name.strip_prefix("speed_at_damping_");
         if !matches!(name, "hump_margin" | "hump_speed" | "hump_frequency_hz") && at.is_none() {
             return Ok(None);
+        }
+        if self.aero == AeroModel::Unsteady {
+            let known = at.is_none_or(|z| {
+                stability::MARGIN_DAMPING_RATIOS
+                    .iter()
+                    .any(|r| r.to_string() == z)
+            });
+            return Ok(known.then_some(f64::NAN));
         }
         let m = self.margins()?;
         Ok(match name {
@@ -259,9 +454,9 @@ impl TsModel {
             *slot = *f;
             out.n_natural_frequencies += 1;
         }
-        // The margin at the current airspeed: the converged roots, and every root.
-        let m = stability::margin(self.built.response.modal(), self.airspeed)
-            .map_err(|e| Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string()))?;
+        // The margin at the current airspeed: the converged roots, and every root (of the
+        // augmented finite-state matrix with the unsteady model).
+        let m = self.built.margin(self.airspeed)?;
         out.min_damping_ratio = m.min_damping_ratio;
         out.max_growth_rate = m.max_growth_rate;
         out.dominant_frequency_hz = m.dominant_frequency_hz;
@@ -282,13 +477,17 @@ impl TsModel {
             )));
         }
         self.ensure_built()?;
+        if self.aero == AeroModel::Unsteady && self.gust_velocity != 0.0 {
+            return Err(Failure::invalid(format!(
+                "gust_velocity {} m/s is not accepted with aero_model 1 (unsteady): a gust input \
+                 for the unsteady model is not provided yet; set gust_velocity to 0 (state left \
+                 unchanged)",
+                self.gust_velocity
+            )));
+        }
         let fresh = matches!(&self.disc, Some((v, d)) if *v == self.airspeed && d.dt == dt);
         if !fresh {
-            let d = self
-                .built
-                .response
-                .discretise(self.airspeed, dt)
-                .map_err(|e| Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string()))?;
+            let d = self.built.discretise(self.airspeed, dt)?;
             self.disc = Some((self.airspeed, d));
         }
         let Some((_, d)) = &self.disc else {

@@ -3,7 +3,7 @@
 //! the list of known names in the error message all derive. The header's documentation of
 //! `ts_model_set_parameter` is checked against it (`tests.rs`).
 
-use towsteer_core::Settings;
+use towsteer_core::{AeroModel, Settings};
 
 use crate::boundary::{count, finite, non_negative, Failure};
 use crate::model::TsModel;
@@ -16,6 +16,8 @@ enum Slot {
     Airspeed,
     /// The gust velocity: finite; no rebuild.
     GustVelocity,
+    /// The aerodynamic model: 0 (quasi-steady) or 1 (unsteady); a rebuild.
+    Aero,
     /// The tow angle at the root: finite (the design checks its range).
     T0,
     /// The tow angle at the tip.
@@ -72,7 +74,30 @@ pub(crate) const PARAMETERS: &[Parameter] = &[
     p("tip_loss_exponent", real!(tip_loss_exponent)),
     p("eccentricity", real!(eccentricity)),
     p("pitch_damping", real!(pitch_damping)),
+    p("aero_model", Slot::Aero),
 ];
+
+/// The aerodynamic model of the value of `aero_model`: 0 quasi-steady, 1 unsteady; any other
+/// value is TS_ERR_INVALID_VALUE naming it and the accepted set.
+fn aero_model(value: f64) -> Result<AeroModel, Failure> {
+    if value == 0.0 {
+        Ok(AeroModel::QuasiSteady)
+    } else if value == 1.0 {
+        Ok(AeroModel::Unsteady)
+    } else {
+        Err(Failure::invalid(format!(
+            "aero_model must be 0 (quasi-steady) or 1 (unsteady), got {value}"
+        )))
+    }
+}
+
+/// The value of `aero_model` for an aerodynamic model.
+pub(crate) fn aero_model_value(aero: AeroModel) -> f64 {
+    match aero {
+        AeroModel::QuasiSteady => 0.0,
+        AeroModel::Unsteady => 1.0,
+    }
+}
 
 /// The parameter called `name`, or TS_ERR_UNKNOWN_NAME listing the known names.
 fn find(name: &str) -> Result<&'static Parameter, Failure> {
@@ -101,6 +126,11 @@ impl TsModel {
                 self.gust_velocity = finite(name, value)?;
                 return Ok(());
             }
+            Slot::Aero => {
+                let aero = aero_model(value)?;
+                self.stage_aero(aero);
+                return Ok(());
+            }
             Slot::T0 => d.t0 = finite(name, value)?,
             Slot::T1 => d.t1 = finite(name, value)?,
             Slot::Real(_, set) => set(&mut s, finite(name, value)?),
@@ -117,6 +147,7 @@ impl TsModel {
         Ok(match find(name)?.slot {
             Slot::Airspeed => self.airspeed,
             Slot::GustVelocity => self.gust_velocity,
+            Slot::Aero => aero_model_value(self.aero),
             Slot::T0 => self.design.t0,
             Slot::T1 => self.design.t1,
             Slot::Real(get, _) => get(&self.settings),

@@ -371,3 +371,259 @@ fn the_flutter_margins_are_outputs() {
     );
     unsafe { ts_model_free(m) };
 }
+
+fn get(m: *mut TsModel, name: &str) -> f64 {
+    let name = CString::new(name).unwrap();
+    let mut v = f64::NAN;
+    assert_eq!(
+        unsafe { ts_model_get_parameter(m, name.as_ptr(), &mut v) },
+        0
+    );
+    v
+}
+
+fn evaluate(m: *mut TsModel) -> TsStability {
+    let mut st = unsafe { std::mem::zeroed::<TsStability>() };
+    assert_eq!(
+        unsafe { ts_model_evaluate(m, &mut st) },
+        0,
+        "{}",
+        last_error()
+    );
+    st
+}
+
+fn state_matrix(m: *mut TsModel, v: f64) -> Vec<f64> {
+    let n = unsafe { ts_model_state_dim(m) };
+    let mut s = vec![0.0; n * n];
+    assert_eq!(
+        unsafe { ts_model_state_matrix(m, v, s.as_mut_ptr(), s.len()) },
+        0,
+        "{}",
+        last_error()
+    );
+    s
+}
+
+/// Issue 15, item 5: `aero_model` is 0 by default, reads back what is set, and any value but
+/// 0 and 1 is refused with a message naming it and the accepted set, leaving the model as it
+/// was; the state dimension is 4M quasi-steady and 8M unsteady, and going back to 0 gives the
+/// quasi-steady answer to the last digit.
+#[test]
+fn aero_model_is_a_parameter_with_two_values() {
+    let m = ts_model_new();
+    let quasi = evaluate(m);
+    assert_eq!(get(m, "aero_model"), 0.0);
+    assert_eq!(unsafe { ts_model_state_dim(m) }, 48);
+    for bad in [0.5, 2.0, -1.0, f64::NAN, f64::INFINITY, 1.0 + 1e-15] {
+        assert_eq!(
+            set(m, "aero_model", bad),
+            TsStatus::TS_ERR_INVALID_VALUE as c_int,
+            "{bad}"
+        );
+        let msg = last_error();
+        assert!(
+            msg.contains(&format!("got {bad}"))
+                && msg.contains("aero_model must be 0 (quasi-steady) or 1 (unsteady)"),
+            "{msg}"
+        );
+        assert_eq!(get(m, "aero_model"), 0.0);
+    }
+    assert_eq!(set(m, "aero_model", 1.0), 0);
+    assert_eq!(get(m, "aero_model"), 1.0);
+    assert_eq!(unsafe { ts_model_state_dim(m) }, 96);
+    assert_eq!(set(m, "terms", 6.0), 0);
+    assert_eq!(unsafe { ts_model_state_dim(m) }, 48);
+    assert_eq!(set(m, "terms", 12.0), 0);
+    assert_eq!(set(m, "aero_model", 0.0), 0);
+    assert_eq!(unsafe { ts_model_state_dim(m) }, 48);
+    let again = evaluate(m);
+    assert_eq!(again.flutter_speed, quasi.flutter_speed);
+    assert_eq!(again.flutter_frequency_hz, quasi.flutter_frequency_hz);
+    assert_eq!(again.min_damping_ratio, quasi.min_damping_ratio);
+    assert!((quasi.flutter_speed - 31.149).abs() < 0.02);
+    unsafe { ts_model_free(m) };
+}
+
+/// With `aero_model` 1 the evaluation is the core's `analyse_with_aero(Unsteady)`, the state
+/// matrix is the core's `unsteady_system(..).state_matrix(V)`, the margin at the current
+/// airspeed is over the roots of that matrix, and the quasi-steady-only outputs are NAN or
+/// refused.
+#[test]
+fn the_unsteady_model_is_the_cores() {
+    let m = ts_model_new();
+    assert_eq!(set(m, "aero_model", 1.0), 0);
+    assert_eq!(set(m, "T0_deg", -11.0329), 0);
+    assert_eq!(set(m, "T1_deg", 61.5508), 0);
+    let design = Design::new(vec![0.0, -45.0, 45.0], -11.0329, 61.5508);
+    let plate = PlateModel::new(Settings::default()).unwrap();
+    let core = plate
+        .analyse_with_aero(&design, towsteer_core::AeroModel::Unsteady)
+        .unwrap();
+    let st = evaluate(m);
+    let f = core.flutter.unwrap();
+    assert_eq!(st.flutter_speed, f.speed);
+    assert_eq!(st.flutter_frequency_hz, f.frequency_hz);
+    assert_eq!(
+        st.divergence_speed,
+        core.divergence_speed.unwrap_or(f64::INFINITY)
+    );
+    assert_eq!(
+        st.instability_speed,
+        core.instability_speed().unwrap_or(f64::INFINITY)
+    );
+    let quasi = plate.analyse(&design).unwrap().flutter.unwrap().speed;
+    assert!(
+        (st.flutter_speed - quasi).abs() > 1e-6 * quasi,
+        "{} {quasi}",
+        st.flutter_speed
+    );
+
+    let us = plate.unsteady_system(&design).unwrap();
+    for v in [0.0, 20.0, f.speed] {
+        assert_eq!(state_matrix(m, v), us.state_matrix(v), "V = {v}");
+    }
+
+    // The margin at 0.9 and 1.1 times the flutter speed: over the roots of the 4n matrix.
+    for k in [0.9, 1.1] {
+        let v = k * f.speed;
+        assert_eq!(set(m, "airspeed", v), 0);
+        let st = evaluate(m);
+        let n = us.state_dim();
+        let s = us.state_matrix(v);
+        let eigs = faer::Mat::from_fn(n, n, |i, j| s[i * n + j])
+            .eigenvalues()
+            .unwrap();
+        let top = eigs.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(st.all_roots_max_growth_rate, top);
+        assert!(st.max_growth_rate <= top);
+        assert_eq!(st.max_growth_rate > 0.0, k > 1.0, "V = {v}: {st:?}");
+        assert_eq!(st.min_damping_ratio < 0.0, k > 1.0, "V = {v}: {st:?}");
+    }
+
+    for name in [
+        "hump_margin",
+        "hump_speed",
+        "hump_frequency_hz",
+        "speed_at_damping_0.005",
+        "speed_at_damping_0.01",
+        "speed_at_damping_0.03",
+    ] {
+        assert!(output(m, name).is_nan(), "{name}");
+    }
+    let name = CString::new("speed_at_damping_0.02").unwrap();
+    let mut v = 0.0;
+    assert_eq!(
+        unsafe { ts_model_get_output(m, name.as_ptr(), &mut v) },
+        TsStatus::TS_ERR_UNKNOWN_NAME as c_int
+    );
+    let dofs = us.dofs();
+    let mut mat = vec![0.0; dofs * dofs];
+    for which in [TsMatrix::TS_MATRIX_B, TsMatrix::TS_MATRIX_C] {
+        let code = unsafe { ts_model_matrix(m, which as c_int, mat.as_mut_ptr(), mat.len()) };
+        assert_eq!(code, TsStatus::TS_ERR_INVALID_VALUE as c_int);
+        assert!(last_error().contains("quasi-steady"), "{}", last_error());
+    }
+    for which in [TsMatrix::TS_MATRIX_A, TsMatrix::TS_MATRIX_E] {
+        let code = unsafe { ts_model_matrix(m, which as c_int, mat.as_mut_ptr(), mat.len()) };
+        assert_eq!(code, 0);
+    }
+    unsafe { ts_model_free(m) };
+}
+
+/// With `aero_model` 1, ts_model_step advances the augmented state exactly: one step from the
+/// state read by ts_model_get_state is exp(S dt) times it (S from ts_model_state_matrix); the
+/// lag states start at 0; a gust velocity other than 0 is refused, the state unchanged; and a
+/// free response at 10 % above and below the flutter speed grows and decays at the rate of the
+/// least-damped root of S (C1, M = 12: flutter at 36.78 m/s; at 0.9 of it that root is the top
+/// of the Ritz spectrum, -0.46 1/s at 30 kHz, which the all-roots margin names; at 1.1 the
+/// flutter mode, +34.09 1/s at 23 Hz).
+#[test]
+fn the_unsteady_time_response_is_the_augmented_system() {
+    let m = ts_model_new();
+    assert_eq!(set(m, "aero_model", 1.0), 0);
+    let flutter = evaluate(m).flutter_speed;
+    let n = unsafe { ts_model_state_dim(m) };
+    assert_eq!(n, 96);
+    assert_eq!(unsafe { ts_model_reset_tip_deflection(m, 1e-3) }, 0);
+    let mut x0 = vec![0.0; n];
+    assert_eq!(unsafe { ts_model_get_state(m, x0.as_mut_ptr(), n) }, 0);
+    assert!(x0[n / 2..].iter().all(|&v| v == 0.0));
+    assert!((output(m, "tip_deflection") - 1e-3).abs() < 1e-15);
+
+    let v = 20.0;
+    let dt = 1e-3;
+    assert_eq!(set(m, "airspeed", v), 0);
+    assert_eq!(set(m, "gust_velocity", 1.0), 0);
+    let code = unsafe { ts_model_step(m, dt) };
+    assert_eq!(code, TsStatus::TS_ERR_INVALID_VALUE as c_int);
+    assert!(
+        last_error().contains("a gust input for the unsteady model is not provided yet"),
+        "{}",
+        last_error()
+    );
+    assert_eq!(set(m, "gust_velocity", 0.0), 0);
+    assert_eq!(unsafe { ts_model_step(m, dt) }, 0);
+    let mut x1 = vec![0.0; n];
+    assert_eq!(unsafe { ts_model_get_state(m, x1.as_mut_ptr(), n) }, 0);
+    let s = state_matrix(m, v);
+    let d =
+        towsteer_core::response::Discretisation::zero_order_hold(&s, &vec![0.0; n], n, dt).unwrap();
+    let mut want = vec![0.0; n];
+    d.step(&x0, 0.0, &mut want);
+    assert_eq!(x1, want);
+    assert!(x1[n / 2..].iter().any(|&v| v != 0.0), "the lag states move");
+
+    for k in [0.9, 1.1] {
+        let v = k * flutter;
+        let s = state_matrix(m, v);
+        let top = faer::Mat::from_fn(n, n, |i, j| s[i * n + j])
+            .eigenvalues()
+            .unwrap()
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let rate = free_response_rate(m, v);
+        println!(
+            "V = {v:.4} m/s ({k} x flutter {flutter:.4}): state-norm slope {rate:.5} 1/s, \
+             least-damped Re(lambda) {top:.5} 1/s ({:+.3} %)",
+            100.0 * (rate - top) / top.abs()
+        );
+        assert!(
+            (rate - top).abs() <= 0.05 * top.abs(),
+            "V = {v}: measured {rate} 1/s, least-damped root {top} 1/s"
+        );
+        assert_eq!(rate > 0.0, k > 1.0);
+    }
+    unsafe { ts_model_free(m) };
+}
+
+/// The growth rate (1/s) of the free response from a 1 mm static tip deflection at airspeed
+/// `v`: the slope of the log of the state norm (in the coordinates of ts_model_get_state) over
+/// its second half, a window long enough for the other roots to have died out.
+fn free_response_rate(m: *mut TsModel, v: f64) -> f64 {
+    let n = unsafe { ts_model_state_dim(m) };
+    assert_eq!(set(m, "airspeed", v), 0);
+    assert_eq!(unsafe { ts_model_reset_tip_deflection(m, 1e-3) }, 0);
+    let (dt, steps) = (1e-3, 4000);
+    let mut x = vec![0.0; n];
+    let mut log_norm = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        assert_eq!(unsafe { ts_model_step(m, dt) }, 0, "{}", last_error());
+        assert_eq!(unsafe { ts_model_get_state(m, x.as_mut_ptr(), n) }, 0);
+        log_norm.push(x.iter().map(|v| v * v).sum::<f64>().sqrt().ln());
+    }
+    // Least squares over the second half: the envelope's slope (the oscillation averages out
+    // over the many periods of the window).
+    let pts: Vec<(f64, f64)> = (steps / 2..steps)
+        .map(|i| ((i + 1) as f64 * dt, log_norm[i]))
+        .collect();
+    let k = pts.len() as f64;
+    let (mt, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / k,
+        pts.iter().map(|p| p.1).sum::<f64>() / k,
+    );
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mt) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mt).powi(2)).sum();
+    sxy / sxx
+}

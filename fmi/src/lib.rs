@@ -19,7 +19,7 @@
 #![warn(missing_docs)]
 
 use serde::{Deserialize, Serialize};
-use towsteer_core::{Design, Settings};
+use towsteer_core::{AeroModel, Design, Settings};
 
 /// fmi2ValueReference (`unsigned int`).
 pub type ValueReference = u32;
@@ -83,6 +83,15 @@ pub struct FmuResources {
     pub airspeed: f64,
     /// Start value of the parameter `initial_tip_deflection` (m).
     pub initial_tip_deflection: f64,
+    /// The aerodynamic model, fixed at export (`towsteer export-fmu --aero`). Left out of the
+    /// JSON when quasi-steady (the default), so that the resources, the GUID and the model
+    /// description of a quasi-steady FMU are those of before the unsteady model.
+    #[serde(default, skip_serializing_if = "is_quasi_steady")]
+    pub aero: AeroModel,
+}
+
+fn is_quasi_steady(aero: &AeroModel) -> bool {
+    *aero == AeroModel::QuasiSteady
 }
 
 impl FmuResources {
@@ -96,7 +105,13 @@ impl FmuResources {
             settings,
             airspeed: 25.0,
             initial_tip_deflection: 1e-3,
+            aero: AeroModel::QuasiSteady,
         }
+    }
+
+    /// These resources with the aerodynamic model `aero`.
+    pub fn with_aero(self, aero: AeroModel) -> Self {
+        Self { aero, ..self }
     }
 
     /// Checks the format tag, design, settings and start values.
@@ -172,7 +187,11 @@ pub const VR_HUMP_SPEED: u32 = 17;
 /// Value references of `instability_speed_at_damping_0_005`, `_0_01` and `_0_03`, in the
 /// order of `towsteer_core::stability::MARGIN_DAMPING_RATIOS`.
 pub const VR_SPEEDS_AT_DAMPING: [u32; 3] = [18, 19, 20];
-/// The largest value reference below the plies.
+/// Value reference of `aero_model`, declared only by an FMU exported with the unsteady model
+/// (a calculated parameter: 1).
+pub const VR_AERO_MODEL: u32 = 21;
+/// The largest value reference below the plies of an FMU of the quasi-steady model (one of the
+/// unsteady model adds [`VR_AERO_MODEL`]).
 pub const VR_LAST: u32 = 20;
 /// Value reference of `ply1_deg`; ply k (1-based) has VR_PLY0 + k - 1.
 pub const VR_PLY0: u32 = 100;
@@ -194,8 +213,59 @@ pub const ANGLE_RANGE: (f64, f64) = (-360.0, 360.0);
 /// density must be positive).
 pub const MIN_AIR_DENSITY: f64 = f64::MIN_POSITIVE;
 
-/// The variables of an FMU exported with `res`, in the order of the model description.
+/// The value references an FMU exported with the unsteady model does not declare: the gust
+/// input (a gust input for the unsteady model is not provided yet) and the flutter margins
+/// (those of the unsteady model are not provided yet, docs/model.md section 12).
+pub const VR_NOT_UNSTEADY: [u32; 6] = [
+    VR_GUST,
+    VR_HUMP_MARGIN,
+    VR_HUMP_SPEED,
+    VR_SPEEDS_AT_DAMPING[0],
+    VR_SPEEDS_AT_DAMPING[1],
+    VR_SPEEDS_AT_DAMPING[2],
+];
+
+/// The variables of an FMU exported with `res`, in the order of the model description. With the
+/// unsteady model: without [`VR_NOT_UNSTEADY`], with the calculated parameter `aero_model` (1)
+/// last, and the margins at the current airspeed over the roots of the finite-state matrix.
 pub fn variables(res: &FmuResources) -> Vec<Variable> {
+    let mut out = quasi_steady_variables(res);
+    if res.aero == AeroModel::Unsteady {
+        out.retain(|v| !VR_NOT_UNSTEADY.contains(&v.vr));
+        for v in &mut out {
+            if matches!(
+                v.vr,
+                VR_MIN_DAMPING | VR_MAX_GROWTH | VR_ALL_MIN_DAMPING | VR_ALL_MAX_GROWTH
+            ) {
+                v.description = v.description.replace(
+                    "roots of S(V)",
+                    "roots of the unsteady finite-state matrix (8M roots, the lag roots real)",
+                );
+            }
+            if matches!(v.vr, VR_FLUTTER | VR_DIVERGENCE) {
+                v.description += " (unsteady strip theory, finite-state)";
+            }
+        }
+        out.push(Variable {
+            vr: VR_AERO_MODEL,
+            name: "aero_model".to_string(),
+            causality: Causality::CalculatedParameter,
+            variability: "fixed",
+            unit: "",
+            description: "Aerodynamic model fixed at export: 1 = unsteady (Theodorsen strip theory \
+                          with R. T. Jones' two lag states per generalised coordinate, docs/model.md \
+                          section 12; the state has 8M entries); an FMU of the quasi-steady model \
+                          does not declare it"
+                .to_string(),
+            start: None,
+            min: None,
+            max: None,
+        });
+    }
+    out
+}
+
+fn quasi_steady_variables(res: &FmuResources) -> Vec<Variable> {
     use Causality::*;
     let v = |vr, name: &str, causality, variability, unit, description: &str, start| {
         let (min, max) = match vr {
@@ -469,12 +539,20 @@ pub fn model_description(res: &FmuResources, generation_date: &str) -> String {
     let guid = guid(&res.to_json());
     let d = &res.design;
     let layup: Vec<String> = d.layup.iter().map(|a| format!("{a}")).collect();
+    let aero = match res.aero {
+        AeroModel::QuasiSteady => "strip aerodynamics".to_string(),
+        AeroModel::Unsteady => format!(
+            "unsteady strip aerodynamics (aero_model = 1: Theodorsen, finite-state with \
+             R. T. Jones' two lag states per coordinate, {} states)",
+            AeroModel::Unsteady.state_dim(2 * res.settings.terms)
+        ),
+    };
     let mut x = String::new();
     x += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
     x += &format!(
         "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"towsteer\" guid=\"{guid}\"\n  \
          description=\"Cantilevered tow-steered composite plate [{}]s, T0 = {} deg, T1 = {} deg \
-         (M = {}): Rayleigh-Ritz structure, strip aerodynamics, exact zero-order-hold time response\"\n  \
+         (M = {}): Rayleigh-Ritz structure, {aero}, exact zero-order-hold time response\"\n  \
          generationTool=\"towsteer {}\" generationDateAndTime=\"{}\"\n  \
          variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n",
         layup.join("/"),

@@ -318,6 +318,22 @@ static void test_errors(TsModel *m) {
   CHECK(ts_model_state_dim(m) == 24 && output(m, "tip_deflection") == 0.0);
   CHECK(ts_model_set_parameter(m, "terms", 12.0) == TS_OK);
 
+  /* The aerodynamic model (issue 15): 0 quasi-steady (default), 1 unsteady with the lag states
+     (4n = 96 states), which has no gust input and no flutter margins yet. */
+  CHECK_ERR(ts_model_set_parameter(m, "aero_model", 2.0), TS_ERR_INVALID_VALUE,
+            "aero_model must be 0 (quasi-steady) or 1 (unsteady), got 2");
+  CHECK(param(m, "aero_model") == 0.0 && ts_model_state_dim(m) == 48);
+  CHECK(ts_model_set_parameter(m, "aero_model", 1.0) == TS_OK);
+  CHECK(param(m, "aero_model") == 1.0 && ts_model_state_dim(m) == 96);
+  CHECK(ts_model_set_parameter(m, "gust_velocity", 1.0) == TS_OK);
+  CHECK_ERR(ts_model_step(m, 1e-3), TS_ERR_INVALID_VALUE, "a gust input for the unsteady model is not provided yet");
+  CHECK(ts_model_set_parameter(m, "gust_velocity", 0.0) == TS_OK);
+  CHECK(ts_model_reset_tip_deflection(m, 1e-3) == TS_OK && ts_model_step(m, 1e-3) == TS_OK);
+  CHECK(isnan(output(m, "hump_margin")));
+  CHECK_ERR(ts_model_matrix(m, TS_MATRIX_B, buf, 4), TS_ERR_INVALID_VALUE, "quasi-steady");
+  CHECK(ts_model_set_parameter(m, "aero_model", 0.0) == TS_OK);
+  CHECK(ts_model_state_dim(m) == 48 && output(m, "tip_deflection") == 0.0);
+
   /* Other settings keep the physical state. */
   CHECK(ts_model_reset_tip_deflection(m, 2e-3) == TS_OK);
   CHECK(ts_model_set_parameter(m, "T0_deg", 10.0) == TS_OK);

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::stability::{self, Margin};
-use towsteer_core::{Design, Settings};
+use towsteer_core::{AeroModel, Design, Settings};
 
 use super::types::*;
 use crate::TsModel;
@@ -194,7 +194,11 @@ impl Instance {
         log_events: bool,
     ) -> Result<Self, crate::boundary::Failure> {
         let params = Self::default_params(&resources);
-        let model = TsModel::with(resources.settings.clone(), resources.design.clone())?;
+        let model = TsModel::with(
+            resources.settings.clone(),
+            resources.design.clone(),
+            resources.aero,
+        )?;
         let mut inst = Self {
             name,
             logger: callbacks.logger,
@@ -229,7 +233,6 @@ impl Instance {
         self.model.z = self
             .model
             .built
-            .response
             .static_tip_state(self.params.initial_tip_deflection);
         self.model.time = 0.0;
         self.time = self.start_time;
@@ -281,8 +284,24 @@ impl Instance {
 
     pub(super) fn unknown(&self, vr: Fmi2ValueReference) -> Failure {
         let n = self.resources.design.layup.len() as u32;
+        let below: String = if self.resources.aero == AeroModel::QuasiSteady {
+            format!("0..={VR_LAST}")
+        } else {
+            let mut vrs: Vec<u32> = variables(&self.resources)
+                .iter()
+                .map(|v| v.vr)
+                .filter(|&v| v < VR_PLY0)
+                .collect();
+            vrs.sort_unstable();
+            let list: Vec<String> = vrs.iter().map(u32::to_string).collect();
+            format!(
+                "{} (an FMU of the unsteady model declares no gust input and no flutter \
+                 margins)",
+                list.join(", ")
+            )
+        };
         fail(format!(
-            "unknown value reference {vr} (this FMU has the Real variables 0..={VR_LAST} \
+            "unknown value reference {vr} (this FMU has the Real variables {below} \
              and the plies {VR_PLY0}..={})",
             VR_PLY0 + n - 1
         ))
@@ -342,8 +361,11 @@ impl Instance {
     pub(super) fn margin(&mut self) -> Result<&Margin, Failure> {
         let v = self.model.airspeed;
         if self.margin.as_ref().is_none_or(|m| m.speed != v) {
-            let m = stability::margin(self.model.built.response.modal(), v)
-                .map_err(|e| fail(format!("eigenvalues at {v} m/s failed: {e}")))?;
+            let m = self
+                .model
+                .built
+                .margin(v)
+                .map_err(|e| fail(format!("eigenvalues at {v} m/s failed: {}", e.message)))?;
             self.margin = Some(m);
         }
         self.margin
@@ -352,8 +374,13 @@ impl Instance {
     }
 
     pub(super) fn get_real(&mut self, vr: Fmi2ValueReference) -> Result<f64, Failure> {
+        let unsteady = self.resources.aero == AeroModel::Unsteady;
+        if unsteady && VR_NOT_UNSTEADY.contains(&vr) || !unsteady && vr == VR_AERO_MODEL {
+            return Err(self.unknown(vr));
+        }
         let p = &self.params;
         Ok(match vr {
+            VR_AERO_MODEL => 1.0,
             VR_T0 => p.design.t0,
             VR_T1 => p.design.t1,
             VR_AIR_DENSITY => p.air_density,

@@ -81,13 +81,24 @@ impl Instance {
             (VR_AIR_DENSITY, p.air_density),
             (VR_W0, p.initial_tip_deflection),
             (VR_AIRSPEED, s.airspeed),
-            (VR_GUST, s.gust),
         ];
+        // An FMU of the unsteady model has no gust input: its states hold a gust of 0.
+        if self.resources.aero == towsteer_core::AeroModel::QuasiSteady {
+            values.push((VR_GUST, s.gust));
+        } else if s.gust != 0.0 {
+            return Err(bad(format!(
+                "it has the gust velocity {} but this FMU (unsteady model) has no gust input",
+                s.gust
+            )));
+        }
         values.extend((0..).zip(&p.design.layup).map(|(k, a)| (VR_PLY0 + k, *a)));
         for (vr, value) in values {
             checked(&self.variable(vr)?, value).map_err(|e| bad(e.message))?;
         }
-        let n = 4 * self.resources.settings.terms;
+        let n = self
+            .resources
+            .aero
+            .state_dim(2 * self.resources.settings.terms);
         if s.z.len() != n {
             return Err(bad(format!(
                 "it has {} state entries but the model has {n}",

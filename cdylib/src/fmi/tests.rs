@@ -676,3 +676,88 @@ fn the_flutter_margins_are_calculated_parameters() {
         fmi2FreeInstance(c);
     }
 }
+
+/// Issue 15, item 5: an FMU exported with the unsteady model steps the 8M-state finite-state
+/// system (its state is that of the C API with aero_model 1, bit for bit), declares aero_model
+/// = 1 and no gust input or flutter margins (those value references are unknown), reports the
+/// unsteady flutter speed, and its saved states hold the 8M entries. The quasi-steady
+/// resources and description have no trace of it.
+#[test]
+fn an_unsteady_fmu_steps_the_augmented_system() {
+    use towsteer_core::AeroModel;
+    let quasi = c1();
+    assert!(!quasi.to_json().contains("aero"));
+    assert!(!model_description(&quasi, "2026-01-01T00:00:00Z").contains("aero_model"));
+    let res = c1().with_aero(AeroModel::Unsteady);
+    assert!(res.to_json().contains("\"aero\": \"unsteady\""));
+    let back: FmuResources = serde_json::from_str(&res.to_json()).unwrap();
+    assert_eq!(back, res);
+    let xml = model_description(&res, "2026-01-01T00:00:00Z");
+    assert!(
+        xml.contains("unsteady strip aerodynamics (aero_model = 1"),
+        "{xml}"
+    );
+    let names: Vec<String> = variables(&res).into_iter().map(|v| v.name).collect();
+    assert!(names.iter().any(|n| n == "aero_model"));
+    for absent in [
+        "gust_velocity",
+        "hump_margin",
+        "instability_speed_at_damping_0_01",
+    ] {
+        assert!(!names.iter().any(|n| n == absent), "{absent}");
+    }
+
+    let c = instantiate(&res, false);
+    // The reference: the C API with aero_model 1, at rest at 1 mm, at 25 m/s.
+    let m = crate::ts_model_new();
+    let name = CString::new("aero_model").unwrap();
+    let speed = CString::new("airspeed").unwrap();
+    unsafe {
+        assert_eq!(crate::ts_model_set_parameter(m, name.as_ptr(), 1.0), 0);
+        assert_eq!(crate::ts_model_set_parameter(m, speed.as_ptr(), 25.0), 0);
+        assert_eq!(crate::ts_model_reset_tip_deflection(m, 1e-3), 0);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), FMI2_OK);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        assert_eq!(real(c, VR_AERO_MODEL), 1.0);
+        let mut st = std::mem::zeroed::<crate::TsStability>();
+        assert_eq!(crate::ts_model_evaluate(m, &mut st), 0);
+        assert_eq!(real(c, VR_FLUTTER), st.flutter_speed);
+        assert_eq!(real(c, VR_DIVERGENCE), st.divergence_speed);
+        for vr in VR_NOT_UNSTEADY {
+            let mut v = 0.0;
+            assert_eq!(fmi2GetReal(c, &vr, 1, &mut v), FMI2_ERROR, "{vr}");
+            assert_eq!(fmi2Reset(c), FMI2_OK);
+            assert_eq!(fmi2SetReal(c, &vr, 1, &0.0), FMI2_ERROR, "{vr}");
+            assert_eq!(fmi2Reset(c), FMI2_OK);
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), FMI2_OK);
+            assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        }
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        let mut t = 0.0;
+        for _ in 0..50 {
+            assert_eq!(fmi2DoStep(c, t, 1e-3, 1), FMI2_OK);
+            assert_eq!(crate::ts_model_step(m, 1e-3), 0);
+            t += 1e-3;
+        }
+        let inst = &*c.cast::<Instance>();
+        assert_eq!(inst.model.z.len(), 96);
+        assert_eq!(inst.model.z, (*m).z);
+        let tip = CString::new("tip_deflection").unwrap();
+        let mut w = 0.0;
+        assert_eq!(crate::ts_model_get_output(m, tip.as_ptr(), &mut w), 0);
+        assert_eq!(real(c, VR_TIP_DEFLECTION), w);
+        assert_eq!(real(c, VR_MAX_GROWTH), st.max_growth_rate);
+        assert!(real(c, VR_MAX_GROWTH) < 0.0, "stable at 25 m/s");
+        // A saved state holds the 8M entries and continues the same way.
+        let mut state: Fmi2FmuState = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), FMI2_OK);
+        assert_eq!(fmi2DoStep(c, t, 1e-3, 1), FMI2_OK);
+        let after = (*c.cast::<Instance>()).model.z.clone();
+        assert_eq!(fmi2SetFMUstate(c, state), FMI2_OK);
+        assert_eq!(fmi2DoStep(c, t, 1e-3, 1), FMI2_OK);
+        assert_eq!((*c.cast::<Instance>()).model.z, after);
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), FMI2_OK);
+        fmi2FreeInstance(c);
+        crate::ts_model_free(m);
+    }
+}
