@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use towsteer_core::PlateModel;
+use towsteer_core::{AeroModel, PlateModel};
 use towsteer_fmi::{self as fmi, FmuResources};
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
@@ -42,6 +42,12 @@ pub struct ExportFmuArgs {
     /// --release -p towsteer-capi` puts it, else in ../lib/).
     #[arg(long)]
     library: Option<PathBuf>,
+    /// Aerodynamic model of the FMU, fixed at export: quasi-steady (the paper's strip theory,
+    /// the default: the FMU is that of before) or unsteady (Theodorsen strip theory in
+    /// finite-state form, docs/model.md section 12: 8M states with the lag states; the FMU
+    /// declares `aero_model` = 1 and has no gust input and no flutter margins yet).
+    #[arg(long, default_value = "quasi-steady")]
+    aero: AeroModel,
 }
 
 const LIBRARY_NAME: &str = "libtowsteer.so";
@@ -206,8 +212,7 @@ fn documentation(
 <h1>towsteer: tow-steered composite plate, FMI 2.0 co-simulation</h1>
 <p>A cantilevered, symmetric, variable-angle-tow composite plate (semi-span {span} m, chord
 {chord} m) with the layup [{layup}]s, tow angles T0 = {t0} deg at the root and T1 = {t1} deg at
-the tip, modelled with {terms} spanwise Rayleigh-Ritz terms and strip-theory quasi-steady
-aerodynamics: A q'' + rho V B q' + (rho V<sup>2</sup> C + E) q = -rho V w<sub>g</sub> G.</p>
+the tip, modelled with {terms} spanwise Rayleigh-Ritz terms and {aero}</p>
 <p>Flutter speed {flutter}; divergence speed {divergence} (at the start value of the air
 density).</p>
 {warning}<h2>Stepping</h2>
@@ -234,6 +239,13 @@ asynchronous steps are not provided.</p>
         t0 = d.t0,
         t1 = d.t1,
         terms = res.settings.terms,
+        aero = match res.aero {
+            AeroModel::QuasiSteady => "strip-theory quasi-steady\naerodynamics: A q'' + rho V B q' + (rho V<sup>2</sup> C + E) q = -rho V w<sub>g</sub> G.".to_string(),
+            AeroModel::Unsteady => format!(
+                "Theodorsen's unsteady strip\ntheory in finite-state form (R. T. Jones' two lag states per generalised coordinate;\n{} states: [Omega r; r'; Omega y1; Omega y2] in the in-vacuo modal coordinates r,\ndocs/model.md section 12; <code>aero_model</code> = 1). A gust input and the flutter margins\nof this model are not provided yet.",
+                AeroModel::Unsteady.state_dim(2 * res.settings.terms)
+            ),
+        },
         flutter = speed(flutter, v_max),
         divergence = speed(divergence, v_max),
         version = env!("CARGO_PKG_VERSION"),
@@ -265,8 +277,8 @@ pub fn run(args: &ExportFmuArgs) -> Result<ExitCode, Failure> {
     let (settings, design) = args.design.resolve()?;
     let (library_path, library) = find_library(args.library.as_deref())?;
     let model = PlateModel::new(settings.clone())?;
-    let result = model.analyse(&design)?;
-    let res = FmuResources::new(design, settings);
+    let result = model.analyse_with_aero(&design, args.aero)?;
+    let res = FmuResources::new(design, settings).with_aero(args.aero);
     let json = res.to_json();
     let xml = fmi::model_description(&res, &now_utc());
     // Issue 17: a first instability in a mode not converged in M is said, here and in the FMU

@@ -610,3 +610,123 @@ fn an_unconverged_instability_is_flagged_by_export_fmu_and_the_fmu() {
         "{r}"
     );
 }
+
+/// The modelDescription.xml without its generationDateAndTime (which differs between exports).
+fn without_date(xml: &str) -> String {
+    xml.lines()
+        .filter(|l| !l.contains("generationDateAndTime"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Issue 15, item 5: `export-fmu --aero unsteady` exports the unsteady model (its
+/// modelDescription says so in the description and the calculated parameter `aero_model` = 1,
+/// and declares no gust input and no flutter margins, which that model does not provide yet);
+/// the default and `--aero quasi-steady` are the FMU of before (resources without an `aero`
+/// key, the same description and variables). The free response of the unsteady FMU at 10 %
+/// below and above the unsteady flutter speed decays and grows at the rate of the least-damped
+/// eigenvalue of the augmented (8M) state matrix of the core, within 5 %.
+#[test]
+fn an_unsteady_fmu_decays_and_grows_at_the_rate_of_the_augmented_state_matrix() {
+    use towsteer_core::AeroModel;
+    build_library();
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-unsteady");
+    std::fs::create_dir_all(&dir).unwrap();
+    let export = |name: &str, aero: &[&str]| {
+        let path = dir.join(name);
+        let mut args = vec!["--layup", "0,-45,45"];
+        args.extend_from_slice(aero);
+        let out = export_fmu(&path, &args);
+        assert!(
+            out.status.success(),
+            "export-fmu {args:?} failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        path
+    };
+    let fmu = export("c1-unsteady.fmu", &["--aero", "unsteady"]);
+    let quasi = export("c1-quasi-steady.fmu", &["--aero", "quasi-steady"]);
+
+    // The default is the quasi-steady FMU of before.
+    let default_xml = String::from_utf8(unzip(&c1_fmu(), "modelDescription.xml")).unwrap();
+    let quasi_xml = String::from_utf8(unzip(&quasi, "modelDescription.xml")).unwrap();
+    assert_eq!(without_date(&quasi_xml), without_date(&default_xml));
+    let default_json = unzip(&c1_fmu(), "resources/model.json");
+    assert_eq!(unzip(&quasi, "resources/model.json"), default_json);
+    let default_json = String::from_utf8(default_json).unwrap();
+    assert!(!default_json.contains("aero"), "{default_json}");
+    assert!(!default_xml.contains("aero_model"));
+    assert!(default_xml.contains("Rayleigh-Ritz structure, strip aerodynamics, exact"));
+
+    let xml = String::from_utf8(unzip(&fmu, "modelDescription.xml")).unwrap();
+    let json = String::from_utf8(unzip(&fmu, "resources/model.json")).unwrap();
+    assert!(json.contains("\"aero\": \"unsteady\""), "{json}");
+    assert!(xml.contains(&format!("guid=\"{}\"", towsteer_fmi::guid(&json))));
+    for needle in [
+        "unsteady strip aerodynamics (aero_model = 1",
+        "96 states",
+        "name=\"aero_model\"",
+    ] {
+        assert!(xml.contains(needle), "{needle} missing from {xml}");
+    }
+    for absent in ["name=\"gust_velocity\"", "name=\"hump_margin\""] {
+        assert!(!xml.contains(absent), "{absent} in {xml}");
+    }
+
+    let plate = PlateModel::new(Settings::default()).unwrap();
+    let design = Design::c1();
+    let flutter = plate
+        .analyse_with_aero(&design, AeroModel::Unsteady)
+        .unwrap()
+        .flutter
+        .unwrap()
+        .speed;
+    let us = plate.unsteady_system(&design).unwrap();
+    let n = us.state_dim();
+    let least_damped = |v: f64| {
+        let s = us.state_matrix(v);
+        max_real_part(&faer::Mat::from_fn(n, n, |i, j| s[i * n + j]))
+    };
+
+    let Some(py) = python() else { return };
+    let script = workspace().join("tests/fmu/fmpy_checks.py");
+    let v = run_python(&py, &[&script, Path::new("validate"), &fmu]);
+    assert_eq!(v["problems"], Value::Array(vec![]), "{v}");
+    let (below, above) = (0.9 * flutter, 1.1 * flutter);
+    // Steps of 0.1 ms: below the flutter speed the least-damped root is the top of the Ritz
+    // spectrum (about 30 kHz, which a 1 ms output would alias to a few samples a period).
+    let runs = [format!("{below}:6:1e-4"), format!("{above}:1.5:1e-4")];
+    let r = run_python(
+        &py,
+        &[
+            &script,
+            Path::new("unsteady"),
+            &fmu,
+            Path::new(&runs[0]),
+            Path::new(&runs[1]),
+        ],
+    );
+    println!("{r}");
+    assert_eq!(r["has_gust_velocity"], Value::Bool(false), "{r}");
+    assert_eq!(r["has_hump_margin"], Value::Bool(false), "{r}");
+    for (run, v) in r["runs"].as_array().unwrap().iter().zip([below, above]) {
+        let sigma = least_damped(v);
+        let slope = num(&run["log_slope"]);
+        println!(
+            "V = {v:.3} m/s ({:.0} % of the unsteady flutter speed {flutter:.3} m/s): envelope \
+             slope {slope:.4} 1/s, least-damped Re(lambda) {sigma:.4} 1/s ({:+.2} %)",
+            100.0 * v / flutter,
+            100.0 * (slope - sigma) / sigma.abs()
+        );
+        assert_eq!(num(&run["aero_model"]), 1.0, "{run}");
+        assert_eq!(num(&run["flutter_speed"]), flutter, "{run}");
+        assert_eq!(sigma > 0.0, v > flutter, "V = {v}: {sigma}");
+        assert!(
+            (slope - sigma).abs() < 0.05 * sigma.abs(),
+            "V = {v}: envelope slope {slope} 1/s vs Re(lambda) {sigma} 1/s"
+        );
+        // The FMU's margin output is over the same 8M roots.
+        let all = num(&run["all_roots_max_growth_rate"]);
+        assert!((all - sigma).abs() < 1e-6 * sigma.abs(), "{all} vs {sigma}");
+    }
+}

@@ -3,6 +3,7 @@
     python fmpy_checks.py validate FMU   -> JSON list of the problems validate_fmu reports
     python fmpy_checks.py simulate FMU   -> JSON of the measured responses (simulate_fmu)
     python fmpy_checks.py misuse FMU     -> JSON of wrong call sequences (FMU2Slave API)
+    python fmpy_checks.py unsteady FMU V:STOP:STEP...  -> JSON of free responses of an unsteady FMU
 
 The numbers are measured here; the references and tolerances are in tests/fmu.rs.
 """
@@ -305,8 +306,44 @@ def flagged(path):
             "warnings": [m for m in messages if m["status"] == 1]}
 
 
+def unsteady(path):
+    """An FMU of the unsteady model: its aero_model and flutter_speed, and the free response
+    from the initial tip deflection for each AIRSPEED:STOP:STEP of sys.argv[3:] (m/s, s, s): the slope
+    of the log of the tip-deflection envelope (peaks of |w|) over the second half of the run,
+    when only the least-damped root is left."""
+    from fmpy import read_model_description, simulate_fmu
+
+    md = read_model_description(path)
+    names = {v.name for v in md.modelVariables}
+    report = {"description": md.description, "has_gust_velocity": "gust_velocity" in names,
+              "has_hump_margin": "hump_margin" in names, "runs": []}
+    for arg in sys.argv[3:]:
+        airspeed, stop, step = (float(x) for x in arg.split(":"))
+        r = simulate_fmu(path, start_time=0.0, stop_time=stop, step_size=step,
+                         output_interval=step,
+                         output=["tip_deflection", "aero_model", "flutter_speed",
+                                 "max_growth_rate", "all_roots_max_growth_rate"],
+                         start_values={"airspeed": airspeed, "initial_tip_deflection": 1e-3})
+        t, y = r["time"], r["tip_deflection"]
+        p = peaks(t, y)
+        window = p[p[:, 0] > stop / 2]
+        slope, _ = np.polyfit(window[:, 0], np.log(window[:, 1]), 1)
+        report["runs"].append({
+            "airspeed": airspeed,
+            "log_slope": float(slope),
+            "peaks_fitted": int(len(window)),
+            "initial": float(y[0]),
+            "final": float(np.max(np.abs(y[t > stop - 0.1]))),
+            "aero_model": float(r["aero_model"][-1]),
+            "flutter_speed": float(r["flutter_speed"][-1]),
+            "max_growth_rate": float(r["max_growth_rate"][-1]),
+            "all_roots_max_growth_rate": float(r["all_roots_max_growth_rate"][-1]),
+        })
+    return report
+
+
 if __name__ == "__main__":
     command, path = sys.argv[1], sys.argv[2]
     result = {"validate": validate, "simulate": simulate, "misuse": misuse,
-              "flagged": flagged}[command](path)
+              "flagged": flagged, "unsteady": unsteady}[command](path)
     print("RESULT " + json.dumps(result, allow_nan=True))
