@@ -149,11 +149,21 @@ impl PlateModel {
     /// frequency there, or disappears, the result carries [`StabilityResult::unconverged`] and
     /// [`StabilityResult::warning`] says so.
     pub fn analyse(&self, design: &Design) -> Result<StabilityResult, Error> {
-        let mut r = self.analyse_at_m(design)?;
+        self.checked_in_m(design, Self::analyse_at_m)
+    }
+
+    /// The analysis `at_m` of `design` at this M, with the convergence check in M of
+    /// [`PlateModel::analyse`] (the same analysis at [`PlateModel::check_terms`]).
+    fn checked_in_m(
+        &self,
+        design: &Design,
+        at_m: fn(&Self, &Design) -> Result<StabilityResult, Error>,
+    ) -> Result<StabilityResult, Error> {
+        let mut r = at_m(self, design)?;
         if let (Some(f), Some(v)) = (r.flutter, r.instability_speed()) {
             let upper = stability::converged_bound_hz(&r.natural_frequencies_hz);
             if f.speed <= v && f.frequency_hz > upper {
-                r.unconverged = self.convergence_check(design, f)?;
+                r.unconverged = self.convergence_check(design, f, at_m)?;
             }
         }
         Ok(r)
@@ -173,6 +183,7 @@ impl PlateModel {
         &self,
         design: &Design,
         f: stability::FlutterPoint,
+        at_m: fn(&Self, &Design) -> Result<StabilityResult, Error>,
     ) -> Result<Option<stability::UnconvergedInstability>, Error> {
         let terms = self.check_terms();
         let check = PlateModel::new(Settings {
@@ -180,7 +191,7 @@ impl PlateModel {
             gauss_points: self.settings.gauss_points.max(terms + 2),
             ..self.settings.clone()
         })?;
-        let other = check.analyse_at_m(design)?;
+        let other = at_m(&check, design)?;
         let converged = match (other.instability_speed(), other.flutter) {
             (Some(v), Some(g)) => {
                 (v - f.speed).abs() <= 0.01 * f.speed
@@ -342,37 +353,7 @@ impl PlateModel {
     ) -> Result<StabilityResult, Error> {
         match aero {
             AeroModel::QuasiSteady => self.analyse(design),
-            AeroModel::Unsteady => {
-                let mut r = self.analyse_unsteady_at_m(design)?;
-                if let (Some(f), Some(v)) = (r.flutter, r.instability_speed()) {
-                    let upper = stability::converged_bound_hz(&r.natural_frequencies_hz);
-                    if f.speed <= v && f.frequency_hz > upper {
-                        let terms = self.check_terms();
-                        let check = PlateModel::new(Settings {
-                            terms,
-                            gauss_points: self.settings.gauss_points.max(terms + 2),
-                            ..self.settings.clone()
-                        })?;
-                        let other = check.analyse_unsteady_at_m(design)?;
-                        let converged = match (other.instability_speed(), other.flutter) {
-                            (Some(v), Some(g)) => {
-                                (v - f.speed).abs() <= 0.01 * f.speed
-                                    && (g.frequency_hz - f.frequency_hz).abs()
-                                        <= 0.05 * f.frequency_hz
-                            }
-                            _ => false,
-                        };
-                        r.unconverged = (!converged).then_some(stability::UnconvergedInstability {
-                            speed: f.speed,
-                            frequency_hz: f.frequency_hz,
-                            terms: self.settings.terms,
-                            check_terms: terms,
-                            check_speed: other.instability_speed(),
-                        });
-                    }
-                }
-                Ok(r)
-            }
+            AeroModel::Unsteady => self.checked_in_m(design, Self::analyse_unsteady_at_m),
         }
     }
 

@@ -1,8 +1,6 @@
 //! The robust Pareto front of the tow angles (paper section 5, Figure 8): maximise the mean
 //! instability speed f_eff (Eq. 22), minimise the variation J (Eq. 24), by GDE3.
 
-use std::sync::Arc;
-
 use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::Design;
@@ -11,7 +9,7 @@ use super::{infeasible, observe, CheckpointFile, Context, Margins, Sampling, ACT
 use crate::error::OptimError;
 use crate::optimiser::Optimiser;
 use crate::pareto::{hypervolume_2d, FrontPoint, ParetoOptions};
-use crate::problem::{DesignProblem, MinHumpMargin};
+use crate::problem::DesignProblem;
 use crate::space::DesignSpace;
 
 /// The robust Pareto front of the tow angles of `base` (T0, T1 in [-90, 90] degrees).
@@ -81,21 +79,7 @@ impl FrontStudy {
     pub(crate) fn run_as(&self, ctx: &Context<'_>, label: &str) -> Result<FrontReport, OptimError> {
         let perturbations = self.sampling.perturbations(ctx)?;
         let constraint = ctx.min_radius(self.min_radius)?;
-        let hump_constraint = self
-            .min_hump_margin
-            .map(|h| {
-                if ctx.evaluator.aero() != towsteer_core::AeroModel::QuasiSteady {
-                    return Err(OptimError::option(
-                        "min-hump-margin",
-                        h,
-                        "no hump-margin bound under the unsteady model (the hump margin is the \
-                         quasi-steady tracked search's)",
-                    ));
-                }
-                let model = towsteer_core::PlateModel::new(ctx.evaluator.settings().clone())?;
-                MinHumpMargin::new(h, model).map(Arc::new)
-            })
-            .transpose()?;
+        let hump_constraint = ctx.min_hump_margin(self.min_hump_margin)?;
         let problem = DesignProblem::new(
             DesignSpace::tow_angles(self.base.clone()),
             ctx.evaluator,

@@ -46,7 +46,7 @@ use towsteer_plugin_api::{Objective, Registry, Sampler, StabilitySample};
 use crate::checkpoint::Checkpointing;
 use crate::error::OptimError;
 use crate::evaluate::BatchEvaluator;
-use crate::problem::MinRadius;
+use crate::problem::{MinHumpMargin, MinRadius};
 use crate::robust::{self, RobustOptions};
 
 pub use front::{FrontMember, FrontReport, FrontStudy};
@@ -124,6 +124,28 @@ impl<'a> Context<'a> {
     fn min_radius(&self, radius: Option<f64>) -> Result<Option<MinRadius>, OptimError> {
         radius
             .map(|r| MinRadius::new(r, self.evaluator.settings().span))
+            .transpose()
+    }
+
+    /// The hump-margin constraint `bound` (a damping ratio) on a plate model of the evaluator's
+    /// settings, checked; refused under the unsteady model, whose search gives no hump margin.
+    fn min_hump_margin(
+        &self,
+        bound: Option<f64>,
+    ) -> Result<Option<Arc<MinHumpMargin>>, OptimError> {
+        bound
+            .map(|h| {
+                if self.evaluator.aero() != towsteer_core::AeroModel::QuasiSteady {
+                    return Err(OptimError::option(
+                        "min-hump-margin",
+                        h,
+                        "no hump-margin bound under the unsteady model (the hump margin is the \
+                         quasi-steady tracked search's)",
+                    ));
+                }
+                let model = PlateModel::new(self.evaluator.settings().clone())?;
+                MinHumpMargin::new(h, model).map(Arc::new)
+            })
             .transpose()
     }
 

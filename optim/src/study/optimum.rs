@@ -1,8 +1,6 @@
 //! The optimum of the tow angles by differential evolution (paper section 4; robust objectives
 //! with samples, section 5).
 
-use std::sync::Arc;
-
 use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::Design;
@@ -11,7 +9,7 @@ use super::{infeasible, observe, CheckpointFile, Context, Margins, Sampling, ACT
 use crate::de::DeOptions;
 use crate::error::OptimError;
 use crate::optimiser::Optimiser;
-use crate::problem::{DesignProblem, MinHumpMargin};
+use crate::problem::DesignProblem;
 use crate::space::{DesignSpace, Variable};
 
 /// What is searched: the variables (one T0/T1 pair, or one per ply), their bounds (degrees)
@@ -148,22 +146,7 @@ impl OptimumStudy {
             });
         }
         let constraint = ctx.min_radius(self.search.min_radius)?;
-        let hump_constraint = self
-            .search
-            .min_hump_margin
-            .map(|h| {
-                if ctx.evaluator.aero() != towsteer_core::AeroModel::QuasiSteady {
-                    return Err(OptimError::option(
-                        "min-hump-margin",
-                        h,
-                        "no hump-margin bound under the unsteady model (the hump margin is the \
-                         quasi-steady tracked search's)",
-                    ));
-                }
-                let model = towsteer_core::PlateModel::new(ctx.evaluator.settings().clone())?;
-                MinHumpMargin::new(h, model).map(Arc::new)
-            })
-            .transpose()?;
+        let hump_constraint = ctx.min_hump_margin(self.search.min_hump_margin)?;
         let n_samples = perturbations.len();
         let problem =
             DesignProblem::new(self.space()?, ctx.evaluator, vec![objective], perturbations)?
