@@ -685,9 +685,10 @@ impl UnsteadySystem {
             let v_top = crate::settings::limits::V_MAX.1;
             if !(v > v_prev && v <= v_top) {
                 return Err(crate::error::SettingsError::OutOfRange {
-                    field: "p-k sweep speed (ascending, positive)",
+                    field: "p-k sweep speed (each above the one before, the first above 0)",
                     value: v,
-                    min: v_prev,
+                    // The open bound v_prev as the closed range's first admissible value.
+                    min: v_prev.next_up(),
                     max: v_top,
                 }
                 .into());

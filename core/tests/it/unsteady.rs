@@ -463,3 +463,21 @@ fn the_minimal_lag_realisation_has_the_same_flutter_points() {
         assert!(rel(minimal.frequency_hz, full.frequency_hz) < 1e-8);
     }
 }
+
+/// The p-k sweep takes speeds that rise from above 0 and says so when they do not.
+#[test]
+fn a_pk_sweep_needs_rising_positive_speeds() {
+    use towsteer_core::{section::WingSection, theodorsen::theodorsen, UnsteadySystem};
+    let sys = UnsteadySystem::section(&WingSection::goland()).unwrap();
+    for bad in [&[0.0][..], &[10.0, 10.0], &[10.0, 5.0], &[f64::NAN]] {
+        let e = sys.pk_sweep(&theodorsen, 3, bad).unwrap_err().to_string();
+        assert!(
+            e.contains("each above the one before, the first above 0"),
+            "{bad:?}: {e}"
+        );
+    }
+    assert_eq!(
+        sys.pk_sweep(&theodorsen, 3, &[10.0, 20.0]).unwrap().len(),
+        2
+    );
+}
