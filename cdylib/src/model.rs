@@ -151,52 +151,12 @@ impl Built {
                 )
             })?;
         let bound = stability::converged_bound_hz(&u.natural_frequencies_hz());
-        Ok(margin_of_roots(v, bound, eigs.iter().map(|l| (l.re, l.im))))
+        Ok(stability::margin_of_roots(
+            v,
+            bound,
+            eigs.iter().map(|l| (l.re, l.im)),
+        ))
     }
-}
-
-/// The margin of the roots (re, im) at speed `v` with the converged bound `bound` (Hz): the
-/// classification of [`stability::margin`].
-fn margin_of_roots(
-    v: f64,
-    bound: f64,
-    roots: impl Iterator<Item = (f64, f64)>,
-) -> stability::Margin {
-    let two_pi = std::f64::consts::TAU;
-    let mut out = stability::Margin {
-        speed: v,
-        converged_below_hz: bound,
-        min_damping_ratio: f64::INFINITY,
-        max_growth_rate: f64::NEG_INFINITY,
-        dominant_frequency_hz: 0.0,
-        all_roots_min_damping_ratio: f64::INFINITY,
-        all_roots_max_growth_rate: f64::NEG_INFINITY,
-        frequencies_hz: Vec::new(),
-    };
-    for (re, im) in roots {
-        let norm = re.hypot(im);
-        let frequency = im.abs() / two_pi;
-        let converged = if im == 0.0 {
-            norm / two_pi <= bound
-        } else {
-            frequency <= bound
-        };
-        out.all_roots_max_growth_rate = out.all_roots_max_growth_rate.max(re);
-        if converged && re > out.max_growth_rate {
-            out.max_growth_rate = re;
-            out.dominant_frequency_hz = frequency;
-        }
-        if im > 0.0 {
-            let zeta = -re / norm;
-            out.all_roots_min_damping_ratio = out.all_roots_min_damping_ratio.min(zeta);
-            if converged {
-                out.min_damping_ratio = out.min_damping_ratio.min(zeta);
-            }
-            out.frequencies_hz.push(frequency);
-        }
-    }
-    out.frequencies_hz.sort_by(f64::total_cmp);
-    out
 }
 
 /// The largest magnitude a state entry may reach (balanced modal coordinates, of the order of

@@ -639,16 +639,7 @@ impl UnsteadySystem {
                 }));
             }
             // Roots that became real are no longer followed.
-            roots = next
-                .into_iter()
-                .map(|p| {
-                    if p.im > 0.0 {
-                        p
-                    } else {
-                        Complex64::new(p.re, 0.0)
-                    }
-                })
-                .collect();
+            roots = on_axis_when_real(next);
             v_prev = v;
         }
         Ok(None)
@@ -698,17 +689,7 @@ impl UnsteadySystem {
             let sub = ((v - v_prev) / 2.0).ceil().max(1.0) as usize;
             for i in 1..=sub {
                 let vi = v_prev + (v - v_prev) * i as f64 / sub as f64;
-                roots = self
-                    .pk_roots(vi, &roots, c_of_k, &mut ws)?
-                    .into_iter()
-                    .map(|p| {
-                        if p.im > 0.0 {
-                            p
-                        } else {
-                            Complex64::new(p.re, 0.0)
-                        }
-                    })
-                    .collect();
+                roots = on_axis_when_real(self.pk_roots(vi, &roots, c_of_k, &mut ws)?);
             }
             out.push(stability::SweepPoint {
                 speed: v,
@@ -721,6 +702,21 @@ impl UnsteadySystem {
         }
         Ok(out)
     }
+}
+
+/// The p-k roots to follow at the next speed: a root that became real (Im <= 0) is put on the
+/// real axis, where it is no longer followed as an oscillation.
+fn on_axis_when_real(roots: Vec<Complex64>) -> Vec<Complex64> {
+    roots
+        .into_iter()
+        .map(|p| {
+            if p.im > 0.0 {
+                p
+            } else {
+                Complex64::new(p.re, 0.0)
+            }
+        })
+        .collect()
 }
 
 /// Iterations of the p-k fixed point in k (it contracts fast: 5-10 are typical).

@@ -85,8 +85,19 @@ pub fn margin(sys: &ModalSystem, v: f64) -> Result<Margin, NumericalError> {
         }
     }
     eig::eigenvalues(a, 2 * n, &mut ws.eigs[..2 * n], &mut ws.eig)?;
-    let two_pi = 2.0 * std::f64::consts::PI;
     let bound = converged_bound_hz(&sys.natural_frequencies_hz());
+    Ok(margin_of_roots(
+        v,
+        bound,
+        ws.eigs[..2 * n].iter().map(|l| (l.re, l.im)),
+    ))
+}
+
+/// The [`Margin`] at speed `v` of the roots (Re, Im) of a state matrix, the converged set being
+/// the roots at or below `bound` Hz ([`converged_bound_hz`]): the summary of [`margin`], for
+/// any state matrix (the C API's unsteady model uses it on the augmented one).
+pub fn margin_of_roots(v: f64, bound: f64, roots: impl Iterator<Item = (f64, f64)>) -> Margin {
+    let two_pi = 2.0 * std::f64::consts::PI;
     let mut out = Margin {
         speed: v,
         converged_below_hz: bound,
@@ -95,22 +106,23 @@ pub fn margin(sys: &ModalSystem, v: f64) -> Result<Margin, NumericalError> {
         dominant_frequency_hz: 0.0,
         all_roots_min_damping_ratio: f64::INFINITY,
         all_roots_max_growth_rate: f64::NEG_INFINITY,
-        frequencies_hz: Vec::with_capacity(n),
+        frequencies_hz: Vec::new(),
     };
-    for l in &ws.eigs[..2 * n] {
-        let frequency = l.im.abs() / two_pi;
-        let converged = if l.im == 0.0 {
-            l.norm() / two_pi <= bound
+    for (re, im) in roots {
+        let norm = re.hypot(im);
+        let frequency = im.abs() / two_pi;
+        let converged = if im == 0.0 {
+            norm / two_pi <= bound
         } else {
             frequency <= bound
         };
-        out.all_roots_max_growth_rate = out.all_roots_max_growth_rate.max(l.re);
-        if converged && l.re > out.max_growth_rate {
-            out.max_growth_rate = l.re;
+        out.all_roots_max_growth_rate = out.all_roots_max_growth_rate.max(re);
+        if converged && re > out.max_growth_rate {
+            out.max_growth_rate = re;
             out.dominant_frequency_hz = frequency;
         }
-        if l.im > 0.0 {
-            let zeta = -l.re / l.norm();
+        if im > 0.0 {
+            let zeta = -re / norm;
             out.all_roots_min_damping_ratio = out.all_roots_min_damping_ratio.min(zeta);
             if converged {
                 out.min_damping_ratio = out.min_damping_ratio.min(zeta);
@@ -119,5 +131,5 @@ pub fn margin(sys: &ModalSystem, v: f64) -> Result<Margin, NumericalError> {
         }
     }
     out.frequencies_hz.sort_by(f64::total_cmp);
-    Ok(out)
+    out
 }

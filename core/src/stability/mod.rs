@@ -60,7 +60,7 @@ mod truncation;
 
 pub(crate) use divergence::divergence_from_eigenvalues;
 pub use divergence::divergence_speed;
-pub use margin::{converged_bound_hz, margin, Margin};
+pub use margin::{converged_bound_hz, margin, margin_of_roots, Margin};
 pub use margins::{
     hump, FlutterMargins, Hump, SpeedAtDamping, HUMP_MARGIN_WARNING, MARGIN_DAMPING_RATIOS,
 };
