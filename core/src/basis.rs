@@ -23,35 +23,33 @@ pub struct SpanwiseBasis {
 impl SpanwiseBasis {
     /// Tabulates the `terms` functions at `points`.
     pub fn new(terms: usize, points: &[f64]) -> Self {
-        let n = points.len();
-        let mut f = vec![0.0; n * terms];
-        let mut df = vec![0.0; n * terms];
-        let mut d2f = vec![0.0; n * terms];
-        let mut p = vec![0.0; terms];
-        let mut dp = vec![0.0; terms];
-        let mut d2p = vec![0.0; terms];
-        for (g, &xi) in points.iter().enumerate() {
-            shifted_legendre(xi, &mut p, &mut dp, &mut d2p);
-            for k in 0..terms {
-                // f = xi^2 P(u), u = 2 xi - 1, dP/dxi = 2 P'(u).
-                f[g * terms + k] = xi * xi * p[k];
-                df[g * terms + k] = 2.0 * xi * p[k] + 2.0 * xi * xi * dp[k];
-                d2f[g * terms + k] = 2.0 * p[k] + 8.0 * xi * dp[k] + 4.0 * xi * xi * d2p[k];
-            }
-        }
-        Self {
-            terms,
-            points: points.to_vec(),
-            f,
-            df,
-            d2f,
-        }
+        // f = xi^2 P(u), u = 2 xi - 1, dP/dxi = 2 P'(u).
+        Self::tabulate(terms, points, |xi, p, dp, d2p| {
+            (
+                xi * xi * p,
+                2.0 * xi * p + 2.0 * xi * xi * dp,
+                2.0 * p + 8.0 * xi * dp + 4.0 * xi * xi * d2p,
+            )
+        })
     }
 
     /// The torsion functions g_k(xi) = xi P_k(2 xi - 1), k = 0..terms-1, of a cantilevered rod
     /// (g = 0 at the root, the slope free), tabulated like [`SpanwiseBasis::new`] (`d2f` holds
     /// g''). They span the polynomials of degree 1..=terms that vanish at xi = 0.
     pub fn torsion(terms: usize, points: &[f64]) -> Self {
+        // g = xi P(u), u = 2 xi - 1, dP/dxi = 2 P'(u).
+        Self::tabulate(terms, points, |xi, p, dp, d2p| {
+            (xi * p, p + 2.0 * xi * dp, 4.0 * dp + 4.0 * xi * d2p)
+        })
+    }
+
+    /// The functions `shape(xi, P_k, P_k', P_k'')` = (f, f', f'') of the shifted Legendre
+    /// polynomials (derivatives in u = 2 xi - 1), k = 0..terms-1, at `points`.
+    fn tabulate(
+        terms: usize,
+        points: &[f64],
+        shape: impl Fn(f64, f64, f64, f64) -> (f64, f64, f64),
+    ) -> Self {
         let n = points.len();
         let mut f = vec![0.0; n * terms];
         let mut df = vec![0.0; n * terms];
@@ -62,10 +60,10 @@ impl SpanwiseBasis {
         for (g, &xi) in points.iter().enumerate() {
             shifted_legendre(xi, &mut p, &mut dp, &mut d2p);
             for k in 0..terms {
-                // g = xi P(u), u = 2 xi - 1, dP/dxi = 2 P'(u).
-                f[g * terms + k] = xi * p[k];
-                df[g * terms + k] = p[k] + 2.0 * xi * dp[k];
-                d2f[g * terms + k] = 4.0 * dp[k] + 4.0 * xi * d2p[k];
+                let (v, d, d2) = shape(xi, p[k], dp[k], d2p[k]);
+                f[g * terms + k] = v;
+                df[g * terms + k] = d;
+                d2f[g * terms + k] = d2;
             }
         }
         Self {
