@@ -9,59 +9,167 @@ use crate::system::ModalSystem;
 /// the neglected higher-order terms are taken to be below this fraction of the estimate.
 const TRUNCATION_SAFETY: f64 = 4.0;
 
-/// Whether the modes `k..n` left out of a `k`-mode scan stay clear of the boundary at speed `v`:
-/// each one's root is estimated to second order in the coupling, from the root mu_j of its own
+/// Whether the modes `k..n` left out of a `k`-mode scan stay clear of the boundary at speed `v`.
+///
+/// Each one's roots are estimated to second order in the coupling, from the roots mu of its own
 /// diagonal term q_jj(lambda) = lambda^2 + lambda rho V Bt_jj + rho V^2 Ct_jj + omega_j^2 plus
-/// Delta_j = sum_{l != j} q_jl(mu_j) q_lj(mu_j) / (q_jj'(mu_j) q_ll(mu_j)), and must keep
-/// m(mu_j) + 4 |Delta_j| (1 + zeta) < 0. A mode near resonance with another (q_ll(mu_j) small)
-/// or strongly coupled has a large Delta_j and fails, as does a diagonal term without a stable
-/// pair of roots.
+/// Delta_j = sum_{l != j} q_jl(mu) q_lj(mu) / (q_jj'(mu) q_ll(mu)) ([`Coupling::correction`]):
+/// - an oscillatory pair must keep m(mu) + 4 |Delta_j| (1 + zeta) < 0. A mode near resonance
+///   with another (q_ll(mu) small) or strongly coupled has a large Delta_j: the mode with the
+///   largest term of the sum is then taken with it as a block ([`pair_clear`], degenerate
+///   perturbation theory), and the mode fails only if the block fails too;
+/// - a real pair (an overdamped diagonal term) must stay real and stable: both roots r with
+///   r + 4 |Delta| < 0 and 4 (|Delta_1| + |Delta_2|) below their distance, so that they cannot
+///   meet and become an oscillatory pair (real roots are the divergence search's, section 10).
+///
+/// A diagonal term with a root at or above zero fails.
 pub(super) fn truncated_modes_clear(
     sys: &ModalSystem,
     coupling: &Coupling,
     v: f64,
     zeta: f64,
 ) -> bool {
-    let n = sys.n;
     let k = coupling.k;
     let rv = sys.rho * v;
     let rv2 = rv * v;
-    let (s2, s1, s0) = (rv * rv, rv * rv2, rv2 * rv2);
-    for j in 0..coupling.h {
+    (0..coupling.h).all(|j| {
         let d = rv * coupling.b_hh[j];
         let kk = coupling.omega2_h[j] + rv2 * coupling.c_hh[j];
         let disc = kk - 0.25 * d * d;
-        if !(d > 0.0 && disc > 0.0) {
+        if !(d > 0.0 && kk > 0.0) {
             return false;
         }
-        let mu = C64::new(-0.5 * d, disc.sqrt());
-        let mu2 = mu * mu;
-        let (a2, a1) = (mu2 * s2, mu * s1);
-        let row = j * n..(j + 1) * n;
-        let mut sum = ZERO;
-        for (l, ((&p2, &p1), &p0)) in coupling.p2[row.clone()]
-            .iter()
-            .zip(&coupling.p1[row.clone()])
-            .zip(&coupling.p0[row])
-            .enumerate()
-        {
-            if l == k + j {
-                continue;
+        if disc > 0.0 {
+            let mu = C64::new(-0.5 * d, disc.sqrt());
+            let (sum, partner) = coupling.correction(sys, j, mu, v);
+            let delta = mag(sum) / mag(2.0 * mu + d);
+            let m = mu.re + zeta * mag(mu);
+            // A NaN (an overflowing estimate) fails too.
+            let clear = m + TRUNCATION_SAFETY * delta * (1.0 + zeta) < 0.0;
+            clear || partner.is_some_and(|l| pair_clear(sys, [k + j, l], v, zeta))
+        } else {
+            // Real roots, r1 < r2 < 0 (kk > 0 and d > 0).
+            let root = (-disc).sqrt();
+            let (r1, r2) = (-0.5 * d - root, -0.5 * d + root);
+            let delta = |r: f64| {
+                let (sum, _) = coupling.correction(sys, j, C64::new(r, 0.0), v);
+                mag(sum) / (2.0 * r + d).abs()
+            };
+            let (d1, d2) = (delta(r1), delta(r2));
+            r2 + TRUNCATION_SAFETY * d2 < 0.0 && TRUNCATION_SAFETY * (d1 + d2) < r2 - r1
+        }
+    })
+}
+
+/// Whether the roots that continue a near-resonant pair of modes `pair` (a left-out mode and
+/// its strongest partner, scanned or not) stay clear of the boundary at speed `v`: the estimate
+/// of [`truncated_modes_clear`] with the pair as a block (degenerate perturbation theory,
+/// [`pair_roots`]). m(mu) + 4 |Delta| (1 + zeta) < 0 is required of both roots of the block (of
+/// the scanned partner's too, which is stricter than need be when the partner is scanned but
+/// spares telling the two roots apart). A block with a real root fails.
+fn pair_clear(sys: &ModalSystem, pair: [usize; 2], v: f64, zeta: f64) -> bool {
+    pair_roots(sys, pair, v).is_some_and(|roots| {
+        roots.iter().all(|r| {
+            let m = r.mu.re + zeta * mag(r.mu);
+            // A NaN (an overflowing estimate or a degenerate block) fails too.
+            m + TRUNCATION_SAFETY * r.delta * (1.0 + zeta) < 0.0
+        })
+    })
+}
+
+/// A root of a 2-mode block ([`pair_roots`]).
+#[derive(Debug, Clone, Copy)]
+struct BlockRoot {
+    /// The root of the block's own quadratic eigenproblem.
+    mu: C64,
+    /// |Delta|, its second-order shift by the coupling with the other modes.
+    delta: f64,
+    /// Right null vector x of Q_P(mu) and u = conj(y) for the left one (unnormalised).
+    x: [C64; 2],
+    u: [C64; 2],
+}
+
+/// The two oscillatory roots (Im > 0) of the 2-mode block `pair` at speed `v`, or `None` when
+/// the block has a real root or its eigenvalues fail. The block's quadratic eigenproblem
+/// Q_P(lambda) = lambda^2 I + lambda rho V Bt_P + rho V^2 Ct_P + Omega_P^2 is solved exactly
+/// (its 4 x 4 state matrix); each root mu, with right and left null vectors x, y of Q_P(mu), is
+/// corrected to second order in the coupling with the other modes r by
+/// Delta = sum_{r not in P} (y^H Q_Pr(mu) e_r) (e_r^T Q_rP(mu) x) / (y^H Q_P'(mu) x q_rr(mu)),
+/// the one-mode estimate of [`truncated_modes_clear`] with the pair in place of the mode.
+fn pair_roots(sys: &ModalSystem, pair: [usize; 2], v: f64) -> Option<[BlockRoot; 2]> {
+    let n = sys.n;
+    let rv = sys.rho * v;
+    let rv2 = rv * v;
+    let b = |i: usize, r: usize| sys.b[i * n + r];
+    let c = |i: usize, r: usize| sys.c[i * n + r];
+    // The balanced 4 x 4 state matrix [0, W; -K W^-1, -D] of the block (as
+    // `Qep::oscillatory_eigenvalues`), K = rho V^2 Ct_P + Omega_P^2, D = rho V Bt_P.
+    let w = pair.map(|i| sys.omega2[i].abs().sqrt().max(f64::MIN_POSITIVE));
+    let mut s = [0.0; 16];
+    for (a, &i) in pair.iter().enumerate() {
+        s[a * 4 + 2 + a] = w[a];
+        for (e, &l) in pair.iter().enumerate() {
+            let mut kil = rv2 * c(i, l);
+            if i == l {
+                kil += sys.omega2[i];
             }
-            let num = a2 * p2 + a1 * p1 + s0 * p0;
-            let qll =
-                mu2 + mu * (rv * coupling.b_diag[l]) + sys.omega2[l] + rv2 * coupling.c_diag[l];
-            sum += num / qll;
-        }
-        let delta = mag(sum) / mag(2.0 * mu + d);
-        let m = mu.re + zeta * mag(mu);
-        let bound = m + TRUNCATION_SAFETY * delta * (1.0 + zeta);
-        // A NaN (an overflowing estimate) fails too.
-        if bound.is_nan() || bound >= 0.0 {
-            return false;
+            s[(2 + a) * 4 + e] = -kil / w[e];
+            s[(2 + a) * 4 + 2 + e] = -rv * b(i, l);
         }
     }
-    true
+    let mut roots = [ZERO; 4];
+    crate::eig::eigenvalues(&mut s, 4, &mut roots, &mut crate::eig::EigWorkspace::new(4)).ok()?;
+    // Conjugate pairs are adjacent with the positive imaginary part first.
+    if !(roots[0].im > 0.0 && roots[2].im > 0.0) {
+        return None;
+    }
+    // q_il(lambda) of the whole model.
+    let q = |i: usize, l: usize, lambda: C64| -> C64 {
+        let mut e = lambda * (rv * b(i, l)) + rv2 * c(i, l);
+        if i == l {
+            e += lambda * lambda + sys.omega2[i];
+        }
+        e
+    };
+    let [i, l] = pair;
+    let root = |mu: C64| {
+        let (q11, q12, q21, q22) = (q(i, i, mu), q(i, l, mu), q(l, i, mu), q(l, l, mu));
+        // Null vectors of the singular 2 x 2 Q_P(mu), from its larger row and column.
+        let x = if mag(q11) + mag(q12) >= mag(q21) + mag(q22) {
+            [-q12, q11]
+        } else {
+            [q22, -q21]
+        };
+        let u = if mag(q11) + mag(q21) >= mag(q12) + mag(q22) {
+            [-q21, q11]
+        } else {
+            [q22, -q12]
+        };
+        // y^H Q_P'(mu) x = u^T (2 mu I + rho V Bt_P) x.
+        let mut den = ZERO;
+        for (a, &ia) in pair.iter().enumerate() {
+            for (e, &ie) in pair.iter().enumerate() {
+                let mut d = C64::new(rv * b(ia, ie), 0.0);
+                if a == e {
+                    d += 2.0 * mu;
+                }
+                den += u[a] * d * x[e];
+            }
+        }
+        let mut sum = ZERO;
+        for r in (0..n).filter(|r| !pair.contains(r)) {
+            let ar = u[0] * q(i, r, mu) + u[1] * q(l, r, mu);
+            let br = q(r, i, mu) * x[0] + q(r, l, mu) * x[1];
+            sum += ar * br / q(r, r, mu);
+        }
+        BlockRoot {
+            mu,
+            delta: mag(sum) / mag(den),
+            x,
+            u,
+        }
+    };
+    Some([root(roots[0]), root(roots[2])])
 }
 
 /// The coupling blocks of a `k`-mode reduction with the modes it leaves out (H = k..n), stored
@@ -126,6 +234,37 @@ impl Coupling {
             }
         }
         c
+    }
+
+    /// sum_{l != j} q_jl(mu) q_lj(mu) / q_ll(mu) over every mode l, for the left-out mode
+    /// `k + j` at speed `v` (see [`truncated_modes_clear`]), and the mode l of its largest term.
+    fn correction(&self, sys: &ModalSystem, j: usize, mu: C64, v: f64) -> (C64, Option<usize>) {
+        let n = sys.n;
+        let rv = sys.rho * v;
+        let rv2 = rv * v;
+        let mu2 = mu * mu;
+        let (a2, a1, a0) = (mu2 * (rv * rv), mu * (rv * rv2), rv2 * rv2);
+        let row = j * n..(j + 1) * n;
+        let mut sum = ZERO;
+        let (mut top, mut partner) = (0.0, None);
+        for (l, ((&p2, &p1), &p0)) in self.p2[row.clone()]
+            .iter()
+            .zip(&self.p1[row.clone()])
+            .zip(&self.p0[row])
+            .enumerate()
+        {
+            if l == self.k + j {
+                continue;
+            }
+            let num = a2 * p2 + a1 * p1 + a0 * p0;
+            let qll = mu2 + mu * (rv * self.b_diag[l]) + sys.omega2[l] + rv2 * self.c_diag[l];
+            let term = num / qll;
+            if mag(term) > top {
+                (top, partner) = (mag(term), Some(l));
+            }
+            sum += term;
+        }
+        (sum, partner)
     }
 
     /// |delta| of [`truncation_clear`] for the branch state `p` of the reduced model `scan`.
@@ -196,6 +335,102 @@ mod tests {
     use crate::stability::qep::Workspace;
     use crate::stability::StabilityOptions;
     use crate::{Design, PlateModel, Settings};
+
+    /// The worst design of `time_wide` (seed 18, draw 12) before the pair blocks: a foam plate
+    /// (157 kg/m^3, three 22 um plies) at M = 29 whose left-out modes come in near-resonant
+    /// pairs (e.g. modes 32 and 33 at 222.2 and 224.2 rad/s): its 8-, 16- and 32-mode scans
+    /// failed the one-mode check and the 116-state whole model was scanned.
+    fn foam_plate() -> crate::system::ModalSystem {
+        let settings = Settings {
+            span: 1.8334121497695024,
+            chord: 0.10719083619475928,
+            ply_thickness: 2.1507313787923385e-5,
+            e1: 90775078990.06451,
+            e2: 5554839348.959241,
+            g12: 201920071.69331098,
+            nu12: 0.13154129183489283,
+            density: 156.69050215555762,
+            air_density: 1.4801589861182178,
+            lift_slope: 9.021949400747332,
+            tip_loss_exponent: 0.6553650951986562,
+            eccentricity: 0.4030315404432123,
+            pitch_damping: -2.146362738469418,
+            terms: 29,
+            gauss_points: 64,
+            v_max: 47.68376364142459,
+            ..Settings::default()
+        };
+        let design = Design::new(
+            vec![-82.64061863278023, -64.11577032592197, -89.2720154150786],
+            -87.48859808583266,
+            -34.52896478363432,
+        );
+        PlateModel::new(settings).unwrap().modal(&design).unwrap()
+    }
+
+    /// The premise of the pair blocks (assumption A3 for them): wherever the one-mode estimate
+    /// of a left-out mode fails and its block with the strongest partner is used, each root of
+    /// the block is within 4 |Delta| of the full model's root that continues it (found by
+    /// Rayleigh-quotient iteration on the whole model from the block's root and vectors), and
+    /// the blocks that pass have every such root on the stable side. Measured here: the worst
+    /// |lambda_full - mu| / |Delta| is printed; the check fails if it reaches 4.
+    #[test]
+    fn pair_block_estimates_bound_the_full_model_roots() {
+        let sys = foam_plate();
+        let n = sys.n;
+        let full = Qep::new(&sys, n, 1e-6);
+        let mut ws = Workspace::new(n);
+        let (mut blocks, mut passed, mut worst) = (0, 0, 0.0_f64);
+        for k in [8, 16, 32] {
+            let coupling = Coupling::new(&sys, k);
+            for v in [0.1, 0.2, 0.4, 0.8] {
+                let rv = sys.rho * v;
+                for j in 0..coupling.h {
+                    let d = rv * coupling.b_hh[j];
+                    let kk = coupling.omega2_h[j] + rv * v * coupling.c_hh[j];
+                    let disc = kk - 0.25 * d * d;
+                    if disc <= 0.0 {
+                        continue;
+                    }
+                    let mu = C64::new(-0.5 * d, disc.sqrt());
+                    let (sum, partner) = coupling.correction(&sys, j, mu, v);
+                    let delta = mag(sum) / mag(2.0 * mu + d);
+                    let Some(l) = partner else { continue };
+                    if mu.re + TRUNCATION_SAFETY * delta < 0.0 {
+                        continue;
+                    }
+                    let Some(roots) = pair_roots(&sys, [k + j, l], v) else {
+                        continue;
+                    };
+                    blocks += 1;
+                    let clear = pair_clear(&sys, [k + j, l], v, 0.0);
+                    passed += usize::from(clear);
+                    for r in roots {
+                        let (mut x, mut y) = (vec![ZERO; n], vec![ZERO; n]);
+                        (x[k + j], x[l]) = (r.x[0], r.x[1]);
+                        (y[k + j], y[l]) = (r.u[0].conj(), r.u[1].conj());
+                        crate::linalg::normalize(&mut x);
+                        crate::linalg::normalize(&mut y);
+                        let p = full.eigenpair(v, r.mu, x, y, &mut ws).unwrap();
+                        let ratio = mag(p.lambda - r.mu) / r.delta;
+                        worst = worst.max(ratio);
+                        assert!(
+                            ratio < TRUNCATION_SAFETY,
+                            "k {k} v {v} mode {} {ratio}",
+                            k + j
+                        );
+                        if clear {
+                            assert!(p.lambda.re < 0.0, "k {k} v {v} mode {}", k + j);
+                        }
+                    }
+                }
+            }
+        }
+        println!(
+            "{blocks} pair blocks, {passed} clear, worst |lambda - mu| / |Delta| = {worst:.3}"
+        );
+        assert!(passed > 0 && blocks > passed);
+    }
 
     /// The hump margin is what makes the reduced scan safe: along the low branches of random
     /// designs, wherever a branch is near the boundary (damping ratio below 0.05),
