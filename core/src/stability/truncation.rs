@@ -84,8 +84,11 @@ struct BlockRoot {
     mu: C64,
     /// |Delta|, its second-order shift by the coupling with the other modes.
     delta: f64,
-    /// Right null vector x of Q_P(mu) and u = conj(y) for the left one (unnormalised).
+    /// Right null vector x of Q_P(mu) and u = conj(y) for the left one (unnormalised); read by
+    /// the test that follows the root on the whole model.
+    #[cfg_attr(not(test), allow(dead_code))]
     x: [C64; 2],
+    #[cfg_attr(not(test), allow(dead_code))]
     u: [C64; 2],
 }
 
