@@ -1,6 +1,7 @@
 //! Wall-clock time of one evaluation over designs drawn across the whole accepted range of
 //! settings (`towsteer_core::settings::limits`), as the oracle test draws them: median, p90,
-//! p99 and the worst, and the reference designs of docs/model.md section 8 with their scan speeds.
+//! p99, the worst (overall and for each M, and the count over 50 ms), and the reference designs
+//! of docs/model.md section 8 with their scan speeds.
 //!
 //! ```text
 //! cargo build --release -p towsteer-core --example time_wide
@@ -86,6 +87,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             m12[m12.len() - 1]
         );
     }
+    let mut by_m = vec![0.0_f64; towsteer_core::settings::MAX_TERMS + 1];
+    for &(us, m) in &times {
+        by_m[m] = by_m[m].max(us);
+    }
+    let line: Vec<String> = (1..by_m.len())
+        .map(|m| format!("{m}: {:.1}", by_m[m] / 1e3))
+        .collect();
+    println!("  worst by M (ms): {}", line.join(", "));
+    println!(
+        "  over 50 ms: {} designs",
+        times.iter().filter(|t| t.0 > 5e4).count()
+    );
     println!("  worst: {}", worst.1);
     Ok(())
 }
