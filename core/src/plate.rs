@@ -37,6 +37,8 @@ pub struct PlateModel {
     /// The columns of C that are not identically zero (the twist terms: strip theory has no
     /// lift from plunge displacement), on which divergence is solved.
     c_columns: Vec<usize>,
+    /// The unsteady strip matrices (design-independent), built at the first unsteady analysis.
+    unsteady: std::sync::OnceLock<UnsteadyMatrices>,
 }
 
 impl PlateModel {
@@ -64,7 +66,14 @@ impl PlateModel {
             b,
             c,
             c_columns,
+            unsteady: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The unsteady strip matrices of these settings (computed once).
+    fn unsteady_matrices(&self) -> &UnsteadyMatrices {
+        self.unsteady
+            .get_or_init(|| UnsteadyMatrices::plate(&self.settings, &self.quad))
     }
 
     fn strip(s: &Settings) -> StripTheory {
@@ -335,7 +344,7 @@ impl PlateModel {
         UnsteadySystem::new(
             sys.mass().clone(),
             sys.stiffness().clone(),
-            &UnsteadyMatrices::plate(&self.settings, &self.quad),
+            self.unsteady_matrices(),
             self.settings.air_density,
         )
     }
@@ -358,8 +367,15 @@ impl PlateModel {
     }
 
     fn analyse_unsteady_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
-        self.unsteady_system(design)?
-            .analyse(self.settings.v_max, self.settings.damping_required)
+        // The search needs the frequencies and T(lambda) only, not the finite-state realisation.
+        let sys = self.system(design)?;
+        let parts = UnsteadySystem::analysis_parts(
+            sys.mass().clone(),
+            sys.stiffness().clone(),
+            self.unsteady_matrices(),
+            self.settings.air_density,
+        )?;
+        crate::unsteady::analyse_parts(&parts, self.settings.v_max, self.settings.damping_required)
     }
 }
 

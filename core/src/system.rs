@@ -209,6 +209,33 @@ pub struct ModalSystem {
     pub rho: f64,
 }
 
+/// K = L^-1 E L^-T (symmetrised) for the Cholesky factor `l` of a mass matrix (row-major, lower)
+/// and the stiffness `e` (row-major): its eigenvalues are the squared natural frequencies.
+fn whitened(l: &[f64], e: &[f64], n: usize) -> Mat<f64> {
+    let mut x = e.to_vec();
+    linalg::solve_lower(l, n, &mut x, n);
+    let mut xt = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            xt[j * n + i] = x[i * n + j];
+        }
+    }
+    linalg::solve_lower(l, n, &mut xt, n);
+    Mat::from_fn(n, n, |i, j| 0.5 * (xt[i * n + j] + xt[j * n + i]))
+}
+
+/// The squared natural frequencies (ascending) of the mass with Cholesky factor `l` and the
+/// stiffness `e` (both row-major), without the mode shapes.
+pub(crate) fn natural_omega2(l: &[f64], e: &[f64], n: usize) -> Result<Vec<f64>, NumericalError> {
+    let k = whitened(l, e, n);
+    let mut w = k
+        .self_adjoint_eigenvalues(Side::Lower)
+        .map_err(|_| NumericalError::SymmetricEigen { n })?;
+    w.sort_by(f64::total_cmp);
+    linalg::clear_upper_vector_state();
+    Ok(w)
+}
+
 impl ModalSystem {
     /// Modal form of `sys` from the generalised symmetric eigenproblem E phi = omega^2 A phi.
     pub fn new(sys: &AeroelasticSystem) -> Result<Self, NumericalError> {
@@ -227,18 +254,7 @@ impl ModalSystem {
         rho: f64,
     ) -> Result<Self, NumericalError> {
         let n = b.nrows();
-        // K = L^-1 E L^-T.
-        let mut x = e.to_vec();
-        linalg::solve_lower(l, n, &mut x, n);
-        let mut xt = vec![0.0; n * n];
-        for i in 0..n {
-            for j in 0..n {
-                xt[j * n + i] = x[i * n + j];
-            }
-        }
-        linalg::solve_lower(l, n, &mut xt, n);
-        let k = Mat::from_fn(n, n, |i, j| 0.5 * (xt[i * n + j] + xt[j * n + i]));
-        let evd = k
+        let evd = whitened(l, e, n)
             .self_adjoint_eigen(Side::Lower)
             .map_err(|_| NumericalError::SymmetricEigen { n })?;
         let omega2: Vec<f64> = (0..n).map(|i| evd.S()[i]).collect();

@@ -268,32 +268,214 @@ pub struct UnsteadySystem {
     p_g: Vec<f64>,
     lag_p: Vec<f64>,
     lag_r: Vec<f64>,
+    /// The same system as matrices of T(lambda) in the modal coordinates r.
+    mats: ModalMatrices,
+}
+
+/// What the unsteady flutter search needs of a structure ([`UnsteadySystem::analysis_parts`]).
+pub(crate) struct AnalysisParts {
+    /// In-vacuo natural frequencies (Hz), ascending.
+    pub(crate) natural_frequencies_hz: Vec<f64>,
+    /// The wet modes with the static aerodynamic stiffness Wt as C (divergence:
+    /// det(Omega^2 + rho V^2 Wt) has the same zeros in any basis).
+    pub(crate) wet_modal: ModalSystem,
+    /// T(lambda) in the wet modes.
+    pub(crate) wet: ModalMatrices,
+}
+
+/// [`UnsteadySystem::analyse`] on the parts of the search.
+pub(crate) fn analyse_parts(
+    parts: &AnalysisParts,
+    v_max: f64,
+    zeta: f64,
+) -> Result<StabilityResult, Error> {
+    use crate::settings::{limits, within};
+    within("v_max", v_max, limits::V_MAX)?;
+    crate::settings::in_range(
+        "damping_required",
+        zeta,
+        limits::DAMPING_REQUIRED.0,
+        limits::DAMPING_REQUIRED.1,
+    )?;
+    let (flutter, scan_speeds) = stability::finite_state::flutter(
+        &parts.wet,
+        &stability::finite_state::Search::new(v_max, zeta),
+    )?;
+    let divergence_speed = stability::divergence_speed(&parts.wet_modal, v_max)?;
+    Ok(StabilityResult {
+        flutter,
+        divergence_speed,
+        natural_frequencies_hz: parts.natural_frequencies_hz.clone(),
+        v_max,
+        scan_speeds,
+        unconverged: None,
+    })
+}
+
+impl ModalMatrices {
+    /// The same matrices in the "wet" modes, which diagonalise both Mt and Omega^2
+    /// (Psi^T Mt Psi = I, Psi^T Omega^2 Psi = diag, ascending): there every coupling between
+    /// modes is aerodynamic and vanishes with V, as the truncation checks of the tracked search
+    /// assume (in the in-vacuo modes the apparent mass couples them at every speed).
+    pub(crate) fn wet(&self) -> Result<Self, NumericalError> {
+        let n = self.n;
+        let mut l = self.mt.clone();
+        crate::linalg::cholesky(&mut l, n).map_err(|_| NumericalError::SymmetricEigen { n })?;
+        let mut om = vec![0.0; n * n];
+        for i in 0..n {
+            om[i * n + i] = self.omega2[i];
+        }
+        let mat = |v: &[f64]| Mat::from_fn(n, n, |i, j| v[i * n + j]);
+        let w = ModalSystem::with_cholesky(&l, &om, &mat(&self.da), &mat(&self.wt), self.rho)?;
+        let dd = row_major(&(w.phi.transpose() * mat(&self.dd) * &w.phi));
+        let mt = (0..n * n)
+            .map(|ij| f64::from(u8::from(ij / n == ij % n)))
+            .collect();
+        Ok(Self {
+            n,
+            mt,
+            wt: w.c,
+            dd,
+            da: w.b,
+            omega2: w.omega2,
+            rho: self.rho,
+            b: self.b,
+        })
+    }
+}
+
+/// The finite-state model as the nonlinear eigenproblem of its modal coordinates r alone
+/// (docs/model.md section 12): eliminating the lag states z_j = u / (lambda + beta_j) gives
+///
+/// T(lambda, V) = lambda^2 Mt + lambda rho V Da + Omega^2 + rho V C_J(lambda, V) (V Wt + lambda D),
+/// C_J = c0 + sum_j A_j beta_j / (lambda + beta_j),
+///
+/// Jones' lift deficiency in the Laplace variable, whose roots are the finite-state matrix's
+/// eigenvalues other than the lag poles. All matrices n x n, row-major.
+#[derive(Debug, Clone)]
+pub(crate) struct ModalMatrices {
+    pub(crate) n: usize,
+    /// Mt = I + rho Ma (symmetric part).
+    pub(crate) mt: Vec<f64>,
+    pub(crate) wt: Vec<f64>,
+    /// D = Wz + d Wt.
+    pub(crate) dd: Vec<f64>,
+    pub(crate) da: Vec<f64>,
+    pub(crate) omega2: Vec<f64>,
+    pub(crate) rho: f64,
+    /// Semichord b.
+    pub(crate) b: f64,
 }
 
 impl UnsteadySystem {
     /// The unsteady system of structure (A, E) with the strip matrices `aero` at density `rho`.
     pub fn new(a: Mat<f64>, e: Mat<f64>, aero: &UnsteadyMatrices, rho: f64) -> Result<Self, Error> {
+        let (modal, mats) = Self::modal_parts(a, e, aero, rho)?;
+        Self::from_modal(modal, mats)
+    }
+
+    /// The in-vacuo modes of the structure (A, E) (with the static aerodynamics Wz, Wt as its
+    /// B and C, for divergence) and the matrices of T(lambda) in them: all the flutter search
+    /// needs, without the finite-state realisation.
+    pub(crate) fn modal_parts(
+        a: Mat<f64>,
+        e: Mat<f64>,
+        aero: &UnsteadyMatrices,
+        rho: f64,
+    ) -> Result<(ModalSystem, ModalMatrices), Error> {
         let n = a.nrows();
         let sys = AeroelasticSystem::new(a, aero.wz.clone(), aero.wt.clone(), e, rho)?;
         let modal = sys.modal()?;
         let phi = &modal.phi;
         let project = |m: &Mat<f64>| phi.transpose() * m * phi;
         let ma = project(&aero.ma);
-        let mt = Mat::from_fn(n, n, |i, j| {
-            let s = 0.5 * (ma[(i, j)] + ma[(j, i)]);
-            f64::from(u8::from(i == j)) + rho * s
-        });
-        let llt = mt
-            .llt(Side::Lower)
-            .map_err(|_| NumericalError::SymmetricEigen { n })?;
-        use faer::linalg::solvers::Solve;
         let d = aero.collocation();
         let wt = project(&aero.wt);
         let dd = project(&Mat::from_fn(n, n, |i, j| {
             aero.wz[(i, j)] + d * aero.wt[(i, j)]
         }));
         let da = project(&aero.da);
-        let om2 = Mat::from_fn(n, n, |i, j| if i == j { modal.omega2[i] } else { 0.0 });
+        let mats = ModalMatrices {
+            n,
+            mt: row_major(&Mat::from_fn(n, n, |i, j| {
+                let s = 0.5 * (ma[(i, j)] + ma[(j, i)]);
+                f64::from(u8::from(i == j)) + rho * s
+            })),
+            wt: row_major(&wt),
+            dd: row_major(&dd),
+            da: row_major(&da),
+            omega2: modal.omega2.clone(),
+            rho,
+            b: aero.semichord,
+        };
+        Ok((modal, mats))
+    }
+
+    /// What the flutter search needs of the structure (A, E) under the strip matrices `aero`,
+    /// computed directly (without the in-vacuo mode shapes or the finite-state realisation):
+    /// the in-vacuo natural frequencies, and T(lambda) in the wet modes (A + rho Ma) with their
+    /// static aerodynamic stiffness Wt (for divergence).
+    pub(crate) fn analysis_parts(
+        a: Mat<f64>,
+        e: Mat<f64>,
+        aero: &UnsteadyMatrices,
+        rho: f64,
+    ) -> Result<AnalysisParts, Error> {
+        let n = a.nrows();
+        // Validates the structure (shapes, symmetry, positive definiteness, density).
+        AeroelasticSystem::new(a.clone(), aero.wz.clone(), aero.wt.clone(), e.clone(), rho)?;
+        let chol = |m: &Mat<f64>| {
+            let mut l = row_major(m);
+            crate::linalg::cholesky(&mut l, n).map(|()| l)
+        };
+        let e_rm = row_major(&e);
+        let la = chol(&a).map_err(|_| NumericalError::SymmetricEigen { n })?;
+        let omega2 = crate::system::natural_omega2(&la, &e_rm, n)?;
+        let mt = Mat::from_fn(n, n, |i, j| {
+            a[(i, j)] + rho * 0.5 * (aero.ma[(i, j)] + aero.ma[(j, i)])
+        });
+        let lw = chol(&mt).map_err(|_| NumericalError::SymmetricEigen { n })?;
+        let wet_modal = ModalSystem::with_cholesky(&lw, &e_rm, &aero.da, &aero.wt, rho)?;
+        let d = aero.collocation();
+        let phi = &wet_modal.phi;
+        let dd = row_major(
+            &(phi.transpose()
+                * Mat::from_fn(n, n, |i, j| aero.wz[(i, j)] + d * aero.wt[(i, j)])
+                * phi),
+        );
+        let wet = ModalMatrices {
+            n,
+            mt: (0..n * n)
+                .map(|ij| f64::from(u8::from(ij / n == ij % n)))
+                .collect(),
+            wt: wet_modal.c.clone(),
+            dd,
+            da: wet_modal.b.clone(),
+            omega2: wet_modal.omega2.clone(),
+            rho,
+            b: aero.semichord,
+        };
+        Ok(AnalysisParts {
+            natural_frequencies_hz: omega2
+                .iter()
+                .map(|w2| w2.max(0.0).sqrt() / std::f64::consts::TAU)
+                .collect(),
+            wet_modal,
+            wet,
+        })
+    }
+
+    /// The system of the modal matrices `mats` on the modes of `modal`: the solves with
+    /// Mt = I + rho Ma and the minimal lag realisation.
+    fn from_modal(modal: ModalSystem, mats: ModalMatrices) -> Result<Self, Error> {
+        let n = mats.n;
+        let mat = |v: &[f64]| Mat::from_fn(n, n, |i, j| v[i * n + j]);
+        let llt = mat(&mats.mt)
+            .llt(Side::Lower)
+            .map_err(|_| NumericalError::SymmetricEigen { n })?;
+        use faer::linalg::solvers::Solve;
+        let (wt, dd, da) = (mat(&mats.wt), mat(&mats.dd), mat(&mats.da));
+        let om2 = Mat::from_fn(n, n, |i, j| if i == j { mats.omega2[i] } else { 0.0 });
         let solve = |m: &Mat<f64>| row_major(&llt.solve(m));
         let omega = modal.balancing();
         // The downwash the lag filter acts on, V Wt r + D r', lies in the column space of
@@ -327,15 +509,53 @@ impl UnsteadySystem {
             lag_p,
             lag_r,
             n,
-            rho,
-            b: aero.semichord,
+            rho: mats.rho,
+            b: mats.b,
             p_omega: solve(&om2),
             p_wt: solve(&wt),
             p_d: solve(&dd),
             p_da: solve(&da),
             omega,
             modal,
+            mats,
         })
+    }
+
+    /// The finite-state system of the leading `k` coordinates of the modal matrices `mats`
+    /// (all of them when `k >= n`): the scanning model of the tracked flutter search. Only its
+    /// state matrices and matrices are meaningful (its `modal` carries the frequencies alone).
+    pub(crate) fn scanning(mats: &ModalMatrices, k: usize) -> Result<Self, Error> {
+        let n = mats.n;
+        let k = k.min(n);
+        let block = |v: &[f64]| -> Vec<f64> {
+            (0..k)
+                .flat_map(|i| v[i * n..i * n + k].iter().copied())
+                .collect()
+        };
+        let modal = ModalSystem {
+            n: k,
+            omega2: mats.omega2[..k].to_vec(),
+            b: block(&mats.da),
+            c: block(&mats.wt),
+            phi: Mat::zeros(0, k),
+            rho: mats.rho,
+        };
+        let mats = ModalMatrices {
+            n: k,
+            mt: block(&mats.mt),
+            wt: block(&mats.wt),
+            dd: block(&mats.dd),
+            da: block(&mats.da),
+            omega2: mats.omega2[..k].to_vec(),
+            rho: mats.rho,
+            b: mats.b,
+        };
+        Self::from_modal(modal, mats)
+    }
+
+    /// The modal matrices of T(lambda) (the tracked search's nonlinear eigenproblem).
+    pub(crate) fn matrices(&self) -> &ModalMatrices {
+        &self.mats
     }
 
     /// The unsteady system of a wing section.
@@ -430,7 +650,7 @@ impl UnsteadySystem {
         s
     }
 
-    fn write_minimal_state_matrix(&self, v: f64, s: &mut [f64]) {
+    pub(crate) fn write_minimal_state_matrix(&self, v: f64, s: &mut [f64]) {
         let (n, r) = (self.n, self.lag_rank);
         let big = 2 * n + 2 * r;
         let rho = self.rho;
@@ -490,38 +710,50 @@ impl UnsteadySystem {
         }
     }
 
-    /// Flutter (dense state scan, [`state_flutter`], of the finite-state model in its minimal
-    /// realisation [`UnsteadySystem::minimal_state_matrix`]), divergence (the
-    /// static problem, where C(0) = 1: det(Omega^2 + rho V^2 Wt) = 0) and the natural
-    /// frequencies, with the ceiling `v_max` and required damping ratio `zeta`. The scan step
-    /// is v_max / 300.
+    /// Flutter (the tracked search of the finite-state model on its leading modes with
+    /// checks of the reduction and confirmation on all modes, docs/model.md section 12),
+    /// divergence (the static problem, where C(0) = 1: det(Omega^2 + rho V^2 Wt) = 0) and the
+    /// natural frequencies, with the ceiling `v_max` and required damping ratio `zeta`.
     pub fn analyse(&self, v_max: f64, zeta: f64) -> Result<StabilityResult, Error> {
-        use crate::settings::{limits, within};
-        within("v_max", v_max, limits::V_MAX)?;
-        crate::settings::in_range(
-            "damping_required",
-            zeta,
-            limits::DAMPING_REQUIRED.0,
-            limits::DAMPING_REQUIRED.1,
-        )?;
+        let wet = self.mats.wet()?;
+        let wet_modal = ModalSystem {
+            n: self.n,
+            omega2: wet.omega2.clone(),
+            b: wet.da.clone(),
+            c: wet.wt.clone(),
+            phi: Mat::zeros(0, self.n),
+            rho: self.rho,
+        };
+        let parts = AnalysisParts {
+            natural_frequencies_hz: self.natural_frequencies_hz(),
+            wet_modal,
+            wet,
+        };
+        analyse_parts(&parts, v_max, zeta)
+    }
+
+    /// The brute-force reference of the tracked search: the dense scan ([`state_flutter`]) of
+    /// the full minimal realisation on a uniform grid of step `step` from `step` to `v_max`, with
+    /// the number of eigen solves. Slow (one dense solve of order 2n + 2r a speed); the tests
+    /// compare [`UnsteadySystem::analyse`] with it.
+    pub fn dense_flutter(
+        &self,
+        v_max: f64,
+        zeta: f64,
+        step: f64,
+    ) -> Result<(Option<FlutterPoint>, usize), Error> {
         let scan = StateScan {
-            v_min: v_max / 300.0,
+            v_min: step,
             v_max,
-            step: v_max / 300.0,
+            step,
             damping_required: zeta,
         };
         let dim = self.minimal_state_dim();
-        let (flutter, scan_speeds) =
-            state_flutter(dim, |v, s| self.write_minimal_state_matrix(v, s), &scan)?;
-        let divergence_speed = stability::divergence_speed(&self.modal, v_max)?;
-        Ok(StabilityResult {
-            flutter,
-            divergence_speed,
-            natural_frequencies_hz: self.natural_frequencies_hz(),
-            v_max,
-            scan_speeds,
-            unconverged: None,
-        })
+        Ok(state_flutter(
+            dim,
+            |v, s| self.write_minimal_state_matrix(v, s),
+            &scan,
+        )?)
     }
 
     /// The p-k roots at speed `v`: for each `start` eigenvalue (the previous speed's roots), the

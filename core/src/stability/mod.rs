@@ -49,6 +49,7 @@ use crate::system::ModalSystem;
 mod branches;
 mod confirm;
 mod divergence;
+pub(crate) mod finite_state;
 mod hermite;
 mod margin;
 mod margins;

@@ -481,3 +481,96 @@ fn a_pk_sweep_needs_rising_positive_speeds() {
         2
     );
 }
+
+/// The margin envelope of the full minimal finite-state matrix at `v`: the largest
+/// Re lambda + zeta |lambda| over its oscillatory eigenvalues (faer's dense solve), with the
+/// spectrum's scale.
+fn envelope(sys: &UnsteadySystem, v: f64, zeta: f64) -> (f64, f64) {
+    let dim = sys.minimal_state_dim();
+    let s = sys.minimal_state_matrix(v);
+    let ev = faer::Mat::from_fn(dim, dim, |i, j| s[i * dim + j])
+        .eigenvalues()
+        .unwrap();
+    let scale = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let g = ev
+        .iter()
+        .filter(|z| z.im > 1e-9 * scale.max(1.0))
+        .map(|z| z.re + zeta * z.norm())
+        .fold(f64::NEG_INFINITY, f64::max);
+    (g, scale)
+}
+
+/// The randomized oracle of the tracked unsteady search (`stability::finite_state`): designs
+/// drawn over the whole accepted range (M = 8, 10, 12; seed 2, whose draws 71, 93 and 98 once
+/// found a missed crossing, a root born unstable after a divergence and a crossing beyond the
+/// ceiling), each compared with the dense scan of the full minimal finite-state matrix on a
+/// uniform grid of v_max / 600 ([`UnsteadySystem::dense_flutter`]). The two agree to 1e-6, or
+/// the tracked search reports an earlier speed at which the full model is indeed unstable (a
+/// hump or a low-speed instability between grid points: the conservative side), or both find
+/// the model unstable at their first speed. Never a later speed or a missed instability.
+///
+/// About half of these draws are unstable from the lowest speed: with the aerodynamic centre
+/// away from the quarter chord (`eccentricity` far from 0.25 with the axis at mid-chord) the
+/// high-frequency strip damping Da + D / 2 is indefinite and a mode mixing plunge and twist in
+/// the wrong phase is negatively damped as V -> 0+ (so too with a lift slope other than 2 pi,
+/// which scales the circulatory terms but not the apparent mass). So the draws from 100 on take
+/// e = 0.25 and a_w = 2 pi, Theodorsen's own section, where the crossings are genuine. `TOWSTEER_UNSTEADY_DESIGNS` sets
+/// the count (default 200).
+#[test]
+fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
+    use rand::{Rng, SeedableRng};
+    let count = std::env::var("TOWSTEER_UNSTEADY_DESIGNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+    let (mut agree, mut earlier, mut unstable_at_start, mut flutters) = (0, 0, 0, 0);
+    for i in 0..count {
+        let (mut s, d) = crate::draw::draw(&mut rng, |rng| {
+            *[8usize, 10, 12].get(rng.random_range(0..3)).unwrap()
+        });
+        if i >= 100 {
+            s.eccentricity = 0.25;
+            s.lift_slope = TAU;
+            s.pitch_damping = s.pitch_damping.min(-0.0625 * TAU * 1.01);
+        }
+        let model = PlateModel::new(s.clone()).unwrap();
+        let sys = model.unsteady_system(&d).unwrap();
+        let zeta = s.damping_required;
+        let tracked = sys
+            .analyse(s.v_max, zeta)
+            .unwrap_or_else(|e| panic!("draw {i}: {e}"))
+            .flutter
+            .map(|f| f.speed);
+        let step = s.v_max / 600.0;
+        let dense = sys
+            .dense_flutter(s.v_max, zeta, step)
+            .unwrap()
+            .0
+            .map(|f| f.speed);
+        flutters += usize::from(dense.is_some());
+        let really_unstable = |v: f64| {
+            let (g, scale) = envelope(&sys, v * (1.0 + 1e-7), zeta);
+            g >= -1e-9 * scale
+        };
+        match (tracked, dense) {
+            (None, None) => agree += 1,
+            (Some(a), Some(b)) if rel(a, b) < 1e-6 => agree += 1,
+            (Some(a), Some(b))
+                if a <= 1e-4 * s.v_max * (1.0 + 1e-12) && b <= step * (1.0 + 1e-12) =>
+            {
+                unstable_at_start += 1
+            }
+            (Some(a), b) if b.is_none_or(|b| a < b) && really_unstable(a) => earlier += 1,
+            (a, b) => panic!("draw {i} ({s:?}, {d:?}): tracked {a:?} m/s, dense scan {b:?} m/s"),
+        }
+    }
+    println!(
+        "{count} draws: {agree} agree, {earlier} earlier and confirmed unstable, \
+         {unstable_at_start} unstable from the first speed; {flutters} flutter below v_max"
+    );
+    assert!(
+        flutters > count / 4,
+        "the draws exercise flutter: {flutters}"
+    );
+}

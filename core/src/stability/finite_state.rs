@@ -1,0 +1,1049 @@
+//! The tracked flutter search of the finite-state unsteady model (docs/model.md section 12),
+//! built like the quasi-steady search of section 10 but on the model's own eigenproblem.
+//!
+//! Eliminating the lag states leaves the nonlinear eigenproblem of the n modal coordinates
+//! T(lambda, V) r = 0 (`ModalMatrices`), whose roots are the finite-state matrix's eigenvalues
+//! other than its lag poles. The search:
+//!
+//! 1. **Scan** the Galerkin projection on the leading K in-vacuo modes (default 8): at each speed
+//!    all eigenvalues of its minimal finite-state matrix (order 2K + 2r, dense), matched to the
+//!    branches' predictions (a step whose matching is ambiguous is shortened), each polished on
+//!    T_K by two-sided Rayleigh-functional iteration, which also gives the left and right vectors
+//!    and so dlambda/dV = -y^H T_V x / y^H T_lambda x. The trapezoid residual of every branch that
+//!    matters sizes the steps, as in section 10.
+//! 2. **Candidates** from the cubic Hermite interpolant of each branch's margin
+//!    m = Re lambda + zeta |lambda| on each accepted step: a sign change, an interior maximum within
+//!    the hump margin, a branch rising near the boundary at the ceiling.
+//! 3. **Confirmation on the full model**: the candidate is lifted to all n modes and followed on
+//!    T_n; its maximum and crossing are located there, so the reported speed is a root of the
+//!    full model.
+//! 4. **Validity of the reduction**: at checkpoints (the first speed, doubling speeds, the
+//!    ceiling, every candidate) every left-out mode's root, estimated to second order in its
+//!    coupling from its own diagonal term T_jj, must stay clear of the boundary, and every
+//!    branch's first-order truncation shift (the Schur complement on the left-out modes) must be
+//!    small against its distance from the boundary or the hump margin. When a check fails the
+//!    scan is repeated on 2K modes, or on all n once 2K > n / 2.
+
+use super::hermite::{hermite_maxima, hermite_root};
+use super::{mag, FlutterPoint, C64, ZERO};
+use crate::eig::{self, EigWorkspace};
+use crate::error::{Error, NumericalError};
+use crate::linalg::SplitLu;
+use crate::theodorsen::JONES;
+use crate::unsteady::{ModalMatrices, UnsteadySystem};
+
+/// Options of the tracked finite-state search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Search {
+    /// Analysis ceiling (m/s).
+    pub(crate) v_max: f64,
+    /// Required damping ratio zeta_req.
+    pub(crate) damping_required: f64,
+    /// Modes K of the scanning model.
+    pub(crate) scan_modes: usize,
+    /// Damping-ratio margin within which a local maximum is confirmed on the full model.
+    pub(crate) hump_margin: f64,
+    /// Largest scan step (m/s).
+    pub(crate) max_step: f64,
+    /// Relative trapezoid consistency required of each branch that matters on a step.
+    pub(crate) step_tolerance: f64,
+}
+
+impl Search {
+    /// The quasi-steady search's defaults (section 10) at the ceiling `v_max` and required
+    /// damping ratio `zeta`.
+    pub(crate) fn new(v_max: f64, zeta: f64) -> Self {
+        Self {
+            v_max,
+            damping_required: zeta,
+            scan_modes: 6,
+            hump_margin: 0.02,
+            max_step: 15.0,
+            step_tolerance: 2e-3,
+        }
+    }
+
+    /// The smallest step (m/s): steps are not shortened below it, and a matching that is still
+    /// ambiguous there is taken nearest-first.
+    fn min_step(&self) -> f64 {
+        (1e-3f64).min(1e-5 * self.v_max)
+    }
+
+    /// The first speed scanned: the lag poles -beta_j are proportional to V, so V = 0 is
+    /// degenerate; below it every branch leaves the axis into the left half plane.
+    fn v_start(&self) -> f64 {
+        1e-4 * self.v_max
+    }
+}
+
+/// Iterations of the Rayleigh-functional iteration on T (it converges cubically: 2 to 4 from a
+/// dense eigenvalue, up to about 10 from a prediction).
+const NEP_ITERATIONS: usize = 40;
+/// Relative change of lambda at which the iteration stops.
+const NEP_TOLERANCE: f64 = 1e-13;
+/// Scan steps at most (each at least the smallest step: a bound, never reached in practice).
+const MAX_SCAN_STEPS: usize = 100_000;
+/// How far inside the stable side a left-out mode's estimate must stay (as in section 10).
+const TRUNCATION_SAFETY: f64 = 4.0;
+/// A root whose polishing fails is dropped when its damping ratio exceeds this (it is far from
+/// the boundary and is followed again once it can be polished).
+const DROP_DAMPING: f64 = 0.5;
+/// The largest relative size of the neglected terms at which a left-out mode's second-order
+/// estimate is trusted (beyond it the mode is too strongly coupled: scan on more modes).
+const MAX_MIXING: f64 = 0.25;
+/// Safety factor on the first-order truncation shift of a branch.
+const SHIFT_SAFETY: f64 = 2.0;
+/// Bisection steps locating the birth of a root on the unstable side.
+const REFINE_ITERATIONS: usize = 60;
+/// A match is ambiguous when its distance exceeds this fraction of the next nearest root's.
+const AMBIGUOUS: f64 = 0.5;
+/// A branch whose damping ratio exceeds this is about to become a real pair (real roots are
+/// covered by the divergence search) and is no longer followed.
+const NEAR_REAL_DAMPING: f64 = 0.9;
+
+/// Jones' lift deficiency C_J = c0 + sum_j A_j beta_j / (lambda + beta_j), beta_j = b_j V / b,
+/// with dC_J/dlambda and dC_J/dV.
+fn jones(lambda: C64, v: f64, b: f64) -> (C64, C64, C64) {
+    let c0 = 1.0 - JONES[0].0 - JONES[1].0;
+    let (mut c, mut cl, mut cv) = (C64::new(c0, 0.0), ZERO, ZERO);
+    for (a, bj) in JONES {
+        let beta = bj * v / b;
+        let inv = 1.0 / (lambda + beta);
+        c += a * beta * inv;
+        cl -= a * beta * inv * inv;
+        cv += a * bj / b * lambda * inv * inv;
+    }
+    (c, cl, cv)
+}
+
+/// Complex weights of a matrix c_m Mt + c_a Da + c_w Wt + c_d D + c_o Omega^2.
+#[derive(Debug, Clone, Copy)]
+struct Weights {
+    m: C64,
+    a: C64,
+    w: C64,
+    d: C64,
+    o: f64,
+}
+
+/// The weights of T, dT/dlambda and dT/dV at (lambda, V).
+fn weights(rho: f64, b: f64, lambda: C64, v: f64) -> [Weights; 3] {
+    let (c, cl, cv) = jones(lambda, v, b);
+    let rv = rho * v;
+    let t = Weights {
+        m: lambda * lambda,
+        a: lambda * rv,
+        w: c * rv * v,
+        d: c * rv * lambda,
+        o: 1.0,
+    };
+    let tl = Weights {
+        m: 2.0 * lambda,
+        a: C64::new(rv, 0.0),
+        w: cl * rv * v,
+        d: (c + lambda * cl) * rv,
+        o: 0.0,
+    };
+    let tv = Weights {
+        m: ZERO,
+        a: lambda * rho,
+        w: c * (2.0 * rv) + cv * rv * v,
+        d: (c + cv * v) * rho * lambda,
+        o: 0.0,
+    };
+    [t, tl, tv]
+}
+
+/// y^H X x for the four matrices and Omega^2.
+#[derive(Debug, Clone, Copy)]
+struct Forms {
+    m: C64,
+    a: C64,
+    w: C64,
+    d: C64,
+    o: C64,
+}
+
+impl Forms {
+    fn of(&self, w: &Weights) -> C64 {
+        w.m * self.m + w.a * self.a + w.w * self.w + w.d * self.d + w.o * self.o
+    }
+}
+
+/// A root of T at one speed with its right and left vectors and dlambda/dV.
+#[derive(Debug, Clone)]
+struct Pair {
+    speed: f64,
+    lambda: C64,
+    dlambda: C64,
+    x: Vec<C64>,
+    y: Vec<C64>,
+}
+
+impl Pair {
+    /// The margin m = Re lambda + zeta |lambda| and dm/dV.
+    fn margin(&self, zeta: f64) -> (f64, f64) {
+        let r = mag(self.lambda);
+        let m = self.lambda.re + zeta * r;
+        let dm = self.dlambda.re
+            + if r > 0.0 {
+                zeta * (self.lambda.conj() * self.dlambda).re / r
+            } else {
+                0.0
+            };
+        (m, dm)
+    }
+}
+
+/// The nonlinear eigenproblem T(lambda, V) of one model with its workspace.
+struct Nep<'a> {
+    m: &'a ModalMatrices,
+    /// Absolute round-off floor of a root: 1e-15 of the largest natural frequency.
+    floor: f64,
+    lu: SplitLu,
+    ur: Vec<f64>,
+    ui: Vec<f64>,
+}
+
+impl<'a> Nep<'a> {
+    fn new(m: &'a ModalMatrices) -> Self {
+        let top = m.omega2.iter().fold(0.0f64, |a, &w| a.max(w.abs()));
+        Self {
+            m,
+            floor: 1e-15 * top.sqrt(),
+            lu: SplitLu::new(m.n),
+            ur: vec![0.0; m.n],
+            ui: vec![0.0; m.n],
+        }
+    }
+
+    /// Entry (i, j) of the weighted matrix.
+    fn entry(&self, w: &Weights, i: usize, j: usize) -> C64 {
+        let n = self.m.n;
+        let ij = i * n + j;
+        let mut z = w.m * self.m.mt[ij] + w.a * self.m.da[ij] + w.w * self.m.wt[ij];
+        z += w.d * self.m.dd[ij];
+        if i == j {
+            z += w.o * self.m.omega2[i];
+        }
+        z
+    }
+
+    /// The forms y^H X x of the five matrices.
+    fn forms(&self, x: &[C64], y: &[C64]) -> Forms {
+        let n = self.m.n;
+        let mut f = Forms {
+            m: ZERO,
+            a: ZERO,
+            w: ZERO,
+            d: ZERO,
+            o: ZERO,
+        };
+        for i in 0..n {
+            let yi = y[i].conj();
+            let (mut sm, mut sa, mut sw, mut sd) = (ZERO, ZERO, ZERO, ZERO);
+            let row = i * n..(i + 1) * n;
+            for ((((&mt, &da), &wt), &dd), &xj) in self.m.mt[row.clone()]
+                .iter()
+                .zip(&self.m.da[row.clone()])
+                .zip(&self.m.wt[row.clone()])
+                .zip(&self.m.dd[row])
+                .zip(x)
+            {
+                sm += mt * xj;
+                sa += da * xj;
+                sw += wt * xj;
+                sd += dd * xj;
+            }
+            f.m += yi * sm;
+            f.a += yi * sa;
+            f.w += yi * sw;
+            f.d += yi * sd;
+            f.o += yi * self.m.omega2[i] * x[i];
+        }
+        f
+    }
+
+    /// Factorises T(lambda, V).
+    fn factor(&mut self, w: &Weights) {
+        let n = self.m.n;
+        let mut scale: f64 = 0.0;
+        {
+            let (re, im) = self.lu.parts_mut(n);
+            for i in 0..n {
+                for j in 0..n {
+                    let ij = i * n + j;
+                    let mut z = w.m * self.m.mt[ij] + w.a * self.m.da[ij] + w.w * self.m.wt[ij];
+                    z += w.d * self.m.dd[ij];
+                    if i == j {
+                        z += w.o * self.m.omega2[i];
+                    }
+                    re[ij] = z.re;
+                    im[ij] = z.im;
+                    scale = scale.max(z.re.abs() + z.im.abs());
+                }
+            }
+        }
+        self.lu.factor(1e-300f64.max(1e-18 * scale));
+    }
+
+    /// Solves T u = b (or T^H u = b with `adjoint`) in place.
+    fn solve(&mut self, b: &mut [C64], adjoint: bool) {
+        let n = self.m.n;
+        for (i, z) in b.iter().enumerate().take(n) {
+            self.ur[i] = z.re;
+            self.ui[i] = z.im;
+        }
+        if adjoint {
+            self.lu.solve_adjoint_split(&mut self.ur, &mut self.ui);
+        } else {
+            self.lu.solve_split(&mut self.ur, &mut self.ui);
+        }
+        for (i, z) in b.iter_mut().enumerate().take(n) {
+            *z = C64::new(self.ur[i], self.ui[i]);
+        }
+    }
+
+    /// The root of T at speed `v` near `lambda` by two-sided Rayleigh-functional iteration from
+    /// the vectors `x`, `y` (shorter vectors, from a model on fewer modes, are padded with zeros).
+    fn root(&mut self, v: f64, lambda: C64, x: &[C64], y: &[C64]) -> Result<Pair, NumericalError> {
+        let n = self.m.n;
+        let pad = |s: &[C64]| -> Vec<C64> {
+            let mut out: Vec<C64> = (0..n).map(|i| s.get(i).copied().unwrap_or(ZERO)).collect();
+            if crate::linalg::norm(&out) == 0.0 {
+                out.iter_mut()
+                    .enumerate()
+                    .for_each(|(i, z)| *z = C64::new(1.0 + 0.1 * i as f64, 0.0));
+            }
+            crate::linalg::normalize(&mut out);
+            out
+        };
+        let (mut x, mut y) = (pad(x), pad(y));
+        let mut lam = lambda;
+        let fail = NumericalError::Refinement {
+            speed: v,
+            re: lambda.re,
+            im: lambda.im,
+        };
+        for it in 0..NEP_ITERATIONS {
+            let [t, tl, _] = weights(self.m.rho, self.m.b, lam, v);
+            // Inverse iteration with T(lambda) nearly singular: the solves are dominated by the
+            // right and left null vectors.
+            self.factor(&t);
+            self.solve(&mut x, false);
+            self.solve(&mut y, true);
+            if !(crate::linalg::norm(&x).is_finite() && crate::linalg::norm(&y).is_finite()) {
+                return Err(fail);
+            }
+            crate::linalg::normalize(&mut x);
+            crate::linalg::normalize(&mut y);
+            let f = self.forms(&x, &y);
+            let step = f.of(&t) / f.of(&tl);
+            if !step.re.is_finite() || !step.im.is_finite() {
+                return Err(fail);
+            }
+            lam -= step;
+            if it >= 1 && mag(step) <= NEP_TOLERANCE * mag(lam) + self.floor {
+                let [_, tl, tv] = weights(self.m.rho, self.m.b, lam, v);
+                let f = self.forms(&x, &y);
+                let dlambda = -f.of(&tv) / f.of(&tl);
+                if !(dlambda.re.is_finite() && dlambda.im.is_finite()) {
+                    return Err(fail);
+                }
+                return Ok(Pair {
+                    speed: v,
+                    lambda: lam,
+                    dlambda,
+                    x,
+                    y,
+                });
+            }
+        }
+        Err(fail)
+    }
+
+    /// The root followed from `start` to speed `v` (predicted by its derivative).
+    fn follow(&mut self, v: f64, start: &Pair) -> Result<Pair, NumericalError> {
+        let guess = start.lambda + start.dlambda * (v - start.speed);
+        self.root(v, guess, &start.x, &start.y)
+    }
+}
+
+/// A followed branch: its states at the accepted speeds.
+struct Branch {
+    history: Vec<Pair>,
+    /// Whether it is still followed (it has not become a real pair).
+    alive: bool,
+}
+
+impl Branch {
+    fn last(&self) -> &Pair {
+        self.history.last().expect("a branch has a state")
+    }
+}
+
+/// Why a reduced scan stopped.
+enum Outcome {
+    /// The answer on this scanning model (the speeds solved).
+    Done(Option<FlutterPoint>),
+    /// A validity check of the reduction failed: scan on more modes.
+    Refine,
+}
+
+/// The flutter point of the finite-state model with the matrices `wet` (in the wet modes,
+/// [`ModalMatrices::wet`]) and the number of speeds at which an
+/// eigenproblem was solved.
+pub(crate) fn flutter(
+    wet: &ModalMatrices,
+    opts: &Search,
+) -> Result<(Option<FlutterPoint>, usize), Error> {
+    let n = wet.n;
+    let mut k = if opts.scan_modes == 0 {
+        n
+    } else {
+        opts.scan_modes.min(n)
+    };
+    let mut speeds = 0;
+    loop {
+        let scan_sys = UnsteadySystem::scanning(wet, k)?;
+        let mut scan = Scan::new(&scan_sys, wet, opts);
+        let outcome = scan.run()?;
+        speeds += scan.speeds;
+        match outcome {
+            Outcome::Done(f) => return Ok((f, speeds)),
+            Outcome::Refine => k = if 2 * k > n / 2 { n } else { 2 * k },
+        }
+    }
+}
+
+/// The full model's matrices arranged for the left-out-mode check: the transposes (so that
+/// column j is a contiguous row) and the diagonals.
+struct Coupling {
+    mt_t: Vec<f64>,
+    da_t: Vec<f64>,
+    wt_t: Vec<f64>,
+    dd_t: Vec<f64>,
+    diag: [Vec<f64>; 4],
+    omega: Vec<f64>,
+}
+
+impl Coupling {
+    fn new(m: &ModalMatrices) -> Self {
+        let n = m.n;
+        let t = |v: &[f64]| -> Vec<f64> { (0..n * n).map(|ij| v[(ij % n) * n + ij / n]).collect() };
+        let d = |v: &[f64]| -> Vec<f64> { (0..n).map(|i| v[i * n + i]).collect() };
+        Self {
+            mt_t: t(&m.mt),
+            da_t: t(&m.da),
+            wt_t: t(&m.wt),
+            dd_t: t(&m.dd),
+            diag: [d(&m.mt), d(&m.da), d(&m.wt), d(&m.dd)],
+            omega: m.omega2.iter().map(|w| w.max(0.0).sqrt()).collect(),
+        }
+    }
+
+    /// For mode j at its diagonal root mu with the weights `w` of T(mu): sum_{l != j} T_jl T_lj /
+    /// T_ll, the largest sqrt |T_jl T_lj| / |T_ll| and the distance from mu to the nearest other
+    /// uncoupled root i omega_l.
+    fn second_order(&self, m: &ModalMatrices, j: usize, w: &Weights, mu: C64) -> (C64, f64, f64) {
+        let n = m.n;
+        let row = j * n..(j + 1) * n;
+        let (mut sum, mut mixing, mut spacing) = (ZERO, 0.0f64, f64::INFINITY);
+        let [dm, da, dw, dd] = &self.diag;
+        for l in 0..n {
+            if l == j {
+                continue;
+            }
+            let (r, c) = (row.start + l, row.start + l);
+            let t_jl = w.m * m.mt[r] + w.a * m.da[r] + w.w * m.wt[r] + w.d * m.dd[r];
+            let t_lj =
+                w.m * self.mt_t[c] + w.a * self.da_t[c] + w.w * self.wt_t[c] + w.d * self.dd_t[c];
+            let t_ll = w.m * dm[l] + w.a * da[l] + w.w * dw[l] + w.d * dd[l] + w.o * m.omega2[l];
+            let p = t_jl * t_lj;
+            sum += p / t_ll;
+            mixing = mixing.max((mag(p) / (t_ll.re * t_ll.re + t_ll.im * t_ll.im)).sqrt());
+            spacing = spacing.min(mag(mu - C64::new(0.0, self.omega[l])));
+        }
+        (sum, mixing, spacing)
+    }
+}
+
+/// One scan on a scanning model, with the full model for checks and confirmation.
+struct Scan<'a> {
+    scan_sys: &'a UnsteadySystem,
+    red: Nep<'a>,
+    full: Nep<'a>,
+    /// Whether the scanning model leaves modes out (the checks apply).
+    reduced: bool,
+    opts: &'a Search,
+    dim: usize,
+    buf: Vec<f64>,
+    eigs: Vec<C64>,
+    ws: EigWorkspace,
+    speeds: usize,
+    coupling: Coupling,
+}
+
+impl<'a> Scan<'a> {
+    fn new(scan_sys: &'a UnsteadySystem, full: &'a ModalMatrices, opts: &'a Search) -> Self {
+        let dim = scan_sys.minimal_state_dim();
+        Self {
+            scan_sys,
+            red: Nep::new(scan_sys.matrices()),
+            full: Nep::new(full),
+            reduced: scan_sys.dofs() < full.n,
+            opts,
+            dim,
+            buf: vec![0.0; dim * dim],
+            eigs: vec![ZERO; dim],
+            ws: EigWorkspace::new(dim),
+            speeds: 0,
+            coupling: Coupling::new(full),
+        }
+    }
+
+    /// The roots of the scanning model at `v` in the closed upper half plane (the real ones
+    /// included, to which a branch can go), with the scale of the spectrum.
+    fn roots(&mut self, v: f64) -> Result<(Vec<C64>, f64), NumericalError> {
+        self.speeds += 1;
+        self.scan_sys.write_minimal_state_matrix(v, &mut self.buf);
+        eig::eigenvalues(&mut self.buf, self.dim, &mut self.eigs, &mut self.ws)?;
+        let scale = self.eigs.iter().map(|z| mag(*z)).fold(0.0, f64::max);
+        let tiny = 1e-9 * scale.max(1.0);
+        let roots = self
+            .eigs
+            .iter()
+            .filter(|z| z.im > -tiny)
+            .map(|z| {
+                if z.im.abs() <= tiny {
+                    C64::new(z.re, 0.0)
+                } else {
+                    *z
+                }
+            })
+            .collect();
+        Ok((roots, tiny))
+    }
+
+    fn run(&mut self) -> Result<Outcome, Error> {
+        let zeta = self.opts.damping_required;
+        let v_max = self.opts.v_max;
+        let mut v = self.opts.v_start();
+        let (roots, _) = self.roots(v)?;
+        let mut branches = Vec::new();
+        for z in roots.into_iter().filter(|z| z.im > 0.0) {
+            let Some(p) = self.polish(v, z, &[], &[])? else {
+                continue;
+            };
+            if p.margin(zeta).0 >= 0.0 {
+                // Unstable at the first speed: on the full model too?
+                let q = self.full.root(v, p.lambda, &p.x, &p.y)?;
+                if q.margin(zeta).0 >= 0.0 {
+                    return Ok(Outcome::Done(Some(point(&q))));
+                }
+            }
+            branches.push(Branch {
+                history: vec![p],
+                alive: true,
+            });
+        }
+        if self.reduced && !self.clear(&branches, v) {
+            return Ok(Outcome::Refine);
+        }
+        // Checkpoints: the first speed, then each doubling (A3 of docs/model.md section 10: the
+        // estimates grow with V).
+        let mut checked_at = v;
+        // The accepted speeds, for the birth search.
+        let mut accepted = vec![v];
+        let mut h = v;
+        for _ in 0..MAX_SCAN_STEPS {
+            if v >= v_max {
+                return Ok(Outcome::Done(None));
+            }
+            let v1 = (v + h).min(v_max);
+            let step = v1 - v;
+            let Some((states, roots, tiny)) = self.step(&branches, v, v1)? else {
+                h = 0.5 * step;
+                continue;
+            };
+            // Trapezoid consistency of the branches that matter.
+            let mut ratio: f64 = 0.0;
+            let mut residual: f64 = 0.0;
+            for (b, p) in &states {
+                let a = branches[*b].last();
+                let r = mag(p.lambda - a.lambda - (a.dlambda + p.dlambda) * (0.5 * step))
+                    / mag(p.lambda);
+                let (m, _) = p.margin(zeta);
+                let allowed = self.opts.step_tolerance.max(0.25 * (-m) / mag(p.lambda));
+                ratio = ratio.max(r / allowed);
+                if m + 4.0 * r * mag(p.lambda) >= -self.opts.hump_margin * mag(p.lambda) {
+                    residual = residual.max(r);
+                }
+            }
+            if ratio > 1.0 && step > self.opts.min_step() {
+                h = (step * (0.8 / ratio.cbrt()).clamp(0.2, 0.8)).max(self.opts.min_step());
+                continue;
+            }
+            // Accepted: candidates on (v, v1).
+            let at_ceiling = v1 >= v_max;
+            let mut candidates = Vec::new();
+            for (b, p) in &states {
+                let a = branches[*b].last();
+                let (m0, d0) = a.margin(zeta);
+                let (m1, d1) = p.margin(zeta);
+                let lam = mag(p.lambda);
+                let margin = self.opts.hump_margin * lam + 4.0 * residual * lam;
+                let crossing = m0 < 0.0 && m1 >= 0.0;
+                let hump = hermite_maxima(m0, d0, m1, d1, step)
+                    .iter()
+                    .any(|&(_, mv)| mv > -margin);
+                let ceiling = at_ceiling && d1 > 0.0 && m1 > -margin;
+                if crossing || hump || ceiling {
+                    candidates.push(*b);
+                }
+            }
+            for (b, p) in states.iter().cloned() {
+                let br = &mut branches[b];
+                br.history.push(p);
+            }
+            let born_unstable = self.retire_and_bear(&mut branches, v1, roots, tiny)?;
+            let doubled = v1 >= 2.0 * checked_at;
+            if self.reduced && (doubled || at_ceiling || !candidates.is_empty()) {
+                if !self.clear(&branches, v1) {
+                    return Ok(Outcome::Refine);
+                }
+                checked_at = v1;
+            }
+            if !candidates.is_empty() || born_unstable {
+                let mut best: Option<FlutterPoint> = None;
+                if born_unstable {
+                    best = self.birth(&accepted, v1)?;
+                }
+                for b in candidates {
+                    let br = &branches[b];
+                    let ia = br.history.len() - 2;
+                    if let Some(f) = self.confirm(br, ia, (v1 + step).min(v_max))? {
+                        if best.is_none_or(|g| f.speed < g.speed) {
+                            best = Some(f);
+                        }
+                    }
+                }
+                if best.is_some() {
+                    return Ok(Outcome::Done(best));
+                }
+            }
+            v = v1;
+            accepted.push(v);
+            h = (step * (0.8 / ratio.max(1e-3).cbrt()).clamp(0.5, 8.0)).min(self.opts.max_step);
+        }
+        Err(NumericalError::Refinement {
+            speed: v,
+            re: 0.0,
+            im: 0.0,
+        }
+        .into())
+    }
+
+    /// The states of the live branches at `v1`, matched to their predictions among the scanning
+    /// model's roots; `None` when the matching is ambiguous (the step is to be shortened).
+    /// Also returns the roots and their round-off scale.
+    #[allow(clippy::type_complexity)]
+    fn step(
+        &mut self,
+        branches: &[Branch],
+        v0: f64,
+        v1: f64,
+    ) -> Result<Option<(Vec<(usize, Pair)>, Vec<C64>, f64)>, NumericalError> {
+        let (roots, tiny) = self.roots(v1)?;
+        let step = v1 - v0;
+        let mut taken = vec![false; roots.len()];
+        let mut out = Vec::new();
+        for (b, br) in branches.iter().enumerate() {
+            if !br.alive {
+                continue;
+            }
+            let a = br.last();
+            let pred = a.lambda + a.dlambda * step;
+            let mut order: Vec<(f64, usize)> = roots
+                .iter()
+                .enumerate()
+                .map(|(j, z)| (mag(*z - pred), j))
+                .collect();
+            order.sort_by(|p, q| p.0.total_cmp(&q.0));
+            let Some(&(d1, j)) = order.first() else {
+                return Ok(None);
+            };
+            let d2 = order.get(1).map_or(f64::INFINITY, |p| p.0);
+            if (d1 > AMBIGUOUS * d2 || taken[j]) && step > self.opts.min_step() {
+                return Ok(None);
+            }
+            taken[j] = true;
+            if roots[j].im <= 0.0 {
+                // Gone to the real axis: no longer an oscillation.
+                continue;
+            }
+            match self.polish(v1, roots[j], &a.x, &a.y) {
+                Ok(Some(p)) => out.push((b, p)),
+                // Heavily damped: no longer followed (reborn when it can be polished again).
+                Ok(None) => {}
+                Err(_) if step > self.opts.min_step() => return Ok(None),
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(Some((out, roots, tiny)))
+    }
+
+    /// Marks the branches that became real pairs (or were not matched) and starts a branch for
+    /// every oscillatory root of the scanning model at `v1` that no branch follows. Returns
+    /// whether one is born on the unstable side (from two real roots, one of them positive:
+    /// after a divergence).
+    fn retire_and_bear(
+        &mut self,
+        branches: &mut Vec<Branch>,
+        v1: f64,
+        roots: Vec<C64>,
+        tiny: f64,
+    ) -> Result<bool, Error> {
+        let zeta = self.opts.damping_required;
+        let mut unstable = false;
+        for br in branches.iter_mut() {
+            let p = br.last();
+            if p.speed < v1 || -p.lambda.re > NEAR_REAL_DAMPING * mag(p.lambda) {
+                br.alive = false;
+            }
+        }
+        for z in roots.into_iter().filter(|z| z.im > 0.0) {
+            let followed = branches
+                .iter()
+                .filter(|b| b.alive)
+                .any(|b| mag(b.last().lambda - z) <= 1e3 * tiny);
+            if !followed && -z.re <= NEAR_REAL_DAMPING * mag(z) {
+                let Some(p) = self.polish(v1, z, &[], &[])? else {
+                    continue;
+                };
+                unstable |= p.margin(zeta).0 >= 0.0;
+                branches.push(Branch {
+                    history: vec![p],
+                    alive: true,
+                });
+            }
+        }
+        Ok(unstable)
+    }
+
+    /// The lowest speed below v1 at which an oscillatory root of the full model is born on the
+    /// unstable side, by bisection on the dense margin envelope of the full finite-state matrix
+    /// between v1 and the last of the `accepted` speeds where the envelope is negative (rare: it
+    /// follows a divergence); `None` if the full model has no such root at v1.
+    fn birth(&mut self, accepted: &[f64], v1: f64) -> Result<Option<FlutterPoint>, Error> {
+        let zeta = self.opts.damping_required;
+        let sys = UnsteadySystem::scanning(self.full.m, self.full.m.n)?;
+        let dim = sys.minimal_state_dim();
+        let mut buf = vec![0.0; dim * dim];
+        let mut eigs = vec![ZERO; dim];
+        let mut ws = EigWorkspace::new(dim);
+        let mut envelope = |v: f64| -> Result<(f64, C64), NumericalError> {
+            sys.write_minimal_state_matrix(v, &mut buf);
+            eig::eigenvalues(&mut buf, dim, &mut eigs, &mut ws)?;
+            let scale = eigs.iter().map(|z| mag(*z)).fold(0.0, f64::max);
+            let tiny = 1e-9 * scale.max(1.0);
+            Ok(eigs
+                .iter()
+                .filter(|z| z.im > tiny)
+                .map(|z| (z.re + zeta * mag(*z), *z))
+                .fold(
+                    (f64::NEG_INFINITY, ZERO),
+                    |a, b| if b.0 > a.0 { b } else { a },
+                ))
+        };
+        let (g1, mut z) = envelope(v1)?;
+        self.speeds += 1;
+        if g1 < 0.0 {
+            return Ok(None);
+        }
+        let mut hi = v1;
+        let mut lo = None;
+        for &v in accepted.iter().rev() {
+            let (g, zv) = envelope(v)?;
+            self.speeds += 1;
+            if g < 0.0 {
+                lo = Some(v);
+                break;
+            }
+            (hi, z) = (v, zv);
+        }
+        let Some(mut lo) = lo else {
+            // Unstable from the first speed on.
+            return Ok(Some(FlutterPoint {
+                speed: hi,
+                frequency_hz: z.im / std::f64::consts::TAU,
+                mode: usize::MAX,
+            }));
+        };
+        for _ in 0..REFINE_ITERATIONS {
+            if hi - lo <= 1e-10 * hi {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            let (g, zm) = envelope(mid)?;
+            self.speeds += 1;
+            if g >= 0.0 {
+                hi = mid;
+                z = zm;
+            } else {
+                lo = mid;
+            }
+        }
+        Ok(Some(FlutterPoint {
+            speed: hi,
+            frequency_hz: z.im / std::f64::consts::TAU,
+            mode: usize::MAX,
+        }))
+    }
+
+    /// A root `z` of the scanning model's state matrix polished on T_K, with its vectors (from
+    /// `x`, `y` if known). The iteration can fail near a defective root (where a pair meets the
+    /// real axis); a heavily damped root (damping ratio above [`DROP_DAMPING`]), far from the
+    /// boundary, is then not followed (`None`) and a root nearer the boundary is an error.
+    fn polish(
+        &mut self,
+        v: f64,
+        z: C64,
+        x: &[C64],
+        y: &[C64],
+    ) -> Result<Option<Pair>, NumericalError> {
+        match self.red.root(v, z, x, y) {
+            Ok(p) => Ok(Some(p)),
+            Err(_) if -z.re > DROP_DAMPING * mag(z) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Whether the reduction is valid at `v` for the live branches (module docs, step 4).
+    fn clear(&self, branches: &[Branch], v: f64) -> bool {
+        let zeta = self.opts.damping_required;
+        let full = &self.full;
+        let m = full.m;
+        let (n, k) = (m.n, self.red.m.n);
+        // Left-out modes.
+        let c = &self.coupling;
+        for j in k..n {
+            let jj = j * n + j;
+            let (mt, da, wt, dd) = (m.mt[jj], m.da[jj], m.wt[jj], m.dd[jj]);
+            let rv = m.rho * v;
+            let bq = rv * (da + dd) / mt;
+            let disc = (m.omega2[j] + rv * v * wt) / mt - 0.25 * bq * bq;
+            // (A NaN fails too.)
+            if disc.is_nan() || disc <= 0.0 {
+                return false;
+            }
+            let mut mu = C64::new(-0.5 * bq, disc.sqrt());
+            let diag = |mu: C64| {
+                let [t, tl, _] = weights(m.rho, m.b, mu, v);
+                let f = |w: &Weights| w.m * mt + w.a * da + w.w * wt + w.d * dd + w.o * m.omega2[j];
+                (f(&t), f(&tl), t)
+            };
+            let mut converged = false;
+            for _ in 0..30 {
+                let (q, ql, _) = diag(mu);
+                let s = q / ql;
+                mu -= s;
+                if !(mu.re.is_finite() && mu.im.is_finite()) {
+                    return false;
+                }
+                if mag(s) <= 1e-10 * mag(mu) {
+                    converged = true;
+                    break;
+                }
+            }
+            if !converged || mu.im <= 0.0 {
+                return false;
+            }
+            let (_, ql, t) = diag(mu);
+            // Second order: Delta = sum_{l != j} T_jl T_lj / (T_jj' T_ll) at mu, and the size of
+            // the terms it neglects relative to it: the larger of the mixing of mode j with any
+            // other (sqrt |T_jl T_lj| / |T_ll|) and |Delta| over the distance to the nearest other
+            // uncoupled root.
+            let (sum, mixing, spacing) = c.second_order(m, j, &t, mu);
+            let delta = sum / ql;
+            let eps = mixing.max(mag(delta) / spacing);
+            let root = mu + delta;
+            let bound =
+                root.re + zeta * mag(root) + TRUNCATION_SAFETY * eps * mag(delta) * (1.0 + zeta);
+            if eps.is_nan() || eps > MAX_MIXING || bound.is_nan() || bound >= 0.0 {
+                return false;
+            }
+        }
+        // Truncation shift of every live branch.
+        for br in branches.iter().filter(|b| b.alive) {
+            let p = br.last();
+            let [t, tl, _] = weights(m.rho, m.b, p.lambda, p.speed);
+            let mut num = ZERO;
+            for j in k..n {
+                let (mut tx, mut yt) = (ZERO, ZERO);
+                for i in 0..k {
+                    tx += full.entry(&t, j, i) * p.x[i];
+                    yt += p.y[i].conj() * full.entry(&t, i, j);
+                }
+                num += yt * tx / full.entry(&t, j, j);
+            }
+            let den = self.red.forms(&p.x, &p.y).of(&tl);
+            let delta = mag(num) / mag(den);
+            let (mm, _) = p.margin(zeta);
+            let allowed = (self.opts.hump_margin * mag(p.lambda)).max(-mm);
+            let shift = SHIFT_SAFETY * delta * (1.0 + zeta);
+            if shift.is_nan() || shift > allowed {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Confirms a candidate of `branch` flagged on the step starting at history index `ia`, on
+    /// the full model: the lowest crossing of m = 0 from below of the followed branch, searching
+    /// up to the speed `window`.
+    fn confirm(
+        &mut self,
+        branch: &Branch,
+        ia: usize,
+        window: f64,
+    ) -> Result<Option<FlutterPoint>, NumericalError> {
+        let zeta = self.opts.damping_required;
+        let hist = &branch.history;
+        let mut ia = ia;
+        let lift = |full: &mut Nep, p: &Pair| full.root(p.speed, p.lambda, &p.x, &p.y);
+        let mut prev = lift(&mut self.full, &hist[ia])?;
+        while prev.margin(zeta).0 >= 0.0 {
+            if ia == 0 {
+                return Ok(Some(point(&prev)));
+            }
+            ia -= 1;
+            prev = lift(&mut self.full, &hist[ia])?;
+        }
+        let h = hist[ia + 1].speed - hist[ia].speed;
+        let mut next = ia + 1;
+        for _ in 0..1000 {
+            let (m, d) = prev.margin(zeta);
+            let p = if next < hist.len() {
+                let s = &hist[next];
+                next += 1;
+                self.full.root(s.speed, s.lambda, &s.x, &s.y)?
+            } else {
+                if prev.speed >= window {
+                    return Ok(None);
+                }
+                let newton = if d > 0.0 { -m / d } else { h };
+                let v = (prev.speed + newton.clamp(h / 16.0, h)).min(window);
+                self.full.follow(v, &prev)?
+            };
+            let (mp, dp) = p.margin(zeta);
+            if mp >= 0.0 {
+                return self.crossing(prev, p).map(Some);
+            }
+            let peaks = hermite_maxima(m, d, mp, dp, p.speed - prev.speed);
+            if !peaks.is_empty() || (d > 0.0 && dp <= 0.0) {
+                return match self.peak(prev.clone(), p)? {
+                    Some(top) => self.crossing(prev, top).map(Some),
+                    None => Ok(None),
+                };
+            }
+            if dp <= 0.0 && next >= hist.len() {
+                return Ok(None);
+            }
+            prev = p;
+        }
+        Ok(None)
+    }
+
+    /// The maximum of m on (a, b) with m'(a) > 0 > m'(b), by regula falsi on m': the first point
+    /// with m >= 0, or `None` when the maximum stays below the boundary.
+    fn peak(&mut self, mut a: Pair, mut b: Pair) -> Result<Option<Pair>, NumericalError> {
+        let zeta = self.opts.damping_required;
+        for _ in 0..80 {
+            let (ma, fa) = a.margin(zeta);
+            let (mb, fb) = b.margin(zeta);
+            if !(fa > 0.0 && fb < 0.0) {
+                return Ok(None);
+            }
+            let width = b.speed - a.speed;
+            let bound = ma + fa * (mb - ma - fb * width) / (fa - fb);
+            if bound < 0.0 || width <= 1e-10 * b.speed.max(1.0) {
+                return Ok(None);
+            }
+            let mut vm = a.speed - fa * width / (fb - fa);
+            if !(vm > a.speed + 0.02 * width && vm < b.speed - 0.02 * width) {
+                vm = 0.5 * (a.speed + b.speed);
+            }
+            let start = if vm - a.speed < b.speed - vm { &a } else { &b };
+            let p = self.full.follow(vm, start)?;
+            let (mp, dp) = p.margin(zeta);
+            if mp >= 0.0 {
+                return Ok(Some(p));
+            }
+            if dp > 0.0 {
+                a = p;
+            } else {
+                b = p;
+            }
+        }
+        Ok(None)
+    }
+
+    /// Safeguarded Newton iteration for m(V) = 0 between `lo` (m < 0) and `hi` (m >= 0).
+    fn crossing(&mut self, mut lo: Pair, mut hi: Pair) -> Result<FlutterPoint, NumericalError> {
+        let zeta = self.opts.damping_required;
+        let (ml, dl) = lo.margin(zeta);
+        let (mh, dh) = hi.margin(zeta);
+        let width = hi.speed - lo.speed;
+        let mut v = lo.speed + width * hermite_root(ml, dl, mh, dh, width);
+        let mut cur = if v - lo.speed < hi.speed - v {
+            lo.clone()
+        } else {
+            hi.clone()
+        };
+        for _ in 0..100 {
+            let start = [&lo, &hi, &cur]
+                .into_iter()
+                .min_by(|p, q| (p.speed - v).abs().total_cmp(&(q.speed - v).abs()))
+                .expect("three candidates")
+                .clone();
+            let p = self.full.follow(v, &start)?;
+            let (m, d) = p.margin(zeta);
+            if m >= 0.0 {
+                hi = p.clone();
+            } else {
+                lo = p.clone();
+            }
+            cur = p;
+            let width = hi.speed - lo.speed;
+            let mut next = cur.speed - m / d;
+            if !(next > lo.speed && next < hi.speed && next.is_finite()) {
+                let (ml, _) = lo.margin(zeta);
+                let (mh, _) = hi.margin(zeta);
+                next = lo.speed - ml * width / (mh - ml);
+                if !(next > lo.speed + 0.05 * width && next < hi.speed - 0.05 * width) {
+                    next = 0.5 * (lo.speed + hi.speed);
+                }
+            }
+            let step = (next - cur.speed).abs();
+            v = next;
+            if step <= 1e-6 * cur.speed.max(1.0) || width <= 1e-11 * hi.speed.max(1.0) {
+                break;
+            }
+        }
+        let omega = cur.lambda.im + (v - cur.speed) * cur.dlambda.im;
+        Ok(FlutterPoint {
+            speed: v,
+            frequency_hz: omega / std::f64::consts::TAU,
+            mode: usize::MAX,
+        })
+    }
+}
+
+fn point(p: &Pair) -> FlutterPoint {
+    FlutterPoint {
+        speed: p.speed,
+        frequency_hz: p.lambda.im / std::f64::consts::TAU,
+        mode: usize::MAX,
+    }
+}
