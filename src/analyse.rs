@@ -40,7 +40,7 @@ pub struct Report {
     /// The text printed with such a result.
     #[serde(skip_serializing_if = "Option::is_none")]
     warning: Option<String>,
-    /// The flutter margins; absent with `--no-margins` or `--aero unsteady`.
+    /// The flutter margins (of the chosen aerodynamic model); absent with `--no-margins`.
     #[serde(flatten)]
     margins: Option<MarginReport>,
     /// `unsteady` with `--aero unsteady`; absent for the default quasi-steady model, whose
@@ -132,7 +132,7 @@ fn table(report: &Report) -> String {
         report.terms
     );
     if report.aero_model == Some(AeroModel::Unsteady) {
-        out += "aerodynamics  unsteady (Theodorsen, finite state; no margins)\n";
+        out += "aerodynamics  unsteady (Theodorsen, finite state)\n";
     }
     out += &format!(
         "flutter       {}",
@@ -191,10 +191,10 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
     let (settings, design) = args.design.resolve()?;
     let model = PlateModel::new(settings.clone())?;
     let result = model.analyse_with_aero(&design, args.aero)?;
-    let margins = if args.no_margins || args.aero == AeroModel::Unsteady {
+    let margins = if args.no_margins {
         None
     } else {
-        Some(model.margins(&design, &result)?)
+        Some(model.margins_with_aero(&design, &result, args.aero)?)
     };
     let mut report = Report::new(&design, &settings, &result, margins.as_ref());
     if args.aero == AeroModel::Unsteady {
@@ -358,14 +358,13 @@ pub(crate) struct LineAnalyser {
 }
 
 impl LineAnalyser {
-    /// The analyser of lines over `base` under `aero`, with the flutter margins when
-    /// `margins` is set and the model is quasi-steady (they are the quasi-steady tracked
-    /// search's).
+    /// The analyser of lines over `base` under `aero`, with the flutter margins (of that model)
+    /// when `margins` is set.
     pub(crate) fn new(base: Settings, margins: bool, aero: AeroModel) -> Self {
         Self {
             cache: Mutex::new(ModelCache::new()),
             base,
-            margins: margins && aero == AeroModel::QuasiSteady,
+            margins,
             aero,
         }
     }
@@ -378,7 +377,11 @@ impl LineAnalyser {
             .analyse_with_aero(&design, self.aero)
             .map_err(|e| e.to_string())?;
         let m = if self.margins {
-            Some(model.margins(&design, &r).map_err(|e| e.to_string())?)
+            Some(
+                model
+                    .margins_with_aero(&design, &r, self.aero)
+                    .map_err(|e| e.to_string())?,
+            )
         } else {
             None
         };

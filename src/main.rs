@@ -116,7 +116,7 @@ struct AnalyseArgs {
     no_margins: bool,
     /// Aerodynamic model: quasi-steady (the paper's strip theory, the default) or unsteady
     /// (Theodorsen strip theory in finite-state form, docs/model.md section 12; the flutter
-    /// margins are not computed with it).
+    /// margins are then the unsteady model's).
     #[arg(long, default_value = "quasi-steady")]
     aero: towsteer_core::AeroModel,
     /// Analyse a uniform wing section instead of the plate: `goland`, or a JSON file of

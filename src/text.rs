@@ -24,9 +24,6 @@ pub fn radius(r: Option<f64>) -> String {
 
 /// The flutter margins as the tables print them, two lines with `label` columns of `width`.
 pub fn margins(m: &Margins, v_max: f64, width: usize) -> String {
-    if let Some(why) = &m.margins_not_computed {
-        return format!("{:width$}not computed: {why}\n", "margins");
-    }
     let hump = m.hump_margin.map_or_else(
         || "none (no branch dips below the instability speed)".to_string(),
         |h| {

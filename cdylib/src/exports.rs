@@ -75,8 +75,8 @@ pub unsafe extern "C" fn ts_model_free(model: *mut TsModel) {
 ///   [Omega r; r'; Omega y1; Omega y2] (see ts_model_state_matrix); changing it resets the state
 ///   to zero; ts_model_evaluate reports the unsteady flutter, divergence and instability speeds
 ///   and the margin at the current airspeed over the roots of the augmented matrix; the flutter
-///   margins (the hump and speed-at-damping outputs of ts_model_get_output) are NAN, since those of
-///   the unsteady model are not provided yet; ts_model_step refuses a gust_velocity other than 0
+///   margins (the hump and speed-at-damping outputs of ts_model_get_output) are the unsteady
+///   model's (docs/model.md section 12); ts_model_step refuses a gust_velocity other than 0
 ///   (a gust input for the unsteady model is not provided yet); ts_model_matrix gives A and E
 ///   but refuses the quasi-steady B and C.
 ///
@@ -434,8 +434,8 @@ pub unsafe extern "C" fn ts_model_step(model: *mut TsModel, dt: f64) -> c_int {
 /// and `hump_frequency_hz` (Hz) where it occurs (NAN when none), and `speed_at_damping_0.005`,
 /// `speed_at_damping_0.01`, `speed_at_damping_0.03` (m/s: the instability speed at that required
 /// damping ratio; +INFINITY when none below v_max). With `aero_model` 1 the flutter margins are
-/// NAN: those of the unsteady model are not provided yet (docs/model.md section 12); the
-/// tip outputs are those of its state.
+/// those of the unsteady model (the same definitions on its finite-state roots, docs/model.md
+/// section 12, about 90 ms); the tip outputs are those of its state.
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
 /// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see

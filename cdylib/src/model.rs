@@ -339,7 +339,7 @@ impl TsModel {
             let m = self
                 .built
                 .plate
-                .margins(&self.design, &r)
+                .margins_with_aero(&self.design, &r, self.aero)
                 .map_err(|e| Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string()))?;
             self.margins = Some(m);
         }
@@ -353,8 +353,7 @@ impl TsModel {
     /// `speed_at_damping_Z` for Z in [`stability::MARGIN_DAMPING_RATIOS`] (+INFINITY when none
     /// below v_max, as `instability_speed`).
     ///
-    /// With the unsteady model every margin output is NAN: its flutter margins are not provided
-    /// yet (docs/model.md section 12), as the CLI's `analyse --aero unsteady` leaves them out.
+    /// With the unsteady model they are the finite-state model's ([`PlateModel::margins_with_aero`]).
     fn margin_output(&mut self, name: &str) -> Result<Option<f64>, Failure> {
         let hump = |m: &stability::FlutterMargins, f: fn(&stability::Hump) -> f64| {
             m.hump.as_ref().map_or(f64::NAN, f)
@@ -362,14 +361,6 @@ impl TsModel {
         let at = name.strip_prefix("speed_at_damping_");
         if !matches!(name, "hump_margin" | "hump_speed" | "hump_frequency_hz") && at.is_none() {
             return Ok(None);
-        }
-        if self.aero == AeroModel::Unsteady {
-            let known = at.is_none_or(|z| {
-                stability::MARGIN_DAMPING_RATIOS
-                    .iter()
-                    .any(|r| r.to_string() == z)
-            });
-            return Ok(known.then_some(f64::NAN));
         }
         let m = self.margins()?;
         Ok(match name {

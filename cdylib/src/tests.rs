@@ -501,15 +501,27 @@ fn the_unsteady_model_is_the_cores() {
         assert_eq!(st.min_damping_ratio < 0.0, k > 1.0, "V = {v}: {st:?}");
     }
 
-    for name in [
-        "hump_margin",
-        "hump_speed",
-        "hump_frequency_hz",
-        "speed_at_damping_0.005",
-        "speed_at_damping_0.01",
-        "speed_at_damping_0.03",
+    // The flutter margins are the unsteady model's, bit for bit.
+    let margins = plate
+        .margins_with_aero(&design, &core, towsteer_core::AeroModel::Unsteady)
+        .unwrap();
+    let hump =
+        |f: fn(&towsteer_core::stability::Hump) -> f64| margins.hump.as_ref().map_or(f64::NAN, f);
+    for (name, want) in [
+        ("hump_margin", hump(|h| h.damping_ratio)),
+        ("hump_speed", hump(|h| h.speed)),
+        ("hump_frequency_hz", hump(|h| h.frequency_hz)),
     ] {
-        assert!(output(m, name).is_nan(), "{name}");
+        let got = output(m, name);
+        assert!(
+            got == want || (got.is_nan() && want.is_nan()),
+            "{name}: {got} {want}"
+        );
+    }
+    for s in &margins.speeds_at_damping {
+        let got = output(m, &format!("speed_at_damping_{}", s.damping_ratio));
+        assert_eq!(got, s.speed.unwrap_or(f64::INFINITY));
+        assert!(got <= st.instability_speed, "{got}");
     }
     let name = CString::new("speed_at_damping_0.02").unwrap();
     let mut v = 0.0;

@@ -263,6 +263,96 @@ impl PlateModel {
         })
     }
 
+    /// [`PlateModel::margins`] under the aerodynamic model `aero`, for the `result` of
+    /// [`PlateModel::analyse_with_aero`] with the same model: quasi-steady is exactly
+    /// [`PlateModel::margins`]; unsteady gives the finite-state model's instability speed at each
+    /// required damping ratio and its hump margin (the same grid-and-refine method on the
+    /// finite-state roots, docs/model.md section 12).
+    ///
+    /// ```
+    /// use towsteer_core::{AeroModel, Design, PlateModel, Settings};
+    /// let model = PlateModel::new(Settings::default()).unwrap();
+    /// let d = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
+    /// let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
+    /// let m = model.margins_with_aero(&d, &r, AeroModel::Unsteady).unwrap();
+    /// // Damping requirements lower the unsteady instability speed (36.05 m/s at zeta = 0).
+    /// assert!(m.speeds_at_damping[2].speed.unwrap() < r.instability_speed().unwrap());
+    /// ```
+    pub fn margins_with_aero(
+        &self,
+        design: &Design,
+        result: &StabilityResult,
+        aero: AeroModel,
+    ) -> Result<stability::FlutterMargins, Error> {
+        if aero == AeroModel::QuasiSteady {
+            return self.margins(design, result);
+        }
+        let sys = self.system(design)?;
+        let parts = UnsteadySystem::analysis_parts(
+            sys.mass().clone(),
+            sys.stiffness().clone(),
+            self.unsteady_matrices(),
+            self.settings.air_density,
+        )?;
+        let v_max = self.settings.v_max;
+        let speeds_at_damping = stability::MARGIN_DAMPING_RATIOS
+            .iter()
+            .map(|&damping_ratio| {
+                Ok(stability::SpeedAtDamping {
+                    damping_ratio,
+                    speed: crate::unsteady::analyse_parts(&parts, v_max, damping_ratio)?
+                        .instability_speed(),
+                })
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        let hump = self.unsteady_hump(&parts, result)?;
+        Ok(stability::FlutterMargins {
+            speeds_at_damping,
+            hump,
+        })
+    }
+
+    /// The hump margin alone (the hump of [`PlateModel::margins_with_aero`]) of `design` under
+    /// `aero`, for the `result` of [`PlateModel::analyse_with_aero`] with the same model.
+    pub fn hump_with_aero(
+        &self,
+        design: &Design,
+        result: &StabilityResult,
+        aero: AeroModel,
+    ) -> Result<Option<stability::Hump>, Error> {
+        let s = &self.settings;
+        if aero == AeroModel::QuasiSteady {
+            return Ok(stability::hump(
+                &self.modal(design)?,
+                result.instability_speed(),
+                s.v_max,
+                s.damping_required,
+            )?);
+        }
+        let sys = self.system(design)?;
+        let parts = UnsteadySystem::analysis_parts(
+            sys.mass().clone(),
+            sys.stiffness().clone(),
+            self.unsteady_matrices(),
+            s.air_density,
+        )?;
+        self.unsteady_hump(&parts, result)
+    }
+
+    fn unsteady_hump(
+        &self,
+        parts: &crate::unsteady::AnalysisParts,
+        result: &StabilityResult,
+    ) -> Result<Option<stability::Hump>, Error> {
+        stability::finite_state::hump(
+            &parts.wet,
+            stability::converged_bound_hz(&parts.natural_frequencies_hz),
+            result.instability_speed(),
+            self.settings.v_max,
+            self.settings.damping_required,
+        )
+    }
+
     /// [`PlateModel::analyse`] without the convergence check.
     fn analyse_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
         self.analyse_with(design, &self.stability_options())

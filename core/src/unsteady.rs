@@ -297,10 +297,25 @@ pub(crate) fn analyse_parts(
         limits::DAMPING_REQUIRED.0,
         limits::DAMPING_REQUIRED.1,
     )?;
-    let (flutter, scan_speeds) = stability::finite_state::flutter(
-        &parts.wet,
-        &stability::finite_state::Search::new(v_max, zeta),
-    )?;
+    let search = |zeta| {
+        stability::finite_state::flutter(
+            &parts.wet,
+            &stability::finite_state::Search::new(v_max, zeta),
+        )
+    };
+    let (mut flutter, mut scan_speeds) = search(zeta)?;
+    if zeta > 0.0 {
+        // Under a requirement only a branch's fall to zeta_req from above counts; one that
+        // never rises above zeta_req before it goes unstable counts at its instability (its
+        // damping ratio is 0 < zeta_req there), so the speed never exceeds the one at zeta = 0.
+        let (at_zero, speeds) = search(0.0)?;
+        scan_speeds += speeds;
+        if let Some(f0) = at_zero {
+            if flutter.is_none_or(|f| f0.speed < f.speed) {
+                flutter = Some(f0);
+            }
+        }
+    }
     let divergence_speed = stability::divergence_speed(&parts.wet_modal, v_max)?;
     Ok(StabilityResult {
         flutter,

@@ -214,16 +214,9 @@ pub const ANGLE_RANGE: (f64, f64) = (-360.0, 360.0);
 pub const MIN_AIR_DENSITY: f64 = f64::MIN_POSITIVE;
 
 /// The value references an FMU exported with the unsteady model does not declare: the gust
-/// input (a gust input for the unsteady model is not provided yet) and the flutter margins
-/// (those of the unsteady model are not provided yet, docs/model.md section 12).
-pub const VR_NOT_UNSTEADY: [u32; 6] = [
-    VR_GUST,
-    VR_HUMP_MARGIN,
-    VR_HUMP_SPEED,
-    VR_SPEEDS_AT_DAMPING[0],
-    VR_SPEEDS_AT_DAMPING[1],
-    VR_SPEEDS_AT_DAMPING[2],
-];
+/// input (a gust input for the unsteady model is not provided yet). Its flutter margins are the
+/// finite-state model's (docs/model.md section 12).
+pub const VR_NOT_UNSTEADY: [u32; 1] = [VR_GUST];
 
 /// The variables of an FMU exported with `res`, in the order of the model description. With the
 /// unsteady model: without [`VR_NOT_UNSTEADY`], with the calculated parameter `aero_model` (1)

@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-use towsteer_core::{Design, PlateModel};
+use towsteer_core::{AeroModel, Design, PlateModel};
 use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
 
 use crate::error::OptimError;
@@ -132,6 +132,7 @@ pub struct MinHumpMargin {
     /// The smallest admissible hump margin (damping ratio).
     pub bound: f64,
     model: PlateModel,
+    aero: AeroModel,
     seen: Mutex<HashMap<Vec<u64>, f64>>,
 }
 
@@ -149,21 +150,24 @@ impl MinHumpMargin {
         Ok(Self {
             bound,
             model,
+            aero: AeroModel::QuasiSteady,
             seen: Mutex::new(HashMap::new()),
         })
     }
 
+    /// The same constraint under the aerodynamic model `aero` (the default is quasi-steady).
+    pub fn with_aero(mut self, aero: AeroModel) -> Self {
+        self.aero = aero;
+        self
+    }
+
     /// The hump margin of `design` (`None`: no dip), or the analysis error.
     pub fn hump_margin(&self, design: &Design) -> Result<Option<f64>, towsteer_core::Error> {
-        let r = self.model.analyse(design)?;
-        let s = self.model.settings();
-        Ok(towsteer_core::stability::hump(
-            &self.model.modal(design)?,
-            r.instability_speed(),
-            s.v_max,
-            s.damping_required,
-        )?
-        .map(|h| h.damping_ratio))
+        let r = self.model.analyse_with_aero(design, self.aero)?;
+        Ok(self
+            .model
+            .hump_with_aero(design, &r, self.aero)?
+            .map(|h| h.damping_ratio))
     }
 
     /// The relative violation max(0, 1 - h / bound) of `design` with hump margin h (above 1 for

@@ -669,9 +669,8 @@ fn an_unsteady_fmu_decays_and_grows_at_the_rate_of_the_augmented_state_matrix() 
     ] {
         assert!(xml.contains(needle), "{needle} missing from {xml}");
     }
-    for absent in ["name=\"gust_velocity\"", "name=\"hump_margin\""] {
-        assert!(!xml.contains(absent), "{absent} in {xml}");
-    }
+    assert!(!xml.contains("name=\"gust_velocity\""), "{xml}");
+    assert!(xml.contains("name=\"hump_margin\""), "{xml}");
 
     let plate = PlateModel::new(Settings::default()).unwrap();
     let design = Design::c1();
@@ -708,7 +707,7 @@ fn an_unsteady_fmu_decays_and_grows_at_the_rate_of_the_augmented_state_matrix() 
     );
     println!("{r}");
     assert_eq!(r["has_gust_velocity"], Value::Bool(false), "{r}");
-    assert_eq!(r["has_hump_margin"], Value::Bool(false), "{r}");
+    assert_eq!(r["has_hump_margin"], Value::Bool(true), "{r}");
     for (run, v) in r["runs"].as_array().unwrap().iter().zip([below, above]) {
         let sigma = least_damped(v);
         let slope = num(&run["log_slope"]);

@@ -57,8 +57,9 @@ fn analyse_a_wing_section_under_both_models() {
 }
 
 /// The plate under the unsteady model: C1 at 36.784 m/s; the default report carries no
-/// aero_model field (unchanged), the unsteady one does, without margins; a bad model name is
-/// rejected with the accepted ones.
+/// aero_model field (unchanged), the unsteady one does, with the unsteady model's margins (the
+/// instability speed at each required damping ratio, never above the one at zero damping); a
+/// bad model name is rejected with the accepted ones.
 #[test]
 fn analyse_the_plate_under_the_unsteady_model() {
     let u = json(&["analyse", "--aero", "unsteady", "--json"]);
@@ -67,7 +68,15 @@ fn analyse_the_plate_under_the_unsteady_model() {
         (u["flutter_speed"].as_f64().unwrap() - 36.784).abs() < 2e-3,
         "{u}"
     );
-    assert!(u.get("hump_margin").is_none());
+    assert!(u.get("hump_margin").is_some(), "{u}");
+    let at = u["speeds_at_damping"].as_array().unwrap();
+    assert_eq!(at.len(), 3, "{u}");
+    let mut previous = u["instability_speed"].as_f64().unwrap();
+    for s in at {
+        let v = s["speed"].as_f64().unwrap();
+        assert!(v <= previous, "{u}");
+        previous = v;
+    }
     let q = json(&["analyse", "--json", "--no-margins"]);
     assert!(q.get("aero_model").is_none());
     assert!((q["flutter_speed"].as_f64().unwrap() - 31.149).abs() < 2e-3);
@@ -139,9 +148,9 @@ fn sweep_under_the_unsteady_model_crosses_at_its_flutter_speed() {
 }
 
 /// Issue 15, item 5: `optimise`, `robust` and `pareto` take `--aero unsteady`. Their reports
-/// name the model, say the quasi-steady flutter margins were not computed, and give the
-/// numbers `analyse --aero unsteady` gives for the same design; the quasi-steady reports do not
-/// change (no `aero_model` key); a hump-margin bound is refused under the unsteady model.
+/// name the model, carry the unsteady model's flutter margins (those `analyse --aero unsteady`
+/// gives for the same design), and give its numbers; the quasi-steady reports do not change (no
+/// `aero_model` key); a hump-margin bound is kept under the unsteady model.
 #[test]
 fn studies_take_the_unsteady_model() {
     let o = json(&[
@@ -149,7 +158,6 @@ fn studies_take_the_unsteady_model() {
         "--json",
     ]);
     assert_eq!(o["aero_model"], "unsteady", "{o}");
-    assert!(o["margins_not_computed"].is_string(), "{o}");
     let (t0, t1) = (o["t0"].as_f64().unwrap(), o["t1"].as_f64().unwrap());
     let a = json(&[
         "analyse",
@@ -162,6 +170,9 @@ fn studies_take_the_unsteady_model() {
         "--json",
     ]);
     assert_eq!(a["instability_speed"], o["instability_speed"], "{a} {o}");
+    assert_eq!(a["speeds_at_damping"], o["speeds_at_damping"], "{a} {o}");
+    assert_eq!(a["hump_margin"], o["hump_margin"], "{a} {o}");
+    assert_eq!(o["speeds_at_damping"].as_array().unwrap().len(), 3, "{o}");
 
     let r = json(&[
         "robust",
@@ -200,14 +211,16 @@ fn studies_take_the_unsteady_model() {
     ]);
     assert_eq!(p["aero_model"], "unsteady");
     for m in p["front"].as_array().unwrap() {
-        assert!(m["margins_not_computed"].is_string(), "{m}");
+        assert_eq!(m["speeds_at_damping"].as_array().unwrap().len(), 3, "{m}");
     }
 
     let q = json(&["optimise", "--pop", "4", "--gens", "0", "--json"]);
-    assert!(q.get("aero_model").is_none() && q.get("margins_not_computed").is_none());
+    assert!(q.get("aero_model").is_none());
 
-    let e = towsteer(&[
+    let b = json(&[
         "optimise",
+        "--layup",
+        "0,-45,45",
         "--aero",
         "unsteady",
         "--min-hump-margin",
@@ -216,12 +229,11 @@ fn studies_take_the_unsteady_model() {
         "4",
         "--gens",
         "0",
+        "--json",
     ]);
-    assert!(!e.status.success());
-    let err = String::from_utf8_lossy(&e.stderr);
     assert!(
-        err.contains("min-hump-margin") && err.contains("unsteady"),
-        "{err}"
+        b["hump_margin"].is_null() || b["hump_margin"]["damping_ratio"].as_f64().unwrap() >= 0.015,
+        "{b}"
     );
 }
 
@@ -255,6 +267,6 @@ fn a_batch_under_the_unsteady_model() {
             (v["flutter_speed"].as_f64().unwrap() - speed).abs() < 1e-3,
             "{v}"
         );
-        assert!(v.get("hump_margin").is_none(), "{v}");
+        assert_eq!(v["speeds_at_damping"].as_array().unwrap().len(), 3, "{v}");
     }
 }

@@ -699,12 +699,10 @@ fn an_unsteady_fmu_steps_the_augmented_system() {
     );
     let names: Vec<String> = variables(&res).into_iter().map(|v| v.name).collect();
     assert!(names.iter().any(|n| n == "aero_model"));
-    for absent in [
-        "gust_velocity",
-        "hump_margin",
-        "instability_speed_at_damping_0_01",
-    ] {
-        assert!(!names.iter().any(|n| n == absent), "{absent}");
+    assert!(!names.iter().any(|n| n == "gust_velocity"));
+    // The flutter margins are the unsteady model's.
+    for present in ["hump_margin", "instability_speed_at_damping_0_01"] {
+        assert!(names.iter().any(|n| n == present), "{present}");
     }
 
     let c = instantiate(&res, false);

@@ -535,10 +535,13 @@ impl<'a> Scan<'a> {
             let Some(p) = self.polish(v, z, &[], &[])? else {
                 continue;
             };
-            if p.margin(zeta).0 >= 0.0 {
-                // Unstable at the first speed: on the full model too?
+            // A root already growing at the first speed (a low-speed instability of the
+            // model) is unstable from there on. Above the boundary of a damping requirement
+            // every branch starts (its damping ratio grows from 0 at rest): only its fall back
+            // to zeta_req from above counts, as in the quasi-steady search.
+            if p.lambda.re >= 0.0 {
                 let q = self.full.root(v, p.lambda, &p.x, &p.y)?;
-                if q.margin(zeta).0 >= 0.0 {
+                if q.lambda.re >= 0.0 {
                     return Ok(Outcome::Done(Some(point(&q))));
                 }
             }
@@ -593,11 +596,14 @@ impl<'a> Scan<'a> {
                 let (m1, d1) = p.margin(zeta);
                 let lam = mag(p.lambda);
                 let margin = self.opts.hump_margin * lam + 4.0 * residual * lam;
-                let crossing = m0 < 0.0 && m1 >= 0.0;
-                let hump = hermite_maxima(m0, d0, m1, d1, step)
-                    .iter()
-                    .any(|&(_, mv)| mv > -margin);
-                let ceiling = at_ceiling && d1 > 0.0 && m1 > -margin;
+                // Falls to the boundary from below only (see the first speed).
+                let below = m0 < 0.0;
+                let crossing = below && m1 >= 0.0;
+                let hump = below
+                    && hermite_maxima(m0, d0, m1, d1, step)
+                        .iter()
+                        .any(|&(_, mv)| mv > -margin);
+                let ceiling = below && at_ceiling && d1 > 0.0 && m1 > -margin;
                 if crossing || hump || ceiling {
                     candidates.push(*b);
                 }
@@ -915,7 +921,9 @@ impl<'a> Scan<'a> {
         let mut prev = lift(&mut self.full, &hist[ia])?;
         while prev.margin(zeta).0 >= 0.0 {
             if ia == 0 {
-                return Ok(Some(point(&prev)));
+                // Above the boundary from the branch's first state on: unstable there if it
+                // grows, else it has not fallen to the boundary from below.
+                return Ok((prev.lambda.re >= 0.0).then(|| point(&prev)));
             }
             ia -= 1;
             prev = lift(&mut self.full, &hist[ia])?;
@@ -1045,5 +1053,166 @@ fn point(p: &Pair) -> FlutterPoint {
         speed: p.speed,
         frequency_hz: p.lambda.im / std::f64::consts::TAU,
         mode: usize::MAX,
+    }
+}
+
+/// Grid intervals of the hump search on (0, V_top] (as the quasi-steady [`super::hump`]).
+const HUMP_GRID: usize = 96;
+/// Golden-section iterations of the refinement of a dip (the bracket shrinks by 0.618^40).
+const GOLDEN_ITERATIONS: usize = 40;
+
+impl Pair {
+    fn damping_ratio(&self) -> f64 {
+        -self.lambda.re / mag(self.lambda)
+    }
+
+    fn frequency_hz(&self) -> f64 {
+        self.lambda.im / std::f64::consts::TAU
+    }
+}
+
+/// The hump margin of the finite-state model with the matrices `wet` (in the wet modes) whose
+/// instability speed at the required damping ratio `zeta_req` is `v_inst` (`None`: none below
+/// `v_max`): the least damping ratio at a dip of a converged oscillatory branch (frequency at
+/// most `bound_hz`), by the method of the quasi-steady [`super::hump`] on the full model: the
+/// branches are followed on a grid of 96 intervals over (0, V_top], V_top = min(1.15 v_inst,
+/// v_max), each grid point the dense roots of the full finite-state matrix matched to the
+/// branches' predictions and polished on T; a grid point below its predecessor and at most its
+/// successor brackets a dip, refined by golden-section search on T. A dip counts when it lies
+/// below `v_inst`, or when it is the instability itself and the branch recovers above
+/// `zeta_req` before V_top.
+pub(crate) fn hump(
+    wet: &ModalMatrices,
+    bound_hz: f64,
+    v_inst: Option<f64>,
+    v_max: f64,
+    zeta_req: f64,
+) -> Result<Option<super::Hump>, Error> {
+    let v_top = v_inst.map_or(v_max, |v| (1.15 * v).min(v_max));
+    if v_top.is_nan() || v_top <= 0.0 {
+        return Ok(None);
+    }
+    let h = v_top / HUMP_GRID as f64;
+    let speeds: Vec<f64> = (1..=HUMP_GRID).map(|i| i as f64 * h).collect();
+    let sys = UnsteadySystem::scanning(wet, wet.n)?;
+    let dim = sys.minimal_state_dim();
+    let mut buf = vec![0.0; dim * dim];
+    let mut eigs = vec![ZERO; dim];
+    let mut ws = EigWorkspace::new(dim);
+    let mut nep = Nep::new(wet);
+    let mut dense = |v: f64| -> Result<Vec<C64>, NumericalError> {
+        sys.write_minimal_state_matrix(v, &mut buf);
+        eig::eigenvalues(&mut buf, dim, &mut eigs, &mut ws)?;
+        let scale = eigs.iter().map(|z| mag(*z)).fold(0.0, f64::max);
+        let tiny = 1e-9 * scale.max(1.0);
+        Ok(eigs.iter().filter(|z| z.im > tiny).copied().collect())
+    };
+    let converged = |z: &C64| z.im / std::f64::consts::TAU <= bound_hz;
+    // The branches at the first grid speed, by frequency.
+    let mut first: Vec<C64> = dense(speeds[0])?.into_iter().filter(converged).collect();
+    first.sort_by(|a, b| a.im.total_cmp(&b.im));
+    let mut states: Vec<Vec<Option<Pair>>> = first
+        .iter()
+        .map(|&z| vec![nep.root(speeds[0], z, &[], &[]).ok()])
+        .collect();
+    for &v in &speeds[1..] {
+        let roots = dense(v)?;
+        for branch in states.iter_mut() {
+            let next = match branch.last().and_then(Option::as_ref) {
+                Some(p) => {
+                    let pred = p.lambda + p.dlambda * h;
+                    let mut d: Vec<(f64, usize)> = roots
+                        .iter()
+                        .enumerate()
+                        .map(|(j, z)| (mag(*z - pred), j))
+                        .collect();
+                    d.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    match (d.first(), d.get(1)) {
+                        (Some(&(d1, j)), second)
+                            if second.is_none_or(|s| d1 <= AMBIGUOUS * s.0)
+                                && converged(&roots[j]) =>
+                        {
+                            nep.root(v, roots[j], &p.x, &p.y).ok()
+                        }
+                        _ => None,
+                    }
+                }
+                None => None,
+            };
+            branch.push(next);
+        }
+    }
+    let v_inst = v_inst.unwrap_or(f64::INFINITY);
+    let mut best: Option<super::Hump> = None;
+    for (b, branch) in states.iter().enumerate() {
+        let zeta = |i: usize| branch[i].as_ref().map(Pair::damping_ratio);
+        for i in 1..speeds.len() - 1 {
+            let (Some(before), Some(here), Some(after)) = (zeta(i - 1), zeta(i), zeta(i + 1))
+            else {
+                continue;
+            };
+            if here >= before || here > after {
+                continue;
+            }
+            let p = branch[i].as_ref().expect("checked above");
+            let dip = refine_dip(&mut nep, p, speeds[i - 1], speeds[i + 1]);
+            let recovers = (i + 1..speeds.len()).any(|k| zeta(k).is_some_and(|z| z > zeta_req));
+            let counts = dip.speed < v_inst || (dip.damping_ratio <= zeta_req && recovers);
+            if counts && best.is_none_or(|h| dip.damping_ratio < h.damping_ratio) {
+                best = Some(super::Hump { mode: b, ..dip });
+            }
+        }
+    }
+    Ok(best)
+}
+
+/// Golden-section search for the least damping ratio of the branch through `p` on [a, c], each
+/// evaluation the root of T followed from `p`; one that fails or lands on another root (more
+/// than a tenth of the bracket's eigenvalue change from the prediction) keeps the grid value.
+fn refine_dip(nep: &mut Nep, p: &Pair, a: f64, c: f64) -> super::Hump {
+    let spread = mag(p.dlambda) * (c - a);
+    let mut eval = |v: f64| -> Option<Pair> {
+        let sigma = p.lambda + (v - p.speed) * p.dlambda;
+        let q = nep.root(v, sigma, &p.x, &p.y).ok()?;
+        (mag(q.lambda - sigma) <= 0.1 * spread.max(1e-9 * mag(p.lambda))).then_some(q)
+    };
+    let mut best = (p.damping_ratio(), p.speed, p.frequency_hz());
+    let keep = |q: &Pair, best: &mut (f64, f64, f64)| {
+        if q.damping_ratio() < best.0 {
+            *best = (q.damping_ratio(), q.speed, q.frequency_hz());
+        }
+    };
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (a, c);
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let z = |q: &Option<Pair>| q.as_ref().map_or(f64::INFINITY, Pair::damping_ratio);
+    let (mut q1, mut q2) = (eval(x1), eval(x2));
+    for _ in 0..GOLDEN_ITERATIONS {
+        for q in [&q1, &q2].into_iter().flatten() {
+            keep(q, &mut best);
+        }
+        if z(&q1) <= z(&q2) {
+            hi = x2;
+            x2 = x1;
+            q2 = q1;
+            x1 = hi - g * (hi - lo);
+            q1 = eval(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            q1 = q2;
+            x2 = lo + g * (hi - lo);
+            q2 = eval(x2);
+        }
+    }
+    for q in [&q1, &q2].into_iter().flatten() {
+        keep(q, &mut best);
+    }
+    super::Hump {
+        damping_ratio: best.0,
+        speed: best.1,
+        frequency_hz: best.2,
+        mode: 0,
     }
 }

@@ -128,44 +128,35 @@ impl<'a> Context<'a> {
     }
 
     /// The hump-margin constraint `bound` (a damping ratio) on a plate model of the evaluator's
-    /// settings, checked; refused under the unsteady model, whose search gives no hump margin.
+    /// settings and aerodynamic model, checked.
     fn min_hump_margin(
         &self,
         bound: Option<f64>,
     ) -> Result<Option<Arc<MinHumpMargin>>, OptimError> {
         bound
             .map(|h| {
-                if self.evaluator.aero() != towsteer_core::AeroModel::QuasiSteady {
-                    return Err(OptimError::option(
-                        "min-hump-margin",
-                        h,
-                        "no hump-margin bound under the unsteady model (the hump margin is the \
-                         quasi-steady tracked search's)",
-                    ));
-                }
                 let model = PlateModel::new(self.evaluator.settings().clone())?;
-                MinHumpMargin::new(h, model).map(Arc::new)
+                MinHumpMargin::new(h, model).map(|m| Arc::new(m.with_aero(self.evaluator.aero())))
             })
             .transpose()
     }
 
-    /// The flutter margins of `designs` (docs/model.md section 6, "Flutter margins"), on a
-    /// plate model of the evaluator's settings, in parallel, in input order.
+    /// The flutter margins of `designs` (docs/model.md section 6, "Flutter margins"; section 12
+    /// under the unsteady model), on a plate model of the evaluator's settings and aerodynamic
+    /// model, in parallel, in input order.
     pub fn margins(&self, designs: &[Design]) -> Result<Vec<Margins>, OptimError> {
         use rayon::prelude::*;
-        if self.evaluator.aero() != towsteer_core::AeroModel::QuasiSteady {
-            return Ok(designs.iter().map(|_| Margins::not_computed()).collect());
-        }
+        let aero = self.evaluator.aero();
         let model = PlateModel::new(self.evaluator.settings().clone())?;
         designs
             .par_iter()
             .map(|d| {
-                let m = model.margins(d, &model.analyse(d)?)?;
+                let r = model.analyse_with_aero(d, aero)?;
+                let m = model.margins_with_aero(d, &r, aero)?;
                 Ok(Margins {
                     hump_margin_warning: m.warning(),
                     speeds_at_damping: m.speeds_at_damping,
                     hump_margin: m.hump,
-                    margins_not_computed: None,
                 })
             })
             .collect()
@@ -191,27 +182,6 @@ pub struct Margins {
     /// Present when the hump margin is below 0.015 (MIL-A-8870C, g = 0.03): the warning text.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hump_margin_warning: Option<String>,
-    /// Present when the margins were not computed (the unsteady model): why. The other fields
-    /// are then empty, not "no hump".
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub margins_not_computed: Option<String>,
-}
-
-impl Margins {
-    /// The margins of a design analysed under the unsteady model, which the tracked search
-    /// behind them does not cover.
-    pub fn not_computed() -> Self {
-        Self {
-            speeds_at_damping: Vec::new(),
-            hump_margin: None,
-            hump_margin_warning: None,
-            margins_not_computed: Some(
-                "the flutter margins are computed by the quasi-steady tracked search only \
-                 (docs/model.md section 12); not under the unsteady model"
-                    .into(),
-            ),
-        }
-    }
 }
 
 /// How the neighbourhood of a design is sampled: N perturbations of T0 and T1, uniform in

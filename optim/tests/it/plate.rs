@@ -142,8 +142,8 @@ fn interrupted_and_resumed_run_equals_uninterrupted_run() {
 
 /// Issue 15, item 5: a study runs under the unsteady model through its evaluator. The C1
 /// baseline flutters at 36.784 m/s under it (docs/model.md section 12), the optimum's report
-/// says that the (quasi-steady) flutter margins were not computed, and a hump-margin bound is
-/// refused rather than evaluated on the other model.
+/// carries the unsteady model's flutter margins (those of `PlateModel::margins_with_aero`), and
+/// a hump-margin bound is evaluated on that model.
 #[test]
 fn studies_run_under_the_unsteady_model() {
     use towsteer_core::AeroModel;
@@ -172,8 +172,13 @@ fn studies_run_under_the_unsteady_model() {
         )
         .unwrap();
     assert_eq!(check.instability_speed(), Some(r.instability_speed));
-    assert!(r.margins.margins_not_computed.is_some(), "{r:?}");
-    assert!(r.margins.speeds_at_damping.is_empty());
+    let d = Design::new(r.layup.clone(), r.t0, r.t1);
+    let m = model()
+        .margins_with_aero(&d, &check, AeroModel::Unsteady)
+        .unwrap();
+    assert_eq!(r.margins.speeds_at_damping, m.speeds_at_damping);
+    assert_eq!(r.margins.hump_margin, m.hump);
+    // A hump-margin bound under the unsteady model: every reported design meets it.
     let bound = OptimumStudy {
         search: Search {
             min_hump_margin: Some(0.015),
@@ -181,9 +186,13 @@ fn studies_run_under_the_unsteady_model() {
         },
         ..study
     };
-    let e = bound.run(&ctx).unwrap_err().to_string();
-    assert!(
-        e.contains("min-hump-margin") && e.contains("unsteady"),
-        "{e}"
-    );
+    match bound.run(&ctx) {
+        Ok(b) => assert!(
+            b.margins
+                .hump_margin
+                .is_none_or(|h| h.damping_ratio >= 0.015),
+            "{b:?}"
+        ),
+        Err(e) => assert!(e.to_string().contains("min-hump-margin"), "{e}"),
+    }
 }
