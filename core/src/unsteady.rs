@@ -23,7 +23,7 @@ use crate::error::{Error, NumericalError};
 use crate::ritz::Quadrature;
 use crate::section::WingSection;
 use crate::settings::Settings;
-use crate::stability::state::{state_flutter, StateScan};
+use crate::stability::state::StateScan;
 use crate::stability::{self, FlutterPoint, StabilityResult};
 use crate::system::{row_major, AeroelasticSystem, ModalSystem};
 use crate::theodorsen::JONES;
@@ -747,10 +747,12 @@ impl UnsteadySystem {
         analyse_parts(&parts, v_max, zeta)
     }
 
-    /// The brute-force reference of the tracked search: the dense scan ([`state_flutter`]) of
-    /// the full minimal realisation on a uniform grid of step `step` from `step` to `v_max`, with
-    /// the number of eigen solves. Slow (one dense solve of order 2n + 2r a speed); the tests
-    /// compare [`UnsteadySystem::analyse`] with it.
+    /// The brute-force reference of the tracked search: the dense scan
+    /// ([`crate::stability::state::state_flutter`]) of
+    /// the full minimal realisation on a uniform grid of step `step` from `step` to `v_max`,
+    /// every root near the boundary polished on T(lambda) ([`UnsteadySystem::polish_root`]),
+    /// with the number of eigen solves. Slow (one dense solve of order 2n + 2r a speed); the
+    /// tests compare [`UnsteadySystem::analyse`] with it.
     pub fn dense_flutter(
         &self,
         v_max: f64,
@@ -764,11 +766,51 @@ impl UnsteadySystem {
             damping_required: zeta,
         };
         let dim = self.minimal_state_dim();
-        Ok(state_flutter(
+        Ok(crate::stability::state::state_flutter_polished(
             dim,
             |v, s| self.write_minimal_state_matrix(v, s),
+            |v, z| self.polish_root(v, z).unwrap_or(z),
             &scan,
         )?)
+    }
+
+    /// The root of the finite-state model at speed `v` nearest `lambda` (an eigenvalue of the
+    /// state matrix from a dense solve), polished on the model's nonlinear eigenproblem
+    /// T(lambda) r = 0 of the n modal coordinates (docs/model.md section 12), whose round-off is
+    /// near the backward error of T rather than of the dense solve: `None` when the iteration
+    /// does not converge (keep the dense root then).
+    pub fn polish_root(&self, v: f64, lambda: Complex64) -> Option<Complex64> {
+        stability::finite_state::polish(&self.mats, v, lambda)
+    }
+
+    /// The largest Re lambda + zeta |lambda| over the oscillatory roots of the minimal
+    /// finite-state matrix at `v` (dense, the roots within 1e-6 of the spectrum's scale of the
+    /// boundary polished by [`UnsteadySystem::polish_root`]), with that scale.
+    pub fn envelope(&self, v: f64, zeta: f64) -> Result<(f64, f64), Error> {
+        let dim = self.minimal_state_dim();
+        let mut s = self.minimal_state_matrix(v);
+        let mut eigs = vec![Complex64::new(0.0, 0.0); dim];
+        crate::eig::eigenvalues(
+            &mut s,
+            dim,
+            &mut eigs,
+            &mut crate::eig::EigWorkspace::new(dim),
+        )
+        .map_err(NumericalError::from)?;
+        let scale = eigs.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let g = eigs
+            .iter()
+            .filter(|z| z.im > 1e-9 * scale.max(1.0))
+            .map(|&z| {
+                let z = if z.re + zeta * z.norm() > -1e-6 * scale {
+                    self.polish_root(v, z).unwrap_or(z)
+                } else {
+                    z
+                };
+                z.re + zeta * z.norm()
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        Ok((g, scale))
     }
 
     /// The p-k roots at speed `v`: for each `start` eigenvalue (the previous speed's roots), the

@@ -325,7 +325,7 @@ impl<'a> Nep<'a> {
             re: lambda.re,
             im: lambda.im,
         };
-        for it in 0..NEP_ITERATIONS {
+        for _ in 0..NEP_ITERATIONS {
             let [t, tl, _] = weights(self.m.rho, self.m.b, lam, v);
             // Inverse iteration with T(lambda) nearly singular: the solves are dominated by the
             // right and left null vectors.
@@ -343,7 +343,7 @@ impl<'a> Nep<'a> {
                 return Err(fail);
             }
             lam -= step;
-            if it >= 1 && mag(step) <= NEP_TOLERANCE * mag(lam) + self.floor {
+            if mag(step) <= NEP_TOLERANCE * mag(lam) + self.floor {
                 let [_, tl, tv] = weights(self.m.rho, self.m.b, lam, v);
                 let f = self.forms(&x, &y);
                 let dlambda = -f.of(&tv) / f.of(&tl);
@@ -367,6 +367,12 @@ impl<'a> Nep<'a> {
         let guess = start.lambda + start.dlambda * (v - start.speed);
         self.root(v, guess, &start.x, &start.y)
     }
+}
+
+/// The root of T at `v` near `lambda` (from a dense solve), or `None` when the iteration
+/// does not converge.
+pub(crate) fn polish(m: &ModalMatrices, v: f64, lambda: C64) -> Option<C64> {
+    Nep::new(m).root(v, lambda, &[], &[]).ok().map(|p| p.lambda)
 }
 
 /// A followed branch: its states at the accepted speeds.
@@ -558,7 +564,8 @@ impl<'a> Scan<'a> {
         let mut checked_at = v;
         // The accepted speeds, for the birth search.
         let mut accepted = vec![v];
-        let mut h = v;
+        // The first step to 1e-3 v_max; the step control lengthens it from there.
+        let mut h = 9.0 * v;
         for _ in 0..MAX_SCAN_STEPS {
             if v >= v_max {
                 return Ok(Outcome::Done(None));
@@ -640,7 +647,7 @@ impl<'a> Scan<'a> {
             }
             v = v1;
             accepted.push(v);
-            h = (step * (0.8 / ratio.max(1e-3).cbrt()).clamp(0.5, 8.0)).min(self.opts.max_step);
+            h = (step * (0.8 / ratio.max(1e-4).cbrt()).clamp(0.5, 16.0)).min(self.opts.max_step);
         }
         Err(NumericalError::Refinement {
             speed: v,

@@ -44,9 +44,10 @@ impl Default for StateScan {
 /// bracket; 60 reach round-off of any speed).
 const REFINE_ITERATIONS: usize = 60;
 
-struct Envelope<F> {
+struct Envelope<F, P> {
     dim: usize,
     matrix: F,
+    polish: P,
     buf: Vec<f64>,
     eigs: Vec<C64>,
     ws: EigWorkspace,
@@ -54,19 +55,23 @@ struct Envelope<F> {
     evaluations: usize,
 }
 
-impl<F: FnMut(f64, &mut [f64])> Envelope<F> {
-    /// g(V) and the eigenvalue attaining it (`None` when no root is oscillatory).
+impl<F: FnMut(f64, &mut [f64]), P: FnMut(f64, C64) -> C64> Envelope<F, P> {
+    /// g(V) and the eigenvalue attaining it (`None` when no root is oscillatory). A root within
+    /// 1e-6 of the spectrum's scale of the boundary is polished first: its dense error (about
+    /// 1e-9 of the scale on badly scaled matrices) can put it on the wrong side.
     fn at(&mut self, v: f64) -> Result<(f64, Option<C64>), NumericalError> {
         self.evaluations += 1;
         (self.matrix)(v, &mut self.buf);
         eig::eigenvalues(&mut self.buf, self.dim, &mut self.eigs, &mut self.ws)?;
         let scale = self.eigs.iter().map(|z| z.norm()).fold(0.0, f64::max);
         let mut best = (f64::NEG_INFINITY, None);
-        for z in &self.eigs {
+        for &z in &self.eigs {
             if z.im > 1e-9 * scale.max(1.0) {
+                let near = z.re + self.zeta * z.norm() > -1e-6 * scale;
+                let z = if near { (self.polish)(v, z) } else { z };
                 let m = z.re + self.zeta * z.norm();
                 if m > best.0 {
-                    best = (m, Some(*z));
+                    best = (m, Some(z));
                 }
             }
         }
@@ -91,9 +96,21 @@ pub fn state_flutter(
     matrix: impl FnMut(f64, &mut [f64]),
     scan: &StateScan,
 ) -> Result<(Option<FlutterPoint>, usize), NumericalError> {
+    state_flutter_polished(dim, matrix, |_, z| z, scan)
+}
+
+/// [`state_flutter`] with the roots near the boundary replaced by `polish(V, root)` (a more
+/// accurate root of the same model, or the root itself when it cannot do better).
+pub fn state_flutter_polished(
+    dim: usize,
+    matrix: impl FnMut(f64, &mut [f64]),
+    polish: impl FnMut(f64, C64) -> C64,
+    scan: &StateScan,
+) -> Result<(Option<FlutterPoint>, usize), NumericalError> {
     let mut env = Envelope {
         dim,
         matrix,
+        polish,
         buf: vec![0.0; dim * dim],
         eigs: vec![C64::new(0.0, 0.0); dim],
         ws: EigWorkspace::new(dim),
@@ -140,8 +157,8 @@ pub fn state_flutter(
 /// The crossing in (lo, hi) with g(lo) < 0 <= g(hi), to 1e-10 relative: the Illinois variant
 /// of regula falsi (superlinear on the smooth envelope), with a bisection step whenever two
 /// steps in a row have not halved the bracket, so it is never much slower than bisection.
-fn bisect<F: FnMut(f64, &mut [f64])>(
-    env: &mut Envelope<F>,
+fn bisect<F: FnMut(f64, &mut [f64]), P: FnMut(f64, C64) -> C64>(
+    env: &mut Envelope<F, P>,
     mut lo: f64,
     mut hi: f64,
 ) -> Result<f64, NumericalError> {
@@ -193,8 +210,8 @@ fn bisect<F: FnMut(f64, &mut [f64])>(
 
 /// The largest g on [a, b] by golden-section search started around `mid`, stopping early once a
 /// non-negative value is seen.
-fn golden_max<F: FnMut(f64, &mut [f64])>(
-    env: &mut Envelope<F>,
+fn golden_max<F: FnMut(f64, &mut [f64]), P: FnMut(f64, C64) -> C64>(
+    env: &mut Envelope<F, P>,
     mut a: f64,
     mut b: f64,
     mid: f64,

@@ -482,29 +482,14 @@ fn a_pk_sweep_needs_rising_positive_speeds() {
     );
 }
 
-/// The margin envelope of the full minimal finite-state matrix at `v`: the largest
-/// Re lambda + zeta |lambda| over its oscillatory eigenvalues (faer's dense solve), with the
-/// spectrum's scale.
-fn envelope(sys: &UnsteadySystem, v: f64, zeta: f64) -> (f64, f64) {
-    let dim = sys.minimal_state_dim();
-    let s = sys.minimal_state_matrix(v);
-    let ev = faer::Mat::from_fn(dim, dim, |i, j| s[i * dim + j])
-        .eigenvalues()
-        .unwrap();
-    let scale = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    let g = ev
-        .iter()
-        .filter(|z| z.im > 1e-9 * scale.max(1.0))
-        .map(|z| z.re + zeta * z.norm())
-        .fold(f64::NEG_INFINITY, f64::max);
-    (g, scale)
-}
-
 /// The randomized oracle of the tracked unsteady search (`stability::finite_state`): designs
 /// drawn over the whole accepted range (M = 8, 10, 12; seed 2, whose draws 71, 93 and 98 once
 /// found a missed crossing, a root born unstable after a divergence and a crossing beyond the
 /// ceiling), each compared with the dense scan of the full minimal finite-state matrix on a
-/// uniform grid of v_max / 600 ([`UnsteadySystem::dense_flutter`]). The two agree to 1e-6, or
+/// uniform grid of v_max / 600 ([`UnsteadySystem::dense_flutter`]), by their first instability
+/// (flutter or divergence: a "flutter" past the divergence speed is often a pair of near-zero
+/// frequency born from the diverged real roots, whose count as oscillatory is a matter of
+/// round-off, draw 460). The two agree to 1e-6, or
 /// the tracked search reports an earlier speed at which the full model is indeed unstable (a
 /// hump or a low-speed instability between grid points: the conservative side), or both find
 /// the model unstable at their first speed. Never a later speed or a missed instability.
@@ -537,20 +522,25 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
         let model = PlateModel::new(s.clone()).unwrap();
         let sys = model.unsteady_system(&d).unwrap();
         let zeta = s.damping_required;
-        let tracked = sys
+        let r = sys
             .analyse(s.v_max, zeta)
-            .unwrap_or_else(|e| panic!("draw {i}: {e}"))
-            .flutter
-            .map(|f| f.speed);
+            .unwrap_or_else(|e| panic!("draw {i}: {e}"));
+        // The first instability: divergence is the same static solve in both.
+        let first = |f: Option<f64>| match (f, r.divergence_speed) {
+            (Some(f), Some(d)) => Some(f.min(d)),
+            (f, d) => f.or(d),
+        };
+        let tracked = first(r.flutter.map(|f| f.speed));
         let step = s.v_max / 600.0;
-        let dense = sys
+        let flutter = sys
             .dense_flutter(s.v_max, zeta, step)
             .unwrap()
             .0
             .map(|f| f.speed);
-        flutters += usize::from(dense.is_some());
+        flutters += usize::from(flutter.is_some_and(|f| r.divergence_speed.is_none_or(|d| f < d)));
+        let dense = first(flutter);
         let really_unstable = |v: f64| {
-            let (g, scale) = envelope(&sys, v * (1.0 + 1e-7), zeta);
+            let (g, scale) = sys.envelope(v * (1.0 + 1e-7), zeta).unwrap();
             g >= -1e-9 * scale
         };
         match (tracked, dense) {
@@ -567,7 +557,7 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
     }
     println!(
         "{count} draws: {agree} agree, {earlier} earlier and confirmed unstable, \
-         {unstable_at_start} unstable from the first speed; {flutters} flutter below v_max"
+         {unstable_at_start} unstable from the first speed; {flutters} flutter first"
     );
     assert!(
         flutters > count / 4,
