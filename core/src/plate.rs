@@ -70,6 +70,18 @@ impl PlateModel {
         })
     }
 
+    /// What the unsteady flutter search needs of `design` (its frequencies and T(lambda) in its
+    /// wet modes).
+    fn unsteady_parts(&self, design: &Design) -> Result<crate::unsteady::AnalysisParts, Error> {
+        let sys = self.system(design)?;
+        UnsteadySystem::analysis_parts(
+            sys.mass().clone(),
+            sys.stiffness().clone(),
+            self.unsteady_matrices(),
+            self.settings.air_density,
+        )
+    }
+
     /// The unsteady strip matrices of these settings (computed once).
     fn unsteady_matrices(&self) -> &UnsteadyMatrices {
         self.unsteady
@@ -287,13 +299,7 @@ impl PlateModel {
         if aero == AeroModel::QuasiSteady {
             return self.margins(design, result);
         }
-        let sys = self.system(design)?;
-        let parts = UnsteadySystem::analysis_parts(
-            sys.mass().clone(),
-            sys.stiffness().clone(),
-            self.unsteady_matrices(),
-            self.settings.air_density,
-        )?;
+        let parts = self.unsteady_parts(design)?;
         let v_max = self.settings.v_max;
         let speeds_at_damping = stability::MARGIN_DAMPING_RATIOS
             .iter()
@@ -329,13 +335,7 @@ impl PlateModel {
                 s.damping_required,
             )?);
         }
-        let sys = self.system(design)?;
-        let parts = UnsteadySystem::analysis_parts(
-            sys.mass().clone(),
-            sys.stiffness().clone(),
-            self.unsteady_matrices(),
-            s.air_density,
-        )?;
+        let parts = self.unsteady_parts(design)?;
         self.unsteady_hump(&parts, result)
     }
 
@@ -458,13 +458,7 @@ impl PlateModel {
 
     fn analyse_unsteady_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
         // The search needs the frequencies and T(lambda) only, not the finite-state realisation.
-        let sys = self.system(design)?;
-        let parts = UnsteadySystem::analysis_parts(
-            sys.mass().clone(),
-            sys.stiffness().clone(),
-            self.unsteady_matrices(),
-            self.settings.air_density,
-        )?;
+        let parts = self.unsteady_parts(design)?;
         crate::unsteady::analyse_parts(&parts, self.settings.v_max, self.settings.damping_required)
     }
 }

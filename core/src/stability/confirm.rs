@@ -57,13 +57,14 @@ pub(super) fn confirm(
         let p = full.follow_until(v, start, side, ws)?;
         let (mp, dp) = p.margin(zeta);
         if mp >= 0.0 {
-            return crossing(full, prev, p, zeta, ws).map(Some);
+            return crossing(&mut |v, s| full.follow(v, s, ws), prev, p, zeta).map(Some);
         }
         let peaks = hermite_maxima(m, d, mp, dp, p.speed - prev.speed);
         if !peaks.is_empty() || (d > 0.0 && dp <= 0.0) {
             // The branch turns on (prev, p): locate its maximum.
-            return match peak(full, prev.clone(), p, zeta, ws)? {
-                Some(top) => crossing(full, prev, top, zeta, ws).map(Some),
+            let mut follow = |v, s: &Eigenpair| full.follow(v, s, ws);
+            return match peak(&mut follow, prev.clone(), p, zeta)? {
+                Some(top) => crossing(&mut follow, prev, top, zeta).map(Some),
                 None => Ok(None),
             };
         }
@@ -74,14 +75,17 @@ pub(super) fn confirm(
     }
 }
 
-/// The maximum of m on (a, b) with m'(a) > 0 > m'(b), by regula falsi on m'. Returns the first
-/// point found with m >= 0, or `None` when the maximum stays below the boundary.
-fn peak(
-    full: &Qep,
+/// How a branch is followed on the full model: its state at a speed from a nearby state.
+pub(super) type Follow<'f> = dyn FnMut(f64, &Eigenpair) -> Result<Eigenpair, NumericalError> + 'f;
+
+/// The maximum of m on (a, b) with m'(a) > 0 > m'(b), by regula falsi on m', the branch
+/// followed by `follow`. Returns the first point found with m >= 0, or `None` when the maximum
+/// stays below the boundary.
+pub(super) fn peak(
+    follow: &mut Follow,
     mut a: Eigenpair,
     mut b: Eigenpair,
     zeta: f64,
-    ws: &mut Workspace,
 ) -> Result<Option<Eigenpair>, NumericalError> {
     for _ in 0..80 {
         let (ma, fa) = a.margin(zeta);
@@ -100,7 +104,7 @@ fn peak(
             vm = 0.5 * (a.speed + b.speed);
         }
         let start = if vm - a.speed < b.speed - vm { &a } else { &b };
-        let p = full.follow(vm, start, ws)?;
+        let p = follow(vm, start)?;
         let (mp, dp) = p.margin(zeta);
         if mp >= 0.0 {
             return Ok(Some(p));
@@ -115,13 +119,13 @@ fn peak(
 }
 
 /// Safeguarded Newton iteration for m(V) = 0 between `lo` (m < 0) and `hi` (m >= 0), started
-/// from the root of the cubic Hermite interpolant of the bracket.
-fn crossing(
-    full: &Qep,
+/// from the root of the cubic Hermite interpolant of the bracket, the branch followed by
+/// `follow`.
+pub(super) fn crossing(
+    follow: &mut Follow,
     mut lo: Eigenpair,
     mut hi: Eigenpair,
     zeta: f64,
-    ws: &mut Workspace,
 ) -> Result<FlutterPoint, NumericalError> {
     let (ml, dl) = lo.margin(zeta);
     let (mh, dh) = hi.margin(zeta);
@@ -137,7 +141,7 @@ fn crossing(
             .into_iter()
             .min_by(|p, q| (p.speed - v).abs().total_cmp(&(q.speed - v).abs()))
             .expect("three candidates");
-        let p = full.follow(v, start, ws)?;
+        let p = follow(v, start)?;
         let (m, d) = p.margin(zeta);
         if m >= 0.0 {
             hi = p.clone();

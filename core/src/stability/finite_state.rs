@@ -24,8 +24,9 @@
 //!    small against its distance from the boundary or the hump margin. When a check fails the
 //!    scan is repeated on 2K modes, or on all n once 2K > n / 2.
 
-use super::hermite::{hermite_maxima, hermite_root};
-use super::{mag, FlutterPoint, C64, ZERO};
+use super::confirm::{crossing, peak};
+use super::hermite::hermite_maxima;
+use super::{mag, Eigenpair, FlutterPoint, C64, ZERO};
 use crate::eig::{self, EigWorkspace};
 use crate::error::{Error, NumericalError};
 use crate::linalg::SplitLu;
@@ -170,31 +171,6 @@ impl Forms {
     }
 }
 
-/// A root of T at one speed with its right and left vectors and dlambda/dV.
-#[derive(Debug, Clone)]
-struct Pair {
-    speed: f64,
-    lambda: C64,
-    dlambda: C64,
-    x: Vec<C64>,
-    y: Vec<C64>,
-}
-
-impl Pair {
-    /// The margin m = Re lambda + zeta |lambda| and dm/dV.
-    fn margin(&self, zeta: f64) -> (f64, f64) {
-        let r = mag(self.lambda);
-        let m = self.lambda.re + zeta * r;
-        let dm = self.dlambda.re
-            + if r > 0.0 {
-                zeta * (self.lambda.conj() * self.dlambda).re / r
-            } else {
-                0.0
-            };
-        (m, dm)
-    }
-}
-
 /// The nonlinear eigenproblem T(lambda, V) of one model with its workspace.
 struct Nep<'a> {
     m: &'a ModalMatrices,
@@ -306,7 +282,13 @@ impl<'a> Nep<'a> {
 
     /// The root of T at speed `v` near `lambda` by two-sided Rayleigh-functional iteration from
     /// the vectors `x`, `y` (shorter vectors, from a model on fewer modes, are padded with zeros).
-    fn root(&mut self, v: f64, lambda: C64, x: &[C64], y: &[C64]) -> Result<Pair, NumericalError> {
+    fn root(
+        &mut self,
+        v: f64,
+        lambda: C64,
+        x: &[C64],
+        y: &[C64],
+    ) -> Result<Eigenpair, NumericalError> {
         let n = self.m.n;
         let pad = |s: &[C64]| -> Vec<C64> {
             let mut out: Vec<C64> = (0..n).map(|i| s.get(i).copied().unwrap_or(ZERO)).collect();
@@ -350,7 +332,7 @@ impl<'a> Nep<'a> {
                 if !(dlambda.re.is_finite() && dlambda.im.is_finite()) {
                     return Err(fail);
                 }
-                return Ok(Pair {
+                return Ok(Eigenpair {
                     speed: v,
                     lambda: lam,
                     dlambda,
@@ -363,7 +345,7 @@ impl<'a> Nep<'a> {
     }
 
     /// The root followed from `start` to speed `v` (predicted by its derivative).
-    fn follow(&mut self, v: f64, start: &Pair) -> Result<Pair, NumericalError> {
+    fn follow(&mut self, v: f64, start: &Eigenpair) -> Result<Eigenpair, NumericalError> {
         let guess = start.lambda + start.dlambda * (v - start.speed);
         self.root(v, guess, &start.x, &start.y)
     }
@@ -377,13 +359,13 @@ pub(crate) fn polish(m: &ModalMatrices, v: f64, lambda: C64) -> Option<C64> {
 
 /// A followed branch: its states at the accepted speeds.
 struct Branch {
-    history: Vec<Pair>,
+    history: Vec<Eigenpair>,
     /// Whether it is still followed (it has not become a real pair).
     alive: bool,
 }
 
 impl Branch {
-    fn last(&self) -> &Pair {
+    fn last(&self) -> &Eigenpair {
         self.history.last().expect("a branch has a state")
     }
 }
@@ -666,7 +648,7 @@ impl<'a> Scan<'a> {
         branches: &[Branch],
         v0: f64,
         v1: f64,
-    ) -> Result<Option<(Vec<(usize, Pair)>, Vec<C64>, f64)>, NumericalError> {
+    ) -> Result<Option<(Vec<(usize, Eigenpair)>, Vec<C64>, f64)>, NumericalError> {
         let (roots, tiny) = self.roots(v1)?;
         let step = v1 - v0;
         let mut taken = vec![false; roots.len()];
@@ -824,7 +806,7 @@ impl<'a> Scan<'a> {
         z: C64,
         x: &[C64],
         y: &[C64],
-    ) -> Result<Option<Pair>, NumericalError> {
+    ) -> Result<Option<Eigenpair>, NumericalError> {
         match self.red.root(v, z, x, y) {
             Ok(p) => Ok(Some(p)),
             Err(_) if -z.re > DROP_DAMPING * mag(z) => Ok(None),
@@ -924,7 +906,7 @@ impl<'a> Scan<'a> {
         let zeta = self.opts.damping_required;
         let hist = &branch.history;
         let mut ia = ia;
-        let lift = |full: &mut Nep, p: &Pair| full.root(p.speed, p.lambda, &p.x, &p.y);
+        let lift = |full: &mut Nep, p: &Eigenpair| full.root(p.speed, p.lambda, &p.x, &p.y);
         let mut prev = lift(&mut self.full, &hist[ia])?;
         while prev.margin(zeta).0 >= 0.0 {
             if ia == 0 {
@@ -953,12 +935,13 @@ impl<'a> Scan<'a> {
             };
             let (mp, dp) = p.margin(zeta);
             if mp >= 0.0 {
-                return self.crossing(prev, p).map(Some);
+                return crossing(&mut |v, s| self.full.follow(v, s), prev, p, zeta).map(Some);
             }
             let peaks = hermite_maxima(m, d, mp, dp, p.speed - prev.speed);
             if !peaks.is_empty() || (d > 0.0 && dp <= 0.0) {
-                return match self.peak(prev.clone(), p)? {
-                    Some(top) => self.crossing(prev, top).map(Some),
+                let mut follow = |v, s: &Eigenpair| self.full.follow(v, s);
+                return match peak(&mut follow, prev.clone(), p, zeta)? {
+                    Some(top) => crossing(&mut follow, prev, top, zeta).map(Some),
                     None => Ok(None),
                 };
             }
@@ -969,93 +952,9 @@ impl<'a> Scan<'a> {
         }
         Ok(None)
     }
-
-    /// The maximum of m on (a, b) with m'(a) > 0 > m'(b), by regula falsi on m': the first point
-    /// with m >= 0, or `None` when the maximum stays below the boundary.
-    fn peak(&mut self, mut a: Pair, mut b: Pair) -> Result<Option<Pair>, NumericalError> {
-        let zeta = self.opts.damping_required;
-        for _ in 0..80 {
-            let (ma, fa) = a.margin(zeta);
-            let (mb, fb) = b.margin(zeta);
-            if !(fa > 0.0 && fb < 0.0) {
-                return Ok(None);
-            }
-            let width = b.speed - a.speed;
-            let bound = ma + fa * (mb - ma - fb * width) / (fa - fb);
-            if bound < 0.0 || width <= 1e-10 * b.speed.max(1.0) {
-                return Ok(None);
-            }
-            let mut vm = a.speed - fa * width / (fb - fa);
-            if !(vm > a.speed + 0.02 * width && vm < b.speed - 0.02 * width) {
-                vm = 0.5 * (a.speed + b.speed);
-            }
-            let start = if vm - a.speed < b.speed - vm { &a } else { &b };
-            let p = self.full.follow(vm, start)?;
-            let (mp, dp) = p.margin(zeta);
-            if mp >= 0.0 {
-                return Ok(Some(p));
-            }
-            if dp > 0.0 {
-                a = p;
-            } else {
-                b = p;
-            }
-        }
-        Ok(None)
-    }
-
-    /// Safeguarded Newton iteration for m(V) = 0 between `lo` (m < 0) and `hi` (m >= 0).
-    fn crossing(&mut self, mut lo: Pair, mut hi: Pair) -> Result<FlutterPoint, NumericalError> {
-        let zeta = self.opts.damping_required;
-        let (ml, dl) = lo.margin(zeta);
-        let (mh, dh) = hi.margin(zeta);
-        let width = hi.speed - lo.speed;
-        let mut v = lo.speed + width * hermite_root(ml, dl, mh, dh, width);
-        let mut cur = if v - lo.speed < hi.speed - v {
-            lo.clone()
-        } else {
-            hi.clone()
-        };
-        for _ in 0..100 {
-            let start = [&lo, &hi, &cur]
-                .into_iter()
-                .min_by(|p, q| (p.speed - v).abs().total_cmp(&(q.speed - v).abs()))
-                .expect("three candidates")
-                .clone();
-            let p = self.full.follow(v, &start)?;
-            let (m, d) = p.margin(zeta);
-            if m >= 0.0 {
-                hi = p.clone();
-            } else {
-                lo = p.clone();
-            }
-            cur = p;
-            let width = hi.speed - lo.speed;
-            let mut next = cur.speed - m / d;
-            if !(next > lo.speed && next < hi.speed && next.is_finite()) {
-                let (ml, _) = lo.margin(zeta);
-                let (mh, _) = hi.margin(zeta);
-                next = lo.speed - ml * width / (mh - ml);
-                if !(next > lo.speed + 0.05 * width && next < hi.speed - 0.05 * width) {
-                    next = 0.5 * (lo.speed + hi.speed);
-                }
-            }
-            let step = (next - cur.speed).abs();
-            v = next;
-            if step <= 1e-6 * cur.speed.max(1.0) || width <= 1e-11 * hi.speed.max(1.0) {
-                break;
-            }
-        }
-        let omega = cur.lambda.im + (v - cur.speed) * cur.dlambda.im;
-        Ok(FlutterPoint {
-            speed: v,
-            frequency_hz: omega / std::f64::consts::TAU,
-            mode: usize::MAX,
-        })
-    }
 }
 
-fn point(p: &Pair) -> FlutterPoint {
+fn point(p: &Eigenpair) -> FlutterPoint {
     FlutterPoint {
         speed: p.speed,
         frequency_hz: p.lambda.im / std::f64::consts::TAU,
@@ -1065,18 +964,6 @@ fn point(p: &Pair) -> FlutterPoint {
 
 /// Grid intervals of the hump search on (0, V_top] (as the quasi-steady [`super::hump`]).
 const HUMP_GRID: usize = 96;
-/// Golden-section iterations of the refinement of a dip (the bracket shrinks by 0.618^40).
-const GOLDEN_ITERATIONS: usize = 40;
-
-impl Pair {
-    fn damping_ratio(&self) -> f64 {
-        -self.lambda.re / mag(self.lambda)
-    }
-
-    fn frequency_hz(&self) -> f64 {
-        self.lambda.im / std::f64::consts::TAU
-    }
-}
 
 /// The hump margin of the finite-state model with the matrices `wet` (in the wet modes) whose
 /// instability speed at the required damping ratio `zeta_req` is `v_inst` (`None`: none below
@@ -1118,7 +1005,7 @@ pub(crate) fn hump(
     // The branches at the first grid speed, by frequency.
     let mut first: Vec<C64> = dense(speeds[0])?.into_iter().filter(converged).collect();
     first.sort_by(|a, b| a.im.total_cmp(&b.im));
-    let mut states: Vec<Vec<Option<Pair>>> = first
+    let mut states: Vec<Vec<Option<Eigenpair>>> = first
         .iter()
         .map(|&z| vec![nep.root(speeds[0], z, &[], &[]).ok()])
         .collect();
@@ -1152,7 +1039,7 @@ pub(crate) fn hump(
     let v_inst = v_inst.unwrap_or(f64::INFINITY);
     let mut best: Option<super::Hump> = None;
     for (b, branch) in states.iter().enumerate() {
-        let zeta = |i: usize| branch[i].as_ref().map(Pair::damping_ratio);
+        let zeta = |i: usize| branch[i].as_ref().map(Eigenpair::damping_ratio);
         for i in 1..speeds.len() - 1 {
             let (Some(before), Some(here), Some(after)) = (zeta(i - 1), zeta(i), zeta(i + 1))
             else {
@@ -1162,7 +1049,8 @@ pub(crate) fn hump(
                 continue;
             }
             let p = branch[i].as_ref().expect("checked above");
-            let dip = refine_dip(&mut nep, p, speeds[i - 1], speeds[i + 1]);
+            let mut root = |v, sigma| nep.root(v, sigma, &p.x, &p.y).ok();
+            let dip = super::margins::refine(p, speeds[i - 1], speeds[i + 1], &mut root);
             let recovers = (i + 1..speeds.len()).any(|k| zeta(k).is_some_and(|z| z > zeta_req));
             let counts = dip.speed < v_inst || (dip.damping_ratio <= zeta_req && recovers);
             if counts && best.is_none_or(|h| dip.damping_ratio < h.damping_ratio) {
@@ -1171,55 +1059,4 @@ pub(crate) fn hump(
         }
     }
     Ok(best)
-}
-
-/// Golden-section search for the least damping ratio of the branch through `p` on [a, c], each
-/// evaluation the root of T followed from `p`; one that fails or lands on another root (more
-/// than a tenth of the bracket's eigenvalue change from the prediction) keeps the grid value.
-fn refine_dip(nep: &mut Nep, p: &Pair, a: f64, c: f64) -> super::Hump {
-    let spread = mag(p.dlambda) * (c - a);
-    let mut eval = |v: f64| -> Option<Pair> {
-        let sigma = p.lambda + (v - p.speed) * p.dlambda;
-        let q = nep.root(v, sigma, &p.x, &p.y).ok()?;
-        (mag(q.lambda - sigma) <= 0.1 * spread.max(1e-9 * mag(p.lambda))).then_some(q)
-    };
-    let mut best = (p.damping_ratio(), p.speed, p.frequency_hz());
-    let keep = |q: &Pair, best: &mut (f64, f64, f64)| {
-        if q.damping_ratio() < best.0 {
-            *best = (q.damping_ratio(), q.speed, q.frequency_hz());
-        }
-    };
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (a, c);
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let z = |q: &Option<Pair>| q.as_ref().map_or(f64::INFINITY, Pair::damping_ratio);
-    let (mut q1, mut q2) = (eval(x1), eval(x2));
-    for _ in 0..GOLDEN_ITERATIONS {
-        for q in [&q1, &q2].into_iter().flatten() {
-            keep(q, &mut best);
-        }
-        if z(&q1) <= z(&q2) {
-            hi = x2;
-            x2 = x1;
-            q2 = q1;
-            x1 = hi - g * (hi - lo);
-            q1 = eval(x1);
-        } else {
-            lo = x1;
-            x1 = x2;
-            q1 = q2;
-            x2 = lo + g * (hi - lo);
-            q2 = eval(x2);
-        }
-    }
-    for q in [&q1, &q2].into_iter().flatten() {
-        keep(q, &mut best);
-    }
-    super::Hump {
-        damping_ratio: best.0,
-        speed: best.1,
-        frequency_hz: best.2,
-        mode: 0,
-    }
 }

@@ -123,7 +123,11 @@ pub fn hump(
                 continue;
             }
             let p = states[i][b].as_ref().expect("checked above");
-            let dip = refine(&qep, p, speeds[i - 1], speeds[i + 1], &mut ws);
+            let mut root = |v, sigma| {
+                qep.eigenpair(v, sigma, p.x.clone(), p.y.clone(), &mut ws)
+                    .ok()
+            };
+            let dip = refine(p, speeds[i - 1], speeds[i + 1], &mut root);
             let recovers = (i + 1..speeds.len()).any(|k| zeta(k).is_some_and(|z| z > zeta_req));
             let counts = dip.speed < v_inst || (dip.damping_ratio <= zeta_req && recovers);
             if counts && best.is_none_or(|h| dip.damping_ratio < h.damping_ratio) {
@@ -135,14 +139,20 @@ pub fn hump(
 }
 
 /// Golden-section search for the least damping ratio of the branch through `p` on [a, c], each
-/// evaluation a Rayleigh-quotient iteration on the full model started from `p`'s eigenpair and
-/// its first-order prediction. An evaluation that fails or lands on another root (more than a
-/// tenth of the bracket's eigenvalue change away from the prediction) keeps the grid value.
-fn refine(qep: &Qep, p: &Eigenpair, a: f64, c: f64, ws: &mut Workspace) -> Hump {
+/// evaluation `root(V, sigma)`: the full model's root near the first-order prediction sigma,
+/// started from `p`'s vectors (`None` when it fails). An evaluation that fails or lands on
+/// another root (more than a tenth of the bracket's eigenvalue change away from the prediction)
+/// keeps the grid value.
+pub(super) fn refine(
+    p: &Eigenpair,
+    a: f64,
+    c: f64,
+    root: &mut dyn FnMut(f64, super::C64) -> Option<Eigenpair>,
+) -> Hump {
     let spread = super::mag(p.dlambda) * (c - a);
     let mut eval = |v: f64| -> Option<Eigenpair> {
         let sigma = p.lambda + (v - p.speed) * p.dlambda;
-        let q = qep.eigenpair(v, sigma, p.x.clone(), p.y.clone(), ws).ok()?;
+        let q = root(v, sigma)?;
         (super::mag(q.lambda - sigma) <= 0.1 * spread.max(1e-9 * super::mag(p.lambda))).then_some(q)
     };
     let mut best = (p.damping_ratio(), p.speed, p.frequency_hz());
