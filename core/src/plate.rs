@@ -287,8 +287,11 @@ impl PlateModel {
     /// let d = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
     /// let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
     /// let m = model.margins_with_aero(&d, &r, AeroModel::Unsteady).unwrap();
-    /// // Damping requirements lower the unsteady instability speed (36.05 m/s at zeta = 0).
-    /// assert!(m.speeds_at_damping[2].speed.unwrap() < r.instability_speed().unwrap());
+    /// // A damping requirement lowers the unsteady instability speed (36.05 m/s at zeta = 0)
+    /// // and never raises it.
+    /// let v = r.instability_speed().unwrap();
+    /// assert!(m.speeds_at_damping[0].speed.unwrap() < v);
+    /// assert!(m.speeds_at_damping.iter().all(|s| s.speed.unwrap() <= v));
     /// ```
     pub fn margins_with_aero(
         &self,
