@@ -147,6 +147,16 @@ pub enum NumericalError {
         /// Order of the problem.
         n: usize,
     },
+    /// A flutter scan took more steps than its bound without reaching its ceiling.
+    #[error("the {scan} scan took more than {steps} steps without reaching the ceiling (stopped at V = {speed} m/s)")]
+    ScanSteps {
+        /// Which scan.
+        scan: &'static str,
+        /// The bound on its steps.
+        steps: usize,
+        /// Where it stopped (m/s).
+        speed: f64,
+    },
     /// Eigenvector refinement did not converge.
     #[error("eigenpair refinement did not converge at V = {speed} m/s near lambda = {re} + {im}i")]
     Refinement {

@@ -442,10 +442,13 @@ impl Coupling {
             if l == j {
                 continue;
             }
-            let (r, c) = (row.start + l, row.start + l);
-            let t_jl = w.m * m.mt[r] + w.a * m.da[r] + w.w * m.wt[r] + w.d * m.dd[r];
-            let t_lj =
-                w.m * self.mt_t[c] + w.a * self.da_t[c] + w.w * self.wt_t[c] + w.d * self.dd_t[c];
+            // Entry (j, l) of the matrices is entry (l, j) of their transposes.
+            let jl = row.start + l;
+            let t_jl = w.m * m.mt[jl] + w.a * m.da[jl] + w.w * m.wt[jl] + w.d * m.dd[jl];
+            let t_lj = w.m * self.mt_t[jl]
+                + w.a * self.da_t[jl]
+                + w.w * self.wt_t[jl]
+                + w.d * self.dd_t[jl];
             let t_ll = w.m * dm[l] + w.a * da[l] + w.w * dw[l] + w.d * dd[l] + w.o * m.omega2[l];
             let p = t_jl * t_lj;
             sum += p / t_ll;
@@ -631,10 +634,10 @@ impl<'a> Scan<'a> {
             accepted.push(v);
             h = (step * (0.8 / ratio.max(1e-4).cbrt()).clamp(0.5, 16.0)).min(self.opts.max_step);
         }
-        Err(NumericalError::Refinement {
+        Err(NumericalError::ScanSteps {
+            scan: "unsteady (finite-state)",
+            steps: MAX_SCAN_STEPS,
             speed: v,
-            re: 0.0,
-            im: 0.0,
         }
         .into())
     }
