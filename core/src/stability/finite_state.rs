@@ -1039,27 +1039,12 @@ pub(crate) fn hump(
             branch.push(next);
         }
     }
-    let v_inst = v_inst.unwrap_or(f64::INFINITY);
-    let mut best: Option<super::Hump> = None;
-    for (b, branch) in states.iter().enumerate() {
-        let zeta = |i: usize| branch[i].as_ref().map(Eigenpair::damping_ratio);
-        for i in 1..speeds.len() - 1 {
-            let (Some(before), Some(here), Some(after)) = (zeta(i - 1), zeta(i), zeta(i + 1))
-            else {
-                continue;
-            };
-            if here >= before || here > after {
-                continue;
-            }
-            let p = branch[i].as_ref().expect("checked above");
-            let mut root = |v, sigma| nep.root(v, sigma, &p.x, &p.y).ok();
-            let dip = super::margins::refine(p, speeds[i - 1], speeds[i + 1], &mut root);
-            let recovers = (i + 1..speeds.len()).any(|k| zeta(k).is_some_and(|z| z > zeta_req));
-            let counts = dip.speed < v_inst || (dip.damping_ratio <= zeta_req && recovers);
-            if counts && best.is_none_or(|h| dip.damping_ratio < h.damping_ratio) {
-                best = Some(super::Hump { mode: b, ..dip });
-            }
-        }
-    }
-    Ok(best)
+    Ok(super::margins::least_dip(
+        states.len(),
+        &speeds,
+        |b, i| states[b][i].as_ref(),
+        v_inst,
+        zeta_req,
+        |v, sigma, p| nep.root(v, sigma, &p.x, &p.y).ok(),
+    ))
 }

@@ -102,18 +102,40 @@ pub fn hump(
     let speeds: Vec<f64> = (1..=GRID_INTERVALS).map(|i| i as f64 * h).collect();
     let states = tracked(sys, &speeds)?;
     let bound = converged_bound_hz(&sys.natural_frequencies_hz());
-    let v_inst = v_inst.unwrap_or(f64::INFINITY);
     let qep = Qep::new(sys, sys.n, 1e-6);
     let mut ws = Workspace::new(sys.n);
     let width = states.first().map_or(0, Vec::len);
+    Ok(least_dip(
+        width,
+        &speeds,
+        |b, i| states[i][b].as_ref().filter(|p| p.frequency_hz() <= bound),
+        v_inst,
+        zeta_req,
+        |v, sigma, p| {
+            qep.eigenpair(v, sigma, p.x.clone(), p.y.clone(), &mut ws)
+                .ok()
+        },
+    ))
+}
+
+/// The least counted dip of `width` branches followed on the grid `speeds`: `state(b, i)` is
+/// branch b's converged state at speeds[i] (`None` where it is not followed or not converged),
+/// `root(V, sigma, p)` the full model's root near sigma from the vectors of `p`. A grid point
+/// whose damping ratio is below its predecessor's and at most its successor's brackets a dip,
+/// refined by [`refine`]; it counts when it lies below `v_inst`, or when it is the instability
+/// itself (at most `zeta_req`) and the branch recovers above `zeta_req` later on the grid.
+pub(super) fn least_dip<'s>(
+    width: usize,
+    speeds: &[f64],
+    state: impl Fn(usize, usize) -> Option<&'s Eigenpair>,
+    v_inst: Option<f64>,
+    zeta_req: f64,
+    mut root: impl FnMut(f64, super::C64, &Eigenpair) -> Option<Eigenpair>,
+) -> Option<Hump> {
+    let v_inst = v_inst.unwrap_or(f64::INFINITY);
     let mut best: Option<Hump> = None;
     for b in 0..width {
-        let zeta = |i: usize| -> Option<f64> {
-            states[i][b]
-                .as_ref()
-                .filter(|p| p.frequency_hz() <= bound)
-                .map(Eigenpair::damping_ratio)
-        };
+        let zeta = |i: usize| state(b, i).map(Eigenpair::damping_ratio);
         for i in 1..speeds.len() - 1 {
             let (Some(before), Some(here), Some(after)) = (zeta(i - 1), zeta(i), zeta(i + 1))
             else {
@@ -122,12 +144,10 @@ pub fn hump(
             if here >= before || here > after {
                 continue;
             }
-            let p = states[i][b].as_ref().expect("checked above");
-            let mut root = |v, sigma| {
-                qep.eigenpair(v, sigma, p.x.clone(), p.y.clone(), &mut ws)
-                    .ok()
-            };
-            let dip = refine(p, speeds[i - 1], speeds[i + 1], &mut root);
+            let p = state(b, i).expect("checked above");
+            let dip = refine(p, speeds[i - 1], speeds[i + 1], &mut |v, sigma| {
+                root(v, sigma, p)
+            });
             let recovers = (i + 1..speeds.len()).any(|k| zeta(k).is_some_and(|z| z > zeta_req));
             let counts = dip.speed < v_inst || (dip.damping_ratio <= zeta_req && recovers);
             if counts && best.is_none_or(|h| dip.damping_ratio < h.damping_ratio) {
@@ -135,7 +155,7 @@ pub fn hump(
             }
         }
     }
-    Ok(best)
+    best
 }
 
 /// Golden-section search for the least damping ratio of the branch through `p` on [a, c], each
