@@ -304,13 +304,16 @@ impl PlateModel {
         }
         let parts = self.unsteady_parts(design)?;
         let v_max = self.settings.v_max;
+        // The zero-damping search caps every requirement's speed: done once for all.
+        let zero = crate::unsteady::flutter_at(&parts, v_max, 0.0)?;
         let speeds_at_damping = stability::MARGIN_DAMPING_RATIOS
             .iter()
             .map(|&damping_ratio| {
+                let r =
+                    crate::unsteady::analyse_parts_with(&parts, v_max, damping_ratio, Some(zero))?;
                 Ok(stability::SpeedAtDamping {
                     damping_ratio,
-                    speed: crate::unsteady::analyse_parts(&parts, v_max, damping_ratio)?
-                        .instability_speed(),
+                    speed: r.instability_speed(),
                 })
             })
             .collect::<Result<Vec<_>, Error>>()?;

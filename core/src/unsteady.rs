@@ -289,6 +289,17 @@ pub(crate) fn analyse_parts(
     v_max: f64,
     zeta: f64,
 ) -> Result<StabilityResult, Error> {
+    analyse_parts_with(parts, v_max, zeta, None)
+}
+
+/// [`analyse_parts`] with the search at zero damping already done (`zero`: its flutter point
+/// and speeds), as when the speeds at several requirements are wanted.
+pub(crate) fn analyse_parts_with(
+    parts: &AnalysisParts,
+    v_max: f64,
+    zeta: f64,
+    zero: Option<(Option<FlutterPoint>, usize)>,
+) -> Result<StabilityResult, Error> {
     use crate::settings::{limits, within};
     within("v_max", v_max, limits::V_MAX)?;
     crate::settings::in_range(
@@ -297,18 +308,15 @@ pub(crate) fn analyse_parts(
         limits::DAMPING_REQUIRED.0,
         limits::DAMPING_REQUIRED.1,
     )?;
-    let search = |zeta| {
-        stability::finite_state::flutter(
-            &parts.wet,
-            &stability::finite_state::Search::new(v_max, zeta),
-        )
-    };
-    let (mut flutter, mut scan_speeds) = search(zeta)?;
+    let (mut flutter, mut scan_speeds) = flutter_at(parts, v_max, zeta)?;
     if zeta > 0.0 {
         // Under a requirement only a branch's fall to zeta_req from above counts; one that
         // never rises above zeta_req before it goes unstable counts at its instability (its
         // damping ratio is 0 < zeta_req there), so the speed never exceeds the one at zeta = 0.
-        let (at_zero, speeds) = search(0.0)?;
+        let (at_zero, speeds) = match zero {
+            Some(z) => z,
+            None => flutter_at(parts, v_max, 0.0)?,
+        };
         scan_speeds += speeds;
         if let Some(f0) = at_zero {
             if flutter.is_none_or(|f| f0.speed < f.speed) {
@@ -325,6 +333,18 @@ pub(crate) fn analyse_parts(
         scan_speeds,
         unconverged: None,
     })
+}
+
+/// The tracked finite-state search alone at required damping `zeta` (no zero-damping cap).
+pub(crate) fn flutter_at(
+    parts: &AnalysisParts,
+    v_max: f64,
+    zeta: f64,
+) -> Result<(Option<FlutterPoint>, usize), Error> {
+    stability::finite_state::flutter(
+        &parts.wet,
+        &stability::finite_state::Search::new(v_max, zeta),
+    )
 }
 
 impl ModalMatrices {

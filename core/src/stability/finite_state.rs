@@ -472,7 +472,8 @@ struct Scan<'a> {
     eigs: Vec<C64>,
     ws: EigWorkspace,
     speeds: usize,
-    coupling: Coupling,
+    /// The full model arranged for the left-out-mode check (only when modes are left out).
+    coupling: Option<Coupling>,
 }
 
 impl<'a> Scan<'a> {
@@ -489,7 +490,7 @@ impl<'a> Scan<'a> {
             eigs: vec![ZERO; dim],
             ws: EigWorkspace::new(dim),
             speeds: 0,
-            coupling: Coupling::new(full),
+            coupling: (scan_sys.dofs() < full.n).then(|| Coupling::new(full)),
         }
     }
 
@@ -824,7 +825,9 @@ impl<'a> Scan<'a> {
         let m = full.m;
         let (n, k) = (m.n, self.red.m.n);
         // Left-out modes.
-        let c = &self.coupling;
+        let Some(c) = &self.coupling else {
+            return true;
+        };
         for j in k..n {
             let jj = j * n + j;
             let (mt, da, wt, dd) = (m.mt[jj], m.da[jj], m.wt[jj], m.dd[jj]);
