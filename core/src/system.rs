@@ -237,6 +237,28 @@ pub(crate) fn natural_omega2(l: &[f64], e: &[f64], n: usize) -> Result<Vec<f64>,
 }
 
 impl ModalSystem {
+    /// The same system with its modes in the order `order` (a permutation of 0..n): mode i of
+    /// the result is mode `order[i]` of this one. Its eigenvalues are the same; a scan on its
+    /// leading K modes is the Galerkin projection onto the modes `order[..K]`.
+    pub(crate) fn reordered(&self, order: &[usize]) -> Self {
+        let n = self.n;
+        let permute = |m: &[f64]| -> Vec<f64> {
+            let mut out = Vec::with_capacity(n * n);
+            for &i in order {
+                out.extend(order.iter().map(|&j| m[i * n + j]));
+            }
+            out
+        };
+        Self {
+            n,
+            omega2: order.iter().map(|&i| self.omega2[i]).collect(),
+            b: permute(&self.b),
+            c: permute(&self.c),
+            phi: Mat::from_fn(self.phi.nrows(), n, |r, i| self.phi[(r, order[i])]),
+            rho: self.rho,
+        }
+    }
+
     /// Modal form of `sys` from the generalised symmetric eigenproblem E phi = omega^2 A phi.
     pub fn new(sys: &AeroelasticSystem) -> Result<Self, NumericalError> {
         let n = sys.dofs();

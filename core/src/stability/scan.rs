@@ -8,7 +8,7 @@ use super::branches::{
 use super::confirm::confirm;
 use super::hermite::hermite_maxima;
 use super::qep::{Qep, Workspace};
-use super::truncation::{truncated_modes_clear, truncation_clear, Coupling};
+use super::truncation::{truncated_modes_failing, truncation_failing, Coupling};
 use super::{mag, Eigenpair, FlutterPoint, StabilityOptions, C64};
 use crate::error::NumericalError;
 use crate::system::ModalSystem;
@@ -26,19 +26,93 @@ pub(super) fn flutter(
         opts.scan_modes.min(n)
     };
     // A reduced scan carries its own validity checks; when one fails its answer is not trusted
-    // and the scan is repeated on twice as many modes, up to the whole model, where nothing is
-    // left to check (docs/model.md section 10).
-    let mut k = k;
+    // and the scan is repeated with the modes that failed added to the scanned set (and at
+    // least a quarter more), up to the whole model, where nothing is left to check
+    // (docs/model.md section 10). The scanned modes come first in a reordered system.
+    let mut scanned: Vec<usize> = (0..k).collect();
     let mut speeds = 0;
+    // Where the next scan takes over: the last passed check of the one that failed, with its
+    // branches labelled by their original mode indices.
+    let mut resume: Option<Resume> = None;
     loop {
-        let r = scan(sys, opts, k, ws)?;
+        let k = scanned.len();
+        let order: Vec<usize> = scanned
+            .iter()
+            .copied()
+            .chain((0..n).filter(|i| scanned.binary_search(i).is_err()))
+            .collect();
+        let reordered = (scanned[k - 1] != k - 1).then(|| sys.reordered(&order));
+        let r = scan(
+            reordered.as_ref().unwrap_or(sys),
+            opts,
+            k,
+            resume.as_ref().map(|r| r.relabelled(&order)),
+            ws,
+        )?;
         speeds += r.speeds;
-        if k == n || r.valid {
-            return Ok((r.best, speeds));
+        if k == n || r.failing.is_empty() {
+            let best = r.best.map(|p| FlutterPoint {
+                mode: order.get(p.mode).copied().unwrap_or(p.mode),
+                ..p
+            });
+            return Ok((best, speeds));
         }
-        k = (2 * k).min(n);
+        if let Some(mut next) = r.resume {
+            for (mode, _) in &mut next.branches {
+                *mode = order.get(*mode).copied().unwrap_or(usize::MAX);
+            }
+            resume = Some(next);
+        }
+        scanned.extend(r.failing.iter().map(|&i| order[i]));
+        scanned.sort_unstable();
+        scanned.dedup();
+        let target = k + (k / GROWTH).max(2);
+        let mut next = 0;
+        while scanned.len() < target.min(n) {
+            while scanned.binary_search(&next).is_ok() {
+                next += 1;
+            }
+            scanned.insert(scanned.partition_point(|&i| i < next), next);
+        }
+        if scanned.len() * 4 >= 3 * n {
+            scanned = (0..n).collect();
+        }
     }
 }
+
+/// Where a repeated scan takes over from a failed one (see [`flutter`]): the speed of the failed
+/// scan's last passed check of the reduction, its step there, and its branches' eigenvalues
+/// there with their mode labels. Below that speed the failed scan's answer (no instability)
+/// stands: every check up to it passed (assumption A3 covers the speeds between checkpoints).
+struct Resume {
+    speed: f64,
+    step: f64,
+    branches: Vec<(usize, C64)>,
+}
+
+impl Resume {
+    /// The same with the labels (original mode indices) as indices of the system reordered by
+    /// `order`.
+    fn relabelled(&self, order: &[usize]) -> Self {
+        let mut at = vec![usize::MAX; order.len()];
+        for (i, &o) in order.iter().enumerate() {
+            at[o] = i;
+        }
+        Self {
+            speed: self.speed,
+            step: self.step,
+            branches: self
+                .branches
+                .iter()
+                .map(|&(mode, l)| (at.get(mode).copied().unwrap_or(usize::MAX), l))
+                .collect(),
+        }
+    }
+}
+
+/// A failed reduced scan is repeated on at least 1/GROWTH more modes, so that the repeats are
+/// bounded (geometric growth); beyond three quarters of the modes the whole model is scanned.
+const GROWTH: usize = 4;
 
 /// Speed ratio between two checkpoints of the reduction's validity on a reduced scan (the
 /// estimates grow with V, see docs/model.md section 10).
@@ -48,13 +122,17 @@ const CHECKPOINT_RATIO: f64 = 2.0;
 struct Scan {
     best: Option<FlutterPoint>,
     speeds: usize,
-    /// False when a check of the modal reduction failed (the scan stopped there).
-    valid: bool,
+    /// The left-out modes that failed a check of the modal reduction (the scan stopped there;
+    /// empty when every check passed).
+    failing: Vec<usize>,
+    /// Where a repeated scan may take over when a check failed (none when none had passed).
+    resume: Option<Resume>,
 }
 
 /// The adaptive scan on the leading `k` modes, with the confirmation of its candidates on the
 /// full model. For k < n it also checks, at every accepted speed, that the reduction is valid
-/// ([`truncated_modes_clear`], [`truncation_clear`]), and stops with `valid: false` if not.
+/// ([`truncated_modes_failing`], [`truncation_failing`]), and stops with the modes that failed
+/// if not.
 ///
 /// Each step [v, vb] takes the new states of the branches from tracking or the dense solve
 /// ([`Scanner::propose`]), may be rejected by the trapezoid test and retried shorter, and once
@@ -65,16 +143,23 @@ fn scan(
     sys: &ModalSystem,
     opts: &StabilityOptions,
     k: usize,
+    resume: Option<Resume>,
     ws: &mut Workspace,
 ) -> Result<Scan, NumericalError> {
-    let mut s = Scanner::new(sys, opts, k);
-    let mut v = 0.0;
     // Steps scale with the ceiling when it is small, so that the search takes a bounded number
     // of speeds on every accepted setting.
     let min_step = opts.min_step.min(1e-5 * opts.v_max);
     let max_step = opts.max_step;
-    let mut h = max_step.min(opts.v_max);
+    let mut s = Scanner::new(sys, opts, k);
+    let (mut v, mut h) = (0.0, max_step.min(opts.v_max));
+    if let Some(r) = resume {
+        if s.resume_at(&r, ws)? {
+            (v, h) = (r.speed, r.step.clamp(min_step, max_step));
+        }
+    }
     let mut speeds = 0;
+    // The last passed check of the reduction: its speed and the step that reached it.
+    let mut passed: Option<(f64, f64)> = None;
     let mut best: Option<FlutterPoint> = None;
     while v < opts.v_max && best.is_none() {
         let vb = (v + h).min(opts.v_max);
@@ -110,12 +195,29 @@ fn scan(
         s.real_roots = proposal.reals;
         let last_step = vb >= opts.v_max;
         let candidates = s.extend(proposal.states, &test, step, last_step);
-        if !s.reduction_holds(vb, last_step || !candidates.is_empty()) {
-            return Ok(Scan {
-                best: None,
-                speeds,
-                valid: false,
-            });
+        match s.reduction_failures(vb, last_step || !candidates.is_empty()) {
+            Some(failing) if !failing.is_empty() => {
+                let resume = passed.map(|(speed, step)| Resume {
+                    speed,
+                    step,
+                    branches: s
+                        .branches
+                        .iter()
+                        .filter_map(|b| {
+                            let p = b.history.iter().rev().find(|p| p.speed == speed)?;
+                            Some((b.mode, p.lambda))
+                        })
+                        .collect(),
+                });
+                return Ok(Scan {
+                    best: None,
+                    speeds,
+                    failing,
+                    resume,
+                });
+            }
+            Some(_) => passed = Some((vb, step)),
+            None => {}
         }
         s.start_branches(vb, &proposal.found, &proposal.unmatched, ws);
         best = s.confirm_candidates(&candidates, vb, step, ws)?;
@@ -128,7 +230,8 @@ fn scan(
     Ok(Scan {
         best,
         speeds,
-        valid: true,
+        failing: Vec::new(),
+        resume: None,
     })
 }
 
@@ -361,22 +464,71 @@ impl<'a> Scanner<'a> {
     /// The checks of the reduction at the accepted speed `vb`, on every left-out mode and every
     /// branch: at checkpoints spaced geometrically in speed (to give up early), and wherever
     /// `forced` (at the ceiling and where a candidate is found). Both estimates grow with V
-    /// (docs/model.md section 10, assumption A3). Always true for a scan on all modes.
-    fn reduction_holds(&mut self, vb: f64, forced: bool) -> bool {
+    /// (docs/model.md section 10, assumption A3). Returns the left-out modes that fail them,
+    /// sorted (empty when the reduction holds), or `None` when no check was due (and always for
+    /// a scan on all modes).
+    fn reduction_failures(&mut self, vb: f64, forced: bool) -> Option<Vec<usize>> {
         let checkpoint = vb >= CHECKPOINT_RATIO * self.last_check || forced;
         if checkpoint {
             self.last_check = vb;
         }
         if !(self.reduced && checkpoint) {
-            return true;
+            return None;
         }
         let (zeta, hump) = (self.zeta, self.opts.hump_margin);
-        truncated_modes_clear(self.scan.sys, &self.coupling, vb, zeta)
-            && self
-                .branches
-                .iter()
-                .filter(|b| b.last().speed == vb)
-                .all(|b| truncation_clear(&self.coupling, &self.scan, b.last(), zeta, hump))
+        let mut failing = truncated_modes_failing(self.scan.sys, &self.coupling, vb, zeta);
+        for b in self.branches.iter().filter(|b| b.last().speed == vb) {
+            failing.extend(truncation_failing(
+                &self.coupling,
+                &self.scan,
+                b.last(),
+                zeta,
+                hump,
+            ));
+        }
+        failing.sort_unstable();
+        failing.dedup();
+        Some(failing)
+    }
+
+    /// Replaces the branches at rest by the roots of the scanning model at the speed of
+    /// `resume`, from its dense solve: each oscillatory root starts a branch labelled with the
+    /// mode of the nearest of the resumed branches (or of the rest frequencies of the modes new
+    /// to the scan), the real roots are followed as at any step. Returns false, leaving the scan
+    /// to start at rest, when a root cannot be refined.
+    fn resume_at(&mut self, resume: &Resume, ws: &mut Workspace) -> Result<bool, NumericalError> {
+        let v = resume.speed;
+        let count = self.scan.oscillatory_eigenvalues(v, ws)?;
+        let found: Vec<C64> = ws.eigs[..count].to_vec();
+        let roots: Vec<C64> = ws.eigs[count..count + ws.real_count].to_vec();
+        let mut labels: Vec<(usize, C64)> = resume.branches.clone();
+        let labelled: Vec<usize> = labels.iter().map(|l| l.0).collect();
+        labels.extend(
+            (0..self.scan.k)
+                .filter(|m| !labelled.contains(m))
+                .map(|m| (m, C64::new(0.0, self.scan.sys.omega2[m].abs().sqrt()))),
+        );
+        let mut branches = Vec::with_capacity(count);
+        for root in found {
+            let Ok(p) = self.scan.born(v, root, ws) else {
+                return Ok(false);
+            };
+            let nearest = (0..labels.len()).min_by(|&a, &b| {
+                mag(labels[a].1 - p.lambda).total_cmp(&mag(labels[b].1 - p.lambda))
+            });
+            let mode = nearest.map_or(usize::MAX, |i| labels.swap_remove(i).0);
+            branches.push(Branch::new(mode, p));
+        }
+        let mut reals = Vec::with_capacity(roots.len());
+        for r in roots {
+            let Ok(p) = self.scan.born(v, r, ws) else {
+                return Ok(false);
+            };
+            reals.push(p);
+        }
+        self.branches = branches;
+        self.real_roots = reals;
+        Ok(true)
     }
 
     /// Unmatched eigenvalues `found[unmatched]` of the dense solve at `vb` start new branches

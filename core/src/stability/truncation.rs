@@ -9,7 +9,9 @@ use crate::system::ModalSystem;
 /// the neglected higher-order terms are taken to be below this fraction of the estimate.
 const TRUNCATION_SAFETY: f64 = 4.0;
 
-/// Whether the modes `k..n` left out of a `k`-mode scan stay clear of the boundary at speed `v`.
+/// The modes `k..n` left out of a `k`-mode scan that do not stay clear of the boundary at speed
+/// `v`, each followed by its block partner when that is left out too (empty when all are clear;
+/// indices of `sys`).
 ///
 /// Each one's roots are estimated to second order in the coupling, from the roots mu of its own
 /// diagonal term q_jj(lambda) = lambda^2 + lambda rho V Bt_jj + rho V^2 Ct_jj + omega_j^2 plus
@@ -23,47 +25,73 @@ const TRUNCATION_SAFETY: f64 = 4.0;
 ///   meet and become an oscillatory pair (real roots are the divergence search's, section 10).
 ///
 /// A diagonal term with a root at or above zero fails.
-pub(super) fn truncated_modes_clear(
+pub(super) fn truncated_modes_failing(
     sys: &ModalSystem,
     coupling: &Coupling,
     v: f64,
     zeta: f64,
-) -> bool {
+) -> Vec<usize> {
+    let k = coupling.k;
+    let mut failing = Vec::new();
+    for j in 0..coupling.h {
+        if let Err(partner) = left_out_mode_clear(sys, coupling, j, v, zeta) {
+            failing.push(k + j);
+            failing.extend(partner.filter(|&l| l >= k));
+        }
+    }
+    failing
+}
+
+/// Whether the left-out mode `k + j` stays clear of the boundary at speed `v` (see
+/// [`truncated_modes_failing`]); if not, its strongest partner when it has one.
+fn left_out_mode_clear(
+    sys: &ModalSystem,
+    coupling: &Coupling,
+    j: usize,
+    v: f64,
+    zeta: f64,
+) -> Result<(), Option<usize>> {
     let k = coupling.k;
     let rv = sys.rho * v;
     let rv2 = rv * v;
-    (0..coupling.h).all(|j| {
-        let d = rv * coupling.b_hh[j];
-        let kk = coupling.omega2_h[j] + rv2 * coupling.c_hh[j];
-        let disc = kk - 0.25 * d * d;
-        if !(d > 0.0 && kk > 0.0) {
-            return false;
-        }
-        if disc > 0.0 {
-            let mu = C64::new(-0.5 * d, disc.sqrt());
-            let (sum, partner) = coupling.correction(sys, j, mu, v);
-            let delta = mag(sum) / mag(2.0 * mu + d);
-            let m = mu.re + zeta * mag(mu);
-            // A NaN (an overflowing estimate) fails too.
-            let clear = m + TRUNCATION_SAFETY * delta * (1.0 + zeta) < 0.0;
-            clear || partner.is_some_and(|l| pair_clear(sys, [k + j, l], v, zeta))
+    let d = rv * coupling.b_hh[j];
+    let kk = coupling.omega2_h[j] + rv2 * coupling.c_hh[j];
+    let disc = kk - 0.25 * d * d;
+    if !(d > 0.0 && kk > 0.0) {
+        return Err(None);
+    }
+    if disc > 0.0 {
+        let mu = C64::new(-0.5 * d, disc.sqrt());
+        let (sum, partner) = coupling.correction(sys, j, mu, v);
+        let delta = mag(sum) / mag(2.0 * mu + d);
+        let m = mu.re + zeta * mag(mu);
+        // A NaN (an overflowing estimate) fails too.
+        let clear = m + TRUNCATION_SAFETY * delta * (1.0 + zeta) < 0.0;
+        if clear || partner.is_some_and(|l| pair_clear(sys, [k + j, l], v, zeta)) {
+            Ok(())
         } else {
-            // Real roots, r1 < r2 < 0 (kk > 0 and d > 0).
-            let root = (-disc).sqrt();
-            let (r1, r2) = (-0.5 * d - root, -0.5 * d + root);
-            let delta = |r: f64| {
-                let (sum, _) = coupling.correction(sys, j, C64::new(r, 0.0), v);
-                mag(sum) / (2.0 * r + d).abs()
-            };
-            let (d1, d2) = (delta(r1), delta(r2));
-            r2 + TRUNCATION_SAFETY * d2 < 0.0 && TRUNCATION_SAFETY * (d1 + d2) < r2 - r1
+            Err(partner)
         }
-    })
+    } else {
+        // Real roots, r1 < r2 < 0 (kk > 0 and d > 0).
+        let root = (-disc).sqrt();
+        let (r1, r2) = (-0.5 * d - root, -0.5 * d + root);
+        let delta = |r: f64| {
+            let (sum, _) = coupling.correction(sys, j, C64::new(r, 0.0), v);
+            mag(sum) / (2.0 * r + d).abs()
+        };
+        let (d1, d2) = (delta(r1), delta(r2));
+        if r2 + TRUNCATION_SAFETY * d2 < 0.0 && TRUNCATION_SAFETY * (d1 + d2) < r2 - r1 {
+            Ok(())
+        } else {
+            Err(None)
+        }
+    }
 }
 
 /// Whether the roots that continue a near-resonant pair of modes `pair` (a left-out mode and
 /// its strongest partner, scanned or not) stay clear of the boundary at speed `v`: the estimate
-/// of [`truncated_modes_clear`] with the pair as a block (degenerate perturbation theory,
+/// of [`truncated_modes_failing`] with the pair as a block (degenerate perturbation theory,
 /// [`pair_roots`]). m(mu) + 4 |Delta| (1 + zeta) < 0 is required of both roots of the block (of
 /// the scanned partner's too, which is stricter than need be when the partner is scanned but
 /// spares telling the two roots apart). A block with a real root fails.
@@ -98,7 +126,7 @@ struct BlockRoot {
 /// (its 4 x 4 state matrix); each root mu, with right and left null vectors x, y of Q_P(mu), is
 /// corrected to second order in the coupling with the other modes r by
 /// Delta = sum_{r not in P} (y^H Q_Pr(mu) e_r) (e_r^T Q_rP(mu) x) / (y^H Q_P'(mu) x q_rr(mu)),
-/// the one-mode estimate of [`truncated_modes_clear`] with the pair in place of the mode.
+/// the one-mode estimate of [`truncated_modes_failing`] with the pair in place of the mode.
 fn pair_roots(sys: &ModalSystem, pair: [usize; 2], v: f64) -> Option<[BlockRoot; 2]> {
     let n = sys.n;
     let rv = sys.rho * v;
@@ -240,7 +268,7 @@ impl Coupling {
     }
 
     /// sum_{l != j} q_jl(mu) q_lj(mu) / q_ll(mu) over every mode l, for the left-out mode
-    /// `k + j` at speed `v` (see [`truncated_modes_clear`]), and the mode l of its largest term.
+    /// `k + j` at speed `v` (see [`truncated_modes_failing`]), and the mode l of its largest term.
     fn correction(&self, sys: &ModalSystem, j: usize, mu: C64, v: f64) -> (C64, Option<usize>) {
         let n = sys.n;
         let rv = sys.rho * v;
@@ -270,8 +298,9 @@ impl Coupling {
         (sum, partner)
     }
 
-    /// |delta| of [`truncation_clear`] for the branch state `p` of the reduced model `scan`.
-    fn shift(&self, scan: &Qep, p: &Eigenpair) -> f64 {
+    /// |delta| of [`truncation_failing`] for the branch state `p` of the reduced model `scan`;
+    /// with `terms`, also the size of each left-out mode's term of its numerator.
+    fn shift(&self, scan: &Qep, p: &Eigenpair, mut terms: Option<&mut Vec<f64>>) -> f64 {
         let k = self.k;
         let rho = scan.sys.rho;
         let (rv, rv2) = (rho * p.speed, rho * p.speed * p.speed);
@@ -298,7 +327,11 @@ impl Coupling {
             let qx = lrv * bx + rv2 * cx;
             let yq = lrv * by + rv2 * cy;
             let qjj = l * l + lrv * self.b_hh[j] + self.omega2_h[j] + rv2 * self.c_hh[j];
-            num += yq * qx / qjj;
+            let term = yq * qx / qjj;
+            if let Some(t) = terms.as_deref_mut() {
+                t.push(mag(term));
+            }
+            num += term;
         }
         // y^H Q'(lambda) x = 2 lambda y^H x + rho V y^H Bt x on the reduced model.
         let mut den = ZERO;
@@ -314,23 +347,43 @@ impl Coupling {
 /// Safety factor on the first-order truncation shift of a branch.
 const SHIFT_SAFETY: f64 = 2.0;
 
-/// Whether the truncation of a `k`-mode scan is valid for a branch state `p`: the eigenvalue of
-/// the Schur complement Q_LL - Q_LH Q_HH^-1 Q_HL (Q_HH by its diagonal) moves to first order by
+/// Share of the largest term of a failing truncation shift from which a left-out mode is taken
+/// into the next scan ([`truncation_failing`]).
+const SHIFT_CONTRIBUTOR: f64 = 0.1;
+
+/// The left-out modes to add to a `k`-mode scan for the branch state `p` (empty when its
+/// truncation is valid): the eigenvalue of the Schur complement Q_LL - Q_LH Q_HH^-1 Q_HL (Q_HH by
+/// its diagonal) moves to first order by
 /// delta = -y^H Q_LH Q_HH^-1 Q_HL x / y^H Q_LL'(lambda) x, and 2 |delta| (1 + zeta) must stay
 /// below the larger of the hump margin and the branch's distance from the boundary: the full
 /// model's root is then on the same side of the boundary as the scan's, or near enough to be
-/// confirmed on the full model as a candidate.
-pub(super) fn truncation_clear(
+/// confirmed on the full model as a candidate. When it does not, the modes whose terms of the
+/// sum reach a tenth of the largest are returned (indices of the scanned system).
+pub(super) fn truncation_failing(
     coupling: &Coupling,
     scan: &Qep,
     p: &Eigenpair,
     zeta: f64,
     hump: f64,
-) -> bool {
-    let delta = coupling.shift(scan, p);
+) -> Vec<usize> {
+    let delta = coupling.shift(scan, p, None);
     let (m, _) = p.margin(zeta);
     let allowed = (hump * mag(p.lambda)).max(-m);
-    SHIFT_SAFETY * delta * (1.0 + zeta) <= allowed
+    if SHIFT_SAFETY * delta * (1.0 + zeta) <= allowed {
+        return Vec::new();
+    }
+    let mut terms = Vec::with_capacity(coupling.h);
+    coupling.shift(scan, p, Some(&mut terms));
+    let top = terms.iter().copied().fold(0.0, f64::max);
+    let mut modes: Vec<usize> = (0..coupling.h)
+        .filter(|&j| terms[j] >= SHIFT_CONTRIBUTOR * top)
+        .map(|j| coupling.k + j)
+        .collect();
+    if modes.is_empty() {
+        // A NaN estimate: no term stands out.
+        modes.push(coupling.k);
+    }
+    modes
 }
 #[cfg(test)]
 mod tests {
