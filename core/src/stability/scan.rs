@@ -57,12 +57,7 @@ pub(super) fn flutter(
             });
             return Ok((best, speeds));
         }
-        if let Some(mut next) = r.resume {
-            for (mode, _) in &mut next.branches {
-                *mode = order.get(*mode).copied().unwrap_or(usize::MAX);
-            }
-            resume = Some(next);
-        }
+        resume = r.resume.map(|next| next.in_order(&order));
         scanned.extend(r.failing.iter().map(|&i| order[i]));
         scanned.sort_unstable();
         scanned.dedup();
@@ -81,32 +76,73 @@ pub(super) fn flutter(
 }
 
 /// Where a repeated scan takes over from a failed one (see [`flutter`]): the speed of the failed
-/// scan's last passed check of the reduction, its step there, and its branches' eigenvalues
-/// there with their mode labels. Below that speed the failed scan's answer (no instability)
-/// stands: every check up to it passed (assumption A3 covers the speeds between checkpoints).
+/// scan's last passed check of the reduction, its step there, and its branches' states there
+/// with their mode labels. Below that speed the failed scan's answer (no instability) stands:
+/// every check up to it passed (assumption A3 covers the speeds between checkpoints). Labels
+/// and vectors are in the numbering of the scanned system, or of the original one between two
+/// scans ([`Resume::in_order`], [`Resume::relabelled`]).
 struct Resume {
     speed: f64,
     step: f64,
-    branches: Vec<(usize, C64)>,
+    branches: Vec<(usize, Eigenpair)>,
 }
 
 impl Resume {
-    /// The same with the labels (original mode indices) as indices of the system reordered by
-    /// `order`.
+    /// From the numbering of the system reordered by `order` to the original one (vectors
+    /// padded with zeros to all n modes).
+    fn in_order(self, order: &[usize]) -> Self {
+        let n = order.len();
+        let lift = |v: &[C64]| {
+            let mut out = vec![C64::new(0.0, 0.0); n];
+            for (i, &z) in v.iter().enumerate() {
+                out[order[i]] = z;
+            }
+            out
+        };
+        Self {
+            branches: self
+                .branches
+                .into_iter()
+                .map(|(mode, p)| {
+                    let mode = order.get(mode).copied().unwrap_or(usize::MAX);
+                    let (x, y) = (lift(&p.x), lift(&p.y));
+                    (mode, Eigenpair { x, y, ..p })
+                })
+                .collect(),
+            ..self
+        }
+    }
+
+    /// From the original numbering to that of the system reordered by `order`.
     fn relabelled(&self, order: &[usize]) -> Self {
         let mut at = vec![usize::MAX; order.len()];
         for (i, &o) in order.iter().enumerate() {
             at[o] = i;
         }
+        let permute = |v: &[C64]| order.iter().map(|&o| v[o]).collect::<Vec<_>>();
         Self {
             speed: self.speed,
             step: self.step,
             branches: self
                 .branches
                 .iter()
-                .map(|&(mode, l)| (at.get(mode).copied().unwrap_or(usize::MAX), l))
+                .map(|(mode, p)| {
+                    let mode = at.get(*mode).copied().unwrap_or(usize::MAX);
+                    let (x, y) = (permute(&p.x), permute(&p.y));
+                    (mode, Eigenpair { x, y, ..p.clone() })
+                })
                 .collect(),
         }
+    }
+}
+
+/// The upper root of lambda^2 + d lambda + kk (the larger real one when both are real).
+fn csqrt_root(d: f64, kk: f64) -> C64 {
+    let disc = kk - 0.25 * d * d;
+    if disc >= 0.0 {
+        C64::new(-0.5 * d, disc.sqrt())
+    } else {
+        C64::new(-0.5 * d + (-disc).sqrt(), 0.0)
     }
 }
 
@@ -205,7 +241,7 @@ fn scan(
                         .iter()
                         .filter_map(|b| {
                             let p = b.history.iter().rev().find(|p| p.speed == speed)?;
-                            Some((b.mode, p.lambda))
+                            Some((b.mode, p.clone()))
                         })
                         .collect(),
                 });
@@ -492,31 +528,57 @@ impl<'a> Scanner<'a> {
     }
 
     /// Replaces the branches at rest by the roots of the scanning model at the speed of
-    /// `resume`, from its dense solve: each oscillatory root starts a branch labelled with the
-    /// mode of the nearest of the resumed branches (or of the rest frequencies of the modes new
-    /// to the scan), the real roots are followed as at any step. Returns false, leaving the scan
-    /// to start at rest, when a root cannot be refined.
+    /// `resume`, from its dense solve. Each branch of the failed scan is followed onto this
+    /// model from its state there (its vectors extended by zeros over the modes new to the
+    /// scan) and keeps its label when it lands unambiguously on a root of the dense solve; the
+    /// other oscillatory roots start branches labelled with the nearest diagonal root of a mode
+    /// not yet labelled; the real roots are followed as at any step. Returns false, leaving the
+    /// scan to start at rest, when a root cannot be refined.
     fn resume_at(&mut self, resume: &Resume, ws: &mut Workspace) -> Result<bool, NumericalError> {
         let v = resume.speed;
+        let k = self.scan.k;
         let count = self.scan.oscillatory_eigenvalues(v, ws)?;
         let found: Vec<C64> = ws.eigs[..count].to_vec();
         let roots: Vec<C64> = ws.eigs[count..count + ws.real_count].to_vec();
-        let mut labels: Vec<(usize, C64)> = resume.branches.clone();
-        let labelled: Vec<usize> = labels.iter().map(|l| l.0).collect();
-        labels.extend(
-            (0..self.scan.k)
-                .filter(|m| !labelled.contains(m))
-                .map(|m| (m, C64::new(0.0, self.scan.sys.omega2[m].abs().sqrt()))),
-        );
+        let mut taken: Vec<Option<Branch>> = (0..count).map(|_| None).collect();
+        for (mode, p) in &resume.branches {
+            let (x, y) = (p.x[..k].to_vec(), p.y[..k].to_vec());
+            let Ok(q) = self.scan.eigenpair(v, p.lambda, x, y, ws) else {
+                continue;
+            };
+            let mut near: Vec<(f64, usize)> =
+                (0..count).map(|j| (mag(found[j] - q.lambda), j)).collect();
+            near.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let second = near.get(1).map_or(f64::INFINITY, |n| n.0);
+            if let Some(&(d, j)) = near.first() {
+                if taken[j].is_none() && d <= AMBIGUOUS * second {
+                    taken[j] = Some(Branch::new(*mode, q));
+                }
+            }
+        }
+        let sys = self.scan.sys;
+        let (n, rv) = (sys.n, sys.rho * v);
+        let labelled: Vec<usize> = taken.iter().flatten().map(|b| b.mode).collect();
+        let mut free: Vec<(usize, C64)> = (0..k)
+            .filter(|m| !labelled.contains(m))
+            .map(|m| {
+                let d = rv * sys.b[m * n + m];
+                let kk = sys.omega2[m] + rv * v * sys.c[m * n + m];
+                (m, csqrt_root(d, kk))
+            })
+            .collect();
         let mut branches = Vec::with_capacity(count);
-        for root in found {
-            let Ok(p) = self.scan.born(v, root, ws) else {
+        for (j, branch) in taken.into_iter().enumerate() {
+            if let Some(b) = branch {
+                branches.push(b);
+                continue;
+            }
+            let Ok(p) = self.scan.born(v, found[j], ws) else {
                 return Ok(false);
             };
-            let nearest = (0..labels.len()).min_by(|&a, &b| {
-                mag(labels[a].1 - p.lambda).total_cmp(&mag(labels[b].1 - p.lambda))
-            });
-            let mode = nearest.map_or(usize::MAX, |i| labels.swap_remove(i).0);
+            let nearest = (0..free.len())
+                .min_by(|&a, &b| mag(free[a].1 - p.lambda).total_cmp(&mag(free[b].1 - p.lambda)));
+            let mode = nearest.map_or(usize::MAX, |i| free.swap_remove(i).0);
             branches.push(Branch::new(mode, p));
         }
         let mut reals = Vec::with_capacity(roots.len());

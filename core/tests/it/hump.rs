@@ -129,3 +129,125 @@ fn reduced_scan_gives_the_full_model_answer() {
         assert_eq!(reduced.divergence_speed, full.divergence_speed);
     }
 }
+
+/// Two designs of `time_wide` (seed 18, 3,000 draws) whose reduced scans fail their checks
+/// several times: draw 1698, a heavy, lightly damped ribbon at M = 30 (mu = 289, stable to
+/// v_max), whose scans on 8, 14, 18, 22, 27, 33 and 41 modes each fail on a left-out mode coupled
+/// to the last scanned one, and draw 550 at M = 20 (mu = 1.7), unstable at 0.0785 m/s after five
+/// failed scans, and draw 2943 at M = 24 (mu = 8.0), which flutters at 2.467 m/s (branch of mode
+/// 9) after its 8-mode scan failed. Each repeated scan takes over at the last speed where the failed one's checks
+/// passed, on the failing modes added (docs/model.md section 10, step 5): the answer must be the
+/// whole-model scan's.
+#[test]
+#[allow(clippy::excessive_precision)]
+fn a_repeated_scan_that_takes_over_gives_the_whole_model_answer() {
+    use towsteer_core::{PlateModel, Settings};
+    let heavy = Settings {
+        span: 0.916542381092837,
+        chord: 0.030547112596574305,
+        ply_thickness: 1.3933541070271122e-5,
+        e1: 249082614.28984675,
+        e2: 122380605803.40823,
+        g12: 3596959211.579448,
+        nu12: 0.02858727195971795,
+        density: 3166.2833434332233,
+        air_density: 0.019062979759365932,
+        lift_slope: 9.80543893753031,
+        tip_loss_exponent: 1.4031030282451606,
+        eccentricity: -0.44909202649748736,
+        pitch_damping: -4.456543396118027,
+        terms: 30,
+        gauss_points: 64,
+        v_max: 58.87186019316806,
+        ..Settings::default()
+    };
+    let heavy_design = Design::new(
+        vec![54.48711755995325, 12.930443422719321, -0.019754002103553603],
+        47.891243851084965,
+        20.537769012175104,
+    );
+    let light = Settings {
+        span: 1.9475239266192705,
+        chord: 0.2793601457327559,
+        ply_thickness: 2.4130057081963414e-5,
+        e1: 368642359.4592685,
+        e2: 1216328618.1907308,
+        g12: 229763390.96637797,
+        nu12: 0.08233517345780288,
+        density: 5409.071551920809,
+        air_density: 0.3427010434485236,
+        lift_slope: 0.21313216878464197,
+        tip_loss_exponent: 0.8299311105408792,
+        eccentricity: -0.47410716690615495,
+        pitch_damping: -8.773746231611161,
+        terms: 20,
+        gauss_points: 64,
+        v_max: 119.05126202282356,
+        ..Settings::default()
+    };
+    let light_design = Design::new(vec![88.5225414579674], 21.36273213987451, 48.33876854982444);
+    let fluttering = Settings {
+        span: 2.3550292091242766,
+        chord: 0.06177517200102677,
+        ply_thickness: 1.960889212777902e-5,
+        e1: 4337881719.208697,
+        e2: 597876416945.6348,
+        g12: 3519410691.703318,
+        nu12: 0.02694517063706394,
+        density: 4411.346005648588,
+        air_density: 0.22399347113527518,
+        lift_slope: 3.9927258613997694,
+        tip_loss_exponent: 1.4257536144478744,
+        eccentricity: -0.3423721754406439,
+        pitch_damping: -3.4998622796844634,
+        terms: 24,
+        gauss_points: 64,
+        v_max: 263.5365238465991,
+        ..Settings::default()
+    };
+    let fluttering_design = Design::new(
+        vec![9.831683795944045],
+        14.061994567750745,
+        -40.69936023691994,
+    );
+    let mut flutters = 0;
+    for (settings, design) in [
+        (heavy, heavy_design),
+        (light, light_design),
+        (fluttering, fluttering_design),
+    ] {
+        let model = PlateModel::new(settings).unwrap();
+        let modal = model.modal(&design).unwrap();
+        let opts = model.stability_options();
+        let all = towsteer_core::StabilityOptions {
+            scan_modes: 0,
+            ..opts
+        };
+        let reduced = stability::analyse(&modal, &opts).unwrap();
+        let full = stability::analyse(&modal, &all).unwrap();
+        println!(
+            "M = {}: {:?} / {:?} after {} scan speeds; whole model {:?} / {:?} after {}",
+            modal.n / 2,
+            reduced.flutter,
+            reduced.divergence_speed,
+            reduced.scan_speeds,
+            full.flutter,
+            full.divergence_speed,
+            full.scan_speeds
+        );
+        match (reduced.flutter, full.flutter) {
+            (Some(a), Some(b)) => {
+                assert!(
+                    (a.speed - b.speed).abs() <= 1e-8 * b.speed,
+                    "{a:?} vs {b:?}"
+                );
+                assert_eq!(a.mode, b.mode);
+                flutters += 1;
+            }
+            (None, None) => {}
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(reduced.divergence_speed, full.divergence_speed);
+    }
+    assert_eq!(flutters, 1);
+}
