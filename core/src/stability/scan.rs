@@ -25,10 +25,11 @@ pub(super) fn flutter(
     } else {
         opts.scan_modes.min(n)
     };
-    // A reduced scan carries its own validity checks; when one fails its answer is not trusted
-    // and the scan is repeated with the modes that failed added to the scanned set (and at
-    // least a quarter more), up to the whole model, where nothing is left to check
-    // (docs/model.md section 10). The scanned modes come first in a reordered system.
+    // A reduced scan carries its own validity checks; when one fails its answer is trusted only
+    // up to its last passed check, and a scan on the modes that failed added to the scanned set
+    // (and at least a quarter more) takes over there, up to the whole model, where nothing is
+    // left to check (docs/model.md section 10). The scanned modes come first in a reordered
+    // system.
     let mut scanned: Vec<usize> = (0..k).collect();
     let mut speeds = 0;
     // Where the next scan takes over: the last passed check of the one that failed, with its
@@ -57,7 +58,11 @@ pub(super) fn flutter(
             });
             return Ok((best, speeds));
         }
-        resume = r.resume.map(|next| next.in_order(&order));
+        // A scan that failed before any check of its own passed leaves the take-over point
+        // where it was (its own start).
+        if let Some(next) = r.resume {
+            resume = Some(next.in_order(&order));
+        }
         scanned.extend(r.failing.iter().map(|&i| order[i]));
         scanned.sort_unstable();
         scanned.dedup();
