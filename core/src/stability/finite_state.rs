@@ -82,6 +82,9 @@ impl Search {
 const NEP_ITERATIONS: usize = 40;
 /// Relative change of lambda at which the iteration stops.
 const NEP_TOLERANCE: f64 = 1e-13;
+/// Relative step below which an iteration whose steps stopped shrinking is taken as converged
+/// to round-off (see [`NEP_TOLERANCE`]).
+const NEP_STAGNATION: f64 = 1e-10;
 /// Scan steps at most (each at least the smallest step: a bound, never reached in practice).
 const MAX_SCAN_STEPS: usize = 100_000;
 /// How far inside the stable side a left-out mode's estimate must stay (as in section 10).
@@ -302,6 +305,7 @@ impl<'a> Nep<'a> {
         };
         let (mut x, mut y) = (pad(x), pad(y));
         let mut lam = lambda;
+        let mut last_step = f64::INFINITY;
         let fail = NumericalError::Refinement {
             speed: v,
             re: lambda.re,
@@ -325,7 +329,14 @@ impl<'a> Nep<'a> {
                 return Err(fail);
             }
             lam -= step;
-            if mag(step) <= NEP_TOLERANCE * mag(lam) + self.floor {
+            // Converged, or stagnant at round-off: the iteration converges cubically, so a step
+            // that no longer shrinks while already tiny is the noise of T's factorisation (a
+            // slow root of a plate whose aerodynamic terms set the scale of T, where the
+            // frequency floor is too fine).
+            let stagnant =
+                mag(step) >= last_step && mag(step) <= NEP_STAGNATION * mag(lam) + self.floor;
+            last_step = mag(step);
+            if mag(step) <= NEP_TOLERANCE * mag(lam) + self.floor || stagnant {
                 let [_, tl, tv] = weights(self.m.rho, self.m.b, lam, v);
                 let f = self.forms(&x, &y);
                 let dlambda = -f.of(&tv) / f.of(&tl);

@@ -564,3 +564,51 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
         "the draws exercise flutter: {flutters}"
     );
 }
+
+/// A slow root at round-off: one of the first 1,000 draws of `time_wide` (seed 18) under the
+/// unsteady model (M = 2, a 6.2 m light plate, natural frequencies 0.0002-0.07 Hz) failed with
+/// "eigenpair refinement did not converge" at 2.58 m/s: the iteration on T for the root -2.1e-6 +
+/// 2.5e-3 i stalled at steps of 1e-15-3e-14 against a convergence floor of 4e-16 (1e-15 of the
+/// largest natural frequency, finer than the round-off of T, whose scale the aerodynamic terms
+/// set). A step that stops shrinking below 1e-10 |lambda| is now taken as converged to round-off;
+/// the answer must be the dense scan's (no instability to v_max). Three more draws of those 1,000
+/// failed alike (M = 3 and 14) and are stable on both now.
+#[test]
+#[allow(clippy::excessive_precision)]
+fn a_root_stalled_at_round_off_is_taken_as_converged() {
+    let s = Settings {
+        span: 6.213804442564803,
+        chord: 0.5439593139138155,
+        ply_thickness: 1.3829568234083497e-5,
+        e1: 314246821.8693281,
+        e2: 155664172.86472535,
+        g12: 2034970456.2979043,
+        nu12: 0.30960256915615436,
+        density: 149.3968532557052,
+        air_density: 0.5543162018630049,
+        lift_slope: 6.117566472546347,
+        tip_loss_exponent: 1.9424689857600201,
+        eccentricity: 0.012741170638668864,
+        pitch_damping: -2.071594810178307,
+        terms: 2,
+        gauss_points: 64,
+        v_max: 14.038783627216326,
+        ..Settings::default()
+    };
+    let d = Design::new(
+        vec![26.89936110359335],
+        88.05899195206001,
+        69.82230576758846,
+    );
+    let model = PlateModel::new(s.clone()).unwrap();
+    let sys = model.unsteady_system(&d).unwrap();
+    let r = sys.analyse(s.v_max, 0.0).unwrap();
+    let dense = sys.dense_flutter(s.v_max, 0.0, s.v_max / 600.0).unwrap().0;
+    assert_eq!(
+        (r.flutter.map(|f| f.speed), r.divergence_speed),
+        (None, None)
+    );
+    assert!(dense.is_none(), "{dense:?}");
+    let analysed = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
+    assert!(analysed.instability_speed().is_none());
+}
