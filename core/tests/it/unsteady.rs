@@ -559,8 +559,10 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
         "{count} draws: {agree} agree, {earlier} earlier and confirmed unstable, \
          {unstable_at_start} unstable from the first speed; {flutters} flutter first"
     );
+    // About 30 % of the first 200 draws flutter first, 16.5 % of 600 (the later draws are
+    // Theodorsen's own section, e = 0.25 and a_w = 2 pi, which flutters less often).
     assert!(
-        flutters > count / 4,
+        flutters > count / 8,
         "the draws exercise flutter: {flutters}"
     );
 }
