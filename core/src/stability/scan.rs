@@ -8,7 +8,7 @@ use super::branches::{
 use super::confirm::confirm;
 use super::hermite::hermite_maxima;
 use super::qep::{Qep, Workspace};
-use super::truncation::{truncated_modes_failing, truncation_failing, Coupling};
+use super::truncation::{diagonal_root, truncated_modes_failing, truncation_failing, Coupling};
 use super::{mag, Eigenpair, FlutterPoint, StabilityOptions, C64};
 use crate::error::NumericalError;
 use crate::system::ModalSystem;
@@ -138,16 +138,6 @@ impl Resume {
                 })
                 .collect(),
         }
-    }
-}
-
-/// The upper root of lambda^2 + d lambda + kk (the larger real one when both are real).
-fn csqrt_root(d: f64, kk: f64) -> C64 {
-    let disc = kk - 0.25 * d * d;
-    if disc >= 0.0 {
-        C64::new(-0.5 * d, disc.sqrt())
-    } else {
-        C64::new(-0.5 * d + (-disc).sqrt(), 0.0)
     }
 }
 
@@ -561,16 +551,10 @@ impl<'a> Scanner<'a> {
                 }
             }
         }
-        let sys = self.scan.sys;
-        let (n, rv) = (sys.n, sys.rho * v);
         let labelled: Vec<usize> = taken.iter().flatten().map(|b| b.mode).collect();
         let mut free: Vec<(usize, C64)> = (0..k)
             .filter(|m| !labelled.contains(m))
-            .map(|m| {
-                let d = rv * sys.b[m * n + m];
-                let kk = sys.omega2[m] + rv * v * sys.c[m * n + m];
-                (m, csqrt_root(d, kk))
-            })
+            .map(|m| (m, diagonal_root(self.scan.sys, m, v)))
             .collect();
         let mut branches = Vec::with_capacity(count);
         for (j, branch) in taken.into_iter().enumerate() {

@@ -89,6 +89,21 @@ fn left_out_mode_clear(
     }
 }
 
+/// The upper root of mode `m`'s diagonal term q_mm(lambda) = lambda^2 + lambda rho V Bt_mm +
+/// rho V^2 Ct_mm + omega_m^2 at speed `v` (the larger one when both are real): the root of the
+/// mode on its own, as [`left_out_mode_clear`] starts from.
+pub(super) fn diagonal_root(sys: &ModalSystem, m: usize, v: f64) -> C64 {
+    let n = sys.n;
+    let rv = sys.rho * v;
+    let d = rv * sys.b[m * n + m];
+    let disc = sys.omega2[m] + rv * v * sys.c[m * n + m] - 0.25 * d * d;
+    if disc >= 0.0 {
+        C64::new(-0.5 * d, disc.sqrt())
+    } else {
+        C64::new(-0.5 * d + (-disc).sqrt(), 0.0)
+    }
+}
+
 /// Whether the roots that continue a near-resonant pair of modes `pair` (a left-out mode and
 /// its strongest partner, scanned or not) stay clear of the boundary at speed `v`: the estimate
 /// of [`truncated_modes_failing`] with the pair as a block (degenerate perturbation theory,
