@@ -101,6 +101,17 @@ pub fn normalize(x: &mut [Complex64]) {
     }
 }
 
+/// The row-major n x n matrix `m` with rows and columns in the order `order` (a permutation of
+/// 0..n): entry (i, j) of the result is entry (order[i], order[j]) of `m`.
+pub(crate) fn permuted(m: &[f64], order: &[usize]) -> Vec<f64> {
+    let n = order.len();
+    let mut out = Vec::with_capacity(n * n);
+    for &i in order {
+        out.extend(order.iter().map(|&j| m[i * n + j]));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -72,7 +72,10 @@ impl PlateModel {
 
     /// What the unsteady flutter search needs of `design` (its frequencies and T(lambda) in its
     /// wet modes).
-    fn unsteady_parts(&self, design: &Design) -> Result<crate::unsteady::AnalysisParts, Error> {
+    pub(crate) fn unsteady_parts(
+        &self,
+        design: &Design,
+    ) -> Result<crate::unsteady::AnalysisParts, Error> {
         let sys = self.system(design)?;
         UnsteadySystem::analysis_parts(
             sys.mass().clone(),

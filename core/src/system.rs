@@ -242,18 +242,11 @@ impl ModalSystem {
     /// leading K modes is the Galerkin projection onto the modes `order[..K]`.
     pub(crate) fn reordered(&self, order: &[usize]) -> Self {
         let n = self.n;
-        let permute = |m: &[f64]| -> Vec<f64> {
-            let mut out = Vec::with_capacity(n * n);
-            for &i in order {
-                out.extend(order.iter().map(|&j| m[i * n + j]));
-            }
-            out
-        };
         Self {
             n,
             omega2: order.iter().map(|&i| self.omega2[i]).collect(),
-            b: permute(&self.b),
-            c: permute(&self.c),
+            b: linalg::permuted(&self.b, order),
+            c: linalg::permuted(&self.c, order),
             phi: Mat::from_fn(self.phi.nrows(), n, |r, i| self.phi[(r, order[i])]),
             rho: self.rho,
         }

@@ -402,6 +402,24 @@ pub(crate) struct ModalMatrices {
     pub(crate) b: f64,
 }
 
+impl ModalMatrices {
+    /// The same matrices with the modes in the order `order` (a permutation of 0..n): mode i
+    /// of the result is mode order[i] of these.
+    pub(crate) fn reordered(&self, order: &[usize]) -> Self {
+        let permute = |m: &[f64]| crate::linalg::permuted(m, order);
+        Self {
+            n: self.n,
+            mt: permute(&self.mt),
+            wt: permute(&self.wt),
+            dd: permute(&self.dd),
+            da: permute(&self.da),
+            omega2: order.iter().map(|&i| self.omega2[i]).collect(),
+            rho: self.rho,
+            b: self.b,
+        }
+    }
+}
+
 impl UnsteadySystem {
     /// The unsteady system of structure (A, E) with the strip matrices `aero` at density `rho`.
     pub fn new(a: Mat<f64>, e: Mat<f64>, aero: &UnsteadyMatrices, rho: f64) -> Result<Self, Error> {

@@ -5,7 +5,7 @@
 //! T(lambda, V) r = 0 (`ModalMatrices`), whose roots are the finite-state matrix's eigenvalues
 //! other than its lag poles. The search:
 //!
-//! 1. **Scan** the Galerkin projection on the leading K in-vacuo modes (default 8): at each speed
+//! 1. **Scan** the Galerkin projection on the leading K wet modes (default 6): at each speed
 //!    all eigenvalues of its minimal finite-state matrix (order 2K + 2r, dense), matched to the
 //!    branches' predictions (a step whose matching is ambiguous is shortened), each polished on
 //!    T_K by two-sided Rayleigh-functional iteration, which also gives the left and right vectors
@@ -21,11 +21,13 @@
 //!    ceiling, every candidate) every left-out mode's root, estimated to second order in its
 //!    coupling from its own diagonal term T_jj, must stay clear of the boundary, and every
 //!    branch's first-order truncation shift (the Schur complement on the left-out modes) must be
-//!    small against its distance from the boundary or the hump margin. When a check fails the
-//!    scan is repeated on 2K modes, or on all n once 2K > n / 2.
+//!    small against its distance from the boundary or the hump margin. When a check fails, the
+//!    modes that failed are added to the scanned set (which grows by a quarter at least, up to
+//!    all n modes), and the scan on it takes over at the last speed where every check passed.
 
 use super::confirm::{crossing, peak};
 use super::hermite::hermite_maxima;
+use super::scan::{grow_scanned, scan_order};
 use super::{mag, Eigenpair, FlutterPoint, C64, ZERO};
 use crate::eig::{self, EigWorkspace};
 use crate::error::{Error, NumericalError};
@@ -385,8 +387,24 @@ impl Branch {
 enum Outcome {
     /// The answer on this scanning model (the speeds solved).
     Done(Option<FlutterPoint>),
-    /// A validity check of the reduction failed: scan on more modes.
-    Refine,
+    /// A validity check of the reduction failed for these left-out modes: scan on more modes,
+    /// taking over at the last speed where every check of this scan passed (`None`: none of its
+    /// own checks passed).
+    Refine(Option<Resume>, Vec<usize>),
+    /// A scan that took over found a root already growing at its first speed, which the checks
+    /// of the scan it took over from exclude: scan again from rest on the same modes.
+    FromRest,
+}
+
+/// Where a repeated scan takes over from a failed one: the last speed at which every check of
+/// the failed scan passed (below it the failed scan's answer, no flutter, stands: docs/model.md
+/// section 12), the speeds it had accepted up to there (for the birth search) and its last
+/// accepted step.
+#[derive(Clone)]
+struct Resume {
+    speed: f64,
+    accepted: Vec<f64>,
+    step: f64,
 }
 
 /// The flutter point of the finite-state model with the matrices `wet` (in the wet modes,
@@ -396,21 +414,48 @@ pub(crate) fn flutter(
     wet: &ModalMatrices,
     opts: &Search,
 ) -> Result<(Option<FlutterPoint>, usize), Error> {
+    flutter_taking_over(wet, opts).map(|(f, speeds, _)| (f, speeds))
+}
+
+/// [`flutter`], with the number of repeated scans that took over from a failed one.
+fn flutter_taking_over(
+    wet: &ModalMatrices,
+    opts: &Search,
+) -> Result<(Option<FlutterPoint>, usize, usize), Error> {
     let n = wet.n;
-    let mut k = if opts.scan_modes == 0 {
+    let k = if opts.scan_modes == 0 {
         n
     } else {
         opts.scan_modes.min(n)
     };
+    // As in the quasi-steady search (docs/model.md section 12, step 5): a failed scan's answer
+    // stands up to its last passed check, where a scan on more modes takes over, with the modes
+    // that failed first in a reordered model.
+    let mut scanned: Vec<usize> = (0..k).collect();
     let mut speeds = 0;
+    let mut resume: Option<Resume> = None;
+    let mut take_overs = 0;
     loop {
-        let scan_sys = UnsteadySystem::scanning(wet, k)?;
-        let mut scan = Scan::new(&scan_sys, wet, opts);
-        let outcome = scan.run()?;
+        let k = scanned.len();
+        let order = scan_order(&scanned, n);
+        let reordered = (scanned[k - 1] != k - 1).then(|| wet.reordered(&order));
+        let model = reordered.as_ref().unwrap_or(wet);
+        let scan_sys = UnsteadySystem::scanning(model, k)?;
+        let mut scan = Scan::new(&scan_sys, model, opts);
+        take_overs += usize::from(resume.is_some());
+        let outcome = scan.run(resume.as_ref())?;
         speeds += scan.speeds;
         match outcome {
-            Outcome::Done(f) => return Ok((f, speeds)),
-            Outcome::Refine => k = if 2 * k > n / 2 { n } else { 2 * k },
+            Outcome::Done(f) => return Ok((f, speeds, take_overs)),
+            Outcome::Refine(from, failing) => {
+                // A scan that fails before any check of its own passed keeps the earlier
+                // take-over point.
+                if from.is_some() {
+                    resume = from;
+                }
+                grow_scanned(&mut scanned, failing.into_iter().map(|j| order[j]), n);
+            }
+            Outcome::FromRest => resume = None,
         }
     }
 }
@@ -528,11 +573,12 @@ impl<'a> Scan<'a> {
         Ok((roots, tiny))
     }
 
-    fn run(&mut self) -> Result<Outcome, Error> {
+    /// The scan from the first speed, or from where a failed scan stopped (`resume`).
+    fn run(&mut self, resume: Option<&Resume>) -> Result<Outcome, Error> {
         let zeta = self.opts.damping_required;
         let v_max = self.opts.v_max;
-        let mut v = self.opts.v_start();
-        let (roots, _) = self.roots(v)?;
+        let mut v = resume.map_or(self.opts.v_start(), |r| r.speed);
+        let (roots, tiny) = self.roots(v)?;
         let mut branches = Vec::new();
         for z in roots.into_iter().filter(|z| z.im > 0.0) {
             let Some(p) = self.polish(v, z, &[], &[])? else {
@@ -541,10 +587,16 @@ impl<'a> Scan<'a> {
             // A root already growing at the first speed (a low-speed instability of the
             // model) is unstable from there on. Above the boundary of a damping requirement
             // every branch starts (its damping ratio grows from 0 at rest): only its fall back
-            // to zeta_req from above counts, as in the quasi-steady search.
-            if p.lambda.re >= 0.0 {
+            // to zeta_req from above counts, as in the quasi-steady search. A root within
+            // round-off of the axis (a top Ritz mode at a small V, whose aerodynamic damping is
+            // below the round-off of its frequency) is judged on the full model, as a scan of
+            // the whole model from rest judges it.
+            if p.lambda.re >= -tiny {
                 let q = self.full.root(v, p.lambda, &p.x, &p.y)?;
                 if q.lambda.re >= 0.0 {
+                    if resume.is_some() {
+                        return Ok(Outcome::FromRest);
+                    }
                     return Ok(Outcome::Done(Some(point(&q))));
                 }
             }
@@ -553,16 +605,26 @@ impl<'a> Scan<'a> {
                 alive: true,
             });
         }
-        if self.reduced && !self.clear(&branches, v) {
-            return Ok(Outcome::Refine);
+        if self.reduced {
+            let failing = self.failing(&branches, v);
+            if !failing.is_empty() {
+                return Ok(Outcome::Refine(None, failing));
+            }
         }
         // Checkpoints: the first speed, then each doubling (A3 of docs/model.md section 10: the
         // estimates grow with V).
         let mut checked_at = v;
-        // The accepted speeds, for the birth search.
-        let mut accepted = vec![v];
+        // The accepted speeds, for the birth search (a repeated scan's begin with those of the
+        // scan it takes over from).
+        let mut accepted = resume.map_or_else(|| vec![v], |r| r.accepted.clone());
         // The first step to 1e-3 v_max; the step control lengthens it from there.
-        let mut h = 9.0 * v;
+        let mut h = resume.map_or(9.0 * v, |r| r.step);
+        // The last speed where every check passed, where a repeated scan takes over.
+        let mut passed = Resume {
+            speed: v,
+            accepted: accepted.clone(),
+            step: h,
+        };
         for _ in 0..MAX_SCAN_STEPS {
             if v >= v_max {
                 return Ok(Outcome::Done(None));
@@ -619,10 +681,15 @@ impl<'a> Scan<'a> {
             let born_unstable = self.retire_and_bear(&mut branches, v1, roots, tiny)?;
             let doubled = v1 >= 2.0 * checked_at;
             if self.reduced && (doubled || at_ceiling || !candidates.is_empty()) {
-                if !self.clear(&branches, v1) {
-                    return Ok(Outcome::Refine);
+                let failing = self.failing(&branches, v1);
+                if !failing.is_empty() {
+                    return Ok(Outcome::Refine(Some(passed), failing));
                 }
                 checked_at = v1;
+                passed.speed = v1;
+                passed.accepted.clone_from(&accepted);
+                passed.accepted.push(v1);
+                passed.step = step;
             }
             if !candidates.is_empty() || born_unstable {
                 let mut best: Option<FlutterPoint> = None;
@@ -829,16 +896,20 @@ impl<'a> Scan<'a> {
         }
     }
 
-    /// Whether the reduction is valid at `v` for the live branches (module docs, step 4).
-    fn clear(&self, branches: &[Branch], v: f64) -> bool {
+    /// The left-out modes for which the reduction fails its check at `v` for the live branches
+    /// (docs/model.md section 12, step 5): each left-out mode that is not clear, and for a branch
+    /// whose truncation shift is too large, the modes whose terms reach a tenth of the largest.
+    /// Empty: the reduction is valid.
+    fn failing(&self, branches: &[Branch], v: f64) -> Vec<usize> {
         let zeta = self.opts.damping_required;
         let full = &self.full;
         let m = full.m;
         let (n, k) = (m.n, self.red.m.n);
         // Left-out modes.
         let Some(c) = &self.coupling else {
-            return true;
+            return Vec::new();
         };
+        let mut failing = Vec::new();
         for j in k..n {
             let jj = j * n + j;
             let (mt, da, wt, dd) = (m.mt[jj], m.da[jj], m.wt[jj], m.dd[jj]);
@@ -847,7 +918,8 @@ impl<'a> Scan<'a> {
             let disc = (m.omega2[j] + rv * v * wt) / mt - 0.25 * bq * bq;
             // (A NaN fails too.)
             if disc.is_nan() || disc <= 0.0 {
-                return false;
+                failing.push(j);
+                continue;
             }
             let mut mu = C64::new(-0.5 * bq, disc.sqrt());
             let diag = |mu: C64| {
@@ -861,7 +933,7 @@ impl<'a> Scan<'a> {
                 let s = q / ql;
                 mu -= s;
                 if !(mu.re.is_finite() && mu.im.is_finite()) {
-                    return false;
+                    break;
                 }
                 if mag(s) <= 1e-10 * mag(mu) {
                     converged = true;
@@ -869,7 +941,8 @@ impl<'a> Scan<'a> {
                 }
             }
             if !converged || mu.im <= 0.0 {
-                return false;
+                failing.push(j);
+                continue;
             }
             let (_, ql, t) = diag(mu);
             // Second order: Delta = sum_{l != j} T_jl T_lj / (T_jj' T_ll) at mu, and the size of
@@ -883,21 +956,23 @@ impl<'a> Scan<'a> {
             let bound =
                 root.re + zeta * mag(root) + TRUNCATION_SAFETY * eps * mag(delta) * (1.0 + zeta);
             if eps.is_nan() || eps > MAX_MIXING || bound.is_nan() || bound >= 0.0 {
-                return false;
+                failing.push(j);
             }
         }
         // Truncation shift of every live branch.
+        let mut terms = vec![ZERO; n - k];
         for br in branches.iter().filter(|b| b.alive) {
             let p = br.last();
             let [t, tl, _] = weights(m.rho, m.b, p.lambda, p.speed);
             let mut num = ZERO;
-            for j in k..n {
+            for (j, term) in (k..n).zip(terms.iter_mut()) {
                 let (mut tx, mut yt) = (ZERO, ZERO);
                 for i in 0..k {
                     tx += full.entry(&t, j, i) * p.x[i];
                     yt += p.y[i].conj() * full.entry(&t, i, j);
                 }
-                num += yt * tx / full.entry(&t, j, j);
+                *term = yt * tx / full.entry(&t, j, j);
+                num += *term;
             }
             let den = self.red.forms(&p.x, &p.y).of(&tl);
             let delta = mag(num) / mag(den);
@@ -905,10 +980,18 @@ impl<'a> Scan<'a> {
             let allowed = (self.opts.hump_margin * mag(p.lambda)).max(-mm);
             let shift = SHIFT_SAFETY * delta * (1.0 + zeta);
             if shift.is_nan() || shift > allowed {
-                return false;
+                let largest = terms.iter().map(|z| mag(*z)).fold(0.0, f64::max);
+                failing.extend(
+                    (k..n)
+                        .zip(&terms)
+                        .filter(|(_, z)| mag(**z) >= 0.1 * largest || mag(**z).is_nan())
+                        .map(|(j, _)| j),
+                );
             }
         }
-        true
+        failing.sort_unstable();
+        failing.dedup();
+        failing
     }
 
     /// Confirms a candidate of `branch` flagged on the step starting at history index `ia`, on
@@ -1061,4 +1144,171 @@ pub(crate) fn hump(
         zeta_req,
         |v, sigma, p| nep.root(v, sigma, &p.x, &p.y).ok(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Design, PlateModel, Settings};
+
+    /// A repeated scan takes over from the last passed check of the failed one instead of
+    /// starting again at rest: on draws of `core/examples/time_wide` (seed 18) whose scans take
+    /// over, once or twice, it gives the whole-model scan's answer (draw 5, M = 6: flutter at
+    /// 29.93 m/s, 7.9 Hz; draw 87, M = 8: 45.29 m/s, 87 Hz; draw 126, M = 6: stable to v_max;
+    /// draw 555, M = 12: 1.079 m/s, 0.41 Hz).
+    #[test]
+    #[allow(clippy::excessive_precision)]
+    fn a_repeated_scan_that_takes_over_gives_the_whole_model_answer() {
+        let base = Settings {
+            gauss_points: 64,
+            damping_required: 0.0,
+            ..Settings::default()
+        };
+        let draws = [
+            (
+                Settings {
+                    span: 2.004431510051873,
+                    chord: 0.23348255183516808,
+                    ply_thickness: 0.00011534352233817863,
+                    e1: 442741080.15855414,
+                    e2: 331520270.1655,
+                    g12: 178208620.4965218,
+                    nu12: 0.07325734145798592,
+                    density: 507.06659853554197,
+                    air_density: 3.1439791821977625,
+                    lift_slope: 1.408250701627733,
+                    tip_loss_exponent: 0.7035953904606843,
+                    eccentricity: -0.40776595752984623,
+                    pitch_damping: -1.434765936246695,
+                    terms: 6,
+                    v_max: 35.22484968006148,
+                    ..base.clone()
+                },
+                Design::new(
+                    vec![
+                        -72.27333698988812,
+                        77.91376354951856,
+                        0.5583500580078464,
+                        5.102092234923745,
+                    ],
+                    -15.553295745616765,
+                    -14.673458409155558,
+                ),
+            ),
+            (
+                Settings {
+                    span: 0.06776376225648587,
+                    chord: 0.058667082284352745,
+                    ply_thickness: 7.111055934588385e-5,
+                    e1: 10428072059.395634,
+                    e2: 199877067038.5986,
+                    g12: 8011785658.893012,
+                    nu12: 0.21926242125657322,
+                    density: 902.6824389256273,
+                    air_density: 0.8894873901512903,
+                    lift_slope: 3.2898046959344356,
+                    tip_loss_exponent: 1.8407747531323533,
+                    eccentricity: 0.4451555950611392,
+                    pitch_damping: -6.560193258153966,
+                    terms: 8,
+                    v_max: 64.29482577118237,
+                    ..base.clone()
+                },
+                Design::new(
+                    vec![-41.52134187062045],
+                    42.50191622660631,
+                    81.60006266362822,
+                ),
+            ),
+            (
+                Settings {
+                    span: 9.079105755316855,
+                    chord: 1.4587100785305889,
+                    ply_thickness: 0.0001540769857981635,
+                    e1: 1544731746.3403683,
+                    e2: 2480106691.579501,
+                    g12: 56922335431.755516,
+                    nu12: 0.2515747236025922,
+                    density: 805.1164587834293,
+                    air_density: 1.3198426789158113,
+                    lift_slope: 1.1540225863522915,
+                    tip_loss_exponent: 3.8375900429099947,
+                    eccentricity: -0.3486628515239232,
+                    pitch_damping: -6.746311207439691,
+                    terms: 6,
+                    v_max: 3.438829725215982,
+                    ..base.clone()
+                },
+                Design::new(
+                    vec![69.64753435438371],
+                    -70.0590524299743,
+                    -45.421586703282514,
+                ),
+            ),
+            (
+                Settings {
+                    span: 5.452729378715762,
+                    chord: 0.07744736308257845,
+                    ply_thickness: 1.9266096038369194e-5,
+                    e1: 808957689380.7892,
+                    e2: 10466838589.275896,
+                    g12: 129673392543.79591,
+                    nu12: 0.17328114014463614,
+                    density: 418.27526358224054,
+                    air_density: 9.888012082875417,
+                    lift_slope: 5.793923450659704,
+                    tip_loss_exponent: 4.2046183058490385,
+                    eccentricity: -0.48673689303465384,
+                    pitch_damping: -6.363713440338649,
+                    terms: 12,
+                    v_max: 1.253439503709296,
+                    ..base.clone()
+                },
+                Design::new(
+                    vec![-74.0681184298149],
+                    31.59245015893582,
+                    60.38770402050582,
+                ),
+            ),
+        ];
+        let expected = [
+            Some(29.9273917850),
+            Some(45.2942832227),
+            None,
+            Some(1.0794063484),
+        ];
+        for ((s, d), want) in draws.into_iter().zip(expected) {
+            let model = PlateModel::new(s.clone()).unwrap();
+            let wet = &model.unsteady_parts(&d).unwrap().wet;
+            let opts = Search::new(s.v_max, 0.0);
+            let (reduced, _, take_overs) = flutter_taking_over(wet, &opts).unwrap();
+            let whole = Search {
+                scan_modes: 0,
+                ..opts
+            };
+            let (whole, _, _) = flutter_taking_over(wet, &whole).unwrap();
+            assert!(take_overs >= 1, "M = {}: no scan took over", s.terms);
+            let speed = |f: Option<FlutterPoint>| f.map(|f| f.speed);
+            match (reduced, whole, want) {
+                (None, None, None) => {}
+                (Some(a), Some(b), Some(w)) => {
+                    assert!(
+                        (a.speed - b.speed).abs() <= 1e-8 * b.speed,
+                        "M = {}: {} against the whole model's {}",
+                        s.terms,
+                        a.speed,
+                        b.speed
+                    );
+                    assert!((a.frequency_hz - b.frequency_hz).abs() <= 1e-6 * b.frequency_hz);
+                    assert!((b.speed - w).abs() <= 1e-9 * w, "{} against {w}", b.speed);
+                }
+                (a, b, w) => panic!(
+                    "M = {}: reduced {:?}, whole model {:?}, expected {w:?}",
+                    s.terms,
+                    speed(a),
+                    speed(b)
+                ),
+            }
+        }
+    }
 }

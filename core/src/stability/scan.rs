@@ -37,11 +37,7 @@ pub(super) fn flutter(
     let mut resume: Option<Resume> = None;
     loop {
         let k = scanned.len();
-        let order: Vec<usize> = scanned
-            .iter()
-            .copied()
-            .chain((0..n).filter(|i| scanned.binary_search(i).is_err()))
-            .collect();
+        let order = scan_order(&scanned, n);
         let reordered = (scanned[k - 1] != k - 1).then(|| sys.reordered(&order));
         let r = scan(
             reordered.as_ref().unwrap_or(sys),
@@ -63,20 +59,41 @@ pub(super) fn flutter(
         if let Some(next) = r.resume {
             resume = Some(next.in_order(&order));
         }
-        scanned.extend(r.failing.iter().map(|&i| order[i]));
-        scanned.sort_unstable();
-        scanned.dedup();
-        let target = k + (k / GROWTH).max(2);
-        let mut next = 0;
-        while scanned.len() < target.min(n) {
-            while scanned.binary_search(&next).is_ok() {
-                next += 1;
-            }
-            scanned.insert(scanned.partition_point(|&i| i < next), next);
+        grow_scanned(&mut scanned, r.failing.iter().map(|&i| order[i]), n);
+    }
+}
+
+/// The modes in the order of a scan on the sorted set `scanned` of n: the scanned ones first.
+pub(super) fn scan_order(scanned: &[usize], n: usize) -> Vec<usize> {
+    scanned
+        .iter()
+        .copied()
+        .chain((0..n).filter(|i| scanned.binary_search(i).is_err()))
+        .collect()
+}
+
+/// The scanned set (sorted, of n modes) after a failed check: the modes that failed added, then
+/// the lowest others up to a quarter more (two at least), and all n once that is three quarters
+/// of them.
+pub(super) fn grow_scanned(
+    scanned: &mut Vec<usize>,
+    failing: impl IntoIterator<Item = usize>,
+    n: usize,
+) {
+    let k = scanned.len();
+    scanned.extend(failing);
+    scanned.sort_unstable();
+    scanned.dedup();
+    let target = k + (k / GROWTH).max(2);
+    let mut next = 0;
+    while scanned.len() < target.min(n) {
+        while scanned.binary_search(&next).is_ok() {
+            next += 1;
         }
-        if scanned.len() * 4 >= 3 * n {
-            scanned = (0..n).collect();
-        }
+        scanned.insert(scanned.partition_point(|&i| i < next), next);
+    }
+    if scanned.len() * 4 >= 3 * n {
+        *scanned = (0..n).collect();
     }
 }
 
