@@ -308,14 +308,15 @@ pub(crate) fn analyse_parts_with(
         limits::DAMPING_REQUIRED.0,
         limits::DAMPING_REQUIRED.1,
     )?;
-    let (mut flutter, mut scan_speeds) = flutter_at(parts, v_max, zeta)?;
+    let divergence_speed = stability::divergence_speed(&parts.wet_modal, v_max)?;
+    let (mut flutter, mut scan_speeds) = flutter_given(parts, v_max, zeta, divergence_speed)?;
     if zeta > 0.0 {
         // Under a requirement only a branch's fall to zeta_req from above counts; one that
         // never rises above zeta_req before it goes unstable counts at its instability (its
         // damping ratio is 0 < zeta_req there), so the speed never exceeds the one at zeta = 0.
         let (at_zero, speeds) = match zero {
             Some(z) => z,
-            None => flutter_at(parts, v_max, 0.0)?,
+            None => flutter_given(parts, v_max, 0.0, divergence_speed)?,
         };
         scan_speeds += speeds;
         if let Some(f0) = at_zero {
@@ -324,7 +325,6 @@ pub(crate) fn analyse_parts_with(
             }
         }
     }
-    let divergence_speed = stability::divergence_speed(&parts.wet_modal, v_max)?;
     Ok(StabilityResult {
         flutter,
         divergence_speed,
@@ -341,9 +341,20 @@ pub(crate) fn flutter_at(
     v_max: f64,
     zeta: f64,
 ) -> Result<(Option<FlutterPoint>, usize), Error> {
+    let divergence = stability::divergence_speed(&parts.wet_modal, v_max)?;
+    flutter_given(parts, v_max, zeta, divergence)
+}
+
+/// [`flutter_at`] for a model whose lowest divergence speed below `v_max` is `divergence`.
+fn flutter_given(
+    parts: &AnalysisParts,
+    v_max: f64,
+    zeta: f64,
+    divergence: Option<f64>,
+) -> Result<(Option<FlutterPoint>, usize), Error> {
     stability::finite_state::flutter(
         &parts.wet,
-        &stability::finite_state::Search::new(v_max, zeta),
+        &stability::finite_state::Search::new(v_max, zeta, divergence),
     )
 }
 

@@ -24,6 +24,10 @@
 //!    small against its distance from the boundary or the hump margin. When a check fails, the
 //!    modes that failed are added to the scanned set (which grows by a quarter at least, up to
 //!    all n modes), and the scan on it takes over at the last speed where every check passed.
+//!
+//! A real root on the unstable side below the first divergence can only be one of a pair that
+//! crossed the axis unseen (too heavily damped to be followed, near the origin): it starts the
+//! birth search, by bisection on the full model's dense envelope with the real roots included.
 
 use super::confirm::{crossing, peak};
 use super::hermite::hermite_maxima;
@@ -50,12 +54,16 @@ pub(crate) struct Search {
     pub(crate) max_step: f64,
     /// Relative trapezoid consistency required of each branch that matters on a step.
     pub(crate) step_tolerance: f64,
+    /// The full model's lowest divergence speed below `v_max` (`None`: none). Below it a real
+    /// root can reach the unstable side only as one of a pair that crossed the axis.
+    pub(crate) divergence: Option<f64>,
 }
 
 impl Search {
     /// The quasi-steady search's defaults (section 10) at the ceiling `v_max` and required
-    /// damping ratio `zeta`.
-    pub(crate) fn new(v_max: f64, zeta: f64) -> Self {
+    /// damping ratio `zeta`, for a model whose lowest divergence speed below `v_max` is
+    /// `divergence`.
+    pub(crate) fn new(v_max: f64, zeta: f64, divergence: Option<f64>) -> Self {
         Self {
             v_max,
             damping_required: zeta,
@@ -63,6 +71,7 @@ impl Search {
             hump_margin: 0.02,
             max_step: 15.0,
             step_tolerance: 2e-3,
+            divergence,
         }
     }
 
@@ -678,6 +687,11 @@ impl<'a> Scan<'a> {
                 let br = &mut branches[b];
                 br.history.push(p);
             }
+            // A real root on the unstable side below the first divergence: a pair that no
+            // branch followed (too heavily damped, near the origin) crossed the axis within the
+            // step and split into two real roots there (draw 618 of `time_wide`, M = 18).
+            let split = self.opts.divergence.is_none_or(|d| v1 < d)
+                && roots.iter().any(|z| z.im == 0.0 && z.re > tiny);
             let born_unstable = self.retire_and_bear(&mut branches, v1, roots, tiny)?;
             let doubled = v1 >= 2.0 * checked_at;
             if self.reduced && (doubled || at_ceiling || !candidates.is_empty()) {
@@ -691,10 +705,10 @@ impl<'a> Scan<'a> {
                 passed.accepted.push(v1);
                 passed.step = step;
             }
-            if !candidates.is_empty() || born_unstable {
+            if !candidates.is_empty() || born_unstable || split {
                 let mut best: Option<FlutterPoint> = None;
-                if born_unstable {
-                    best = self.birth(&accepted, v1)?;
+                if born_unstable || split {
+                    best = self.birth(&accepted, v1, split)?;
                 }
                 for b in candidates {
                     let br = &branches[b];
@@ -811,8 +825,16 @@ impl<'a> Scan<'a> {
     /// The lowest speed below v1 at which an oscillatory root of the full model is born on the
     /// unstable side, by bisection on the dense margin envelope of the full finite-state matrix
     /// between v1 and the last of the `accepted` speeds where the envelope is negative (rare: it
-    /// follows a divergence); `None` if the full model has no such root at v1.
-    fn birth(&mut self, accepted: &[f64], v1: f64) -> Result<Option<FlutterPoint>, Error> {
+    /// follows a divergence); `None` if the full model has no such root at v1. With `real`, the
+    /// envelope takes the real roots too (below the first divergence, where a real root on the
+    /// unstable side is one of a pair that crossed the axis as an oscillation: the bisection
+    /// finds that crossing).
+    fn birth(
+        &mut self,
+        accepted: &[f64],
+        v1: f64,
+        real: bool,
+    ) -> Result<Option<FlutterPoint>, Error> {
         let zeta = self.opts.damping_required;
         let sys = UnsteadySystem::scanning(self.full.m, self.full.m.n)?;
         let dim = sys.minimal_state_dim();
@@ -826,7 +848,7 @@ impl<'a> Scan<'a> {
             let tiny = 1e-9 * scale.max(1.0);
             Ok(eigs
                 .iter()
-                .filter(|z| z.im > tiny)
+                .filter(|z| z.im > tiny || (real && z.im.abs() <= tiny))
                 .map(|z| (z.re + zeta * mag(*z), *z))
                 .fold(
                     (f64::NEG_INFINITY, ZERO),
@@ -1280,7 +1302,7 @@ mod tests {
         for ((s, d), want) in draws.into_iter().zip(expected) {
             let model = PlateModel::new(s.clone()).unwrap();
             let wet = &model.unsteady_parts(&d).unwrap().wet;
-            let opts = Search::new(s.v_max, 0.0);
+            let opts = Search::new(s.v_max, 0.0, None);
             let (reduced, _, take_overs) = flutter_taking_over(wet, &opts).unwrap();
             let whole = Search {
                 scan_modes: 0,

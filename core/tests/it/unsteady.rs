@@ -510,6 +510,7 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
         .unwrap_or(200);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
     let (mut agree, mut earlier, mut unstable_at_start, mut flutters) = (0, 0, 0, 0);
+    let mut real_checked = 0;
     for i in 0..count {
         let (mut s, d) = crate::draw::draw(&mut rng, |rng| {
             *[8usize, 10, 12].get(rng.random_range(0..3)).unwrap()
@@ -543,6 +544,32 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
             let (g, scale) = sys.envelope(v * (1.0 + 1e-7), zeta).unwrap();
             g >= -1e-9 * scale
         };
+        // The dense scan follows the oscillatory roots: a pair that crosses the axis and splits
+        // into two real roots between its grid points leaves only real roots on the unstable
+        // side. Below the reported instability no real root may be there (faer's eigenvalues of
+        // the minimal matrix on a grid of 100 speeds; a_pair_that_crosses_and_splits_within_a_
+        // step_is_found).
+        let below = tracked.unwrap_or(s.v_max);
+        let dim = sys.minimal_state_dim();
+        for j in 1..=100 {
+            let v = below * f64::from(j) / 101.0;
+            let m = sys.minimal_state_matrix(v);
+            let eig = faer::Mat::<f64>::from_fn(dim, dim, |r, c| m[r * dim + c])
+                .eigenvalues()
+                .expect("faer eigenvalues");
+            let scale = eig.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            if let Some(z) = eig
+                .iter()
+                .find(|z| z.im.abs() <= 1e-9 * scale && z.re > 1e-9 * scale)
+            {
+                panic!(
+                    "draw {i} ({s:?}, {d:?}): a real root {} on the unstable side at {v} m/s, \
+                     below the reported instability {tracked:?}",
+                    z.re
+                );
+            }
+        }
+        real_checked += 100;
         match (tracked, dense) {
             (None, None) => agree += 1,
             (Some(a), Some(b)) if rel(a, b) < 1e-6 => agree += 1,
@@ -557,7 +584,8 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
     }
     println!(
         "{count} draws: {agree} agree, {earlier} earlier and confirmed unstable, \
-         {unstable_at_start} unstable from the first speed; {flutters} flutter first"
+         {unstable_at_start} unstable from the first speed; {flutters} flutter first; \
+         no real root unstable at {real_checked} speeds below the answers"
     );
     // About 30 % of the first 200 draws flutter first, 16.5 % of 600 (the later draws are
     // Theodorsen's own section, e = 0.25 and a_w = 2 pi, which flutters less often).
@@ -613,4 +641,71 @@ fn a_root_stalled_at_round_off_is_taken_as_converged() {
     assert!(dense.is_none(), "{dense:?}");
     let analysed = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
     assert!(analysed.instability_speed().is_none());
+}
+
+/// An instability no branch followed: draw 618 of `time_wide` (seed 18; M = 18, a 0.98 m foam
+/// plate of 13 um plies in air of 6.1 kg/m^3, v_max = 0.137 m/s, no divergence). A pair of slow
+/// roots near the origin, damping ratio 0.95 (too heavily damped to be followed), crosses the
+/// axis at 0.0712 m/s as a 0.0018 Hz oscillation and splits into two real roots on the unstable
+/// side, all within one scan step (0.058 to 0.102 m/s, where the step control follows the other
+/// branches). The search reported no instability to v_max, and so did a scan of the whole model.
+/// A real root on the unstable side below the first divergence now starts the birth search, on
+/// an envelope that takes the real roots too: the crossing of the dense scan is found.
+#[test]
+#[allow(clippy::excessive_precision)]
+fn a_pair_that_crosses_and_splits_within_a_step_is_found() {
+    let s = Settings {
+        span: 0.9838102178919444,
+        chord: 0.18356418577999345,
+        ply_thickness: 1.3429552444509673e-5,
+        e1: 610494228.00055,
+        e2: 992968171.6290139,
+        g12: 587829759.0590047,
+        nu12: 0.16084529137755252,
+        density: 166.83317522811228,
+        air_density: 6.0734437680613516,
+        lift_slope: 5.94357539898085,
+        tip_loss_exponent: 2.2416110449249147,
+        eccentricity: 0.303858428558319,
+        pitch_damping: -0.5514779350307091,
+        terms: 18,
+        gauss_points: 64,
+        v_max: 0.13729272238457174,
+        ..Settings::default()
+    };
+    let d = Design::new(
+        vec![
+            69.88795745848901,
+            -45.21943895746709,
+            88.1414839977758,
+            3.9999016596282644,
+        ],
+        -76.62203308280782,
+        52.6799491434997,
+    );
+    let model = PlateModel::new(s.clone()).unwrap();
+    let sys = model.unsteady_system(&d).unwrap();
+    let dense = sys
+        .dense_flutter(s.v_max, 0.0, s.v_max / 600.0)
+        .unwrap()
+        .0
+        .expect("the dense scan finds the crossing");
+    assert!(rel(dense.speed, 0.0712433461) < 1e-8, "{}", dense.speed);
+    // Stable just below, unstable just above.
+    assert!(sys.envelope(dense.speed * 0.999, 0.0).unwrap().0 < 0.0);
+    assert!(sys.envelope(dense.speed * 1.001, 0.0).unwrap().0 > 0.0);
+    for r in [
+        sys.analyse(s.v_max, 0.0).unwrap(),
+        model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap(),
+    ] {
+        assert_eq!(r.divergence_speed, None);
+        let f = r.flutter.expect("the crossing is found");
+        assert!(
+            rel(f.speed, dense.speed) < 1e-6,
+            "{} against {}",
+            f.speed,
+            dense.speed
+        );
+        assert!(rel(f.frequency_hz, dense.frequency_hz) < 1e-4);
+    }
 }
