@@ -553,7 +553,7 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
         let dim = sys.minimal_state_dim();
         for j in 1..=100 {
             let v = below * f64::from(j) / 101.0;
-            let m = sys.minimal_state_matrix(v);
+            let m = balanced(sys.minimal_state_matrix(v), dim);
             let eig = faer::Mat::<f64>::from_fn(dim, dim, |r, c| m[r * dim + c])
                 .eigenvalues()
                 .expect("faer eigenvalues");
@@ -593,6 +593,49 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
         flutters > count / 8,
         "the draws exercise flutter: {flutters}"
     );
+}
+
+/// The row-major n x n matrix `m` balanced by a diagonal similarity of powers of 2 (Parlett and
+/// Reinsch: row and column norms equalised, at most 30 sweeps), as LAPACK's dgebal does before
+/// the QR iteration: faer's eigenvalues of the unbalanced minimal matrix, whose entries span
+/// twenty decades on the wide draws, can take minutes.
+fn balanced(mut m: Vec<f64>, n: usize) -> Vec<f64> {
+    for _ in 0..30 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in (0..n).filter(|&j| j != i) {
+                c += m[j * n + i].abs();
+                r += m[i * n + j].abs();
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let mut f = 1.0;
+            let (mut cc, mut rr) = (c, r);
+            while cc < rr / 2.0 {
+                cc *= 2.0;
+                rr /= 2.0;
+                f *= 2.0;
+            }
+            while cc >= rr * 2.0 {
+                cc /= 2.0;
+                rr *= 2.0;
+                f /= 2.0;
+            }
+            if (cc + rr) < 0.95 * (c + r) {
+                changed = true;
+                for j in 0..n {
+                    m[i * n + j] /= f;
+                    m[j * n + i] *= f;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    m
 }
 
 /// A slow root at round-off: one of the first 1,000 draws of `time_wide` (seed 18) under the
