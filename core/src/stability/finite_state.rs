@@ -22,7 +22,7 @@
 //!    coupling from its own diagonal term T_jj, must stay clear of the boundary, and every
 //!    branch's first-order truncation shift (the Schur complement on the left-out modes) must be
 //!    small against its distance from the boundary or the hump margin. When a check fails, the
-//!    modes that failed are added to the scanned set (which grows by a quarter at least, up to
+//!    modes that failed are added to the scanned set (which grows by at least k/4 modes, two at least, up to
 //!    all n modes), and the scan on it takes over at the last speed where every check passed.
 //!
 //! A real root on the unstable side below the first divergence can only be one of a pair that
@@ -451,9 +451,13 @@ fn flutter_taking_over(
         let model = reordered.as_ref().unwrap_or(wet);
         let scan_sys = UnsteadySystem::scanning(model, k)?;
         let mut scan = Scan::new(&scan_sys, model, opts);
-        take_overs += usize::from(resume.is_some());
+        let resumed = resume.is_some();
         let outcome = scan.run(resume.as_ref())?;
         speeds += scan.speeds;
+        // A scan that took over and went on past its first speed.
+        take_overs += usize::from(
+            resumed && matches!(outcome, Outcome::Done(_) | Outcome::Refine(Some(_), _)),
+        );
         match outcome {
             Outcome::Done(f) => return Ok((f, speeds, take_overs)),
             Outcome::Refine(from, failing) => {
@@ -601,12 +605,18 @@ impl<'a> Scan<'a> {
             // below the round-off of its frequency) is judged on the full model, as a scan of
             // the whole model from rest judges it.
             if p.lambda.re >= -tiny {
-                let q = self.full.root(v, p.lambda, &p.x, &p.y)?;
-                if q.lambda.re >= 0.0 {
-                    if resume.is_some() {
-                        return Ok(Outcome::FromRest);
+                match self.full.root(v, p.lambda, &p.x, &p.y) {
+                    Ok(q) if q.lambda.re >= 0.0 => {
+                        if resume.is_some() {
+                            return Ok(Outcome::FromRest);
+                        }
+                        return Ok(Outcome::Done(Some(point(&q))));
                     }
-                    return Ok(Outcome::Done(Some(point(&q))));
+                    Ok(_) => {}
+                    // Within round-off of the axis on the stable side, the scanning model's
+                    // judgement stands when the full model's iteration fails.
+                    Err(_) if p.lambda.re < 0.0 => {}
+                    Err(e) => return Err(e.into()),
                 }
             }
             branches.push(Branch {
@@ -687,12 +697,17 @@ impl<'a> Scan<'a> {
                 let br = &mut branches[b];
                 br.history.push(p);
             }
-            // A real root on the unstable side below the first divergence: a pair that no
-            // branch followed (too heavily damped, near the origin) crossed the axis within the
-            // step and split into two real roots there (draw 618 of `time_wide`, M = 18).
-            let split = self.opts.divergence.is_none_or(|d| v1 < d)
+            // A real root on the unstable side on a step that starts below the first divergence:
+            // a pair that no branch followed (too heavily damped, near the origin) may have
+            // crossed the axis within the step and split into two real roots there (draw 618 of
+            // `time_wide`, M = 18).
+            let split = self.opts.divergence.is_none_or(|d| v < d)
                 && roots.iter().any(|z| z.im == 0.0 && z.re > tiny);
             let born_unstable = self.retire_and_bear(&mut branches, v1, roots, tiny)?;
+            // Under a requirement every branch starts above the boundary (module docs), and so
+            // does a root born there: only the zero-damping search, whose speed caps this one's
+            // (`unsteady::analyse_parts_with`), looks for instabilities born between steps.
+            let (born_unstable, split) = (zeta == 0.0 && born_unstable, zeta == 0.0 && split);
             let doubled = v1 >= 2.0 * checked_at;
             if self.reduced && (doubled || at_ceiling || !candidates.is_empty()) {
                 let failing = self.failing(&branches, v1);
@@ -707,8 +722,21 @@ impl<'a> Scan<'a> {
             }
             if !candidates.is_empty() || born_unstable || split {
                 let mut best: Option<FlutterPoint> = None;
-                if born_unstable || split {
-                    best = self.birth(&accepted, v1, split)?;
+                if born_unstable {
+                    best = self.birth(&accepted, v1, false)?;
+                }
+                if split {
+                    // Looked for below the divergence, where the real roots that reach the
+                    // unstable side through the origin are not yet there.
+                    let top = match self.opts.divergence {
+                        Some(d) if d <= v1 => d * (1.0 - 1e-9),
+                        _ => v1,
+                    };
+                    if let Some(f) = self.birth(&accepted, top, true)? {
+                        if best.is_none_or(|g| f.speed < g.speed) {
+                            best = Some(f);
+                        }
+                    }
                 }
                 for b in candidates {
                     let br = &branches[b];
@@ -826,9 +854,10 @@ impl<'a> Scan<'a> {
     /// unstable side, by bisection on the dense margin envelope of the full finite-state matrix
     /// between v1 and the last of the `accepted` speeds where the envelope is negative (rare: it
     /// follows a divergence); `None` if the full model has no such root at v1. With `real`, the
-    /// envelope takes the real roots too (below the first divergence, where a real root on the
-    /// unstable side is one of a pair that crossed the axis as an oscillation: the bisection
-    /// finds that crossing).
+    /// envelope takes the real roots too (from below the first divergence, where a real root on
+    /// the unstable side is one of a pair that crossed the axis as an oscillation: the bisection
+    /// finds that crossing; when the root it ends on is real, it found the divergence, which is
+    /// reported on its own, and the answer is `None`).
     fn birth(
         &mut self,
         accepted: &[f64],
@@ -841,6 +870,7 @@ impl<'a> Scan<'a> {
         let mut buf = vec![0.0; dim * dim];
         let mut eigs = vec![ZERO; dim];
         let mut ws = EigWorkspace::new(dim);
+        // The envelope and the root that sets it (a real one with a zero imaginary part).
         let mut envelope = |v: f64| -> Result<(f64, C64), NumericalError> {
             sys.write_minimal_state_matrix(v, &mut buf);
             eig::eigenvalues(&mut buf, dim, &mut eigs, &mut ws)?;
@@ -849,7 +879,10 @@ impl<'a> Scan<'a> {
             Ok(eigs
                 .iter()
                 .filter(|z| z.im > tiny || (real && z.im.abs() <= tiny))
-                .map(|z| (z.re + zeta * mag(*z), *z))
+                .map(|z| {
+                    let z = if z.im > tiny { *z } else { C64::new(z.re, 0.0) };
+                    (z.re + zeta * mag(z), z)
+                })
                 .fold(
                     (f64::NEG_INFINITY, ZERO),
                     |a, b| if b.0 > a.0 { b } else { a },
@@ -873,7 +906,7 @@ impl<'a> Scan<'a> {
         }
         let Some(mut lo) = lo else {
             // Unstable from the first speed on.
-            return Ok(Some(FlutterPoint {
+            return Ok((z.im > 0.0).then(|| FlutterPoint {
                 speed: hi,
                 frequency_hz: z.im / std::f64::consts::TAU,
                 mode: usize::MAX,
@@ -893,7 +926,7 @@ impl<'a> Scan<'a> {
                 lo = mid;
             }
         }
-        Ok(Some(FlutterPoint {
+        Ok((z.im > 0.0).then(|| FlutterPoint {
             speed: hi,
             frequency_hz: z.im / std::f64::consts::TAU,
             mode: usize::MAX,
@@ -1301,8 +1334,10 @@ mod tests {
         ];
         for ((s, d), want) in draws.into_iter().zip(expected) {
             let model = PlateModel::new(s.clone()).unwrap();
-            let wet = &model.unsteady_parts(&d).unwrap().wet;
-            let opts = Search::new(s.v_max, 0.0, None);
+            let parts = model.unsteady_parts(&d).unwrap();
+            let divergence = super::super::divergence_speed(&parts.wet_modal, s.v_max).unwrap();
+            let wet = &parts.wet;
+            let opts = Search::new(s.v_max, 0.0, divergence);
             let (reduced, _, take_overs) = flutter_taking_over(wet, &opts).unwrap();
             let whole = Search {
                 scan_modes: 0,

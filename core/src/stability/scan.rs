@@ -27,7 +27,7 @@ pub(super) fn flutter(
     };
     // A reduced scan carries its own validity checks; when one fails its answer is trusted only
     // up to its last passed check, and a scan on the modes that failed added to the scanned set
-    // (and at least a quarter more) takes over there, up to the whole model, where nothing is
+    // (and k/4 more, two at least) takes over there, up to the whole model, where nothing is
     // left to check (docs/model.md section 10). The scanned modes come first in a reordered
     // system.
     let mut scanned: Vec<usize> = (0..k).collect();
@@ -73,8 +73,8 @@ pub(super) fn scan_order(scanned: &[usize], n: usize) -> Vec<usize> {
 }
 
 /// The scanned set (sorted, of n modes) after a failed check: the modes that failed added, then
-/// the lowest others up to a quarter more (two at least), and all n once that is three quarters
-/// of them.
+/// the lowest others up to k/4 more in all (rounded down, two at least), and all n once that
+/// is three quarters of them.
 pub(super) fn grow_scanned(
     scanned: &mut Vec<usize>,
     failing: impl IntoIterator<Item = usize>,

@@ -557,7 +557,8 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
             let eig = faer::Mat::<f64>::from_fn(dim, dim, |r, c| m[r * dim + c])
                 .eigenvalues()
                 .expect("faer eigenvalues");
-            let scale = eig.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            // The search's round-off scale of the real axis.
+            let scale = eig.iter().map(|z| z.norm()).fold(0.0, f64::max).max(1.0);
             if let Some(z) = eig
                 .iter()
                 .find(|z| z.im.abs() <= 1e-9 * scale && z.re > 1e-9 * scale)
@@ -750,5 +751,17 @@ fn a_pair_that_crosses_and_splits_within_a_step_is_found() {
             dense.speed
         );
         assert!(rel(f.frequency_hz, dense.frequency_hz) < 1e-4);
+    }
+    // Under a damping requirement every branch starts above the boundary (its damping ratio
+    // grows from 0 at rest), so the envelope of the birth search is positive at every speed: run
+    // at zeta > 0 it reported the first scanned speed, 1.4e-5 m/s. The birth search is the
+    // zero-damping search's alone, and the crossing caps the speed at a requirement.
+    let at_zero = sys.analyse(s.v_max, 0.0).unwrap().flutter.unwrap().speed;
+    for zeta in [0.02, 0.1] {
+        let f = sys.analyse(s.v_max, zeta).unwrap().flutter.unwrap().speed;
+        assert!(
+            f <= at_zero && f > 0.01 * s.v_max,
+            "zeta = {zeta}: {f} m/s against {at_zero} m/s at zero damping"
+        );
     }
 }
