@@ -22,8 +22,9 @@
 //!    coupling from its own diagonal term T_jj, must stay clear of the boundary, and every
 //!    branch's first-order truncation shift (the Schur complement on the left-out modes) must be
 //!    small against its distance from the boundary or the hump margin. When a check fails, the
-//!    modes that failed are added to the scanned set (which grows by at least k/4 modes, two at least, up to
-//!    all n modes), and the scan on it takes over at the last speed where every check passed.
+//!    modes that failed are added to the scanned set (which grows by at least k/4 modes, two at
+//!    least, up to all n modes), and the scan on it takes over at the last speed where every
+//!    check passed.
 //!
 //! A real root on the unstable side below the first divergence can only be one of a pair that
 //! crossed the axis unseen (too heavily damped to be followed, near the origin): it starts the
