@@ -82,6 +82,14 @@ impl Search {
         (1e-3f64).min(1e-5 * self.v_max)
     }
 
+    /// Whether a step of `step` m/s may still be shortened: above the smallest step by more
+    /// than round-off (V + min_step - V can exceed min_step by an ulp of V: a comparison
+    /// without the margin rejected such a step, shortened it to the smallest step and rejected
+    /// it again, 100,000 times, on draw 91 of `a_scan_at_the_smallest_step_goes_on`).
+    fn can_refine(&self, step: f64) -> bool {
+        step > self.min_step() * (1.0 + 1e-9)
+    }
+
     /// The first speed scanned: the lag poles -beta_j are proportional to V, so V = 0 is
     /// degenerate; below it every branch leaves the axis into the left half plane.
     fn v_start(&self) -> f64 {
@@ -652,7 +660,7 @@ impl<'a> Scan<'a> {
             let v1 = (v + h).min(v_max);
             let step = v1 - v;
             let Some((states, roots, tiny)) = self.step(&branches, v, v1)? else {
-                h = 0.5 * step;
+                h = (0.5 * step).max(self.opts.min_step());
                 continue;
             };
             // Trapezoid consistency of the branches that matter.
@@ -669,7 +677,7 @@ impl<'a> Scan<'a> {
                     residual = residual.max(r);
                 }
             }
-            if ratio > 1.0 && step > self.opts.min_step() {
+            if ratio > 1.0 && self.opts.can_refine(step) {
                 h = (step * (0.8 / ratio.cbrt()).clamp(0.2, 0.8)).max(self.opts.min_step());
                 continue;
             }
@@ -754,7 +762,8 @@ impl<'a> Scan<'a> {
             }
             v = v1;
             accepted.push(v);
-            h = (step * (0.8 / ratio.max(1e-4).cbrt()).clamp(0.5, 16.0)).min(self.opts.max_step);
+            h = (step * (0.8 / ratio.max(1e-4).cbrt()).clamp(0.5, 16.0))
+                .clamp(self.opts.min_step(), self.opts.max_step);
         }
         Err(NumericalError::ScanSteps {
             scan: "unsteady (finite-state)",
@@ -794,7 +803,7 @@ impl<'a> Scan<'a> {
                 return Ok(None);
             };
             let d2 = order.get(1).map_or(f64::INFINITY, |p| p.0);
-            if (d1 > AMBIGUOUS * d2 || taken[j]) && step > self.opts.min_step() {
+            if (d1 > AMBIGUOUS * d2 || taken[j]) && self.opts.can_refine(step) {
                 return Ok(None);
             }
             taken[j] = true;
@@ -806,7 +815,7 @@ impl<'a> Scan<'a> {
                 Ok(Some(p)) => out.push((b, p)),
                 // Heavily damped: no longer followed (reborn when it can be polished again).
                 Ok(None) => {}
-                Err(_) if step > self.opts.min_step() => return Ok(None),
+                Err(_) if self.opts.can_refine(step) => return Ok(None),
                 Err(e) => return Err(e),
             }
         }

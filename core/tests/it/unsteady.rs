@@ -503,19 +503,71 @@ fn a_pk_sweep_needs_rising_positive_speeds() {
 /// the count (default 200).
 #[test]
 fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
-    use rand::{Rng, SeedableRng};
+    use rand::Rng;
     let count = std::env::var("TOWSTEER_UNSTEADY_DESIGNS")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(200);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
-    let (mut agree, mut earlier, mut unstable_at_start, mut flutters) = (0, 0, 0, 0);
+    let o = unsteady_oracle(2, count, 100, |rng| {
+        *[8usize, 10, 12].get(rng.random_range(0..3)).unwrap()
+    });
+    // About 30 % of the first 200 draws flutter first, 16.5 % of 600 (the later draws are
+    // Theodorsen's own section, e = 0.25 and a_w = 2 pi, which flutters less often).
+    assert!(
+        o.flutters > count / 8,
+        "the draws exercise flutter: {}",
+        o.flutters
+    );
+    assert_eq!(o.round_off, 0);
+}
+
+/// The oracle of [`the_tracked_unsteady_search_agrees_with_a_dense_scan`] at M = 14 to 20, on
+/// Theodorsen's own section (seed 4, 40 draws): the M of draw 618 of `time_wide`, whose unseen
+/// crossing the oracle at M <= 12 never drew (`a_pair_that_crosses_and_splits_within_a_step_is_
+/// found`), and of draw 91 of this seed (past the 40 here), whose scan stalled at its smallest
+/// step (`a_scan_at_the_smallest_step_goes_on`). Here the top Ritz modes reach MHz, and a design on
+/// which the dense scan finds a root on the boundary to round-off (its envelope within 1e-14 of
+/// the spectrum's scale, 3 of the first 100 draws) is counted apart, not as a miss.
+#[test]
+fn the_tracked_unsteady_search_agrees_with_a_dense_scan_at_large_m() {
+    use rand::Rng;
+    let o = unsteady_oracle(4, 40, 0, |rng| rng.random_range(14..=20));
+    assert!(o.agree >= 30, "{o:?}");
+    assert!(o.flutters >= 3, "the draws exercise flutter: {o:?}");
+}
+
+/// What [`unsteady_oracle`] found.
+#[derive(Debug)]
+struct OracleCounts {
+    agree: usize,
+    earlier: usize,
+    unstable_at_start: usize,
+    round_off: usize,
+    flutters: usize,
+}
+
+/// `count` draws of `seed` with M from `terms`, those from `theodorsen_from` on with
+/// Theodorsen's own section, each compared with the dense scan (see
+/// [`the_tracked_unsteady_search_agrees_with_a_dense_scan`]); panics on a miss.
+fn unsteady_oracle(
+    seed: u64,
+    count: usize,
+    theodorsen_from: usize,
+    mut terms: impl FnMut(&mut rand_chacha::ChaCha8Rng) -> usize,
+) -> OracleCounts {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut o = OracleCounts {
+        agree: 0,
+        earlier: 0,
+        unstable_at_start: 0,
+        round_off: 0,
+        flutters: 0,
+    };
     let mut real_checked = 0;
     for i in 0..count {
-        let (mut s, d) = crate::draw::draw(&mut rng, |rng| {
-            *[8usize, 10, 12].get(rng.random_range(0..3)).unwrap()
-        });
-        if i >= 100 {
+        let (mut s, d) = crate::draw::draw(&mut rng, &mut terms);
+        if i >= theodorsen_from {
             s.eccentricity = 0.25;
             s.lift_slope = TAU;
             s.pitch_damping = s.pitch_damping.min(-0.0625 * TAU * 1.01);
@@ -538,11 +590,16 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
             .unwrap()
             .0
             .map(|f| f.speed);
-        flutters += usize::from(flutter.is_some_and(|f| r.divergence_speed.is_none_or(|d| f < d)));
+        o.flutters +=
+            usize::from(flutter.is_some_and(|f| r.divergence_speed.is_none_or(|d| f < d)));
         let dense = first(flutter);
         let really_unstable = |v: f64| {
             let (g, scale) = sys.envelope(v * (1.0 + 1e-7), zeta).unwrap();
             g >= -1e-9 * scale
+        };
+        let on_the_axis_to_round_off = |v: f64| {
+            let (g, scale) = sys.envelope(v, zeta).unwrap();
+            g.abs() <= 1e-14 * scale
         };
         // The dense scan follows the oscillatory roots: a pair that crosses the axis and splits
         // into two real roots between its grid points leaves only real roots on the unstable
@@ -572,28 +629,25 @@ fn the_tracked_unsteady_search_agrees_with_a_dense_scan() {
         }
         real_checked += 100;
         match (tracked, dense) {
-            (None, None) => agree += 1,
-            (Some(a), Some(b)) if rel(a, b) < 1e-6 => agree += 1,
+            (None, None) => o.agree += 1,
+            (Some(a), Some(b)) if rel(a, b) < 1e-6 => o.agree += 1,
             (Some(a), Some(b))
                 if a <= 1e-4 * s.v_max * (1.0 + 1e-12) && b <= step * (1.0 + 1e-12) =>
             {
-                unstable_at_start += 1
+                o.unstable_at_start += 1
             }
-            (Some(a), b) if b.is_none_or(|b| a < b) && really_unstable(a) => earlier += 1,
+            (Some(a), b) if b.is_none_or(|b| a < b) && really_unstable(a) => o.earlier += 1,
+            (None, Some(b)) if on_the_axis_to_round_off(b) => o.round_off += 1,
             (a, b) => panic!("draw {i} ({s:?}, {d:?}): tracked {a:?} m/s, dense scan {b:?} m/s"),
         }
     }
     println!(
-        "{count} draws: {agree} agree, {earlier} earlier and confirmed unstable, \
-         {unstable_at_start} unstable from the first speed; {flutters} flutter first; \
-         no real root unstable at {real_checked} speeds below the answers"
+        "seed {seed}, {count} draws: {} agree, {} earlier and confirmed unstable, {} unstable \
+         from the first speed, {} on the axis to round-off; {} flutter first; no real root \
+         unstable at {real_checked} speeds below the answers",
+        o.agree, o.earlier, o.unstable_at_start, o.round_off, o.flutters
     );
-    // About 30 % of the first 200 draws flutter first, 16.5 % of 600 (the later draws are
-    // Theodorsen's own section, e = 0.25 and a_w = 2 pi, which flutters less often).
-    assert!(
-        flutters > count / 8,
-        "the draws exercise flutter: {flutters}"
-    );
+    o
 }
 
 /// The row-major n x n matrix `m` balanced by a diagonal similarity of powers of 2 (Parlett and
@@ -764,4 +818,56 @@ fn a_pair_that_crosses_and_splits_within_a_step_is_found() {
             "zeta = {zeta}: {f} m/s against {at_zero} m/s at zero damping"
         );
     }
+}
+
+/// A scan at its smallest step: draw 91 of `the_tracked_unsteady_search_agrees_with_a_dense_scan_
+/// at_large_m` (seed 4; M = 17, a 6.9 m ribbon of 16 um plies, Theodorsen's section, v_max =
+/// 217 m/s). At 0.046 m/s a step of the smallest length (1e-3 m/s) had a trapezoid residual 7.6
+/// times the tolerance. V + 1e-3 - V is 1e-3 plus an ulp, so the step counted as longer than the
+/// smallest: it was rejected, shortened to the smallest step, and rejected again, until the
+/// 100,000-step bound ended the analysis in an error after 40 s. The comparison now allows
+/// round-off, and the analysis finishes in about 40 scan speeds, with the dense scan's first
+/// instability (the divergence at 0.00477 m/s).
+#[test]
+#[allow(clippy::excessive_precision)]
+fn a_scan_at_the_smallest_step_goes_on() {
+    let s = Settings {
+        span: 6.900394900877513,
+        chord: 0.11105734291738852,
+        ply_thickness: 1.622534232094424e-5,
+        e1: 1429528802.5563278,
+        e2: 13229261363.464,
+        g12: 226616027824.67926,
+        nu12: 0.1218174687884288,
+        density: 612.4548023894685,
+        air_density: 0.1344171023259102,
+        lift_slope: TAU,
+        tip_loss_exponent: 1.128490274690577,
+        eccentricity: 0.25,
+        pitch_damping: -3.9206275250165072,
+        terms: 17,
+        gauss_points: 64,
+        v_max: 216.50345213051372,
+        ..Settings::default()
+    };
+    let d = Design::new(
+        vec![-58.396942055147],
+        -72.72460584150086,
+        -28.78713980296319,
+    );
+    let model = PlateModel::new(s.clone()).unwrap();
+    let r = model
+        .analyse_with_aero(&d, AeroModel::Unsteady)
+        .expect("the scan reaches the ceiling");
+    assert!(r.scan_speeds < 1000, "{} scan speeds", r.scan_speeds);
+    let sys = model.unsteady_system(&d).unwrap();
+    let dense = sys
+        .dense_flutter(s.v_max, 0.0, s.v_max / 600.0)
+        .unwrap()
+        .0
+        .map(|f| f.speed);
+    let divergence = r.divergence_speed.expect("divergent");
+    assert!(rel(divergence, 0.0047695155) < 1e-8, "{divergence}");
+    let first = |f: Option<f64>| f.map_or(divergence, |f| f.min(divergence));
+    assert!(rel(first(r.flutter.map(|f| f.speed)), first(dense)) < 1e-6);
 }
