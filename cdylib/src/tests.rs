@@ -236,20 +236,21 @@ fn the_parameter_table_is_the_one_list_of_names() {
 }
 
 /// A design whose first instability is in a mode not converged in M (issue 17, item 2): the
-/// paper's plate with the layup [-50]s, T0 = 20, T1 = 40 deg, M = 8, air density 0.3 kg/m^3,
-/// required damping ratio 0.15 and v_max 400 m/s. Its first instability, at 309.40 m/s and
-/// 227.3 Hz, is in the upper half of the Ritz spectrum and none is found below 400 m/s with
-/// M = 12. Found by drawing designs on the paper's plate over the settings the CLI accepts
-/// (no random design of the core's oracle raises the flag).
+/// paper's plate with the layup [-50/35]s, T0 = 25, T1 = -75 deg, M = 3, air density 0.03 kg/m^3
+/// and v_max 400 m/s. Its first instability, at 66.79 m/s and 112.6 Hz, is in the fifth of its
+/// six Ritz modes, and with M = 7 it is at 89.56 m/s. Found by drawing designs on the paper's
+/// plate over the settings the CLI accepts (no random design of the core's oracle raises the
+/// flag). The case of before (M = 8, zeta_req = 0.15) was flagged only because the search at a
+/// damping requirement skipped a branch that never rose above it: that design flutters at
+/// 10.55 m/s at any requirement (`core/tests/it/damping.rs`).
 pub(crate) fn flagged_case() -> (Settings, Design) {
     let settings = Settings {
-        terms: 8,
-        air_density: 0.3,
-        damping_required: 0.15,
+        terms: 3,
+        air_density: 0.03,
         v_max: 400.0,
         ..Settings::default()
     };
-    (settings, Design::new(vec![-50.0], 20.0, 40.0))
+    (settings, Design::new(vec![-50.0, 35.0], 25.0, -75.0))
 }
 
 fn warning(m: *mut TsModel) -> (c_int, String, usize) {
@@ -275,19 +276,21 @@ fn the_unconverged_mode_flag_is_an_output_and_a_warning() {
 
     let (settings, design) = flagged_case();
     for (name, v) in [
-        ("terms", 8.0),
-        ("air_density", 0.3),
-        ("damping_required", 0.15),
+        ("terms", 3.0),
+        ("air_density", 0.03),
         ("v_max", 400.0),
-        ("T0_deg", 20.0),
-        ("T1_deg", 40.0),
+        ("T0_deg", 25.0),
+        ("T1_deg", -75.0),
     ] {
         assert_eq!(set(m, name, v), 0, "{name}");
     }
-    assert_eq!(unsafe { ts_model_set_layup(m, [-50.0].as_ptr(), 1) }, 0);
+    assert_eq!(
+        unsafe { ts_model_set_layup(m, [-50.0, 35.0].as_ptr(), 2) },
+        0
+    );
     let core = PlateModel::new(settings).unwrap().analyse(&design).unwrap();
     let flag = core.unconverged.expect("the case is flagged by the core");
-    assert!((flag.speed - 309.40).abs() < 0.01, "{flag:?}");
+    assert!((flag.speed - 66.79).abs() < 0.01, "{flag:?}");
     assert_eq!(output(m, "unconverged_modes_unstable_below"), flag.speed);
     let mut s = unsafe { std::mem::zeroed::<TsStability>() };
     assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);

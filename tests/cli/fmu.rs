@@ -570,9 +570,9 @@ fn the_python_example_runs() {
 }
 
 /// Issue 17, item 2, through the CLI and a host: a design whose first instability is in a mode
-/// not converged in M (the paper's plate, [-50]s, T0 = 20, T1 = 40 deg, M = 8, air density 0.3,
-/// required damping 0.15, v_max 400 m/s: 309.40 m/s at 227.3 Hz, none below 400 m/s at M = 12;
-/// the same case as the C API's unit test). `export-fmu` prints the warning and writes it into
+/// not converged in M (the paper's plate, [-50/35]s, T0 = 25, T1 = -75 deg, M = 3, air density
+/// 0.03, v_max 400 m/s: 66.79 m/s at 112.6 Hz, 89.56 m/s at M = 7; the same case as the C API's
+/// unit test). `export-fmu` prints the warning and writes it into
 /// the documentation; in FMPy the variable `unconverged_modes_unstable_below` is that speed
 /// (also the reported flutter speed) and the logger receives the warning.
 #[test]
@@ -581,13 +581,13 @@ fn an_unconverged_instability_is_flagged_by_export_fmu_and_the_fmu() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-flagged");
     std::fs::create_dir_all(&dir).unwrap();
     let fmu = dir.join("flagged.fmu");
-    let flags = "--layup -50 --t0 20 --t1 40 --terms 8 --air-density 0.3 --damping-required 0.15";
+    let flags = "--layup -50,35 --t0 25 --t1 -75 --terms 3 --air-density 0.03";
     let flags: Vec<&str> = flags.split(' ').chain(["--v-max", "400"]).collect();
     let out = export_fmu(&fmu, &flags);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(
-        stderr.contains("warning: the first instability (309.40 m/s, 227.3 Hz) is in a mode that is not converged in M"),
+        stderr.contains("warning: the first instability (66.79 m/s, 112.6 Hz) is in a mode that is not converged in M"),
         "{stderr}"
     );
     let html = String::from_utf8(unzip(&fmu, "documentation/index.html")).unwrap();
@@ -597,7 +597,7 @@ fn an_unconverged_instability_is_flagged_by_export_fmu_and_the_fmu() {
     let script = workspace().join("tests/fmu/fmpy_checks.py");
     let r = run_python(&py, &[&script, Path::new("flagged"), &fmu]);
     let v = num(&r["unconverged_modes_unstable_below"]);
-    assert!((v - 309.40).abs() < 0.01, "{r}");
+    assert!((v - 66.79).abs() < 0.01, "{r}");
     assert_eq!(v, num(&r["flutter_speed"]), "{r}");
     let warnings = r["warnings"].as_array().unwrap();
     assert_eq!(warnings.len(), 1, "{r}");

@@ -609,9 +609,9 @@ fn the_unconverged_mode_flag_is_a_variable_and_a_logged_warning() {
                 // Switched on for the category, it is logged at the next analysis.
                 let cat = [c"logStatusWarning".as_ptr()];
                 assert_eq!(fmi2SetDebugLogging(c, 1, 1, cat.as_ptr()), FMI2_OK);
-                assert_eq!(fmi2SetReal(c, &VR_T0, 1, &21.0), FMI2_OK);
+                assert_eq!(fmi2SetReal(c, &VR_T0, 1, &26.0), FMI2_OK);
                 assert!(real(c, VR_UNCONVERGED) >= 0.0);
-                assert_eq!(fmi2SetReal(c, &VR_T0, 1, &20.0), FMI2_OK);
+                assert_eq!(fmi2SetReal(c, &VR_T0, 1, &25.0), FMI2_OK);
                 assert_eq!(real(c, VR_UNCONVERGED), flag.speed);
                 assert!(!warnings(c).is_empty());
             }

@@ -274,7 +274,25 @@ fn analyse_flutter(
     divergence_speed: Option<f64>,
     mut ws: Workspace,
 ) -> Result<StabilityResult, NumericalError> {
-    let (flutter, scan_speeds) = scan::flutter(sys, opts, &mut ws)?;
+    let (mut flutter, mut scan_speeds) = scan::flutter(sys, opts, &mut ws)?;
+    if opts.damping_required > 0.0 {
+        // Under a requirement only a branch's fall to zeta_req from above counts. A branch that
+        // never rises above zeta_req before it goes unstable counts at its instability (its
+        // damping ratio is 0 < zeta_req there), so the speed never exceeds the one at zeta = 0:
+        // the zero-damping search up to the speed found caps it (docs/model.md section 6).
+        let at_zero = StabilityOptions {
+            damping_required: 0.0,
+            v_max: flutter.map_or(opts.v_max, |f| f.speed.min(opts.v_max)),
+            ..*opts
+        };
+        let (f0, speeds) = scan::flutter(sys, &at_zero, &mut ws)?;
+        scan_speeds += speeds;
+        if let Some(f0) = f0 {
+            if flutter.is_none_or(|f| f0.speed < f.speed) {
+                flutter = Some(f0);
+            }
+        }
+    }
     Ok(StabilityResult {
         flutter,
         divergence_speed,
