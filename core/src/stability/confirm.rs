@@ -26,6 +26,22 @@ pub(super) fn confirm(
     let mut ia = ia;
     let side = Accept::SideOf(zeta);
     let mut prev = full.follow_until(branch.history[ia].speed, &branch.history[ia], side, ws)?;
+    if zeta > 0.0 && !below(&prev) && ia + 1 < branch.history.len() {
+        // Under a requirement a branch above the boundary at the step's start may dip below it
+        // within the step (its damping ratio rising past zeta_req and falling back): start from
+        // the bottom of the dip.
+        let end = &branch.history[ia + 1];
+        let end = full.follow_until(end.speed, end, side, ws)?;
+        if let Some(low) = extremum(
+            &mut |v, s| full.follow(v, s, ws),
+            prev.clone(),
+            end,
+            zeta,
+            -1.0,
+        )? {
+            prev = low;
+        }
+    }
     while !below(&prev) {
         if ia == 0 {
             return Ok(None);
@@ -63,7 +79,7 @@ pub(super) fn confirm(
         if !peaks.is_empty() || (d > 0.0 && dp <= 0.0) {
             // The branch turns on (prev, p): locate its maximum.
             let mut follow = |v, s: &Eigenpair| full.follow(v, s, ws);
-            return match peak(&mut follow, prev.clone(), p, zeta)? {
+            return match extremum(&mut follow, prev.clone(), p, zeta, 1.0)? {
                 Some(top) => crossing(&mut follow, prev, top, zeta).map(Some),
                 None => Ok(None),
             };
@@ -78,24 +94,32 @@ pub(super) fn confirm(
 /// How a branch is followed on the full model: its state at a speed from a nearby state.
 pub(super) type Follow<'f> = dyn FnMut(f64, &Eigenpair) -> Result<Eigenpair, NumericalError> + 'f;
 
-/// The maximum of m on (a, b) with m'(a) > 0 > m'(b), by regula falsi on m', the branch
-/// followed by `follow`. Returns the first point found with m >= 0, or `None` when the maximum
-/// stays below the boundary.
-pub(super) fn peak(
+/// The maximum (`sign` = 1) of m on (a, b) with m'(a) > 0 > m'(b), or the minimum (`sign` = -1)
+/// with m'(a) < 0 < m'(b), by regula falsi on m', the branch followed by `follow`. Returns the
+/// first point found on the far side of the boundary (m >= 0 for a maximum, m < 0 for a
+/// minimum), or `None` when the extremum stays on the near side.
+pub(super) fn extremum(
     follow: &mut Follow,
     mut a: Eigenpair,
     mut b: Eigenpair,
     zeta: f64,
+    sign: f64,
 ) -> Result<Option<Eigenpair>, NumericalError> {
+    // g = sign m, whose maximum is sought; m >= 0 (a maximum) or m < 0 (a minimum) is the far side.
+    let g = |p: &Eigenpair| {
+        let (m, d) = p.margin(zeta);
+        (sign * m, sign * d)
+    };
+    let beyond = |m: f64| if sign > 0.0 { m >= 0.0 } else { m < 0.0 };
     for _ in 0..80 {
-        let (ma, fa) = a.margin(zeta);
-        let (mb, fb) = b.margin(zeta);
+        let (ga, fa) = g(&a);
+        let (gb, fb) = g(&b);
         if !(fa > 0.0 && fb < 0.0) {
             return Ok(None);
         }
         let width = b.speed - a.speed;
-        // Upper bound of m on [a, b] from the two tangent lines.
-        let bound = ma + fa * (mb - ma - fb * width) / (fa - fb);
+        // Upper bound of g on [a, b] from the two tangent lines.
+        let bound = ga + fa * (gb - ga - fb * width) / (fa - fb);
         if bound < 0.0 || width <= 1e-10 * b.speed.max(1.0) {
             return Ok(None);
         }
@@ -105,11 +129,10 @@ pub(super) fn peak(
         }
         let start = if vm - a.speed < b.speed - vm { &a } else { &b };
         let p = follow(vm, start)?;
-        let (mp, dp) = p.margin(zeta);
-        if mp >= 0.0 {
+        if beyond(p.margin(zeta).0) {
             return Ok(Some(p));
         }
-        if dp > 0.0 {
+        if g(&p).1 > 0.0 {
             a = p;
         } else {
             b = p;

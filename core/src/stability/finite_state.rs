@@ -30,8 +30,8 @@
 //! crossed the axis unseen (too heavily damped to be followed, near the origin): it starts the
 //! birth search, by bisection on the full model's dense envelope with the real roots included.
 
-use super::confirm::{crossing, peak};
-use super::hermite::hermite_maxima;
+use super::confirm::{crossing, extremum};
+use super::hermite::{dips_below, hermite_maxima};
 use super::scan::{grow_scanned, scan_order};
 use super::{mag, Eigenpair, FlutterPoint, C64, ZERO};
 use crate::eig::{self, EigWorkspace};
@@ -698,7 +698,10 @@ impl<'a> Scan<'a> {
                         .iter()
                         .any(|&(_, mv)| mv > -margin);
                 let ceiling = below && at_ceiling && d1 > 0.0 && m1 > -margin;
-                if crossing || hump || ceiling {
+                // Above the boundary at the start (under a requirement): a damping ratio that
+                // rises past zeta_req and falls back within the step.
+                let dip = zeta > 0.0 && !below && dips_below(m0, d0, m1, d1, step, margin);
+                if crossing || hump || ceiling || dip {
                     candidates.push(*b);
                 }
             }
@@ -1073,6 +1076,15 @@ impl<'a> Scan<'a> {
         let mut ia = ia;
         let lift = |full: &mut Nep, p: &Eigenpair| full.root(p.speed, p.lambda, &p.x, &p.y);
         let mut prev = lift(&mut self.full, &hist[ia])?;
+        if zeta > 0.0 && prev.margin(zeta).0 >= 0.0 && ia + 1 < hist.len() {
+            // A dip below the boundary within the step (as in `confirm::confirm`): start from its
+            // bottom.
+            let end = lift(&mut self.full, &hist[ia + 1])?;
+            let mut follow = |v, s: &Eigenpair| self.full.follow(v, s);
+            if let Some(low) = extremum(&mut follow, prev.clone(), end, zeta, -1.0)? {
+                prev = low;
+            }
+        }
         while prev.margin(zeta).0 >= 0.0 {
             if ia == 0 {
                 // Above the boundary from the branch's first state on: unstable there if it
@@ -1105,7 +1117,7 @@ impl<'a> Scan<'a> {
             let peaks = hermite_maxima(m, d, mp, dp, p.speed - prev.speed);
             if !peaks.is_empty() || (d > 0.0 && dp <= 0.0) {
                 let mut follow = |v, s: &Eigenpair| self.full.follow(v, s);
-                return match peak(&mut follow, prev.clone(), p, zeta)? {
+                return match extremum(&mut follow, prev.clone(), p, zeta, 1.0)? {
                     Some(top) => crossing(&mut follow, prev, top, zeta).map(Some),
                     None => Ok(None),
                 };

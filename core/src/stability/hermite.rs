@@ -38,6 +38,15 @@ pub(super) fn hermite_maxima(m0: f64, d0: f64, m1: f64, d1: f64, h: f64) -> Vec<
     out
 }
 
+/// Whether the cubic Hermite interpolant of (m, m') on [0, h] has an interior local minimum at
+/// most `margin`: a margin that starts on or above the boundary and may dip below it and come
+/// back within the step.
+pub(super) fn dips_below(m0: f64, d0: f64, m1: f64, d1: f64, h: f64, margin: f64) -> bool {
+    hermite_maxima(-m0, -d0, -m1, -d1, h)
+        .iter()
+        .any(|&(_, value)| -value <= margin)
+}
+
 /// The root in (0, 1) of the cubic Hermite interpolant of (m, m') on [a, a + h], by bisection
 /// (the ends bracket a sign change).
 pub(super) fn hermite_root(m0: f64, d0: f64, m1: f64, d1: f64, h: f64) -> f64 {
@@ -70,5 +79,8 @@ mod tests {
         assert_eq!(maxima.len(), 1);
         assert!((maxima[0].0 - 0.4).abs() < 1e-12);
         assert!((maxima[0].1 - 0.01).abs() < 1e-12);
+        // Its mirror image dips to -0.01 at 0.4: within a margin of 0 and of -0.005, not -0.02.
+        let dip = |margin| dips_below(-f(0.0), -d(0.0), -f(1.0), -d(1.0), 1.0, margin);
+        assert!(dip(0.0) && dip(-0.005) && !dip(-0.02));
     }
 }

@@ -6,7 +6,7 @@ use super::branches::{
     Verdict, AMBIGUOUS,
 };
 use super::confirm::confirm;
-use super::hermite::hermite_maxima;
+use super::hermite::{dips_below, hermite_maxima};
 use super::qep::{Qep, Workspace};
 use super::truncation::{diagonal_root, truncated_modes_failing, truncation_failing, Coupling};
 use super::{mag, Eigenpair, FlutterPoint, StabilityOptions, C64};
@@ -501,8 +501,12 @@ impl<'a> Scanner<'a> {
                     .iter()
                     .any(|&(_, value)| value >= -margin);
             let rising_at_ceiling = last_step && below && mb >= -margin && db > 0.0;
+            // Under a requirement a branch starts above the boundary; its damping ratio can rise
+            // past zeta_req and fall back within one step, the interpolant dipping below and
+            // coming back: the fall back is a crossing (docs/model.md section 10, step 3).
+            let dip = zeta > 0.0 && !below && dips_below(ma, da, mb, db, step, margin);
             self.branches[b].history.push(state);
-            if crossing || hump || rising_at_ceiling {
+            if crossing || hump || rising_at_ceiling || dip {
                 candidates.push((b, self.branches[b].history.len() - 2));
             }
         }

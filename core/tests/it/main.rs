@@ -4,6 +4,7 @@
 
 mod common;
 mod convergence;
+mod damping;
 mod draw;
 mod generic_system;
 mod hump;

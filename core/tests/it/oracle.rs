@@ -69,7 +69,12 @@ fn max_re(modal: &ModalSystem, v: f64) -> (f64, f64) {
 /// 1e-14 |lambda|max). `None` when it does not converge in 50 steps or lands farther than
 /// [`POLISH`] |lambda|max from `start` or across the real axis (then the caller keeps the dense
 /// solve's root: a wrong polish never hides an instability).
-fn polish(modal: &ModalSystem, v: f64, start: faer::c64, scale: f64) -> Option<faer::c64> {
+pub(crate) fn polish(
+    modal: &ModalSystem,
+    v: f64,
+    start: faer::c64,
+    scale: f64,
+) -> Option<faer::c64> {
     use faer::linalg::solvers::Solve;
     use faer::{c64, Mat};
     let n = modal.n;

@@ -871,3 +871,45 @@ fn a_scan_at_the_smallest_step_goes_on() {
     let first = |f: Option<f64>| f.map_or(divergence, |f| f.min(divergence));
     assert!(rel(first(r.flutter.map(|f| f.speed)), first(dense)) < 1e-6);
 }
+
+/// Under a requirement a branch starts above the boundary (its damping ratio grows from 0 at
+/// rest), and its damping ratio can rise past zeta_req and fall back within one step. On the
+/// paper's [0/-45/45]s steered plate (T0/T1 = -13.84/62.83) under the unsteady model the 62.8 Hz
+/// branch's damping ratio peaks at 0.0134645 near 26 m/s; at zeta_req = 0.013463 it is above the
+/// requirement only on about 25.9-26.1 m/s. The search looked only at branches below the
+/// boundary at a step's start, stepped over the window and reported 36.05 m/s (the zero-damping
+/// speed, which caps the answer). A dip of the interpolated margin is now a candidate, confirmed
+/// from the bottom of the dip on the full model: the fall at 26.10 m/s, where the branch has
+/// exactly the required damping ratio, falling.
+#[test]
+fn a_fall_to_the_requirement_within_a_step_counts() {
+    let d = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
+    let zeta = 0.013463;
+    let model = PlateModel::new(Settings::default()).unwrap();
+    let sys = model.unsteady_system(&d).unwrap();
+    let at_zero = sys.analyse(150.0, 0.0).unwrap().flutter.unwrap().speed;
+    assert!((at_zero - 36.0504798).abs() < 1e-6, "{at_zero}");
+    let f = sys.analyse(150.0, zeta).unwrap().flutter.expect("flutter");
+    assert!((f.speed - 26.104159).abs() < 1e-5, "{f:?}");
+    let dim = sys.minimal_state_dim();
+    let branch = |v: f64| {
+        let m = sys.minimal_state_matrix(v);
+        faer::Mat::<f64>::from_fn(dim, dim, |r, c| m[r * dim + c])
+            .eigenvalues()
+            .unwrap()
+            .into_iter()
+            .filter(|z| z.im > 0.0)
+            .min_by(|a, b| {
+                let da = (a.im / TAU - f.frequency_hz).abs();
+                let db = (b.im / TAU - f.frequency_hz).abs();
+                da.total_cmp(&db)
+            })
+            .unwrap()
+    };
+    let damping = |z: faer::c64| -z.re / z.norm();
+    assert!((damping(branch(f.speed)) - zeta).abs() < 1e-9);
+    assert!(damping(branch(f.speed * (1.0 - 1e-4))) > zeta);
+    assert!(damping(branch(f.speed * (1.0 + 1e-4))) < zeta);
+    // The branch rose past the requirement just before: below it 1 m/s earlier.
+    assert!(damping(branch(f.speed - 1.0)) < zeta);
+}

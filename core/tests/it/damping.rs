@@ -1,0 +1,314 @@
+//! The quasi-steady search under a damping requirement zeta_req > 0 (`damping_required`) and on
+//! long steps, against a dense scan of the full model: faer's roots of the balanced state matrix
+//! (those near the boundary polished by Newton on the quadratic eigenproblem, as in `oracle.rs`)
+//! on a grid, every root matched to its nearest neighbour at the grid point before. The flutter
+//! speed at zeta_req is the lowest speed at which an oscillatory root enters the region
+//! m = Re lambda + zeta_req |lambda| >= 0 from outside it (a damping ratio falling to zeta_req
+//! from above), or enters Re lambda > 0 (a branch that never rose above zeta_req goes unstable:
+//! its damping ratio is then 0 < zeta_req), docs/model.md section 6.
+
+use crate::oracle::polish;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use towsteer_core::{Design, ModalSystem, PlateModel, Settings};
+
+type C = faer::c64;
+
+/// Uniform grid points of the dense scan on (0, v_max], after 200 geometric ones from 1e-6
+/// v_max up to the first of them (where the lowest branches change fastest).
+const GRID: usize = 400;
+
+/// Relative speed tolerance of an agreement.
+const REL: f64 = 1e-6;
+
+/// The oscillatory roots (Im > 0) of the full model at `v`, those within 1e-6 of the spectrum's
+/// scale of either boundary polished, and that scale.
+fn roots(modal: &ModalSystem, v: f64, zeta: f64) -> (Vec<C>, f64) {
+    let eig = modal
+        .state_matrix(v, modal.n)
+        .eigenvalues()
+        .expect("faer eigenvalues");
+    let scale = eig.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let roots = eig
+        .into_iter()
+        .filter(|z| z.im > 0.0)
+        .map(|z| {
+            let near = |m: f64| m.abs() <= 1e-6 * scale;
+            if near(z.re) || near(z.re + zeta * z.norm()) {
+                polish(modal, v, z, scale).unwrap_or(z)
+            } else {
+                z
+            }
+        })
+        .collect();
+    (roots, scale)
+}
+
+/// Whether, from the roots `a` to the roots `b` (of nearby speeds), an oscillatory root enters
+/// m >= 0 or Re > 0 (each with the allowance `t` of the scale): more roots on that side, or one
+/// there whose nearest root in `a` was not.
+fn entered(a: &[C], b: &[C], zeta: f64, scale: f64, t: f64) -> bool {
+    let nearest = |z: &C| {
+        *a.iter()
+            .min_by(|p, q| (**p - *z).norm().total_cmp(&(**q - *z).norm()))
+            .expect("roots")
+    };
+    let sides: [&dyn Fn(&C) -> bool; 2] = [
+        &|z: &C| z.re + zeta * z.norm() >= -t * scale && z.im > 1e-9 * scale,
+        &|z: &C| z.re > t * scale,
+    ];
+    sides.iter().any(|inside| {
+        b.iter().filter(|z| inside(z)).count() > a.iter().filter(|z| inside(z)).count()
+            || b.iter().any(|z| inside(z) && !inside(&nearest(z)))
+    })
+}
+
+/// The dense scan's flutter speed at `zeta` below `v_max`: the first grid interval on which a
+/// root enters ([`entered`], allowing 1e-13 of the scale for m and 1e-11 for Re, above the
+/// round-off of the polished roots), bisected to 1e-10.
+fn dense(modal: &ModalSystem, v_max: f64, zeta: f64) -> Option<f64> {
+    let first = v_max * 1e-6;
+    let mut speeds: Vec<f64> = (0..200)
+        .map(|j| first * (1e6 / GRID as f64).powf(f64::from(j) / 200.0))
+        .collect();
+    speeds.extend((1..=GRID).map(|k| v_max * k as f64 / GRID as f64));
+    let (mut prev, start_scale) = roots(modal, first, zeta);
+    if prev.iter().any(|z| z.re > 1e-11 * start_scale) {
+        return Some(first);
+    }
+    let mut v_prev = first;
+    for v in speeds {
+        let (cur, scale) = roots(modal, v, zeta);
+        let enters = |a: &[C], b: &[C]| {
+            entered(a, b, zeta, scale, 1e-13) || entered(a, b, 0.0, scale, 1e-11)
+        };
+        if enters(&prev, &cur) {
+            let (mut lo, mut hi, mut at_lo) = (v_prev, v, prev);
+            while hi - lo > 1e-10 * hi {
+                let mid = 0.5 * (lo + hi);
+                let here = roots(modal, mid, zeta).0;
+                if enters(&at_lo, &here) {
+                    hi = mid;
+                } else {
+                    (lo, at_lo) = (mid, here);
+                }
+            }
+            return Some(hi);
+        }
+        (prev, v_prev) = (cur, v);
+    }
+    None
+}
+
+/// Whether a root enters m >= 0 or Re > 0 across `v` (1e-6 either side, no allowance): the
+/// search's speed is a genuine fall to zeta_req (or instability) that the grid stepped over.
+fn enters_at(modal: &ModalSystem, v: f64, zeta: f64) -> bool {
+    let (a, _) = roots(modal, v * (1.0 - 1e-6), zeta);
+    let (b, scale) = roots(modal, v * (1.0 + 1e-6), zeta);
+    entered(&a, &b, zeta, scale, 0.0) || entered(&a, &b, 0.0, scale, 0.0)
+}
+
+/// The instability speed min(flutter, divergence) with the divergence `divergence`.
+fn first(flutter: Option<f64>, divergence: Option<f64>) -> Option<f64> {
+    match (flutter, divergence) {
+        (Some(f), Some(d)) => Some(f.min(d)),
+        (f, d) => f.or(d),
+    }
+}
+
+/// The randomized oracle at a damping requirement: designs drawn over the whole accepted range
+/// (M = 8, 10, 12), each with a required damping ratio (0.002-0.05 in 70 % of the draws, up to
+/// 0.5 in the rest) and the ceiling at its top, 400 m/s, where the search takes its longest
+/// steps. Each answer agrees with the dense scan to 1e-6, or both find nothing below v_max, or
+/// both are unstable at their first speed, or the search reports an earlier speed at which a root
+/// does enter (a fall to zeta_req narrower than the grid). It never exceeds the answer at
+/// zeta = 0. Before session 10, 17 of these 240 draws reported a speed above the zero-damping
+/// one (`margin::a_requirement_never_raises_the_instability_speed`) and draw 30 missed a fall
+/// within one step (below). A draw whose zero-damping analysis ends in an error is skipped
+/// (none of these; draw 278 of this seed is one, a root at 1e-7 of the spectrum's scale that
+/// the refinement cannot converge). `TOWSTEER_DAMPING_DESIGNS` sets the count (default 240).
+#[test]
+fn the_search_at_a_damping_requirement_agrees_with_a_dense_scan() {
+    let count = std::env::var("TOWSTEER_DAMPING_DESIGNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(240);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let draws: Vec<(usize, Settings, Design)> = (0..count)
+        .map(|i| {
+            let (mut s, d) = crate::draw::draw(&mut rng, |rng| {
+                *[8usize, 10, 12].get(rng.random_range(0..3)).unwrap()
+            });
+            s.damping_required = if rng.random_bool(0.7) {
+                rng.random_range(0.002..0.05)
+            } else {
+                rng.random_range(0.05..0.5)
+            };
+            s.v_max = towsteer_core::settings::limits::V_MAX.1;
+            (i, s, d)
+        })
+        .collect();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
+    let chunk = count.div_ceil(threads).max(1);
+    let verdicts: Vec<Result<&str, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = draws
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|(i, s, d)| verdict(*i, s, d))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("oracle thread"))
+            .collect()
+    });
+    let count_of = |what: &str| verdicts.iter().filter(|v| v.as_ref() == Ok(&what)).count();
+    let wrong: Vec<&String> = verdicts.iter().filter_map(|v| v.as_ref().err()).collect();
+    println!(
+        "damping oracle: {count} designs, {} agree, {} none below v_max, {} at the first speed, \
+         {} earlier and confirmed, {} skipped, {} wrong",
+        count_of("agree"),
+        count_of("none"),
+        count_of("start"),
+        count_of("earlier"),
+        count_of("skipped"),
+        wrong.len()
+    );
+    assert!(wrong.is_empty(), "{wrong:#?}");
+    assert!(
+        count_of("agree") >= count / 3,
+        "the draws exercise the search"
+    );
+}
+
+fn verdict(i: usize, s: &Settings, d: &Design) -> Result<&'static str, String> {
+    let zeta = s.damping_required;
+    let model = PlateModel::new(s.clone()).expect("accepted settings");
+    let at_zero = PlateModel::new(Settings {
+        damping_required: 0.0,
+        ..s.clone()
+    })
+    .expect("accepted settings");
+    let Ok(r0) = at_zero.analyse(d) else {
+        return Ok("skipped");
+    };
+    let r = model
+        .analyse(d)
+        .map_err(|e| format!("draw {i}: analyse failed: {e}"))?;
+    let tool = r.instability_speed();
+    if let Some(v0) = r0.instability_speed() {
+        if tool.is_none_or(|v| v > v0 * (1.0 + 1e-9)) {
+            return Err(format!(
+                "draw {i}: {tool:?} m/s at zeta = {zeta}, {v0} m/s at zeta = 0"
+            ));
+        }
+    }
+    let modal = model.modal(d).expect("modal form");
+    let reference = first(dense(&modal, s.v_max, zeta), r.divergence_speed);
+    Ok(match (tool, reference) {
+        (None, None) => "none",
+        (Some(a), Some(b)) if (a - b).abs() <= REL * b => "agree",
+        (Some(a), Some(b)) if a <= 1e-4 * s.v_max * 1.01 && b <= s.v_max / GRID as f64 => "start",
+        (Some(a), b) if b.is_none_or(|b| a < b) && enters_at(&modal, a, zeta) => "earlier",
+        // A grazing crossing (m changing by 1e-8 1/s over 1e-4 m/s, draw 171) that the grid's
+        // root matching places a little early: no root enters at the dense scan's speed, one
+        // does at the search's.
+        (Some(a), Some(b))
+            if (a - b).abs() <= 1e-5 * b
+                && !enters_at(&modal, b, zeta)
+                && enters_at(&modal, a, zeta) =>
+        {
+            "agree"
+        }
+        (a, b) => {
+            return Err(format!(
+                "draw {i} ({s:?}, {d:?}): search {a:?} m/s, dense scan {b:?} m/s"
+            ))
+        }
+    })
+}
+
+/// A fall to zeta_req within one step: draw 30 of the oracle above (M = 10, a 0.23 m plate,
+/// zeta_req = 0.0447). A 4.33 Hz branch's damping ratio rises to 0.04485 at 53 m/s, just past
+/// the requirement, and falls back to it at 57.03 m/s. The branch was above the boundary at both
+/// ends of the step over it, and only branches below it at a step's start were looked at: the
+/// search reported 93.42 m/s. A dip of the interpolated margin now makes a candidate, and the
+/// confirmation starts from the bottom of the dip.
+#[test]
+#[allow(clippy::excessive_precision)]
+fn a_damping_ratio_that_rises_past_the_requirement_and_falls_back_within_a_step_counts() {
+    let s = Settings {
+        span: 0.22834168412332884,
+        chord: 0.07617804574114588,
+        ply_thickness: 0.00035338846794993206,
+        e1: 23032473405.61085,
+        e2: 577886759.6425142,
+        g12: 4734655267.703328,
+        nu12: 0.2493311421684316,
+        density: 309.92896077119065,
+        air_density: 0.2946792488190149,
+        lift_slope: 0.19282509211009397,
+        tip_loss_exponent: 1.7532956265844355,
+        eccentricity: 0.43575841656967484,
+        pitch_damping: -5.745692687662408,
+        terms: 10,
+        v_max: 400.0,
+        damping_required: 0.04465589928409588,
+        ..Settings::default()
+    };
+    let d = Design::new(
+        vec![-52.41916159494099],
+        -32.529974128393825,
+        15.164492470848202,
+    );
+    let model = PlateModel::new(s.clone()).unwrap();
+    let f = model.analyse(&d).unwrap().flutter.expect("flutter");
+    let modal = model.modal(&d).unwrap();
+    let reference = dense(&modal, s.v_max, s.damping_required).expect("the dense scan's fall");
+    assert!((reference - 57.0314914).abs() < 1e-6, "{reference}");
+    assert!((f.speed - reference).abs() < 1e-6 * reference, "{f:?}");
+    assert!((f.frequency_hz - 4.3336).abs() < 1e-3, "{f:?}");
+}
+
+/// The same fall within one step on the paper's plate: [0/-45/45]s steered, T0/T1 = -13.84/62.83
+/// (docs/model.md section 8, flutter 40.54 m/s at zeta = 0), at zeta_req = 0.0636. The 63.6 Hz
+/// branch's damping ratio peaks at 0.06366 near 23.4 m/s and falls back to 0.0636 at 23.74 m/s
+/// (54.2 Hz); the scan stepped over the window and reported 38.50 m/s, the 48.3 Hz branch's fall
+/// to 0.0636. At the reported speed the branch has exactly the required damping ratio, falling.
+#[test]
+fn a_fall_to_the_requirement_within_a_step_on_the_paper_plate_counts() {
+    let design = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
+    let zeta = 0.0636;
+    let model = PlateModel::new(Settings {
+        damping_required: zeta,
+        ..Settings::default()
+    })
+    .unwrap();
+    let f = model.analyse(&design).unwrap().flutter.expect("flutter");
+    assert!((f.speed - 23.736541).abs() < 1e-5, "{f:?}");
+    let modal = model.modal(&design).unwrap();
+    let reference = dense(&modal, 150.0, zeta).expect("the dense scan's fall");
+    assert!(
+        (f.speed - reference).abs() < 1e-6 * reference,
+        "{f:?} against {reference}"
+    );
+    let branch = |v: f64| {
+        roots(&modal, v, zeta)
+            .0
+            .into_iter()
+            .min_by(|a, b| {
+                let da = (a.im / std::f64::consts::TAU - f.frequency_hz).abs();
+                let db = (b.im / std::f64::consts::TAU - f.frequency_hz).abs();
+                da.total_cmp(&db)
+            })
+            .expect("roots")
+    };
+    let damping = |z: C| -z.re / z.norm();
+    assert!((damping(branch(f.speed)) - zeta).abs() < 1e-8);
+    assert!(damping(branch(f.speed * (1.0 - 1e-4))) > zeta);
+    assert!(damping(branch(f.speed * (1.0 + 1e-4))) < zeta);
+}
