@@ -85,6 +85,83 @@ pub(super) fn trapezoid_test(
     test
 }
 
+/// Points of the interpolants at which [`pass_ratio`] measures two branches' separation.
+const PASS_SAMPLES: usize = 16;
+
+/// How close two branches may pass within a step: the step is too long when they move relative
+/// to each other by more than `PASS_FRACTION` times their closest separation on it.
+pub(super) const PASS_FRACTION: f64 = 2.0;
+
+/// Whether a step resolves the passes of its branches, as a ratio to its limit (above 1: too
+/// long). Two branches that pass close to each other within a step can interact there (two
+/// modes coalescing in frequency, one of them briefly unstable) while both ends see two
+/// well-separated, smoothly moving roots that the trapezoid test accepts: draw 670 of the
+/// zero-damping oracle at v_max = 400 m/s (docs/model.md section 10, step 2) stepped from 13.6 to
+/// 20.6 m/s over a 0.44 Hz mode unstable on 16.0-17.3 m/s, where a 0.42 Hz mode's frequency
+/// crosses its own. For every pair of oscillatory branches, with D(t) the difference of their
+/// cubic Hermite interpolants on the step (t in [0, 1]), the ratio is
+/// max |D(t) - D(0)| / (`PASS_FRACTION` min |D(t)|): a pair that moves by more than twice its
+/// closest predicted separation is followed in shorter steps, which shrink towards the pass
+/// until the interaction is resolved (the separation there stays finite as the step shrinks,
+/// the motion falls with it).
+///
+/// Only pairs that can reach the boundary count. Two interacting roots keep their mean (the
+/// trace of the pair is smooth through the interaction) and each stays within half their
+/// separation of it, so a pair whose mean margin at both ends is more than half its larger
+/// end separation (times 1 + zeta_req, with the hump margin) below the boundary cannot cross.
+///
+/// `ends` are the states of each branch at the step's start and end (the quasi-steady scan and
+/// the unsteady search, `finite_state`, share this test).
+pub(super) fn pass_ratio<'a>(
+    ends: impl IntoIterator<Item = (&'a Eigenpair, &'a Eigenpair)>,
+    step: f64,
+    zeta: f64,
+    hump_margin: f64,
+) -> f64 {
+    let ends: Vec<(&Eigenpair, &Eigenpair)> = ends
+        .into_iter()
+        .filter(|(a, p)| !near_real(p.lambda) && !near_real(a.lambda))
+        .collect();
+    let paths: Vec<[C64; PASS_SAMPLES + 1]> = ends
+        .iter()
+        .map(|&(a, p)| {
+            let (g0, g1) = (a.dlambda * step, p.dlambda * step);
+            let (c2, c3) = (
+                (p.lambda - a.lambda) * 3.0 - g0 * 2.0 - g1,
+                (a.lambda - p.lambda) * 2.0 + g0 + g1,
+            );
+            std::array::from_fn(|k| {
+                let t = k as f64 / PASS_SAMPLES as f64;
+                a.lambda + (g0 + (c2 + c3 * t) * t) * t
+            })
+        })
+        .collect();
+    let can_cross = |p: &Eigenpair, q: &Eigenpair| {
+        let separation = mag(p.lambda - q.lambda);
+        let mean = 0.5 * (p.margin(zeta).0 + q.margin(zeta).0);
+        let slack = hump_margin * mag(p.lambda).max(mag(q.lambda));
+        mean + 0.5 * separation * (1.0 + zeta) >= -slack
+    };
+    let mut worst: f64 = 0.0;
+    for (i, pi) in paths.iter().enumerate() {
+        for (j, pj) in paths.iter().enumerate().skip(i + 1) {
+            let ((ai, bi), (aj, bj)) = (ends[i], ends[j]);
+            if !(can_cross(ai, aj) || can_cross(bi, bj)) {
+                continue;
+            }
+            let d0 = pi[0] - pj[0];
+            let (mut closest, mut moved) = (f64::INFINITY, 0.0f64);
+            for (zi, zj) in pi.iter().zip(pj) {
+                let d = *zi - *zj;
+                closest = closest.min(mag(d));
+                moved = moved.max(mag(d - d0));
+            }
+            worst = worst.max(moved / (PASS_FRACTION * closest));
+        }
+    }
+    worst
+}
+
 /// The relative trapezoid residual |lambda_b - lambda_a - h (lambda'_a + lambda'_b) / 2| /
 /// |lambda_a| of one branch's step from `prev` to `state`, over what it may be: the tolerance,
 /// or a quarter of the branch's distance from the boundary if that is more (far below it,

@@ -30,6 +30,7 @@
 //! crossed the axis unseen (too heavily damped to be followed, near the origin): it starts the
 //! birth search, by bisection on the full model's dense envelope with the real roots included.
 
+use super::branches::pass_ratio;
 use super::confirm::{crossing, extremum};
 use super::hermite::{dips_below, hermite_maxima};
 use super::scan::{grow_scanned, scan_order};
@@ -681,6 +682,18 @@ impl<'a> Scan<'a> {
                 h = (step * (0.8 / ratio.cbrt()).clamp(0.2, 0.8)).max(self.opts.min_step());
                 continue;
             }
+            // Two branches passing close within the step (as in the quasi-steady scan,
+            // `branches::pass_ratio`): shorter steps resolve the pass.
+            let passing = pass_ratio(
+                states.iter().map(|(b, p)| (branches[*b].last(), p)),
+                step,
+                zeta,
+                self.opts.hump_margin,
+            );
+            if passing > 1.0 && self.opts.can_refine(step) {
+                h = (step * (0.7 / passing).clamp(0.1, 0.5)).max(self.opts.min_step());
+                continue;
+            }
             // Accepted: candidates on (v, v1).
             let at_ceiling = v1 >= v_max;
             let mut candidates = Vec::new();
@@ -765,8 +778,11 @@ impl<'a> Scan<'a> {
             }
             v = v1;
             accepted.push(v);
-            h = (step * (0.8 / ratio.max(1e-4).cbrt()).clamp(0.5, 16.0))
-                .clamp(self.opts.min_step(), self.opts.max_step);
+            h = (step
+                * (0.8 / ratio.max(1e-4).cbrt())
+                    .clamp(0.5, 16.0)
+                    .min(0.7 / passing.max(1e-300)))
+            .clamp(self.opts.min_step(), self.opts.max_step);
         }
         Err(NumericalError::ScanSteps {
             scan: "unsteady (finite-state)",

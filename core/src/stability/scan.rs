@@ -2,8 +2,8 @@
 //! a check of the reduction fails.
 
 use super::branches::{
-    match_branches, near_real, track, trapezoid_test, Branch, StepLimit, Tracking, TrapezoidTest,
-    Verdict, AMBIGUOUS,
+    match_branches, near_real, pass_ratio, track, trapezoid_test, Branch, StepLimit, Tracking,
+    TrapezoidTest, Verdict, AMBIGUOUS,
 };
 use super::confirm::confirm;
 use super::hermite::{dips_below, hermite_maxima};
@@ -239,6 +239,21 @@ fn scan(
             h = step * shrink(test.ratio);
             continue;
         }
+        // Two branches passing close within the step: shorter steps resolve the pass (the
+        // separation and the relative motion it is measured against scale as 1 and h).
+        let passing = pass_ratio(
+            proposal
+                .states
+                .iter()
+                .map(|(b, p)| (s.branches[*b].last(), p)),
+            step,
+            s.zeta,
+            opts.hump_margin,
+        );
+        if can_refine && passing > 1.0 {
+            h = step * (0.7 / passing).clamp(0.1, 0.5);
+            continue;
+        }
         // Accept the step [v, vb] and collect the candidates on it.
         s.real_roots = proposal.reals;
         let last_step = vb >= opts.v_max;
@@ -273,7 +288,7 @@ fn scan(
         // Both the trapezoid residual and the prediction error that the matching measures are
         // third order in the step: aim the next step at a fraction of either limit.
         let ratio = test.ratio.max(proposal.worst_match / AMBIGUOUS);
-        h = (step * grow(ratio)).clamp(min_step, max_step);
+        h = (step * grow(ratio).min(0.7 / passing.max(1e-300))).clamp(min_step, max_step);
     }
     Ok(Scan {
         best,

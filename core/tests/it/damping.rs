@@ -274,6 +274,60 @@ fn a_damping_ratio_that_rises_past_the_requirement_and_falls_back_within_a_step_
     assert!((f.frequency_hz - 4.3336).abs() < 1e-3, "{f:?}");
 }
 
+/// Two branches that pass in frequency within one step: draw 670 of the same oracle, at zeta = 0
+/// (M = 12, a 6.9 m plate of 0.83 mm dense plies in air of 0.017 kg/m^3, v_max = 400 m/s). A
+/// 0.42 Hz branch's frequency crosses that of a 0.44 Hz branch near 16.5 m/s; the two coalesce
+/// and the 0.44 Hz branch is unstable on 16.03-17.3 m/s (its real part up to +0.0076 1/s). The
+/// scan stepped from 13.6 to 20.6 m/s, where both ends show two stable, well separated roots
+/// whose trapezoid residuals are small, and reported the divergence at 17.83 m/s as the first
+/// instability (flutter at 83.1 m/s). A step over which two branches that can reach the boundary
+/// move by more than twice their closest predicted separation is now taken in shorter steps.
+#[test]
+#[allow(clippy::excessive_precision)]
+fn two_branches_that_pass_in_frequency_within_a_step_are_resolved() {
+    let s = Settings {
+        span: 6.934101110502999,
+        chord: 0.1867891449068908,
+        ply_thickness: 0.0008309850563471149,
+        e1: 1126839301.826702,
+        e2: 3533861231.9744368,
+        g12: 825368978.494787,
+        nu12: 0.5387222480219737,
+        density: 14311.07235972587,
+        air_density: 0.016958212615379897,
+        lift_slope: 4.431972281344941,
+        tip_loss_exponent: 3.182336848686133,
+        eccentricity: -0.2381402654647975,
+        pitch_damping: -1.2374563466245458,
+        terms: 12,
+        v_max: 400.0,
+        ..Settings::default()
+    };
+    let d = Design::new(
+        vec![-60.18006291954778, 16.672171903991114],
+        -54.83677521129025,
+        53.02872577431688,
+    );
+    let model = PlateModel::new(s.clone()).unwrap();
+    let modal = model.modal(&d).unwrap();
+    let reference = dense(&modal, s.v_max, 0.0).expect("the dense scan's crossing");
+    assert!((reference - 16.0335173).abs() < 1e-6, "{reference}");
+    let r = model.analyse(&d).unwrap();
+    assert!((r.divergence_speed.unwrap() - 17.825568).abs() < 1e-5);
+    let f = r.flutter.expect("flutter");
+    assert!((f.speed - reference).abs() < 1e-6 * reference, "{f:?}");
+    assert!((f.frequency_hz - 0.43734).abs() < 1e-4, "{f:?}");
+    // Stable just below, unstable just above, on the polished roots.
+    let top = |v: f64| {
+        roots(&modal, v, 0.0)
+            .0
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    assert!(top(reference * 0.999) < 0.0 && top(reference * 1.001) > 0.0);
+}
+
 /// The same fall within one step on the paper's plate: [0/-45/45]s steered, T0/T1 = -13.84/62.83
 /// (docs/model.md section 8, flutter 40.54 m/s at zeta = 0), at zeta_req = 0.0636. The 63.6 Hz
 /// branch's damping ratio peaks at 0.06366 near 23.4 m/s and falls back to 0.0636 at 23.74 m/s
