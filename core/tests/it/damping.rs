@@ -129,21 +129,42 @@ fn first(flutter: Option<f64>, divergence: Option<f64>) -> Option<f64> {
 /// the refinement cannot converge). `TOWSTEER_DAMPING_DESIGNS` sets the count (default 240).
 #[test]
 fn the_search_at_a_damping_requirement_agrees_with_a_dense_scan() {
+    damping_oracle(9, 240, |rng| {
+        if rng.random_bool(0.7) {
+            rng.random_range(0.002..0.05)
+        } else {
+            rng.random_range(0.05..0.5)
+        }
+    });
+}
+
+/// The same oracle at zero damping (seed 12, 240 draws): the existing oracle (`oracle.rs`) draws
+/// the ceiling over its range, this one puts it at the top, where the scan's steps are longest
+/// and where two branches passing each other within one step hid a coalescence
+/// (`two_branches_that_pass_in_frequency_within_a_step_are_resolved`). The first 1,000 draws of
+/// this seed: 495 agree, 505 stable to 400 m/s (119 s). Draw 903 disagreed only with a scan
+/// whose roots were not polished (a 0.00028 1/s root whose real part, 1e-11 of the spectrum's
+/// scale, is round-off there).
+#[test]
+fn the_search_at_the_top_of_the_ceiling_agrees_with_a_dense_scan() {
+    damping_oracle(12, 240, |_| 0.0);
+}
+
+/// `count` draws of `seed` (M = 8, 10, 12; `TOWSTEER_DAMPING_DESIGNS` overrides the count), each
+/// with the required damping ratio `zeta` draws and v_max = 400 m/s, judged by [`verdict`] on
+/// two threads; panics on a wrong answer.
+fn damping_oracle(seed: u64, count: usize, mut zeta: impl FnMut(&mut ChaCha8Rng) -> f64) {
     let count = std::env::var("TOWSTEER_DAMPING_DESIGNS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(240);
-    let mut rng = ChaCha8Rng::seed_from_u64(9);
+        .unwrap_or(count);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let draws: Vec<(usize, Settings, Design)> = (0..count)
         .map(|i| {
             let (mut s, d) = crate::draw::draw(&mut rng, |rng| {
                 *[8usize, 10, 12].get(rng.random_range(0..3)).unwrap()
             });
-            s.damping_required = if rng.random_bool(0.7) {
-                rng.random_range(0.002..0.05)
-            } else {
-                rng.random_range(0.05..0.5)
-            };
+            s.damping_required = zeta(&mut rng);
             s.v_max = towsteer_core::settings::limits::V_MAX.1;
             (i, s, d)
         })
@@ -169,8 +190,8 @@ fn the_search_at_a_damping_requirement_agrees_with_a_dense_scan() {
     let count_of = |what: &str| verdicts.iter().filter(|v| v.as_ref() == Ok(&what)).count();
     let wrong: Vec<&String> = verdicts.iter().filter_map(|v| v.as_ref().err()).collect();
     println!(
-        "damping oracle: {count} designs, {} agree, {} none below v_max, {} at the first speed, \
-         {} earlier and confirmed, {} skipped, {} wrong",
+        "damping oracle, seed {seed}: {count} designs, {} agree, {} none below v_max, {} at the \
+         first speed, {} earlier and confirmed, {} skipped, {} wrong",
         count_of("agree"),
         count_of("none"),
         count_of("start"),
