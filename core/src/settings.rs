@@ -56,7 +56,8 @@ pub struct Settings {
     /// Analysis ceiling (m/s): no instability is reported above it.
     pub v_max: f64,
     /// Required damping ratio: the flutter speed is the lowest speed at which an oscillatory
-    /// mode's damping ratio falls to this value (0 is the paper's definition).
+    /// mode's damping ratio falls to this value from above, or at which a mode that never
+    /// reached it goes unstable (0 is the paper's definition; docs/model.md section 6).
     pub damping_required: f64,
 }
 
