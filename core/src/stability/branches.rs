@@ -136,17 +136,22 @@ pub(super) fn pass_ratio<'a>(
             })
         })
         .collect();
-    let can_cross = |p: &Eigenpair, q: &Eigenpair| {
-        let separation = mag(p.lambda - q.lambda);
-        let mean = 0.5 * (p.margin(zeta).0 + q.margin(zeta).0);
-        let slack = hump_margin * mag(p.lambda).max(mag(q.lambda));
-        mean + 0.5 * separation * (1.0 + zeta) >= -slack
+    // The larger mean margin of the pair at either end plus half its larger separation: the
+    // mean moves smoothly between the ends and the separation stays within the larger end's
+    // (the bound of the doc above, taken over the whole step).
+    let can_cross = |(ai, bi): (&Eigenpair, &Eigenpair), (aj, bj): (&Eigenpair, &Eigenpair)| {
+        let mean = |p: &Eigenpair, q: &Eigenpair| 0.5 * (p.margin(zeta).0 + q.margin(zeta).0);
+        let separation = mag(ai.lambda - aj.lambda).max(mag(bi.lambda - bj.lambda));
+        let scale = [ai, aj, bi, bj]
+            .iter()
+            .map(|p| mag(p.lambda))
+            .fold(0.0, f64::max);
+        mean(ai, aj).max(mean(bi, bj)) + 0.5 * separation * (1.0 + zeta) >= -hump_margin * scale
     };
     let mut worst: f64 = 0.0;
     for (i, pi) in paths.iter().enumerate() {
         for (j, pj) in paths.iter().enumerate().skip(i + 1) {
-            let ((ai, bi), (aj, bj)) = (ends[i], ends[j]);
-            if !(can_cross(ai, aj) || can_cross(bi, bj)) {
+            if !can_cross(ends[i], ends[j]) {
                 continue;
             }
             let d0 = pi[0] - pj[0];

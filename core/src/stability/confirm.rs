@@ -26,20 +26,36 @@ pub(super) fn confirm(
     let mut ia = ia;
     let side = Accept::SideOf(zeta);
     let mut prev = full.follow_until(branch.history[ia].speed, &branch.history[ia], side, ws)?;
+    // Where the march goes on from when it starts at the end of the dip's step.
+    let mut after_dip = None;
     if zeta > 0.0 && !below(&prev) && ia + 1 < branch.history.len() {
         // Under a requirement a branch above the boundary at the step's start may dip below it
-        // within the step (its damping ratio rising past zeta_req and falling back): start from
-        // the bottom of the dip.
-        let end = &branch.history[ia + 1];
-        let end = full.follow_until(end.speed, end, side, ws)?;
-        if let Some(low) = extremum(
-            &mut |v, s| full.follow(v, s, ws),
-            prev.clone(),
-            end,
-            zeta,
-            -1.0,
-        )? {
-            prev = low;
+        // within the step (its damping ratio rising past zeta_req and falling back). A point of
+        // the dip below the boundary on the full model, in this order: at the lowest minimum of
+        // the scan's interpolant, at the step's end, or by regula falsi towards the minimum.
+        let (a, b) = (&branch.history[ia], &branch.history[ia + 1]);
+        let low = match dip_bottom(a, b, zeta) {
+            Some(v) => {
+                let near = if v - a.speed < b.speed - v { a } else { b };
+                Some(full.follow_until(v, near, side, ws)?).filter(below)
+            }
+            None => None,
+        };
+        let low = match low {
+            Some(p) => Some(p),
+            None => {
+                let end = full.follow_until(b.speed, b, side, ws)?;
+                if below(&end) {
+                    after_dip = Some(ia + 2);
+                    Some(end)
+                } else {
+                    let mut follow = |v, s: &Eigenpair| full.follow(v, s, ws);
+                    extremum(&mut follow, prev.clone(), end, zeta, -1.0)?
+                }
+            }
+        };
+        if let Some(p) = low {
+            prev = p;
         }
     }
     while !below(&prev) {
@@ -51,7 +67,7 @@ pub(super) fn confirm(
     }
     let h = branch.history[ia + 1].speed - branch.history[ia].speed;
     // March forward: first through the scan's own speeds, then by Newton-limited steps.
-    let mut next_index = ia + 1;
+    let mut next_index = after_dip.unwrap_or(ia + 1);
     loop {
         let (m, d) = prev.margin(zeta);
         let v = if next_index < branch.history.len() {
@@ -89,6 +105,18 @@ pub(super) fn confirm(
         }
         prev = p;
     }
+}
+
+/// The speed of the lowest interior minimum of the cubic Hermite interpolant of the margin
+/// between the states `a` and `b` of a branch, if it has one.
+pub(super) fn dip_bottom(a: &Eigenpair, b: &Eigenpair, zeta: f64) -> Option<f64> {
+    let (ma, da) = a.margin(zeta);
+    let (mb, db) = b.margin(zeta);
+    let h = b.speed - a.speed;
+    hermite_maxima(-ma, -da, -mb, -db, h)
+        .into_iter()
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|(t, _)| a.speed + t * h)
 }
 
 /// How a branch is followed on the full model: its state at a speed from a nearby state.

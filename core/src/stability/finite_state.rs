@@ -31,7 +31,7 @@
 //! birth search, by bisection on the full model's dense envelope with the real roots included.
 
 use super::branches::pass_ratio;
-use super::confirm::{crossing, extremum};
+use super::confirm::{crossing, dip_bottom, extremum};
 use super::hermite::{dips_below, hermite_maxima};
 use super::scan::{grow_scanned, scan_order};
 use super::{mag, Eigenpair, FlutterPoint, C64, ZERO};
@@ -713,7 +713,13 @@ impl<'a> Scan<'a> {
                 let ceiling = below && at_ceiling && d1 > 0.0 && m1 > -margin;
                 // Above the boundary at the start (under a requirement): a damping ratio that
                 // rises past zeta_req and falls back within the step.
-                let dip = zeta > 0.0 && !below && dips_below(m0, d0, m1, d1, step, margin);
+                let dip = zeta > 0.0
+                    && !below
+                    && dips_below(m0, d0, m1, d1, step, margin)
+                    && (m1 >= -margin
+                        || hermite_maxima(m0, d0, m1, d1, step)
+                            .iter()
+                            .any(|&(_, mv)| mv >= -margin));
                 if crossing || hump || ceiling || dip {
                     candidates.push(*b);
                 }
@@ -1092,13 +1098,38 @@ impl<'a> Scan<'a> {
         let mut ia = ia;
         let lift = |full: &mut Nep, p: &Eigenpair| full.root(p.speed, p.lambda, &p.x, &p.y);
         let mut prev = lift(&mut self.full, &hist[ia])?;
+        // Where the march goes on from when it starts at the end of the dip's step.
+        let mut after_dip = None;
         if zeta > 0.0 && prev.margin(zeta).0 >= 0.0 && ia + 1 < hist.len() {
-            // A dip below the boundary within the step (as in `confirm::confirm`): start from its
-            // bottom.
+            // A dip below the boundary within the step (as in `confirm::confirm`): a point of it
+            // below the boundary on the full model, at the lowest minimum of the scan's
+            // interpolant, at the step's end, or by regula falsi towards the minimum.
+            let below = |p: &Eigenpair| p.margin(zeta).0 < 0.0;
             let end = lift(&mut self.full, &hist[ia + 1])?;
-            let mut follow = |v, s: &Eigenpair| self.full.follow(v, s);
-            if let Some(low) = extremum(&mut follow, prev.clone(), end, zeta, -1.0)? {
-                prev = low;
+            let low = match dip_bottom(&hist[ia], &hist[ia + 1], zeta) {
+                Some(v) => {
+                    let near = if v - prev.speed < end.speed - v {
+                        &prev
+                    } else {
+                        &end
+                    };
+                    Some(self.full.follow(v, near)?).filter(below)
+                }
+                None => None,
+            };
+            let low = match low {
+                Some(p) => Some(p),
+                None if below(&end) => {
+                    after_dip = Some(ia + 2);
+                    Some(end)
+                }
+                None => {
+                    let mut follow = |v, s: &Eigenpair| self.full.follow(v, s);
+                    extremum(&mut follow, prev.clone(), end, zeta, -1.0)?
+                }
+            };
+            if let Some(p) = low {
+                prev = p;
             }
         }
         while prev.margin(zeta).0 >= 0.0 {
@@ -1111,7 +1142,7 @@ impl<'a> Scan<'a> {
             prev = lift(&mut self.full, &hist[ia])?;
         }
         let h = hist[ia + 1].speed - hist[ia].speed;
-        let mut next = ia + 1;
+        let mut next = after_dip.unwrap_or(ia + 1);
         for _ in 0..1000 {
             let (m, d) = prev.margin(zeta);
             let p = if next < hist.len() {

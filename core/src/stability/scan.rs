@@ -519,7 +519,15 @@ impl<'a> Scanner<'a> {
             // Under a requirement a branch starts above the boundary; its damping ratio can rise
             // past zeta_req and fall back within one step, the interpolant dipping below and
             // coming back: the fall back is a crossing (docs/model.md section 10, step 3).
-            let dip = zeta > 0.0 && !below && dips_below(ma, da, mb, db, step, margin);
+            // (A dip that ends clearly below the boundary counts only if it comes back up
+            // within the step: a branch that goes below and stays there is followed as any.)
+            let dip = zeta > 0.0
+                && !below
+                && dips_below(ma, da, mb, db, step, margin)
+                && (mb >= -margin
+                    || hermite_maxima(ma, da, mb, db, step)
+                        .iter()
+                        .any(|&(_, value)| value >= -margin));
             self.branches[b].history.push(state);
             if crossing || hump || rising_at_ceiling || dip {
                 candidates.push((b, self.branches[b].history.len() - 2));
@@ -564,7 +572,8 @@ impl<'a> Scanner<'a> {
     /// scan) and keeps its label when it lands unambiguously on a root of the dense solve; the
     /// other oscillatory roots start branches labelled with the nearest diagonal root of a mode
     /// not yet labelled; the real roots are followed as at any step. Returns false, leaving the
-    /// scan to start at rest, when a root cannot be refined.
+    /// scan to start at rest, when a root cannot be refined or a branch below the boundary in
+    /// the failed scan is on or above it here.
     fn resume_at(&mut self, resume: &Resume, ws: &mut Workspace) -> Result<bool, NumericalError> {
         let v = resume.speed;
         let k = self.scan.k;
@@ -605,6 +614,22 @@ impl<'a> Scanner<'a> {
                 .min_by(|&a, &b| mag(free[a].1 - p.lambda).total_cmp(&mag(free[b].1 - p.lambda)));
             let mode = nearest.map_or(usize::MAX, |i| free.swap_remove(i).0);
             branches.push(Branch::new(mode, p));
+        }
+        // A branch that the failed scan had below the boundary at V_c (as every branch at zero
+        // damping) but that this model puts on or above it has crossed unseen: the failed
+        // scan's check passed with it within the hump margin, and its candidate was on the step
+        // whose check failed. Taking over at V_c would never look at it (only branches below
+        // the boundary at a step's start are), so this scan starts from rest instead.
+        let zeta = self.zeta;
+        for b in &branches {
+            let was_below = resume
+                .branches
+                .iter()
+                .find(|(mode, _)| *mode == b.mode)
+                .map_or(zeta == 0.0, |(_, p)| p.margin(zeta).0 < 0.0);
+            if was_below && b.last().margin(zeta).0 >= 0.0 {
+                return Ok(false);
+            }
         }
         let mut reals = Vec::with_capacity(roots.len());
         for r in roots {

@@ -387,3 +387,36 @@ fn a_fall_to_the_requirement_within_a_step_on_the_paper_plate_counts() {
     assert!(damping(branch(f.speed * (1.0 - 1e-4))) > zeta);
     assert!(damping(branch(f.speed * (1.0 + 1e-4))) < zeta);
 }
+
+/// A repeated scan that took over above a crossing (found by a review; older than the damping
+/// work): [0/-45/45]s at T0/T1 = -20.8426/70.0418 with a 4-mode scan and steps of at most 2 m/s.
+/// The 4-mode scan's check passed at a speed V_c where the full model was already unstable (its
+/// branch within the hump margin of the boundary, rising) and failed one step later, where that
+/// step's hump candidate had not been confirmed. The larger scan took over at V_c with the
+/// branch above the boundary, where no branch is looked at: no flutter to 35 m/s, 39.86 m/s to
+/// 150 m/s, for a crossing at 32.17 m/s. A branch that the failed scan had below the boundary
+/// and the new one puts above makes the new scan start from rest.
+#[test]
+fn a_repeated_scan_does_not_take_over_above_a_crossing() {
+    let model = PlateModel::new(Settings::default()).unwrap();
+    let design = Design::new(vec![0.0, -45.0, 45.0], -20.8426, 70.0418);
+    let modal = model.modal(&design).unwrap();
+    let reference = dense(&modal, 40.0, 0.0).expect("the dense scan's crossing");
+    assert!((reference - 32.169).abs() < 1e-3, "{reference}");
+    for v_max in [35.0, 150.0] {
+        let opts = towsteer_core::StabilityOptions {
+            scan_modes: 4,
+            max_step: 2.0,
+            v_max,
+            ..model.stability_options()
+        };
+        let f = towsteer_core::stability::analyse(&modal, &opts)
+            .unwrap()
+            .flutter
+            .expect("flutter");
+        assert!(
+            (f.speed - reference).abs() < 1e-6 * reference,
+            "v_max {v_max}: {f:?} against {reference}"
+        );
+    }
+}
