@@ -19,3 +19,20 @@ pub fn analyse(model: &PlateModel, layup: &[f64], t0: f64, t1: f64) -> Stability
         .analyse(&Design::new(layup.to_vec(), t0, t1))
         .expect("analysis succeeds")
 }
+
+/// `f` of every item, on two threads at most (the CI machine has two cores), in item order.
+pub fn on_two_threads<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
+    let chunk = items.len().div_ceil(threads).max(1);
+    let f = &f;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = items
+            .chunks(chunk)
+            .map(|part| scope.spawn(move || part.iter().map(f).collect::<Vec<_>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("oracle thread"))
+            .collect()
+    })
+}

@@ -152,7 +152,7 @@ fn the_search_at_the_top_of_the_ceiling_agrees_with_a_dense_scan() {
 
 /// `count` draws of `seed` (M = 8, 10, 12; `TOWSTEER_DAMPING_DESIGNS` overrides the count), each
 /// with the required damping ratio `zeta` draws and v_max = 400 m/s, judged by [`verdict`] on
-/// two threads; panics on a wrong answer.
+/// two threads (`common::on_two_threads`); panics on a wrong answer.
 fn damping_oracle(seed: u64, count: usize, mut zeta: impl FnMut(&mut ChaCha8Rng) -> f64) {
     let count = std::env::var("TOWSTEER_DAMPING_DESIGNS")
         .ok()
@@ -169,24 +169,8 @@ fn damping_oracle(seed: u64, count: usize, mut zeta: impl FnMut(&mut ChaCha8Rng)
             (i, s, d)
         })
         .collect();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
-    let chunk = count.div_ceil(threads).max(1);
-    let verdicts: Vec<Result<&str, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = draws
-            .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    part.iter()
-                        .map(|(i, s, d)| verdict(*i, s, d))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().expect("oracle thread"))
-            .collect()
-    });
+    let verdicts: Vec<Result<&str, String>> =
+        crate::common::on_two_threads(&draws, |(i, s, d)| verdict(*i, s, d));
     let count_of = |what: &str| verdicts.iter().filter(|v| v.as_ref() == Ok(&what)).count();
     let wrong: Vec<&String> = verdicts.iter().filter_map(|v| v.as_ref().err()).collect();
     println!(

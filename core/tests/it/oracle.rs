@@ -311,26 +311,9 @@ fn random_designs_over_the_accepted_range_agree_with_the_brute_force() {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let designs: Vec<(Settings, Design)> = (0..count).map(|_| draw(&mut rng)).collect();
     // Two threads (the CI machine has two cores); the verdicts come back in draw order.
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
-    let chunk = count.div_ceil(threads).max(1);
-    let verdicts: Vec<(Verdict, bool)> = std::thread::scope(|scope| {
-        let handles: Vec<_> = designs
-            .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    part.iter()
-                        .map(|(s, d)| {
-                            s.validate().expect("drawn inside the accepted range");
-                            check(s, d)
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().expect("oracle thread"))
-            .collect()
+    let verdicts: Vec<(Verdict, bool)> = crate::common::on_two_threads(&designs, |(s, d)| {
+        s.validate().expect("drawn inside the accepted range");
+        check(s, d)
     });
     let (mut agree, mut conservative, mut flagged, mut unstable_below_v_max) = (0, 0, 0, 0);
     let mut wrong = Vec::new();
