@@ -713,13 +713,7 @@ impl<'a> Scan<'a> {
                 let ceiling = below && at_ceiling && d1 > 0.0 && m1 > -margin;
                 // Above the boundary at the start (under a requirement): a damping ratio that
                 // rises past zeta_req and falls back within the step.
-                let dip = zeta > 0.0
-                    && !below
-                    && dips_below(m0, d0, m1, d1, step, margin)
-                    && (m1 >= -margin
-                        || hermite_maxima(m0, d0, m1, d1, step)
-                            .iter()
-                            .any(|&(_, mv)| mv >= -margin));
+                let dip = zeta > 0.0 && !below && dips_below(m0, d0, m1, d1, step, margin);
                 if crossing || hump || ceiling || dip {
                     candidates.push(*b);
                 }

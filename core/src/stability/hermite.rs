@@ -38,13 +38,19 @@ pub(super) fn hermite_maxima(m0: f64, d0: f64, m1: f64, d1: f64, h: f64) -> Vec<
     out
 }
 
-/// Whether the cubic Hermite interpolant of (m, m') on [0, h] has an interior local minimum at
-/// most `margin`: a margin that starts on or above the boundary and may dip below it and come
-/// back within the step.
+/// Whether the cubic Hermite interpolant of (m, m') on [0, h] dips: an interior local minimum at
+/// most `margin`, with the end within `margin` of the boundary or above it, or an interior
+/// maximum at least -`margin` (the interpolant comes back up). A margin that starts on or above
+/// the boundary may dip below it and come back within the step; one that goes below and stays
+/// there is followed as any branch below it.
 pub(super) fn dips_below(m0: f64, d0: f64, m1: f64, d1: f64, h: f64, margin: f64) -> bool {
-    hermite_maxima(-m0, -d0, -m1, -d1, h)
+    let low = hermite_maxima(-m0, -d0, -m1, -d1, h)
         .iter()
-        .any(|&(_, value)| -value <= margin)
+        .any(|&(_, value)| -value <= margin);
+    low && (m1 >= -margin
+        || hermite_maxima(m0, d0, m1, d1, h)
+            .iter()
+            .any(|&(_, value)| value >= -margin))
 }
 
 /// The root in (0, 1) of the cubic Hermite interpolant of (m, m') on [a, a + h], by bisection

@@ -519,15 +519,7 @@ impl<'a> Scanner<'a> {
             // Under a requirement a branch starts above the boundary; its damping ratio can rise
             // past zeta_req and fall back within one step, the interpolant dipping below and
             // coming back: the fall back is a crossing (docs/model.md section 10, step 3).
-            // (A dip that ends clearly below the boundary counts only if it comes back up
-            // within the step: a branch that goes below and stays there is followed as any.)
-            let dip = zeta > 0.0
-                && !below
-                && dips_below(ma, da, mb, db, step, margin)
-                && (mb >= -margin
-                    || hermite_maxima(ma, da, mb, db, step)
-                        .iter()
-                        .any(|&(_, value)| value >= -margin));
+            let dip = zeta > 0.0 && !below && dips_below(ma, da, mb, db, step, margin);
             self.branches[b].history.push(state);
             if crossing || hump || rising_at_ceiling || dip {
                 candidates.push((b, self.branches[b].history.len() - 2));
