@@ -309,8 +309,7 @@ pub(crate) fn analyse_parts_with(
         limits::DAMPING_REQUIRED.1,
     )?;
     let divergence_speed = stability::divergence_speed(&parts.wet_modal, v_max)?;
-    let (mut flutter, mut scan_speeds) = flutter_given(parts, v_max, zeta, divergence_speed)?;
-    if zeta > 0.0 {
+    let (flutter, scan_speeds) = if zeta > 0.0 {
         // Under a requirement only a branch's fall to zeta_req from above counts; one that
         // never rises above zeta_req before it goes unstable counts at its instability (its
         // damping ratio is 0 < zeta_req there), so the speed never exceeds the one at zeta = 0.
@@ -318,13 +317,22 @@ pub(crate) fn analyse_parts_with(
             Some(z) => z,
             None => flutter_given(parts, v_max, 0.0, divergence_speed)?,
         };
-        scan_speeds += speeds;
-        if let Some(f0) = at_zero {
-            if flutter.is_none_or(|f| f0.speed < f.speed) {
-                flutter = Some(f0);
-            }
-        }
-    }
+        let (flutter, more) = match flutter_given(parts, v_max, zeta, divergence_speed) {
+            Ok(found) => found,
+            // Failed somewhere below the ceiling: when the plate flutters at zero damping below
+            // that, only the speeds up to there matter, and the failure stands only if it
+            // recurs in the search repeated with that ceiling.
+            Err(e) => match at_zero {
+                Some(f0) => {
+                    flutter_given(parts, f0.speed, zeta, divergence_speed).map_err(|_| e)?
+                }
+                None => return Err(e),
+            },
+        };
+        (stability::lower(flutter, at_zero), speeds + more)
+    } else {
+        flutter_given(parts, v_max, zeta, divergence_speed)?
+    };
     Ok(StabilityResult {
         flutter,
         divergence_speed,

@@ -29,15 +29,22 @@ impl Branch {
     /// Second-order prediction of the eigenvalue a step `h` ahead, with the curvature from the
     /// last two derivatives.
     pub(super) fn predict(&self, h: f64) -> C64 {
-        let p = self.last();
-        let linear = p.lambda + h * p.dlambda;
-        match self.history.len() {
-            0 | 1 => linear,
-            len => {
-                let q = &self.history[len - 2];
-                let curvature = (p.dlambda - q.dlambda) / (p.speed - q.speed);
-                linear + 0.5 * h * h * curvature
-            }
+        predict(&self.history, h)
+    }
+}
+
+/// Second-order prediction of the eigenvalue a step `h` past the last state of `history`, with
+/// the curvature from its last two derivatives (first order from a single state). Both searches
+/// match the roots at the end of a step to these predictions.
+pub(super) fn predict(history: &[Eigenpair], h: f64) -> C64 {
+    let p = history.last().expect("a branch has at least one state");
+    let linear = p.lambda + h * p.dlambda;
+    match history.len() {
+        0 | 1 => linear,
+        len => {
+            let q = &history[len - 2];
+            let curvature = (p.dlambda - q.dlambda) / (p.speed - q.speed);
+            linear + 0.5 * h * h * curvature
         }
     }
 }

@@ -30,7 +30,7 @@
 //! crossed the axis unseen (too heavily damped to be followed, near the origin): it starts the
 //! birth search, by bisection on the full model's dense envelope with the real roots included.
 
-use super::branches::pass_ratio;
+use super::branches::{near_real, pass_ratio, predict, AMBIGUOUS};
 use super::confirm::{crossing, dip_bottom, extremum};
 use super::hermite::{dips_below, hermite_maxima};
 use super::scan::{grow_scanned, scan_order};
@@ -120,11 +120,6 @@ const MAX_MIXING: f64 = 0.25;
 const SHIFT_SAFETY: f64 = 2.0;
 /// Bisection steps locating the birth of a root on the unstable side.
 const REFINE_ITERATIONS: usize = 60;
-/// A match is ambiguous when its distance exceeds this fraction of the next nearest root's.
-const AMBIGUOUS: f64 = 0.5;
-/// A branch whose damping ratio exceeds this is about to become a real pair (real roots are
-/// covered by the divergence search) and is no longer followed.
-const NEAR_REAL_DAMPING: f64 = 0.9;
 
 /// Jones' lift deficiency C_J = c0 + sum_j A_j beta_j / (lambda + beta_j), beta_j = b_j V / b,
 /// with dC_J/dlambda and dC_J/dV.
@@ -660,7 +655,7 @@ impl<'a> Scan<'a> {
             }
             let v1 = (v + h).min(v_max);
             let step = v1 - v;
-            let Some((states, roots, tiny)) = self.step(&branches, v, v1)? else {
+            let Some((states, roots, tiny, worst_match)) = self.step(&branches, v, v1)? else {
                 h = (0.5 * step).max(self.opts.min_step());
                 continue;
             };
@@ -697,6 +692,12 @@ impl<'a> Scan<'a> {
             // Accepted: candidates on (v, v1).
             let at_ceiling = v1 >= v_max;
             let mut candidates = Vec::new();
+            // At zero damping, a branch on the unstable side at both ends of the step: one that
+            // began within round-off of the axis, judged stable there on the full model (draw
+            // 1117 of `time_wide`, a 2.7 MHz top Ritz mode whose aerodynamic damping is negative
+            // and proportional to V). No crossing of its own marks it; the full model's lowest
+            // unstable speed is searched for as for a root born unstable.
+            let mut stays_unstable = false;
             for (b, p) in &states {
                 let a = branches[*b].last();
                 let (m0, d0) = a.margin(zeta);
@@ -717,6 +718,7 @@ impl<'a> Scan<'a> {
                 if crossing || hump || ceiling || dip {
                     candidates.push(*b);
                 }
+                stays_unstable |= zeta == 0.0 && !below && m1 >= 0.0;
             }
             for (b, p) in states.iter().cloned() {
                 let br = &mut branches[b];
@@ -732,7 +734,10 @@ impl<'a> Scan<'a> {
             // Under a requirement every branch starts above the boundary (module docs), and so
             // does a root born there: only the zero-damping search, whose speed caps this one's
             // (`unsteady::analyse_parts_with`), looks for instabilities born between steps.
-            let (born_unstable, split) = (zeta == 0.0 && born_unstable, zeta == 0.0 && split);
+            let (born_unstable, split) = (
+                zeta == 0.0 && (born_unstable || stays_unstable),
+                zeta == 0.0 && split,
+            );
             let doubled = v1 >= 2.0 * checked_at;
             if self.reduced && (doubled || at_ceiling || !candidates.is_empty()) {
                 let failing = self.failing(&branches, v1);
@@ -778,9 +783,14 @@ impl<'a> Scan<'a> {
             }
             v = v1;
             accepted.push(v);
+            // As in the quasi-steady scan: the trapezoid residual and the matching's prediction
+            // error are both third order in the step; aim at a fraction of either limit, and at
+            // most double the step (a longer one mostly came back ambiguous, one dense solve
+            // wasted for each).
+            let ratio = ratio.max(worst_match / AMBIGUOUS);
             h = (step
                 * (0.8 / ratio.max(1e-4).cbrt())
-                    .clamp(0.5, 16.0)
+                    .clamp(0.5, 2.0)
                     .min(0.7 / passing.max(1e-300)))
             .clamp(self.opts.min_step(), self.opts.max_step);
         }
@@ -794,24 +804,26 @@ impl<'a> Scan<'a> {
 
     /// The states of the live branches at `v1`, matched to their predictions among the scanning
     /// model's roots; `None` when the matching is ambiguous (the step is to be shortened).
-    /// Also returns the roots and their round-off scale.
+    /// Also returns the roots, their round-off scale and the worst ratio of a match's distance
+    /// to the next nearest root's (ambiguous above [`AMBIGUOUS`]).
     #[allow(clippy::type_complexity)]
     fn step(
         &mut self,
         branches: &[Branch],
         v0: f64,
         v1: f64,
-    ) -> Result<Option<(Vec<(usize, Eigenpair)>, Vec<C64>, f64)>, NumericalError> {
+    ) -> Result<Option<(Vec<(usize, Eigenpair)>, Vec<C64>, f64, f64)>, NumericalError> {
         let (roots, tiny) = self.roots(v1)?;
         let step = v1 - v0;
         let mut taken = vec![false; roots.len()];
+        let mut worst: f64 = 0.0;
         let mut out = Vec::new();
         for (b, br) in branches.iter().enumerate() {
             if !br.alive {
                 continue;
             }
             let a = br.last();
-            let pred = a.lambda + a.dlambda * step;
+            let pred = predict(&br.history, step);
             let mut order: Vec<(f64, usize)> = roots
                 .iter()
                 .enumerate()
@@ -822,10 +834,16 @@ impl<'a> Scan<'a> {
                 return Ok(None);
             };
             let d2 = order.get(1).map_or(f64::INFINITY, |p| p.0);
-            if (d1 > AMBIGUOUS * d2 || taken[j]) && self.opts.can_refine(step) {
+            // As in the quasi-steady matching, a root about to become (or just born from) a
+            // real pair is irrelevant to flutter: its match may be ambiguous.
+            let clear = d1 <= AMBIGUOUS * d2 || near_real(roots[j]);
+            if (!clear || taken[j]) && self.opts.can_refine(step) {
                 return Ok(None);
             }
             taken[j] = true;
+            if !near_real(roots[j]) {
+                worst = worst.max(d1 / d2);
+            }
             if roots[j].im <= 0.0 {
                 // Gone to the real axis: no longer an oscillation.
                 continue;
@@ -838,7 +856,7 @@ impl<'a> Scan<'a> {
                 Err(e) => return Err(e),
             }
         }
-        Ok(Some((out, roots, tiny)))
+        Ok(Some((out, roots, tiny, worst)))
     }
 
     /// Marks the branches that became real pairs (or were not matched) and starts a branch for
@@ -856,7 +874,7 @@ impl<'a> Scan<'a> {
         let mut unstable = false;
         for br in branches.iter_mut() {
             let p = br.last();
-            if p.speed < v1 || -p.lambda.re > NEAR_REAL_DAMPING * mag(p.lambda) {
+            if p.speed < v1 || near_real(p.lambda) {
                 br.alive = false;
             }
         }
@@ -865,7 +883,7 @@ impl<'a> Scan<'a> {
                 .iter()
                 .filter(|b| b.alive)
                 .any(|b| mag(b.last().lambda - z) <= 1e3 * tiny);
-            if !followed && -z.re <= NEAR_REAL_DAMPING * mag(z) {
+            if !followed && !near_real(z) {
                 let Some(p) = self.polish(v1, z, &[], &[])? else {
                     continue;
                 };

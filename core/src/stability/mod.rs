@@ -274,25 +274,38 @@ fn analyse_flutter(
     divergence_speed: Option<f64>,
     mut ws: Workspace,
 ) -> Result<StabilityResult, NumericalError> {
-    let (mut flutter, mut scan_speeds) = scan::flutter(sys, opts, &mut ws)?;
-    if opts.damping_required > 0.0 {
+    let zeta = opts.damping_required;
+    let at = |zeta: f64, v_max: f64| StabilityOptions {
+        damping_required: zeta,
+        v_max,
+        ..*opts
+    };
+    let (flutter, scan_speeds) = match scan::flutter(sys, opts, &mut ws) {
         // Under a requirement only a branch's fall to zeta_req from above counts. A branch that
         // never rises above zeta_req before it goes unstable counts at its instability (its
         // damping ratio is 0 < zeta_req there), so the speed never exceeds the one at zeta = 0:
         // the zero-damping search up to the speed found caps it (docs/model.md section 6).
-        let at_zero = StabilityOptions {
-            damping_required: 0.0,
-            v_max: flutter.map_or(opts.v_max, |f| f.speed.min(opts.v_max)),
-            ..*opts
-        };
-        let (f0, speeds) = scan::flutter(sys, &at_zero, &mut ws)?;
-        scan_speeds += speeds;
-        if let Some(f0) = f0 {
-            if flutter.is_none_or(|f| f0.speed < f.speed) {
-                flutter = Some(f0);
-            }
+        Ok((flutter, speeds)) if zeta > 0.0 => {
+            let top = flutter.map_or(opts.v_max, |f| f.speed.min(opts.v_max));
+            let (f0, more) = scan::flutter(sys, &at(0.0, top), &mut ws)?;
+            (lower(flutter, f0), speeds + more)
         }
-    }
+        Ok(found) => found,
+        // The search under a requirement failed somewhere below the ceiling. When the plate
+        // flutters at zero damping below that, only the speeds up to there matter: the search
+        // under the requirement is repeated with that ceiling, and the failure stands only if
+        // it recurs there.
+        Err(e) if zeta > 0.0 => {
+            let Ok((Some(f0), speeds)) = scan::flutter(sys, &at(0.0, opts.v_max), &mut ws) else {
+                return Err(e);
+            };
+            let Ok((flutter, more)) = scan::flutter(sys, &at(zeta, f0.speed), &mut ws) else {
+                return Err(e);
+            };
+            (lower(flutter, Some(f0)), speeds + more)
+        }
+        Err(e) => return Err(e),
+    };
     Ok(StabilityResult {
         flutter,
         divergence_speed,
@@ -301,6 +314,14 @@ fn analyse_flutter(
         scan_speeds,
         unconverged: None,
     })
+}
+
+/// The lower of two flutter points (either may be absent).
+pub(crate) fn lower(a: Option<FlutterPoint>, b: Option<FlutterPoint>) -> Option<FlutterPoint> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(if b.speed < a.speed { b } else { a }),
+        (a, b) => a.or(b),
+    }
 }
 
 #[cfg(test)]

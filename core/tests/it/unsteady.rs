@@ -913,3 +913,106 @@ fn a_fall_to_the_requirement_within_a_step_counts() {
     // The branch rose past the requirement just before: below it 1 m/s earlier.
     assert!(damping(branch(f.speed - 1.0)) < zeta);
 }
+
+/// Under a requirement the search may fail far above the answer: on this plate (draw 216 of the
+/// damping oracle's seed 15, Theodorsen's section, v_max = 400 m/s) a 0.13 Hz branch, whose
+/// damping ratio never reaches zeta_req = 0.0127, goes unstable at 26.37 m/s, which the
+/// zero-damping search finds; the search under the requirement rightly passes it by (only a fall
+/// to zeta_req from above counts there) and went on to 387.5 m/s, where a root of 1e-3 1/s failed
+/// to refine, and the whole analysis ended in that error. The failure now stands only if it
+/// recurs below the zero-damping speed, and the answer is 26.37 m/s, as at zero damping.
+#[test]
+fn a_failure_above_the_zero_damping_speed_does_not_hide_it() {
+    let s = Settings {
+        span: 1.8968613905466223,
+        chord: 1.4309508800949877,
+        ply_thickness: 0.00042649622599866233,
+        e1: 1878243067.2284534,
+        e2: 17427691489.64323,
+        g12: 27930213028.576046,
+        nu12: 0.09243220144455795,
+        density: 4625.370573460411,
+        air_density: 0.0026083869518733526,
+        lift_slope: std::f64::consts::TAU,
+        tip_loss_exponent: 11.008601560313874,
+        eccentricity: 0.25,
+        pitch_damping: -6.254300395172701,
+        terms: 10,
+        gauss_points: 64,
+        v_max: 400.0,
+        damping_required: 0.012695271346537777,
+    };
+    let d = Design::new(
+        vec![-15.776465882797012],
+        -46.167803344461845,
+        -79.06331303770138,
+    );
+    let model = PlateModel::new(s.clone()).unwrap();
+    let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
+    let at_zero = PlateModel::new(Settings {
+        damping_required: 0.0,
+        ..s
+    })
+    .unwrap()
+    .analyse_with_aero(&d, AeroModel::Unsteady)
+    .unwrap();
+    let f0 = at_zero.flutter.expect("flutter at zero damping");
+    // The dense oracle's crossing (600 speeds, polished): 26.3713557 m/s.
+    assert!(rel(f0.speed, 26.3713557) < 1e-6, "{f0:?}");
+    assert!(
+        rel(r.flutter.expect("flutter").speed, f0.speed) < 1e-9,
+        "{r:?}"
+    );
+}
+
+/// At zero damping a branch can begin within round-off of the axis on the unstable side and
+/// stay there: on this plate (draw 1117 of `time_wide`: a stubby block of four 4.1 mm plies,
+/// e = -0.008, a0 = 4.5, so the strip damping at C = 1/2 is indefinite) a top Ritz mode near
+/// 0.4 MHz has a negative aerodynamic damping proportional to V. The first speed judged it
+/// stable on the full model (it was within round-off there) and no crossing of its own marked it
+/// afterwards: with the step control of the quasi-steady scan the search reported no
+/// instability, and before it one at 0.00063 m/s, ten times the first speed, found only because
+/// a long step failed a check of the reduction. A branch unstable at both ends of a step is now
+/// searched for on the full model as a root born unstable: the discretised model is unstable
+/// from the first speed, in a mode not converged in M, and the result says so.
+#[test]
+fn a_branch_unstable_from_the_start_within_round_off_is_found() {
+    let s = Settings {
+        span: 0.11248135800410507,
+        chord: 0.011635547404081648,
+        ply_thickness: 0.004107367243291818,
+        e1: 162474224342.8691,
+        e2: 2535162910.7714453,
+        g12: 5191646226.500287,
+        nu12: 0.5673852621975031,
+        density: 22373.55234223342,
+        air_density: 0.002300217483336962,
+        lift_slope: 4.525642927074326,
+        tip_loss_exponent: 0.8578414754638832,
+        eccentricity: -0.00785082871448517,
+        pitch_damping: -5.727005981107039,
+        terms: 14,
+        gauss_points: 64,
+        v_max: 0.6268958875643331,
+        damping_required: 0.0,
+    };
+    let d = Design::new(
+        vec![89.73637429764602, 72.00813628179881],
+        -26.843836441014005,
+        66.84560748677458,
+    );
+    let model = PlateModel::new(s.clone()).unwrap();
+    let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
+    // The dense scan of the full finite-state matrix (4,000 speeds): unstable at its first.
+    let sys = model.unsteady_system(&d).unwrap();
+    let dense = sys
+        .dense_flutter(s.v_max, 0.0, s.v_max / 4000.0)
+        .unwrap()
+        .0
+        .expect("unstable");
+    assert!(dense.speed <= s.v_max / 2000.0, "{dense:?}");
+    let f = r.flutter.expect("an instability");
+    assert!(f.speed <= dense.speed, "{f:?} against {dense:?}");
+    let flag = r.unconverged.expect("flagged: a mode not converged in M");
+    assert!(flag.frequency_hz > 1e5, "{flag:?}");
+}
