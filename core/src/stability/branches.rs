@@ -57,6 +57,11 @@ pub(super) fn near_real(lambda: C64) -> bool {
     -lambda.re > NEAR_REAL_DAMPING * mag(lambda)
 }
 
+/// A root as close to the real axis as [`near_real`] on either side of the imaginary axis.
+pub(super) fn near_axis(lambda: C64) -> bool {
+    lambda.re.abs() > NEAR_REAL_DAMPING * mag(lambda)
+}
+
 /// A match is ambiguous when its distance exceeds this fraction of the distance to the nearest
 /// other candidate (see [`match_branches`]).
 pub(super) const AMBIGUOUS: f64 = 0.5;

@@ -2,8 +2,8 @@
 //! a check of the reduction fails.
 
 use super::branches::{
-    match_branches, near_real, pass_ratio, track, trapezoid_test, Branch, StepLimit, Tracking,
-    TrapezoidTest, Verdict, AMBIGUOUS,
+    match_branches, near_axis, near_real, pass_ratio, track, trapezoid_test, Branch, StepLimit,
+    Tracking, TrapezoidTest, Verdict, AMBIGUOUS,
 };
 use super::confirm::confirm;
 use super::hermite::{dips_below, hermite_maxima};
@@ -442,20 +442,32 @@ impl<'a> Scanner<'a> {
         let found: Vec<C64> = ws.eigs[..count].to_vec();
         let roots: Vec<C64> = ws.eigs[count..count + ws.real_count].to_vec();
         let mut reals = Vec::new();
-        for r in roots {
+        for &r in &roots {
             if let Ok(p) = scan.born(vb, r, ws) {
                 reals.push(p);
             }
         }
         let matching = match_branches(branches, alive, &found, step);
-        // Branches may only vanish or appear next to the real axis.
+        // Branches may only vanish or appear next to the real axis: on the stable side, or on
+        // the unstable side as a pair born from two real roots that met there (after a
+        // divergence; no crossing follows such a pair, a crossing is from below), two real roots
+        // gone for each. Before session 11 such a birth was taken as disorder and the step
+        // halved until the pair was caught nearer its birth (draw 89 of `time_wide`: 90 of its
+        // 464 speeds).
+        let merged = self.real_roots.len().saturating_sub(roots.len());
+        let born_unstable = matching
+            .unmatched_found
+            .iter()
+            .filter(|&&j| !near_real(found[j]))
+            .count();
         let orderly = matching.unmatched_branches.iter().all(|&b| {
             near_real(branches[b].last().lambda)
                 || branches[b].predict(step).im < 0.5 * branches[b].last().lambda.im
         }) && matching
             .unmatched_found
             .iter()
-            .all(|&j| near_real(found[j]));
+            .all(|&j| near_real(found[j]) || near_axis(found[j]))
+            && 2 * born_unstable <= merged;
         if can_refine && !(matching.unambiguous && orderly) {
             return Ok(Proposal::Retry(matching.worst / AMBIGUOUS));
         }
