@@ -785,12 +785,13 @@ impl<'a> Scan<'a> {
             accepted.push(v);
             // As in the quasi-steady scan: the trapezoid residual and the matching's prediction
             // error are both third order in the step; aim at a fraction of either limit, and at
-            // most double the step (a longer one mostly came back ambiguous, one dense solve
-            // wasted for each).
+            // most quadruple the step (up to 16 times, most such steps came back ambiguous, a
+            // dense solve wasted on each; at most twice, the smooth scan of the paper's C1
+            // steered plate took 14 speeds instead of 10).
             let ratio = ratio.max(worst_match / AMBIGUOUS);
             h = (step
                 * (0.8 / ratio.max(1e-4).cbrt())
-                    .clamp(0.5, 2.0)
+                    .clamp(0.5, 4.0)
                     .min(0.7 / passing.max(1e-300)))
             .clamp(self.opts.min_step(), self.opts.max_step);
         }
