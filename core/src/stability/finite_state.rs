@@ -846,7 +846,13 @@ impl<'a> Scan<'a> {
                 worst = worst.max(d1 / d2);
             }
             if roots[j].im <= 0.0 {
-                // Gone to the real axis: no longer an oscillation.
+                // Gone to the real axis: no longer an oscillation. Only a branch about to become
+                // a real pair may go there within a step; another may have crossed the boundary
+                // on its way (draw 2233 of `time_wide`: a 0.04 Hz branch with damping ratio 0.21
+                // at 4.20 m/s crosses at 4.42 m/s and is two real roots at 4.75 m/s).
+                if !near_real(a.lambda) && self.opts.can_refine(step) {
+                    return Ok(None);
+                }
                 continue;
             }
             match self.polish(v1, roots[j], &a.x, &a.y) {

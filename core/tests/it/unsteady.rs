@@ -1016,3 +1016,51 @@ fn a_branch_unstable_from_the_start_within_round_off_is_found() {
     let flag = r.unconverged.expect("flagged: a mode not converged in M");
     assert!(flag.frequency_hz > 1e5, "{flag:?}");
 }
+
+/// A followed branch may reach the real axis within a step only when it is about to become a
+/// real pair; on its way there another can cross the boundary. On this plate (draw 2233 of
+/// `time_wide`, M = 19, divergent at 0.32 m/s) a 0.04 Hz branch with damping ratio 0.21 at
+/// 4.20 m/s crosses the axis at 4.42 m/s and is two real roots, -0.016 and 0.204 1/s, at
+/// 4.75 m/s. With the step control of session 11 the search took the step from 4.20 to
+/// 4.75 m/s, let the branch go to the real axis and reported flutter at 5.41 m/s (the one before
+/// happened to end a step inside the crossing); such a step is now shortened, and the crossing is
+/// found where the dense scan of the full model puts it.
+#[test]
+fn a_branch_that_crosses_on_its_way_to_the_real_axis_is_found() {
+    let s = Settings {
+        span: 2.9701232465588188,
+        chord: 0.04146609034653278,
+        ply_thickness: 3.971846770173608e-5,
+        e1: 282016664.96902686,
+        e2: 6362213317.904408,
+        g12: 136666490.4708975,
+        nu12: 0.14371584607473042,
+        density: 275.2578846943535,
+        air_density: 0.7511858437486358,
+        lift_slope: 0.3921957307867238,
+        tip_loss_exponent: 6.000539296280659,
+        eccentricity: -0.19562994020070446,
+        pitch_damping: -9.56017944922846,
+        terms: 19,
+        gauss_points: 64,
+        v_max: 8.872322457962323,
+        damping_required: 0.0,
+    };
+    let d = Design::new(
+        vec![
+            -33.78458543220801,
+            46.153604307689676,
+            82.69539289076255,
+            62.93467086687784,
+        ],
+        -42.57388846327687,
+        78.4763578340658,
+    );
+    let model = PlateModel::new(s).unwrap();
+    let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
+    assert!(rel(r.divergence_speed.unwrap(), 0.3224482) < 1e-6, "{r:?}");
+    let f = r.flutter.expect("flutter");
+    // The dense scan of the full finite-state matrix at 20,000 speeds: 4.4198823 m/s, 0.0310 Hz.
+    assert!(rel(f.speed, 4.4198823) < 1e-6, "{f:?}");
+    assert!((f.frequency_hz - 0.0310164).abs() < 1e-5, "{f:?}");
+}
