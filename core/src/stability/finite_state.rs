@@ -847,10 +847,13 @@ impl<'a> Scan<'a> {
             }
             if roots[j].im <= 0.0 {
                 // Gone to the real axis: no longer an oscillation. Only a branch about to become
-                // a real pair may go there within a step; another may have crossed the boundary
-                // on its way (draw 2233 of `time_wide`: a 0.04 Hz branch with damping ratio 0.21
-                // at 4.20 m/s crosses at 4.42 m/s and is two real roots at 4.75 m/s).
-                if !near_real(a.lambda) && self.opts.can_refine(step) {
+                // a real pair, or heavily damped at the start and by its prediction, may go there
+                // within a step; another may have crossed the boundary on its way (draw 2233 of
+                // `time_wide`: a 0.04 Hz branch with damping ratio 0.21 at 4.20 m/s crosses at
+                // 4.42 m/s and is two real roots at 4.75 m/s).
+                let heavy = |z: C64| -z.re > DROP_DAMPING * mag(z);
+                let may_go = near_real(a.lambda) || (heavy(a.lambda) && heavy(pred));
+                if !may_go && self.opts.can_refine(step) {
                     return Ok(None);
                 }
                 continue;
