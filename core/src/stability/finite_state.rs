@@ -694,9 +694,10 @@ impl<'a> Scan<'a> {
             let mut candidates = Vec::new();
             // At zero damping, a branch on the unstable side at both ends of the step: one that
             // began within round-off of the axis, judged stable there on the full model (draw
-            // 1117 of `time_wide`, a 2.7 MHz top Ritz mode whose aerodynamic damping is negative
-            // and proportional to V). No crossing of its own marks it; the full model's lowest
-            // unstable speed is searched for as for a root born unstable.
+            // 1117 of `time_wide`, a top Ritz mode near 0.4 MHz whose aerodynamic damping is
+            // negative and proportional to V). No crossing of its own marks it; the full model's
+            // lowest unstable speed is searched for as for a root born unstable (at zero damping
+            // only, below).
             let mut stays_unstable = false;
             for (b, p) in &states {
                 let a = branches[*b].last();
@@ -718,7 +719,7 @@ impl<'a> Scan<'a> {
                 if crossing || hump || ceiling || dip {
                     candidates.push(*b);
                 }
-                stays_unstable |= zeta == 0.0 && !below && m1 >= 0.0;
+                stays_unstable |= !below && m1 >= 0.0;
             }
             for (b, p) in states.iter().cloned() {
                 let br = &mut branches[b];

@@ -466,7 +466,7 @@ impl<'a> Scanner<'a> {
         }) && matching
             .unmatched_found
             .iter()
-            .all(|&j| near_real(found[j]) || near_axis(found[j]))
+            .all(|&j| near_axis(found[j]))
             && 2 * born_unstable <= merged;
         if can_refine && !(matching.unambiguous && orderly) {
             return Ok(Proposal::Retry(matching.worst / AMBIGUOUS));
