@@ -148,9 +148,14 @@ void ts_model_free(struct TsModel *model);
 //   m/s), `nu12` (with nu12^2 < E1/E2), `eccentricity` (chords), `pitch_damping`: each within
 //   the accepted range of the model (docs/model.md section 11, for example span in [0.05, 10] m,
 //   air_density in [1e-3, 10] kg/m^3, v_max in [0.1, 400] m/s); a value outside is rejected with
-//   a message naming it and the range;
+//   a message naming it and the range. The bounds that involve the layup and the design
+//   (docs/model.md section 11: laminate thickness at most 0.1 chord, mass ratio
+//   4 rho_m h / (pi rho c) at least 5, and at v_max an aerodynamic stiffness ratio
+//   pi rho v_max^2 / (m omega_1^2) at most 1e4, with m the mass per unit span and omega_1 the
+//   first natural frequency) are checked by the call that next builds or analyses the model,
+//   which then returns TS_ERR_INVALID_VALUE with the message;
 // - `damping_required`: in [0, 0.5];
-// - `terms`: spanwise terms M, a whole number in [1, 30] (the state has 4M entries, 8M with
+// - `terms`: spanwise terms M, a whole number in [1, 20] (the state has 4M entries, 8M with
 //   the unsteady model; changing it resets the state to zero); `gauss_points`: a whole number
 //   in [terms + 2, 1024];
 // - `aero_model`: the aerodynamic model, 0 (the default) for the paper's quasi-steady strip

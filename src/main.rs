@@ -81,7 +81,7 @@ struct DesignArgs {
 /// Settings that can be changed from the command line (all others keep their defaults).
 #[derive(Debug, Clone, Args)]
 struct SettingsArgs {
-    /// Spanwise Ritz terms M (2M degrees of freedom), 1..=30.
+    /// Spanwise Ritz terms M (2M degrees of freedom), 1..=20.
     #[arg(long, allow_hyphen_values = true)]
     terms: Option<i64>,
     /// Gauss-Legendre points of the spanwise integrals.

@@ -6,10 +6,10 @@
 //! ```
 //!
 //! - `eigenvalues`: `eig::eigenvalues` against `faer::linalg::evd::evd_real` on balanced modal
-//!   state matrices of the C1 steered design at 30 m/s, M = 30: orders 16, 32 and 64 (the scan
-//!   on K = 8, 16, 32 modes), 48 (the full state matrix at the default M = 12), 60 (the
-//!   divergence problem and the state matrix of a 30-mode scan) and 120 (the full state matrix
-//!   at M = 30).
+//!   state matrices of the C1 steered design at 30 m/s, M = 20 (the top of the range): orders
+//!   16, 32 and 64 (the scan on K = 8, 16, 32 modes), 48 (the full state matrix at the default
+//!   M = 12), 60 (the state matrix of a 30-mode scan) and 80 (the full state matrix at M = 20).
+//!   Up to session 12 M reached 30 and the largest order was 120 (BENCHMARKS.md).
 //! - `lu`: the split complex LU of the Rayleigh-quotient iterations (`linalg::SplitLu`), its
 //!   factorisation and a solve plus an adjoint solve, at the scanning model's order 8 and the
 //!   full model's 24.
@@ -39,7 +39,7 @@ fn config() -> Criterion {
 
 fn eigen(c: &mut Criterion) {
     let model = PlateModel::new(Settings {
-        terms: 30,
+        terms: 20,
         ..Settings::default()
     })
     .unwrap();
@@ -47,7 +47,7 @@ fn eigen(c: &mut Criterion) {
         .modal(&Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83))
         .unwrap();
     let mut g = c.benchmark_group("eigenvalues");
-    for k in [8, 16, 24, 30, 32, 60] {
+    for k in [8, 16, 24, 30, 32, 40] {
         let s = modal.state_matrix(30.0, k);
         let n = 2 * k;
         let a: Vec<f64> = (0..n * n).map(|i| s[(i / n, i % n)]).collect();

@@ -74,6 +74,57 @@ pub enum SettingsError {
         /// Lift slope a0.
         lift_slope: f64,
     },
+    /// A laminate too thick for thin-plate and thin-aerofoil theory.
+    #[error(
+        "the laminate is {thickness} m thick ({plies} plies), {ratio} chords (chord {chord} m): \
+         thickness over chord must be at most {max} (thin-plate and thin-aerofoil theory)"
+    )]
+    TooThick {
+        /// Thickness over chord h / c.
+        ratio: f64,
+        /// Plies in all.
+        plies: usize,
+        /// Thickness h (m).
+        thickness: f64,
+        /// Chord (m).
+        chord: f64,
+        /// The largest accepted h / c.
+        max: f64,
+    },
+    /// A laminate too light for strip theory that neglects the air's apparent mass.
+    #[error(
+        "mass ratio mu = 4 rho_m h / (pi rho c) = {mu} ({plies} plies) is below {min}: the \
+         model neglects the air's apparent mass, 1/mu of the plate's; use more plies, a denser \
+         material, a narrower chord or thinner air"
+    )]
+    TooLight {
+        /// The mass ratio.
+        mu: f64,
+        /// Plies in all.
+        plies: usize,
+        /// The smallest accepted mass ratio.
+        min: f64,
+    },
+    /// An analysis ceiling at which the air's stiffness far exceeds the plate's.
+    #[error(
+        "v_max = {v_max} m/s gives an aerodynamic stiffness ratio pi rho v_max^2 / (m omega_1^2) \
+         = {ratio} for this design (mass per unit span m = {mass_per_span} kg/m, first natural \
+         frequency {frequency_hz} Hz): it must be at most {max}, i.e. v_max at most {largest} m/s"
+    )]
+    StiffnessRatio {
+        /// The ceiling (m/s).
+        v_max: f64,
+        /// Its stiffness ratio.
+        ratio: f64,
+        /// First natural frequency (Hz).
+        frequency_hz: f64,
+        /// Mass per unit span m (kg/m).
+        mass_per_span: f64,
+        /// The largest accepted ratio.
+        max: f64,
+        /// The largest accepted ceiling for this design (m/s).
+        largest: f64,
+    },
 }
 
 /// User-supplied aeroelastic matrices that cannot be analysed.

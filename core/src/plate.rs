@@ -39,6 +39,13 @@ pub struct PlateModel {
     c_columns: Vec<usize>,
     /// The unsteady strip matrices (design-independent), built at the first unsteady analysis.
     unsteady: std::sync::OnceLock<UnsteadyMatrices>,
+    /// Whether an analysis checks the ceiling against the stiffness-ratio bound (not in the
+    /// convergence check in M, whose first natural frequency differs in the last digits).
+    checks_ceiling: bool,
+    /// Whether the design's laminate is checked against the bounds of
+    /// [`Settings::check_laminate`] (always, except in the crate's regression tests of the
+    /// search on designs found before the bounds).
+    checks_laminate: bool,
 }
 
 impl PlateModel {
@@ -67,6 +74,8 @@ impl PlateModel {
             c,
             c_columns,
             unsteady: std::sync::OnceLock::new(),
+            checks_ceiling: true,
+            checks_laminate: true,
         })
     }
 
@@ -117,6 +126,9 @@ impl PlateModel {
     /// Structural stiffness E of a design.
     pub fn stiffness(&self, design: &Design) -> Result<Mat<f64>, Error> {
         design.validate()?;
+        if self.checks_laminate {
+            self.settings.check_laminate(design.plies())?;
+        }
         let lam = Laminate::new(&self.settings, design);
         let n = self.dofs();
         let mut e = Mat::<f64>::zeros(n, n);
@@ -210,11 +222,15 @@ impl PlateModel {
         at_m: fn(&Self, &Design) -> Result<StabilityResult, Error>,
     ) -> Result<Option<stability::UnconvergedInstability>, Error> {
         let terms = self.check_terms();
-        let check = PlateModel::new(Settings {
-            terms,
-            gauss_points: self.settings.gauss_points.max(terms + 2),
-            ..self.settings.clone()
-        })?;
+        let check = PlateModel {
+            checks_ceiling: false,
+            checks_laminate: self.checks_laminate,
+            ..PlateModel::new(Settings {
+                terms,
+                gauss_points: self.settings.gauss_points.max(terms + 2),
+                ..self.settings.clone()
+            })?
+        };
         let other = at_m(&check, design)?;
         let converged = match (other.instability_speed(), other.flutter) {
             (Some(v), Some(g)) => {
@@ -306,6 +322,7 @@ impl PlateModel {
             return self.margins(design, result);
         }
         let parts = self.unsteady_parts(design)?;
+        self.check_ceiling(design, first_omega2(&parts))?;
         let v_max = self.settings.v_max;
         // The zero-damping search caps every requirement's speed: done once for all.
         let zero = crate::unsteady::flutter_at(&parts, v_max, 0.0)?;
@@ -337,14 +354,17 @@ impl PlateModel {
     ) -> Result<Option<stability::Hump>, Error> {
         let s = &self.settings;
         if aero == AeroModel::QuasiSteady {
+            let modal = self.modal(design)?;
+            self.check_ceiling(design, modal.omega2[0])?;
             return Ok(stability::hump(
-                &self.modal(design)?,
+                &modal,
                 result.instability_speed(),
                 s.v_max,
                 s.damping_required,
             )?);
         }
         let parts = self.unsteady_parts(design)?;
+        self.check_ceiling(design, first_omega2(&parts))?;
         self.unsteady_hump(&parts, result)
     }
 
@@ -362,6 +382,29 @@ impl PlateModel {
         )
     }
 
+    /// This model without the bounds that involve the design (thickness, mass ratio, stiffness
+    /// ratio at the ceiling; docs/model.md section 11), for the regression tests of the
+    /// search on draws made before those bounds existed. Not an API: no interface calls it, and
+    /// its results outside the bounds are outside the model's validity.
+    #[doc(hidden)]
+    pub fn without_design_bounds(self) -> Self {
+        Self {
+            checks_ceiling: false,
+            checks_laminate: false,
+            ..self
+        }
+    }
+
+    /// The stiffness-ratio bound of the ceiling ([`Settings::check_scan_ceiling`]) for `design`
+    /// whose smallest squared natural frequency is `omega2_1`.
+    fn check_ceiling(&self, design: &Design, omega2_1: f64) -> Result<(), Error> {
+        if self.checks_ceiling {
+            self.settings
+                .check_scan_ceiling(design.plies(), omega2_1.max(0.0).sqrt())?;
+        }
+        Ok(())
+    }
+
     /// [`PlateModel::analyse`] without the convergence check.
     fn analyse_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
         self.analyse_with(design, &self.stability_options())
@@ -377,6 +420,7 @@ impl PlateModel {
         linalg::clear_upper_vector_state();
         let e = self.stiffness(design)?;
         let modal = self.modal_of(design, &e)?;
+        self.check_ceiling(design, modal.omega2[0])?;
         let opts = *opts;
         Ok(match self.divergence(&e, opts.v_max)? {
             Some(divergence_speed) => {
@@ -468,6 +512,7 @@ impl PlateModel {
     fn analyse_unsteady_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
         // The search needs the frequencies and T(lambda) only, not the finite-state realisation.
         let parts = self.unsteady_parts(design)?;
+        self.check_ceiling(design, first_omega2(&parts))?;
         crate::unsteady::analyse_parts(&parts, self.settings.v_max, self.settings.damping_required)
     }
 }
@@ -530,6 +575,11 @@ impl PlateModel {
 }
 
 /// The strip theory of the plate settings `s`.
+/// The smallest squared natural frequency (rad^2/s^2) of the unsteady analysis' parts.
+fn first_omega2(parts: &crate::unsteady::AnalysisParts) -> f64 {
+    (parts.natural_frequencies_hz[0] * std::f64::consts::TAU).powi(2)
+}
+
 pub(crate) fn strip_theory(s: &Settings) -> StripTheory {
     StripTheory {
         span: s.span,

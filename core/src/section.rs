@@ -65,7 +65,7 @@ pub struct WingSection {
     /// Pitch-damping derivative M_thetadot of the quasi-steady model (the unsteady model has
     /// its own pitch damping from Theodorsen's terms and ignores this).
     pub pitch_damping: f64,
-    /// Ritz functions per field M (M bending + M torsion degrees of freedom), 1..=30.
+    /// Ritz functions per field M (M bending + M torsion degrees of freedom), 1..=20.
     pub terms: usize,
     /// Gauss-Legendre points of the spanwise integrals.
     pub gauss_points: usize,

@@ -49,7 +49,7 @@ pub struct Settings {
     pub eccentricity: f64,
     /// Unsteady pitch-damping derivative M_thetadot (Eq. 14).
     pub pitch_damping: f64,
-    /// Number M of spanwise Ritz terms per chordwise order (2M degrees of freedom), 1..=30.
+    /// Number M of spanwise Ritz terms per chordwise order (2M degrees of freedom), 1..=20.
     pub terms: usize,
     /// Gauss-Legendre points for the spanwise integrals.
     pub gauss_points: usize,
@@ -85,8 +85,10 @@ impl Default for Settings {
     }
 }
 
-/// Largest number of spanwise terms accepted.
-pub const MAX_TERMS: usize = 30;
+/// Largest number of spanwise terms accepted: on every accepted design drawn so far M = 20
+/// is converged (to 1e-3 of M = 30 on all but one of 654, docs/model.md section 11), and the
+/// cost grows as M^3 to M^4.
+pub const MAX_TERMS: usize = 20;
 /// Largest number of Gauss points accepted.
 pub const MAX_GAUSS_POINTS: usize = 1024;
 
@@ -126,6 +128,21 @@ pub mod limits {
     pub const V_MAX: (f64, f64) = (0.1, 400.0);
     /// Required damping ratio.
     pub const DAMPING_REQUIRED: (f64, f64) = (0.0, 0.5);
+    /// Largest laminate thickness over chord, h / c (h = plies x ply thickness): Kirchhoff plate
+    /// theory and thin-aerofoil strip theory both describe a thin plate.
+    pub const THICKNESS_TO_CHORD_MAX: f64 = 0.1;
+    /// Smallest mass ratio mu = 4 rho_m h / (pi rho c), the plate's mass per unit span over the
+    /// air's apparent mass rho pi b^2: quasi-steady strip theory neglects that apparent mass, 1/mu
+    /// of the plate's (20 % at the bound).
+    pub const MASS_RATIO_MIN: f64 = 5.0;
+    /// Largest aerodynamic stiffness ratio at the analysis ceiling,
+    /// Lambda = pi rho v_max^2 / (m omega_1^2) (m = rho_m h c the plate's mass per unit span,
+    /// omega_1 its first natural frequency in rad/s): the lift per unit span of a strip pitched by
+    /// an angle alpha over the fundamental mode's restoring force at a deflection alpha c, the
+    /// reduced velocity squared over the mass ratio. The paper's C1 reaches 17 at its flutter
+    /// speed, 60 at its divergence speed and 236 at the default ceiling; beyond 1e4 the scan runs
+    /// through dynamic pressures far past any divergence of the plate.
+    pub const STIFFNESS_RATIO_MAX: f64 = 1e4;
 
     /// The largest accepted pitch damping for eccentricity `e` and lift slope `a0`: strip
     /// aerodynamic damping is dissipative (B positive definite) exactly when the strip quadratic
@@ -241,6 +258,64 @@ impl Settings {
     /// Surface density rho0 * h (kg/m^2) of a laminate of `plies` plies in all.
     pub fn surface_density(&self, plies: usize) -> f64 {
         self.density * self.ply_thickness * plies as f64
+    }
+
+    /// The mass ratio mu = 4 rho_m h / (pi rho c) of a laminate of `plies` plies in all: its mass
+    /// per unit span over the air's apparent mass rho pi b^2.
+    pub fn mass_ratio(&self, plies: usize) -> f64 {
+        4.0 * self.surface_density(plies) / (std::f64::consts::PI * self.air_density * self.chord)
+    }
+
+    /// Checks a laminate of `plies` plies in all against the bounds that involve the layup:
+    /// thickness over chord at most [`limits::THICKNESS_TO_CHORD_MAX`] and mass ratio at least
+    /// [`limits::MASS_RATIO_MIN`] (docs/model.md section 11).
+    pub fn check_laminate(&self, plies: usize) -> Result<(), SettingsError> {
+        let thickness = self.ply_thickness * plies as f64;
+        let ratio = thickness / self.chord;
+        if ratio.is_nan() || ratio > limits::THICKNESS_TO_CHORD_MAX {
+            return Err(SettingsError::TooThick {
+                ratio,
+                plies,
+                thickness,
+                chord: self.chord,
+                max: limits::THICKNESS_TO_CHORD_MAX,
+            });
+        }
+        let mu = self.mass_ratio(plies);
+        if mu.is_nan() || mu < limits::MASS_RATIO_MIN {
+            return Err(SettingsError::TooLight {
+                mu,
+                plies,
+                min: limits::MASS_RATIO_MIN,
+            });
+        }
+        Ok(())
+    }
+
+    /// The aerodynamic stiffness ratio Lambda = pi rho V^2 / (m omega_1^2) at airspeed `v` of a
+    /// laminate of `plies` plies in all whose first natural frequency is `omega_1` (rad/s); see
+    /// [`limits::STIFFNESS_RATIO_MAX`].
+    pub fn stiffness_ratio(&self, v: f64, plies: usize, omega_1: f64) -> f64 {
+        let m = self.surface_density(plies) * self.chord;
+        std::f64::consts::PI * self.air_density * v * v / (m * omega_1 * omega_1)
+    }
+
+    /// Checks the analysis ceiling of a laminate of `plies` plies in all whose first natural
+    /// frequency is `omega_1` (rad/s) against the bound [`limits::STIFFNESS_RATIO_MAX`] on its
+    /// aerodynamic stiffness ratio there (docs/model.md section 11).
+    pub fn check_scan_ceiling(&self, plies: usize, omega_1: f64) -> Result<(), SettingsError> {
+        let ratio = self.stiffness_ratio(self.v_max, plies, omega_1);
+        if ratio.is_nan() || ratio > limits::STIFFNESS_RATIO_MAX {
+            return Err(SettingsError::StiffnessRatio {
+                v_max: self.v_max,
+                ratio,
+                frequency_hz: omega_1 / std::f64::consts::TAU,
+                mass_per_span: self.surface_density(plies) * self.chord,
+                max: limits::STIFFNESS_RATIO_MAX,
+                largest: self.v_max * (limits::STIFFNESS_RATIO_MAX / ratio).sqrt(),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -394,11 +469,11 @@ mod tests {
         );
         assert_eq!(
             err(Settings { terms: 0, ..d() }),
-            "terms must lie in [1, 30], got 0"
+            "terms must lie in [1, 20], got 0"
         );
         assert_eq!(
-            err(Settings { terms: 31, ..d() }),
-            "terms must lie in [1, 30], got 31"
+            err(Settings { terms: 21, ..d() }),
+            "terms must lie in [1, 20], got 21"
         );
         assert_eq!(
             err(Settings {
@@ -478,6 +553,68 @@ mod tests {
         assert_eq!(e.to_string(), "layup must be a finite number, got NaN");
         let e = Design::new(vec![0.0], 0.0, 720.0).validate().unwrap_err();
         assert_eq!(e.to_string(), "t1 must lie in [-360, 360], got 720");
+    }
+
+    /// The bounds that involve the layup, at and across their values: the paper's C1 (six
+    /// plies) is far inside, a half stack of 29 plies is thicker than a tenth of the chord, and a
+    /// two-ply laminate in air twice as dense as at sea level is lighter than five times its
+    /// apparent mass.
+    #[test]
+    fn laminates_outside_the_thin_and_heavy_plate_bounds_are_named() {
+        let s = Settings::default();
+        assert!(s.check_laminate(6).is_ok());
+        assert!(
+            (s.mass_ratio(6) - 16.669).abs() < 1e-3,
+            "{}",
+            s.mass_ratio(6)
+        );
+        // 56 plies: h / c = 0.0985; 58 plies: 0.102.
+        assert!(s.check_laminate(56).is_ok());
+        let e = s.check_laminate(58).unwrap_err();
+        assert!(
+            matches!(e, SettingsError::TooThick { plies: 58, .. }),
+            "{e:?}"
+        );
+        assert!(
+            e.to_string()
+                .contains("thickness over chord must be at most 0.1"),
+            "{e}"
+        );
+        let heavy_air = Settings {
+            air_density: 2.0 * 1.225,
+            ..Settings::default()
+        };
+        assert!(heavy_air.check_laminate(6).is_ok()); // mu = 16.67 / 2
+        let e = heavy_air.check_laminate(2).unwrap_err();
+        assert!(
+            matches!(e, SettingsError::TooLight { plies: 2, .. }),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("is below 5"), "{e}");
+    }
+
+    /// The bound on the aerodynamic stiffness ratio at the ceiling: pi rho v_max^2 / (m omega_1^2)
+    /// at most 1e4, with the largest accepted v_max in the message.
+    #[test]
+    fn a_ceiling_beyond_the_stiffness_ratio_bound_is_named_with_the_largest_accepted() {
+        let s = Settings::default(); // six plies: m = 1.22208 kg/m^2 x 0.0762 m
+        let omega_1 = 2.0 * std::f64::consts::PI * 9.997; // C1
+        assert!((s.stiffness_ratio(150.0, 6, omega_1) - 235.7).abs() < 0.05);
+        assert!(s.check_scan_ceiling(6, omega_1).is_ok());
+        // The frequency at which 150 m/s is exactly the bound, and a little below it.
+        let at_bound = omega_1 * (s.stiffness_ratio(150.0, 6, omega_1) / 1e4).sqrt();
+        assert!(s.check_scan_ceiling(6, at_bound * (1.0 + 1e-9)).is_ok());
+        let e = s.check_scan_ceiling(6, at_bound / 1.001).unwrap_err();
+        let SettingsError::StiffnessRatio { largest, ratio, .. } = &e else {
+            panic!("{e:?}");
+        };
+        assert!((ratio - 1.002001e4).abs() < 1e-6 && (largest - 150.0 / 1.001).abs() < 1e-9);
+        assert!(
+            e.to_string()
+                .contains("must be at most 10000, i.e. v_max at most 149.8"),
+            "{e}"
+        );
+        assert!(s.check_scan_ceiling(6, 0.0).is_err());
     }
 
     #[test]

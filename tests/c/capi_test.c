@@ -276,7 +276,7 @@ static void test_errors(TsModel *m) {
   CHECK_ERR(ts_model_set_parameter(m, "span", -1.0), TS_ERR_INVALID_VALUE, "span must be positive");
   CHECK_ERR(ts_model_set_parameter(m, "E1", INFINITY), TS_ERR_INVALID_VALUE, "E1");
   CHECK_ERR(ts_model_set_parameter(m, "nu12", 4.0), TS_ERR_INVALID_VALUE, "nu12");
-  CHECK_ERR(ts_model_set_parameter(m, "terms", 31.0), TS_ERR_INVALID_VALUE, "terms must lie in [1, 30]");
+  CHECK_ERR(ts_model_set_parameter(m, "terms", 21.0), TS_ERR_INVALID_VALUE, "terms must lie in [1, 20]");
   CHECK_ERR(ts_model_set_parameter(m, "terms", 2.5), TS_ERR_INVALID_VALUE, "terms must be a whole number");
   CHECK_ERR(ts_model_set_parameter(m, "gauss_points", 5.0), TS_ERR_INVALID_VALUE, "gauss_points");
   CHECK_ERR(ts_model_set_parameter(m, "damping_required", 0.9), TS_ERR_INVALID_VALUE, "damping_required");

@@ -395,8 +395,9 @@ fn batch_evaluates_every_good_line_in_order_and_reports_bad_ones() {
 
 /// Each kind of bad setting: a clear message naming the field and value, a non-zero exit, no panic.
 /// Issue 17, item 2: an instability in a mode that is not converged in M is reported with a flag
-/// and a warning in every output (the oracle's design 5438 of its committed seed; docs/model.md
-/// section 10, "Unconverged modes"); the paper's plate carries neither.
+/// and a warning in every output (a [-50/35]s plate at M = 3 in thin air, the C API's flagged
+/// case; the oracle's design 5438, this test's case before the bounds of docs/model.md section
+/// 11, lies outside them); the paper's plate carries neither.
 #[test]
 fn an_unconverged_first_instability_is_flagged_and_warned_about() {
     let dir = scratch("unconverged");
@@ -404,14 +405,7 @@ fn an_unconverged_first_instability_is_flagged_and_warned_about() {
     std::fs::write(
         &batch,
         concat!(
-            r#"{"layup":[87.4384155982049],"t0":34.23293768146223,"t1":40.51206678207535,"#,
-            r#""span":8.062195792688845,"chord":0.3287700688883786,"#,
-            r#""ply_thickness":0.000025201505466133208,"e1":203722485.0969611,"#,
-            r#""e2":24958854300.023228,"g12":110989315703.97884,"nu12":0.07273568246553318,"#,
-            r#""density":24911.191398483526,"air_density":0.08074162425298581,"#,
-            r#""lift_slope":9.256342074647634,"tip_loss_exponent":3.338775989718067,"#,
-            r#""eccentricity":-0.23984564319627988,"pitch_damping":-4.68473780655003,"#,
-            r#""terms":14,"v_max":104.96116919900416}"#,
+            r#"{"layup":[-50,35],"t0":25,"t1":-75,"terms":3,"air_density":0.03,"v_max":400}"#,
             "\n",
             r#"{"layup":[0,-45,45],"t0":-13.84,"t1":62.83}"#,
             "\n"
@@ -427,10 +421,10 @@ fn an_unconverged_first_instability_is_flagged_and_warned_about() {
     let flagged = lines[0]["unconverged_modes_unstable_below"]
         .as_f64()
         .unwrap();
-    assert!((flagged - 67.9529).abs() < 1e-3, "{flagged}");
+    assert!((flagged - 66.79).abs() < 0.01, "{flagged}");
     assert_eq!(lines[0]["instability_speed"].as_f64(), Some(flagged));
     let warning = lines[0]["warning"].as_str().unwrap();
-    assert!(warning.contains("not converged in M") && warning.contains("M = 18"));
+    assert!(warning.contains("not converged in M") && warning.contains("M = 7"));
     assert!(
         stderr(&o).contains(&format!("line 1: {warning}")),
         "{}",
@@ -448,11 +442,11 @@ fn bad_input_gives_clear_errors_and_nonzero_exit() {
     let cases: &[(&[&str], &str)] = &[
         (
             &["analyse", "--terms", "0"],
-            "terms must lie in [1, 30], got 0",
+            "terms must lie in [1, 20], got 0",
         ),
         (
-            &["analyse", "--terms", "31"],
-            "terms must lie in [1, 30], got 31",
+            &["analyse", "--terms", "21"],
+            "terms must lie in [1, 20], got 21",
         ),
         (
             &["analyse", "--terms", "-3"],

@@ -1425,7 +1425,8 @@ mod tests {
             Some(1.0794063484),
         ];
         for ((s, d), want) in draws.into_iter().zip(expected) {
-            let model = PlateModel::new(s.clone()).unwrap();
+            // Draws from before the bounds that involve the design (docs/model.md section 11).
+            let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
             let parts = model.unsteady_parts(&d).unwrap();
             let divergence = super::super::divergence_speed(&parts.wet_modal, s.v_max).unwrap();
             let wet = &parts.wet;

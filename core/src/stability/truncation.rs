@@ -410,7 +410,9 @@ mod tests {
     /// The worst design of `time_wide` (seed 18, draw 12) before the pair blocks: a foam plate
     /// (157 kg/m^3, three 22 um plies) at M = 29 whose left-out modes come in near-resonant
     /// pairs (e.g. modes 32 and 33 at 222.2 and 224.2 rad/s): its 8-, 16- and 32-mode scans
-    /// failed the one-mode check and the 116-state whole model was scanned.
+    /// failed the one-mode check and the 116-state whole model was scanned. Here at M = 20, the
+    /// top of the range since session 12 (17 pair blocks, 9 clear, worst ratio 2.4; at M = 29:
+    /// the same premise held).
     fn foam_plate() -> crate::system::ModalSystem {
         let settings = Settings {
             span: 1.8334121497695024,
@@ -426,7 +428,7 @@ mod tests {
             tip_loss_exponent: 0.6553650951986562,
             eccentricity: 0.4030315404432123,
             pitch_damping: -2.146362738469418,
-            terms: 29,
+            terms: 20,
             gauss_points: 64,
             v_max: 47.68376364142459,
             ..Settings::default()
@@ -436,7 +438,12 @@ mod tests {
             -87.48859808583266,
             -34.52896478363432,
         );
-        PlateModel::new(settings).unwrap().modal(&design).unwrap()
+        // A draw from before the bounds that involve the design (docs/model.md section 11).
+        PlateModel::new(settings)
+            .unwrap()
+            .without_design_bounds()
+            .modal(&design)
+            .unwrap()
     }
 
     /// The premise of the pair blocks (assumption A3 for them): wherever the one-mode estimate

@@ -51,16 +51,17 @@ fn flutter_and_divergence_converge_in_m() {
     }
 }
 
-/// For M = 16 .. 30 the mass stays positive definite, every in-vacuo frequency is real and
-/// positive, the flutter speed is unchanged, and below the flutter speed no eigenvalue of the
-/// full state matrix has a positive real part. The eigenvalues are computed independently by
-/// faer, on the balanced modal state matrix (similar to S(V) of paper Eq. 20). On the raw
-/// physical-coordinate S(V) the same check holds up to M = 20; beyond, A^-1 E spans so many
-/// orders of magnitude that any double-precision eigen solver returns noise roots there.
+/// For M = 16 .. 20 (the top of the accepted range) the mass stays positive definite, every
+/// in-vacuo frequency is real and positive, the flutter speed is unchanged, and below the
+/// flutter speed no eigenvalue of the full state matrix has a positive real part. The
+/// eigenvalues are computed independently by faer, on the balanced modal state matrix (similar
+/// to S(V) of paper Eq. 20) and on the raw physical-coordinate S(V) (beyond M = 20, where the
+/// range once reached, A^-1 E spans so many orders of magnitude that a double-precision eigen
+/// solver returns noise roots on the raw matrix, not on the balanced one).
 #[test]
 fn large_m_gives_no_spurious_roots() {
     let (v12, _, _) = speeds(12, &Design::c1());
-    for terms in [16, 20, 24, 30] {
+    for terms in [16, 18, 20] {
         let model = PlateModel::new(Settings {
             terms,
             ..Settings::default()
@@ -83,14 +84,12 @@ fn large_m_gives_no_spurious_roots() {
                 worst < 0.0,
                 "M = {terms}, V = {speed}: spurious root with Re = {worst}"
             );
-            if terms <= 20 {
-                let raw = sys.state_matrix(speed).eigenvalues().unwrap();
-                let worst = raw.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
-                assert!(
-                    worst < 0.0,
-                    "raw S(V), M = {terms}, V = {speed}: Re = {worst}"
-                );
-            }
+            let raw = sys.state_matrix(speed).eigenvalues().unwrap();
+            let worst = raw.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                worst < 0.0,
+                "raw S(V), M = {terms}, V = {speed}: Re = {worst}"
+            );
         }
         // Just above flutter exactly one pair is unstable.
         let eig = modal

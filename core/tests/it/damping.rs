@@ -142,7 +142,8 @@ fn the_search_at_a_damping_requirement_agrees_with_a_dense_scan() {
 /// the ceiling over its range, this one puts it at the top, where the scan's steps are longest
 /// and where two branches passing each other within one step hid a coalescence
 /// (`two_branches_that_pass_in_frequency_within_a_step_are_resolved`). The first 1,000 draws of
-/// this seed: 495 agree, 505 stable to 400 m/s (119 s). Draw 903 disagreed only with a scan
+/// this seed, before the bounds that involve the design (docs/model.md section 11): 495 agree,
+/// 505 stable to 400 m/s (119 s). Draw 903 disagreed only with a scan
 /// whose roots were not polished (a 0.00028 1/s root whose real part, 1e-11 of the spectrum's
 /// scale, is round-off there).
 #[test]
@@ -159,16 +160,21 @@ fn damping_oracle(seed: u64, count: usize, mut zeta: impl FnMut(&mut ChaCha8Rng)
         .and_then(|s| s.parse().ok())
         .unwrap_or(count);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let draws: Vec<(usize, Settings, Design)> = (0..count)
-        .map(|i| {
-            let (mut s, d) = crate::draw::draw(&mut rng, |rng| {
-                *[8usize, 10, 12].get(rng.random_range(0..3)).unwrap()
-            });
-            s.damping_required = zeta(&mut rng);
-            s.v_max = towsteer_core::settings::limits::V_MAX.1;
-            (i, s, d)
-        })
-        .collect();
+    // The first `count` accepted draws, each named by its index among all draws.
+    let mut draws: Vec<(usize, Settings, Design)> = Vec::with_capacity(count);
+    for i in 0.. {
+        if draws.len() == count {
+            break;
+        }
+        let (mut s, d) = crate::draw::draw(&mut rng, |rng| {
+            *[8usize, 10, 12].get(rng.random_range(0..3)).unwrap()
+        });
+        s.damping_required = zeta(&mut rng);
+        s.v_max = towsteer_core::settings::limits::V_MAX.1;
+        if crate::draw::accepted(&s, &d) {
+            draws.push((i, s, d));
+        }
+    }
     let verdicts: Vec<Result<&str, String>> =
         crate::common::on_two_threads(&draws, |(i, s, d)| verdict(*i, s, d));
     let count_of = |what: &str| verdicts.iter().filter(|v| v.as_ref() == Ok(&what)).count();
@@ -184,8 +190,10 @@ fn damping_oracle(seed: u64, count: usize, mut zeta: impl FnMut(&mut ChaCha8Rng)
         wrong.len()
     );
     assert!(wrong.is_empty(), "{wrong:#?}");
+    // Of the accepted draws at v_max = 400 m/s (stiff enough for the bound on the stiffness
+    // ratio there), 74 of seed 12's first 240 and 79 of seed 9's have an instability below it.
     assert!(
-        count_of("agree") >= count / 3,
+        count_of("agree") >= count / 4,
         "the draws exercise the search"
     );
 }
@@ -270,7 +278,8 @@ fn a_damping_ratio_that_rises_past_the_requirement_and_falls_back_within_a_step_
         -32.529974128393825,
         15.164492470848202,
     );
-    let model = PlateModel::new(s.clone()).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
     let f = model.analyse(&d).unwrap().flutter.expect("flutter");
     let modal = model.modal(&d).unwrap();
     let reference = dense(&modal, s.v_max, s.damping_required).expect("the dense scan's fall");
@@ -313,7 +322,8 @@ fn two_branches_that_pass_in_frequency_within_a_step_are_resolved() {
         -54.83677521129025,
         53.02872577431688,
     );
-    let model = PlateModel::new(s.clone()).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
     let modal = model.modal(&d).unwrap();
     let reference = dense(&modal, s.v_max, 0.0).expect("the dense scan's crossing");
     assert!((reference - 16.0335173).abs() < 1e-6, "{reference}");

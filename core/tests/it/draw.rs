@@ -2,11 +2,28 @@
 //! scales log-uniformly, the rest uniformly, in a fixed order so that a seed and an index name
 //! one design for good. Shared by the flutter oracle (`oracle.rs`) and the timing example
 //! `core/examples/time_wide.rs`, which differ only in how they choose M.
+//!
+//! The box of settings is wider than what the interfaces accept: the bounds that involve the
+//! layup and the design (thickness over chord, mass ratio, the stiffness ratio at the ceiling;
+//! docs/model.md section 11) reject about half of its draws, which [`accepted`] tells.
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use towsteer_core::settings::limits;
-use towsteer_core::{Design, Settings};
+use towsteer_core::{Design, Error, PlateModel, Settings};
+
+/// Whether the interfaces accept the draw `(s, d)`: its settings, and the bounds that involve
+/// its layup and its first natural frequency. Panics on any other failure.
+pub fn accepted(s: &Settings, d: &Design) -> bool {
+    let Ok(model) = PlateModel::new(s.clone()) else {
+        return false;
+    };
+    match model.modal(d) {
+        Ok(m) => s.check_scan_ceiling(d.plies(), m.omega2[0].sqrt()).is_ok(),
+        Err(Error::Settings(_)) => false,
+        Err(e) => panic!("{e}\n{s:?}\n{d:?}"),
+    }
+}
 
 /// One draw; `terms` chooses the spanwise terms M from the generator at its place in the order.
 pub fn draw(

@@ -130,14 +130,16 @@ fn reduced_scan_gives_the_full_model_answer() {
     }
 }
 
-/// Two designs of `time_wide` (seed 18, 3,000 draws) whose reduced scans fail their checks
-/// several times: draw 1698, a heavy, lightly damped ribbon at M = 30 (mu = 289, stable to
-/// v_max), whose scans on 8, 14, 18, 22, 27, 33 and 41 modes each fail on a left-out mode coupled
-/// to the last scanned one, and draw 550 at M = 20 (mu = 1.7), unstable at 0.0785 m/s after five
-/// failed scans, and draw 2943 at M = 24 (mu = 8.0), which flutters at 2.467 m/s (branch of mode
-/// 9) after its 8-mode scan failed. Each repeated scan takes over at the last speed where the failed one's checks
-/// passed, on the failing modes added (docs/model.md section 10, step 5): the answer must be the
-/// whole-model scan's.
+/// Three designs of `time_wide` (seed 18, 3,000 draws, from before the bounds of docs/model.md
+/// section 11) whose reduced scans fail their checks several times: draw 1698, a heavy, lightly
+/// damped ribbon (mu = 289, stable to v_max), whose scans at M = 30 on 8, 14, 18, 22, 27, 33 and
+/// 41 modes each failed on a left-out mode coupled to the last scanned one; draw 550 at M = 20
+/// (mu = 1.7), unstable at 0.0785 m/s after five failed scans; draw 2943 (mu = 8.0), which
+/// fluttered at 2.467 m/s at M = 24 after its 8-mode scan failed. Since M is at most 20 all three
+/// are taken at M = 20 (180, 66 and 78 scan speeds against the whole model's 132, 72 and 42;
+/// draw 2943 flutters at 2.2408 m/s, branch of mode 6). Each repeated scan takes over at the
+/// last speed where the failed one's checks passed, on the failing modes added (docs/model.md
+/// section 10, step 5): the answer must be the whole-model scan's.
 #[test]
 #[allow(clippy::excessive_precision)]
 fn a_repeated_scan_that_takes_over_gives_the_whole_model_answer() {
@@ -156,7 +158,7 @@ fn a_repeated_scan_that_takes_over_gives_the_whole_model_answer() {
         tip_loss_exponent: 1.4031030282451606,
         eccentricity: -0.44909202649748736,
         pitch_damping: -4.456543396118027,
-        terms: 30,
+        terms: 20,
         gauss_points: 64,
         v_max: 58.87186019316806,
         ..Settings::default()
@@ -200,7 +202,7 @@ fn a_repeated_scan_that_takes_over_gives_the_whole_model_answer() {
         tip_loss_exponent: 1.4257536144478744,
         eccentricity: -0.3423721754406439,
         pitch_damping: -3.4998622796844634,
-        terms: 24,
+        terms: 20,
         gauss_points: 64,
         v_max: 263.5365238465991,
         ..Settings::default()
@@ -216,7 +218,8 @@ fn a_repeated_scan_that_takes_over_gives_the_whole_model_answer() {
         (light, light_design),
         (fluttering, fluttering_design),
     ] {
-        let model = PlateModel::new(settings).unwrap();
+        // A draw from before the bounds that involve the design (docs/model.md section 11).
+        let model = PlateModel::new(settings).unwrap().without_design_bounds();
         let modal = model.modal(&design).unwrap();
         let opts = model.stability_options();
         let all = towsteer_core::StabilityOptions {

@@ -79,12 +79,14 @@ fn a_requirement_never_raises_the_instability_speed() {
         -72.84498968279348,
         4.848517013040521,
     );
-    let model = PlateModel::new(s.clone()).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
     let zero = PlateModel::new(Settings {
         damping_required: 0.0,
         ..s.clone()
     })
-    .unwrap();
+    .unwrap()
+    .without_design_bounds();
     let r0 = zero.analyse(&d).unwrap();
     let f0 = r0.flutter.expect("flutter at zeta = 0");
     assert!((f0.speed - 71.459296).abs() < 1e-5, "{f0:?}");

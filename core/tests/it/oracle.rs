@@ -169,7 +169,11 @@ enum Verdict {
 }
 
 fn check(settings: &Settings, design: &Design) -> (Verdict, bool) {
-    let model = PlateModel::new(settings.clone()).expect("accepted settings");
+    // The regression cases include designs from before the bounds that involve the design
+    // (docs/model.md section 11); the random draws are the accepted ones (`draw::accepted`).
+    let model = PlateModel::new(settings.clone())
+        .expect("accepted settings")
+        .without_design_bounds();
     let r: StabilityResult = match model.analyse(design) {
         Ok(r) => r,
         Err(e) => return (Verdict::Wrong(format!("analyse failed: {e}")), false),
@@ -309,7 +313,17 @@ fn random_designs_over_the_accepted_range_agree_with_the_brute_force() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(SEED);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let designs: Vec<(Settings, Design)> = (0..count).map(|_| draw(&mut rng)).collect();
+    // The first `count` accepted draws; the others must be rejected before any scan.
+    let mut designs: Vec<(Settings, Design)> = Vec::with_capacity(count);
+    let mut rejected = 0;
+    while designs.len() < count {
+        let (s, d) = draw(&mut rng);
+        if crate::draw::accepted(&s, &d) {
+            designs.push((s, d));
+        } else {
+            rejected += 1;
+        }
+    }
     // Two threads (the CI machine has two cores); the verdicts come back in draw order.
     let verdicts: Vec<(Verdict, bool)> = crate::common::on_two_threads(&designs, |(s, d)| {
         s.validate().expect("drawn inside the accepted range");
@@ -327,7 +341,8 @@ fn random_designs_over_the_accepted_range_agree_with_the_brute_force() {
         }
     }
     println!(
-        "oracle, seed {seed}: {count} designs, {agree} agree, {conservative} conservative \
+        "oracle, seed {seed}: {count} designs ({rejected} draws outside the accepted range \
+         skipped), {agree} agree, {conservative} conservative \
          (on the boundary below the grid's answer), {flagged} flagged unconverged, \
          {} wrong; {unstable_below_v_max} unstable below v_max",
         wrong.len()
@@ -346,7 +361,8 @@ fn random_designs_over_the_accepted_range_agree_with_the_brute_force() {
 fn the_lowest_pair_of_design_3313_is_stable_once_polished() {
     let mut rng = ChaCha8Rng::seed_from_u64(20261216);
     let (s, d) = (0..=3313).map(|_| draw(&mut rng)).last().unwrap();
-    let model = PlateModel::new(s.clone()).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
     let modal = model.modal(&d).unwrap();
     for (v, re) in [
         (118.1, -2.519523e-6),
@@ -385,7 +401,12 @@ fn the_lowest_pair_of_design_3313_is_stable_once_polished() {
 fn an_instability_in_an_unconverged_mode_is_reported_and_flagged() {
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     let (s, d) = (0..=5438).map(|_| draw(&mut rng)).last().unwrap();
-    let r = PlateModel::new(s.clone()).unwrap().analyse(&d).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let r = PlateModel::new(s.clone())
+        .unwrap()
+        .without_design_bounds()
+        .analyse(&d)
+        .unwrap();
     let u = r.unconverged.expect("flagged");
     assert_eq!((u.terms, u.check_terms, u.check_speed), (14, 18, None));
     assert!((u.speed - 67.95291).abs() < 1e-4, "{u:?}");

@@ -565,13 +565,21 @@ fn unsteady_oracle(
         flutters: 0,
     };
     let mut real_checked = 0;
-    for i in 0..count {
+    // The first `count` accepted draws, each named by its index among all draws.
+    let (mut i, mut tried) = (0, 0);
+    while tried < count {
         let (mut s, d) = crate::draw::draw(&mut rng, &mut terms);
-        if i >= theodorsen_from {
+        i += 1;
+        if tried >= theodorsen_from {
             s.eccentricity = 0.25;
             s.lift_slope = TAU;
             s.pitch_damping = s.pitch_damping.min(-0.0625 * TAU * 1.01);
         }
+        if !crate::draw::accepted(&s, &d) {
+            continue;
+        }
+        tried += 1;
+        let i = i - 1;
         let model = PlateModel::new(s.clone()).unwrap();
         let sys = model.unsteady_system(&d).unwrap();
         let zeta = s.damping_required;
@@ -728,7 +736,8 @@ fn a_root_stalled_at_round_off_is_taken_as_converged() {
         88.05899195206001,
         69.82230576758846,
     );
-    let model = PlateModel::new(s.clone()).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
     let sys = model.unsteady_system(&d).unwrap();
     let r = sys.analyse(s.v_max, 0.0).unwrap();
     let dense = sys.dense_flutter(s.v_max, 0.0, s.v_max / 600.0).unwrap().0;
@@ -781,7 +790,8 @@ fn a_pair_that_crosses_and_splits_within_a_step_is_found() {
         -76.62203308280782,
         52.6799491434997,
     );
-    let model = PlateModel::new(s.clone()).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
     let sys = model.unsteady_system(&d).unwrap();
     let dense = sys
         .dense_flutter(s.v_max, 0.0, s.v_max / 600.0)
@@ -855,7 +865,8 @@ fn a_scan_at_the_smallest_step_goes_on() {
         -72.72460584150086,
         -28.78713980296319,
     );
-    let model = PlateModel::new(s.clone()).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
     let r = model
         .analyse_with_aero(&d, AeroModel::Unsteady)
         .expect("the scan reaches the ceiling");
@@ -1001,7 +1012,8 @@ fn a_branch_unstable_from_the_start_within_round_off_is_found() {
         -26.843836441014005,
         66.84560748677458,
     );
-    let model = PlateModel::new(s.clone()).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
     let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
     // The dense scan of the full finite-state matrix (4,000 speeds): unstable at its first.
     let sys = model.unsteady_system(&d).unwrap();
@@ -1056,7 +1068,8 @@ fn a_branch_that_crosses_on_its_way_to_the_real_axis_is_found() {
         -42.57388846327687,
         78.4763578340658,
     );
-    let model = PlateModel::new(s).unwrap();
+    // A draw from before the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(s).unwrap().without_design_bounds();
     let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
     assert!(rel(r.divergence_speed.unwrap(), 0.3224482) < 1e-6, "{r:?}");
     let f = r.flutter.expect("flutter");
