@@ -1,34 +1,13 @@
 //! The bounds that involve the design (docs/model.md section 11): thickness over chord, mass
-//! ratio and the aerodynamic stiffness ratio at the ceiling, each rejected with its value and the bound by
-//! every analysis, before any scan.
+//! ratio and the aerodynamic stiffness ratio at the ceiling, each rejected with its value and
+//! the bound by every analysis, before any scan.
 
 use towsteer_core::{AeroModel, Design, Error, PlateModel, Settings, SettingsError};
 
-/// The first regression case of issue 17: the paper's material, eight plies, a 2.66 m by
-/// 0.139 m plate in air of 2.70 kg/m^3, whose first mode is at 0.0845 Hz.
-#[allow(clippy::excessive_precision)]
+/// The first regression case of issue 17 (`oracle::regressions`): the paper's material, eight
+/// plies, a 2.66 m by 0.139 m plate in air of 2.70 kg/m^3, whose first mode is at 0.0845 Hz.
 fn issue_17_case() -> (Settings, Design) {
-    (
-        Settings {
-            span: 2.657734822061987,
-            chord: 0.1391996009643453,
-            air_density: 2.698639879325505,
-            pitch_damping: -2.1743560785206353,
-            eccentricity: 0.15693773116437748,
-            v_max: 222.19519256824051,
-            ..Settings::default()
-        },
-        Design::new(
-            vec![
-                82.897463727281178,
-                -29.181782055519349,
-                -58.837974885101005,
-                -54.377784608927506,
-            ],
-            -14.373089424341345,
-            34.056829110351686,
-        ),
-    )
+    crate::oracle::regressions().swap_remove(0)
 }
 
 /// Its ceiling of 222 m/s gives an aerodynamic stiffness ratio pi rho v_max^2 / (m omega_1^2) of

@@ -234,7 +234,7 @@ fn designs_from_env() -> usize {
 /// Formerly failing designs (issue 17 and the oracle's own finds), as (settings, design). The
 /// numbers are the issue's JSON digits verbatim.
 #[allow(clippy::excessive_precision)]
-fn regressions() -> Vec<(Settings, Design)> {
+pub(crate) fn regressions() -> Vec<(Settings, Design)> {
     let issue = |layup: &[f64], t0, t1, span, chord, rho, pd, e, v_max| {
         (
             Settings {
