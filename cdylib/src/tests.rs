@@ -642,3 +642,41 @@ fn free_response_rate(m: *mut TsModel, v: f64) -> f64 {
     let sxx: f64 = pts.iter().map(|p| (p.0 - mt).powi(2)).sum();
     sxy / sxx
 }
+
+/// The bounds that involve the design (docs/model.md section 11) through the C API: a [90]s
+/// laminate of the paper's material at the default v_max = 150 m/s is past the stiffness-ratio
+/// bound, so ts_model_evaluate returns TS_ERR_INVALID_VALUE naming the largest accepted v_max
+/// (60.1 m/s); with v_max = 60 it evaluates. A 58-ply laminate is too thick: the rebuild that
+/// ts_model_step needs fails, and setting the layup back recovers.
+#[test]
+fn designs_outside_the_design_bounds_are_rejected_with_the_bound() {
+    let m = ts_model_new();
+    let mut s = unsafe { std::mem::zeroed::<TsStability>() };
+    assert_eq!(unsafe { ts_model_set_layup(m, [90.0].as_ptr(), 1) }, 0);
+    assert_eq!(
+        unsafe { ts_model_evaluate(m, &mut s) },
+        TsStatus::TS_ERR_INVALID_VALUE as c_int
+    );
+    let e = last_error();
+    assert!(e.contains("v_max at most 60.13"), "{e}");
+    assert_eq!(set(m, "v_max", 60.0), 0);
+    assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
+    assert!(s.instability_speed < 60.0, "{}", s.instability_speed);
+
+    assert_eq!(unsafe { ts_model_set_layup(m, [0.0; 29].as_ptr(), 29) }, 0);
+    assert_eq!(
+        unsafe { ts_model_step(m, 1e-3) },
+        TsStatus::TS_ERR_INVALID_VALUE as c_int
+    );
+    let e = last_error();
+    assert!(
+        e.contains("thickness over chord must be at most 0.1"),
+        "{e}"
+    );
+    assert_eq!(
+        unsafe { ts_model_set_layup(m, [0.0, -45.0, 45.0].as_ptr(), 3) },
+        0
+    );
+    assert_eq!(unsafe { ts_model_step(m, 1e-3) }, 0);
+    unsafe { ts_model_free(m) };
+}

@@ -77,7 +77,8 @@ pub enum SettingsError {
     /// A laminate too thick for thin-plate and thin-aerofoil theory.
     #[error(
         "the laminate is {thickness} m thick ({plies} plies), {ratio} chords (chord {chord} m): \
-         thickness over chord must be at most {max} (thin-plate and thin-aerofoil theory)"
+         thickness over chord must be at most {max} (thin-plate and thin-aerofoil theory); use \
+         fewer or thinner plies or a wider chord"
     )]
     TooThick {
         /// Thickness over chord h / c.
@@ -93,9 +94,10 @@ pub enum SettingsError {
     },
     /// A laminate too light for strip theory that neglects the air's apparent mass.
     #[error(
-        "mass ratio mu = 4 rho_m h / (pi rho c) = {mu} ({plies} plies) is below {min}: the \
-         model neglects the air's apparent mass, 1/mu of the plate's; use more plies, a denser \
-         material, a narrower chord or thinner air"
+        "mass ratio mu = 4 rho_m h / (pi rho c) = {mu} ({plies} plies) is below {min}: \
+         quasi-steady strip theory neglects the air's apparent mass, 1/mu of the plate's (the \
+         unsteady model takes the same bound, so that both apply to the same plates); use more \
+         plies, a denser material, a narrower chord or thinner air"
     )]
     TooLight {
         /// The mass ratio.
@@ -109,7 +111,8 @@ pub enum SettingsError {
     #[error(
         "v_max = {v_max} m/s gives an aerodynamic stiffness ratio pi rho v_max^2 / (m omega_1^2) \
          = {ratio} for this design (mass per unit span m = {mass_per_span} kg/m, first natural \
-         frequency {frequency_hz} Hz): it must be at most {max}, i.e. v_max at most {largest} m/s"
+         frequency {frequency_hz} Hz): it must be at most {max}, i.e. v_max at most {largest} m/s \
+         for this plate, or a stiffer or heavier plate"
     )]
     StiffnessRatio {
         /// The ceiling (m/s).

@@ -574,12 +574,12 @@ impl PlateModel {
     }
 }
 
-/// The strip theory of the plate settings `s`.
 /// The smallest squared natural frequency (rad^2/s^2) of the unsteady analysis' parts.
 fn first_omega2(parts: &crate::unsteady::AnalysisParts) -> f64 {
     (parts.natural_frequencies_hz[0] * std::f64::consts::TAU).powi(2)
 }
 
+/// The strip theory of the plate settings `s`.
 pub(crate) fn strip_theory(s: &Settings) -> StripTheory {
     StripTheory {
         span: s.span,

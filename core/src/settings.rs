@@ -85,9 +85,9 @@ impl Default for Settings {
     }
 }
 
-/// Largest number of spanwise terms accepted: on every accepted design drawn so far M = 20
-/// is converged (to 1e-3 of M = 30 on all but one of 654, docs/model.md section 11), and the
-/// cost grows as M^3 to M^4.
+/// Largest number of spanwise terms accepted (plates and uniform sections): on the accepted
+/// designs drawn, M = 20 agrees with M = 30 to 1e-3 on 653 of 654 (docs/model.md section 11),
+/// and the cost grows as M^3 to M^4.
 pub const MAX_TERMS: usize = 20;
 /// Largest number of Gauss points accepted.
 pub const MAX_GAUSS_POINTS: usize = 1024;
@@ -139,7 +139,7 @@ pub mod limits {
     /// Lambda = pi rho v_max^2 / (m omega_1^2) (m = rho_m h c the plate's mass per unit span,
     /// omega_1 its first natural frequency in rad/s): the lift per unit span of a strip pitched by
     /// an angle alpha over the fundamental mode's restoring force at a deflection alpha c, the
-    /// reduced velocity squared over the mass ratio. The paper's C1 reaches 17 at its flutter
+    /// reduced velocity squared over the mass ratio. The paper's C1 reaches 10 at its flutter
     /// speed, 60 at its divergence speed and 236 at the default ceiling; beyond 1e4 the scan runs
     /// through dynamic pressures far past any divergence of the plate.
     pub const STIFFNESS_RATIO_MAX: f64 = 1e4;
@@ -555,7 +555,7 @@ mod tests {
         assert_eq!(e.to_string(), "t1 must lie in [-360, 360], got 720");
     }
 
-    /// The bounds that involve the layup, at and across their values: the paper's C1 (six
+    /// The bounds that involve the layup, on either side of their values: the paper's C1 (six
     /// plies) is far inside, a half stack of 29 plies is thicker than a tenth of the chord, and a
     /// two-ply laminate in air twice as dense as at sea level is lighter than five times its
     /// apparent mass.

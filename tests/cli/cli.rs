@@ -439,6 +439,8 @@ fn an_unconverged_first_instability_is_flagged_and_warned_about() {
 
 #[test]
 fn bad_input_gives_clear_errors_and_nonzero_exit() {
+    // A half stack of 29 plies: 7.8 mm on the 76.2 mm chord.
+    let thick = vec!["0"; 29].join(",");
     let cases: &[(&[&str], &str)] = &[
         (
             &["analyse", "--terms", "0"],
@@ -467,6 +469,18 @@ fn bad_input_gives_clear_errors_and_nonzero_exit() {
         (
             &["analyse", "--air-density", "0"],
             "air_density must be positive, got 0",
+        ),
+        (
+            &["analyse", "--layup", "90"],
+            "it must be at most 10000, i.e. v_max at most 60.13",
+        ),
+        (
+            &["analyse", "--layup", "0", "--air-density", "3"],
+            "mass ratio mu = 4 rho_m h / (pi rho c) = 2.2688",
+        ),
+        (
+            &["analyse", "--layup", &thick],
+            "thickness over chord must be at most 0.1",
         ),
         (
             &["analyse", "--damping-required", "0.9"],

@@ -52,7 +52,7 @@ fn a_ceiling_past_the_stiffness_ratio_bound_is_rejected_by_every_search() {
 
 /// A laminate thicker than a tenth of the chord, or lighter than five times the air's apparent
 /// mass, is rejected by everything that builds the design's stiffness: the analyses under both
-/// models, the system and its state matrix, the unsteady system.
+/// models, the system (and so its state matrix), its modal form, the unsteady system.
 #[test]
 fn laminates_outside_the_thin_and_heavy_plate_bounds_are_rejected_everywhere() {
     let thick = (Settings::default(), Design::new(vec![0.0; 29], 0.0, 0.0));

@@ -313,7 +313,7 @@ fn random_designs_over_the_accepted_range_agree_with_the_brute_force() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(SEED);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    // The first `count` accepted draws; the others must be rejected before any scan.
+    // The first `count` accepted draws (`draw::accepted`); the others are skipped.
     let mut designs: Vec<(Settings, Design)> = Vec::with_capacity(count);
     let mut rejected = 0;
     while designs.len() < count {
