@@ -79,19 +79,22 @@ impl PlateModel {
         })
     }
 
-    /// What the unsteady flutter search needs of `design` (its frequencies and T(lambda) in its
-    /// wet modes).
+    /// What the unsteady flutter and hump searches need of `design` (its frequencies and
+    /// T(lambda) in its wet modes), once its ceiling has passed the stiffness-ratio bound.
     pub(crate) fn unsteady_parts(
         &self,
         design: &Design,
     ) -> Result<crate::unsteady::AnalysisParts, Error> {
         let sys = self.system(design)?;
-        UnsteadySystem::analysis_parts(
+        let parts = UnsteadySystem::analysis_parts(
             sys.mass().clone(),
             sys.stiffness().clone(),
             self.unsteady_matrices(),
             self.settings.air_density,
-        )
+        )?;
+        let omega_1 = parts.natural_frequencies_hz[0] * std::f64::consts::TAU;
+        self.check_ceiling(design, omega_1 * omega_1)?;
+        Ok(parts)
     }
 
     /// The unsteady strip matrices of these settings (computed once).
@@ -322,7 +325,6 @@ impl PlateModel {
             return self.margins(design, result);
         }
         let parts = self.unsteady_parts(design)?;
-        self.check_ceiling(design, first_omega2(&parts))?;
         let v_max = self.settings.v_max;
         // The zero-damping search caps every requirement's speed: done once for all.
         let zero = crate::unsteady::flutter_at(&parts, v_max, 0.0)?;
@@ -364,7 +366,6 @@ impl PlateModel {
             )?);
         }
         let parts = self.unsteady_parts(design)?;
-        self.check_ceiling(design, first_omega2(&parts))?;
         self.unsteady_hump(&parts, result)
     }
 
@@ -512,7 +513,6 @@ impl PlateModel {
     fn analyse_unsteady_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
         // The search needs the frequencies and T(lambda) only, not the finite-state realisation.
         let parts = self.unsteady_parts(design)?;
-        self.check_ceiling(design, first_omega2(&parts))?;
         crate::unsteady::analyse_parts(&parts, self.settings.v_max, self.settings.damping_required)
     }
 }
@@ -572,11 +572,6 @@ impl PlateModel {
         }
         (w, t)
     }
-}
-
-/// The smallest squared natural frequency (rad^2/s^2) of the unsteady analysis' parts.
-fn first_omega2(parts: &crate::unsteady::AnalysisParts) -> f64 {
-    (parts.natural_frequencies_hz[0] * std::f64::consts::TAU).powi(2)
 }
 
 /// The strip theory of the plate settings `s`.

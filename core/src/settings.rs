@@ -296,8 +296,13 @@ impl Settings {
     /// laminate of `plies` plies in all whose first natural frequency is `omega_1` (rad/s); see
     /// [`limits::STIFFNESS_RATIO_MAX`].
     pub fn stiffness_ratio(&self, v: f64, plies: usize, omega_1: f64) -> f64 {
-        let m = self.surface_density(plies) * self.chord;
+        let m = self.mass_per_span(plies);
         std::f64::consts::PI * self.air_density * v * v / (m * omega_1 * omega_1)
+    }
+
+    /// The mass per unit span m = rho_m h c (kg/m) of a laminate of `plies` plies in all.
+    pub fn mass_per_span(&self, plies: usize) -> f64 {
+        self.surface_density(plies) * self.chord
     }
 
     /// Checks the analysis ceiling of a laminate of `plies` plies in all whose first natural
@@ -310,7 +315,7 @@ impl Settings {
                 v_max: self.v_max,
                 ratio,
                 frequency_hz: omega_1 / std::f64::consts::TAU,
-                mass_per_span: self.surface_density(plies) * self.chord,
+                mass_per_span: self.mass_per_span(plies),
                 max: limits::STIFFNESS_RATIO_MAX,
                 largest: self.v_max * (limits::STIFFNESS_RATIO_MAX / ratio).sqrt(),
             });
