@@ -8,9 +8,9 @@ use std::sync::{Arc, Mutex};
 use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{Map, Value};
-use towsteer_core::laminate::{check_ply_count, min_steering_radius_of, steering_radii};
 use towsteer_core::stability::{FlutterMargins, Hump, SpeedAtDamping};
-use towsteer_core::{AeroModel, Design, PlateModel, Settings, StabilityResult};
+use towsteer_core::structure::laminate::{check_ply_count, min_steering_radius_of, steering_radii};
+use towsteer_core::{Aerodynamics, Design, PlateModel, Settings, StabilityResult};
 
 use crate::text::{radius, speed};
 use crate::{AnalyseArgs, Failure};
@@ -46,7 +46,7 @@ pub struct Report {
     /// `unsteady` with `--aero unsteady`; absent for the default quasi-steady model, whose
     /// report is unchanged.
     #[serde(skip_serializing_if = "Option::is_none")]
-    aero_model: Option<AeroModel>,
+    aero_model: Option<Aerodynamics>,
 }
 
 /// The flutter margins of a report (docs/model.md section 6, "Flutter margins").
@@ -131,7 +131,7 @@ fn table(report: &Report) -> String {
         report.t1,
         report.terms
     );
-    if report.aero_model == Some(AeroModel::Unsteady) {
+    if report.aero_model == Some(Aerodynamics::Unsteady) {
         out += "aerodynamics  unsteady (Theodorsen, finite state)\n";
     }
     out += &format!(
@@ -188,17 +188,18 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
         let base = args.design.settings.settings()?;
         return Ok(batch(&text, &base, !args.no_margins, args.aero));
     }
-    let (settings, design) = args.design.resolve()?;
+    let (mut settings, design) = args.design.resolve()?;
+    settings.aero = args.aero;
     let model = PlateModel::new(settings.clone())?;
-    let result = model.analyse_with_aero(&design, args.aero)?;
+    let result = model.analyse(&design)?;
     let margins = if args.no_margins {
         None
     } else {
-        Some(model.margins_with_aero(&design, &result, args.aero)?)
+        Some(model.margins(&design, &result)?)
     };
     let mut report = Report::new(&design, &settings, &result, margins.as_ref());
-    if args.aero == AeroModel::Unsteady {
-        report.aero_model = Some(args.aero);
+    if settings.aero == Aerodynamics::Unsteady {
+        report.aero_model = Some(settings.aero);
     }
     for w in report.warnings() {
         eprintln!("{w}");
@@ -354,18 +355,16 @@ pub(crate) struct LineAnalyser {
     cache: Mutex<ModelCache>,
     base: Settings,
     margins: bool,
-    aero: AeroModel,
 }
 
 impl LineAnalyser {
-    /// The analyser of lines over `base` under `aero`, with the flutter margins (of that model)
-    /// when `margins` is set.
-    pub(crate) fn new(base: Settings, margins: bool, aero: AeroModel) -> Self {
+    /// The analyser of lines over `base` under `aero` (a line may set its own), with the flutter
+    /// margins (of that model) when `margins` is set.
+    pub(crate) fn new(base: Settings, margins: bool, aero: Aerodynamics) -> Self {
         Self {
             cache: Mutex::new(ModelCache::new()),
-            base,
+            base: Settings { aero, ..base },
             margins,
-            aero,
         }
     }
 
@@ -373,28 +372,22 @@ impl LineAnalyser {
     pub(crate) fn run(&self, line: &str) -> Line {
         let (design, settings) = parse_line(line, &self.base)?;
         let model = model_for(&self.cache, &settings)?;
-        let r = model
-            .analyse_with_aero(&design, self.aero)
-            .map_err(|e| e.to_string())?;
+        let r = model.analyse(&design).map_err(|e| e.to_string())?;
         let m = if self.margins {
-            Some(
-                model
-                    .margins_with_aero(&design, &r, self.aero)
-                    .map_err(|e| e.to_string())?,
-            )
+            Some(model.margins(&design, &r).map_err(|e| e.to_string())?)
         } else {
             None
         };
         let mut report = Report::new(&design, &settings, &r, m.as_ref());
-        if self.aero == AeroModel::Unsteady {
-            report.aero_model = Some(self.aero);
+        if settings.aero == Aerodynamics::Unsteady {
+            report.aero_model = Some(settings.aero);
         }
         let json = serde_json::to_string(&report).map_err(|e| e.to_string())?;
         Ok((json, report.warnings().cloned().collect()))
     }
 }
 
-fn batch(text: &str, base: &Settings, margins: bool, aero: AeroModel) -> ExitCode {
+fn batch(text: &str, base: &Settings, margins: bool, aero: Aerodynamics) -> ExitCode {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let stderr = std::io::stderr();
@@ -414,7 +407,7 @@ fn batch_to(
     text: &str,
     base: &Settings,
     margins: bool,
-    aero: AeroModel,
+    aero: Aerodynamics,
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> usize {
@@ -490,7 +483,7 @@ mod tests {
             text,
             &Settings::default(),
             true,
-            AeroModel::QuasiSteady,
+            Aerodynamics::QuasiSteady,
             &mut out,
             &mut err,
         );
@@ -523,7 +516,7 @@ mod tests {
     /// Issue 18: the batch accepted 10^6-ply layups (the C API caps at 1000): one limit.
     #[test]
     fn layups_over_the_ply_limit_are_rejected() {
-        let plies = vec!["0"; towsteer_core::laminate::MAX_PLIES + 1].join(",");
+        let plies = vec!["0"; towsteer_core::structure::laminate::MAX_PLIES + 1].join(",");
         let (_, err, bad) = run(&format!("{{\"layup\":[{plies}]}}\n"));
         assert_eq!(bad, 1);
         assert!(err.contains("must lie in [1, 1000], got 1001"), "{err}");

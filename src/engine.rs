@@ -9,7 +9,7 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use clap::ValueEnum;
-use towsteer_core::{AeroModel, Design, Error, PlateModel, Settings};
+use towsteer_core::{Design, Error, PlateModel, Settings};
 use towsteer_optim::{BatchEvaluator, RayonEvaluator};
 use towsteer_plugin_api::StabilitySample;
 
@@ -71,14 +71,13 @@ impl Session {
     pub fn end(self) {}
 }
 
-/// The evaluator of `model`'s designs under `aero` on the engine of this process, timed (see
-/// [`Stats`]).
-pub fn evaluator(model: PlateModel, aero: AeroModel) -> Box<dyn BatchEvaluator> {
+/// The evaluator of `model`'s designs on the engine of this process, timed (see [`Stats`]).
+pub fn evaluator(model: PlateModel) -> Box<dyn BatchEvaluator> {
     #[cfg(feature = "mpi")]
     if let Some(cluster) = crate::mpi::cluster() {
-        return Box::new(Timed::new(cluster.evaluator(model, aero)));
+        return Box::new(Timed::new(cluster.evaluator(model)));
     }
-    Box::new(Timed::new(RayonEvaluator::with_aero(model, aero)))
+    Box::new(Timed::new(RayonEvaluator::new(model)))
 }
 
 /// What the evaluator of a command did, printed to stderr as one JSON line at its end when
@@ -130,10 +129,6 @@ impl<E: BatchEvaluator> BatchEvaluator for Timed<E> {
 
     fn settings(&self) -> &Settings {
         self.inner.settings()
-    }
-
-    fn aero(&self) -> AeroModel {
-        self.inner.aero()
     }
 }
 

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use towsteer_core::{AeroModel, PlateModel};
+use towsteer_core::{Aerodynamics, PlateModel};
 use towsteer_fmi::{self as fmi, FmuResources};
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
@@ -47,7 +47,7 @@ pub struct ExportFmuArgs {
     /// finite-state form, docs/model.md section 12: 8M states with the lag states; the FMU
     /// declares `aero_model` = 1 and has no gust input and no flutter margins yet).
     #[arg(long, default_value = "quasi-steady")]
-    aero: AeroModel,
+    aero: Aerodynamics,
 }
 
 const LIBRARY_NAME: &str = "libtowsteer.so";
@@ -239,11 +239,11 @@ asynchronous steps are not provided.</p>
         t0 = d.t0,
         t1 = d.t1,
         terms = res.settings.terms,
-        aero = match res.aero {
-            AeroModel::QuasiSteady => "strip-theory quasi-steady\naerodynamics: A q'' + rho V B q' + (rho V<sup>2</sup> C + E) q = -rho V w<sub>g</sub> G.".to_string(),
-            AeroModel::Unsteady => format!(
+        aero = match res.aero() {
+            Aerodynamics::QuasiSteady => "strip-theory quasi-steady\naerodynamics: A q'' + rho V B q' + (rho V<sup>2</sup> C + E) q = -rho V w<sub>g</sub> G.".to_string(),
+            Aerodynamics::Unsteady => format!(
                 "Theodorsen's unsteady strip\ntheory in finite-state form (R. T. Jones' two lag states per generalised coordinate;\n{} states: [Omega r; r'; Omega y1; Omega y2] in the in-vacuo modal coordinates r,\ndocs/model.md section 12; <code>aero_model</code> = 1). A gust input and the flutter margins\nof this model are not provided yet.",
-                AeroModel::Unsteady.state_dim(2 * res.settings.terms)
+                Aerodynamics::Unsteady.state_dim(2 * res.settings.terms)
             ),
         },
         flutter = speed(flutter, v_max),
@@ -274,11 +274,12 @@ fn write_zip(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<(), Failure>
 
 /// Runs the command.
 pub fn run(args: &ExportFmuArgs) -> Result<ExitCode, Failure> {
-    let (settings, design) = args.design.resolve()?;
+    let (mut settings, design) = args.design.resolve()?;
+    settings.aero = args.aero;
     let (library_path, library) = find_library(args.library.as_deref())?;
     let model = PlateModel::new(settings.clone())?;
-    let result = model.analyse_with_aero(&design, args.aero)?;
-    let res = FmuResources::new(design, settings).with_aero(args.aero);
+    let result = model.analyse(&design)?;
+    let res = FmuResources::new(design, settings);
     let json = res.to_json();
     let xml = fmi::model_description(&res, &now_utc());
     // Issue 17: a first instability in a mode not converged in M is said, here and in the FMU

@@ -118,7 +118,7 @@ struct AnalyseArgs {
     /// (Theodorsen strip theory in finite-state form, docs/model.md section 12; the flutter
     /// margins are then the unsteady model's).
     #[arg(long, default_value = "quasi-steady")]
-    aero: towsteer_core::AeroModel,
+    aero: towsteer_core::Aerodynamics,
     /// Analyse a uniform wing section instead of the plate: `goland`, or a JSON file of
     /// section fields (half_span, chord, mass_per_length, inertia_per_length about the elastic
     /// axis, elastic_axis, centre_of_gravity, bending_stiffness, torsional_stiffness, ...;
@@ -141,7 +141,7 @@ struct SweepArgs {
     /// eight lowest modes by the p-k method with Jones' C(k), whose crossings are the
     /// finite-state model's; docs/model.md section 12).
     #[arg(long, default_value = "quasi-steady")]
-    aero: towsteer_core::AeroModel,
+    aero: towsteer_core::Aerodynamics,
 }
 
 /// A failure of a command: the message for the user and the exit code.
@@ -199,7 +199,7 @@ pub fn parse_layup(text: &str) -> Result<Vec<f64>, Failure> {
             })
         })
         .collect::<Result<_, _>>()?;
-    towsteer_core::laminate::check_ply_count(plies.len())
+    towsteer_core::structure::laminate::check_ply_count(plies.len())
         .map_err(|e| Failure::input(format!("--layup: {e}")))?;
     Ok(plies)
 }

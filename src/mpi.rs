@@ -35,8 +35,8 @@ use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::Threading;
 use rayon::prelude::*;
-use towsteer_core::{AeroModel, Design, Error, PlateModel, Settings};
-use towsteer_optim::evaluate::stability_sample_with;
+use towsteer_core::{Aerodynamics, Design, Error, PlateModel, Settings};
+use towsteer_optim::evaluate::stability_sample;
 use towsteer_optim::BatchEvaluator;
 use towsteer_plugin_api::StabilitySample;
 
@@ -196,12 +196,11 @@ fn wait<S: Source>(source: &S) -> (Message, Status) {
 
 impl Cluster {
     /// The evaluator of `model`'s designs on this job.
-    pub fn evaluator(&'static self, model: PlateModel, aero: AeroModel) -> MpiEvaluator {
+    pub fn evaluator(&'static self, model: PlateModel) -> MpiEvaluator {
         let settings = serde_json::to_vec(model.settings()).unwrap_or_default();
         MpiEvaluator {
             cluster: self,
             model,
-            aero,
             settings,
         }
     }
@@ -313,13 +312,13 @@ impl Cluster {
         lines: &[&str],
         base: &Settings,
         margins: bool,
-        aero: AeroModel,
+        aero: Aerodynamics,
         done: &mut dyn FnMut(usize, Line),
     ) {
         let mut header = Writer::default();
         header.bytes(&serde_json::to_vec(base).unwrap_or_default());
         header.u64(u64::from(margins));
-        header.u64(u64::from(aero == AeroModel::Unsteady));
+        header.u64(u64::from(aero == Aerodynamics::Unsteady));
         let mut seen = vec![false; lines.len()];
         self.map(
             KIND_LINES,
@@ -347,9 +346,7 @@ impl Cluster {
 pub struct MpiEvaluator {
     cluster: &'static Cluster,
     model: PlateModel,
-    /// The aerodynamic model (the kind of every chunk says it).
-    aero: AeroModel,
-    /// The model's settings as JSON, the header of every chunk.
+    /// The model's settings as JSON (the aerodynamics included), the header of every chunk.
     settings: Vec<u8>,
 }
 
@@ -359,12 +356,12 @@ impl BatchEvaluator for MpiEvaluator {
             return designs
                 .par_iter()
                 .with_min_len(1)
-                .map(|d| stability_sample_with(&self.model, self.aero, d))
+                .map(|d| stability_sample(&self.model, d))
                 .collect();
         }
-        let kind = match self.aero {
-            AeroModel::QuasiSteady => KIND_STABILITY,
-            AeroModel::Unsteady => KIND_STABILITY_UNSTEADY,
+        let kind = match self.model.settings().aero {
+            Aerodynamics::QuasiSteady => KIND_STABILITY,
+            Aerodynamics::Unsteady => KIND_STABILITY_UNSTEADY,
         };
         let mut out: Vec<Option<Result<StabilitySample, Error>>> = vec![None; designs.len()];
         self.cluster.map(
@@ -382,16 +379,12 @@ impl BatchEvaluator for MpiEvaluator {
         // for the typed error the single-process run gives.
         out.into_iter()
             .zip(designs)
-            .map(|(r, d)| r.unwrap_or_else(|| stability_sample_with(&self.model, self.aero, d)))
+            .map(|(r, d)| r.unwrap_or_else(|| stability_sample(&self.model, d)))
             .collect()
     }
 
     fn settings(&self) -> &Settings {
         self.model.settings()
-    }
-
-    fn aero(&self) -> AeroModel {
-        self.aero
     }
 }
 
@@ -442,20 +435,18 @@ fn work(
     w.u64(count as u64);
     match kind {
         KIND_STABILITY | KIND_STABILITY_UNSTEADY => {
-            let aero = if kind == KIND_STABILITY {
-                AeroModel::QuasiSteady
-            } else {
-                AeroModel::Unsteady
-            };
+            // The settings of the header name the aerodynamics; the kind says it too.
             if model.as_ref().is_none_or(|(key, _)| key != header) {
                 *model = Some((header.to_vec(), model_of(header)));
             }
             let m = model.as_ref().map(|(_, m)| m)?;
             for _ in 0..count {
                 let design = read_design(&mut r)?;
-                match m.as_ref().map_err(Clone::clone).and_then(|m| {
-                    stability_sample_with(m, aero, &design).map_err(|e| e.to_string())
-                }) {
+                match m
+                    .as_ref()
+                    .map_err(Clone::clone)
+                    .and_then(|m| stability_sample(m, &design).map_err(|e| e.to_string()))
+                {
                     Ok(s) => {
                         w.u64(0);
                         for x in [
@@ -480,8 +471,8 @@ fn work(
                 let base: Settings = serde_json::from_slice(h.bytes()?).ok()?;
                 let margins = h.u64()? != 0;
                 let aero = match h.u64()? {
-                    0 => AeroModel::QuasiSteady,
-                    1 => AeroModel::Unsteady,
+                    0 => Aerodynamics::QuasiSteady,
+                    1 => Aerodynamics::Unsteady,
                     _ => return None,
                 };
                 *analyser = Some((header.to_vec(), LineAnalyser::new(base, margins, aero)));

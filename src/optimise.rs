@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
-use towsteer_core::{AeroModel, PlateModel, Settings};
+use towsteer_core::{Aerodynamics, PlateModel, Settings};
 use towsteer_optim::de::{BoundHandling, DeOptions, DeStrategy};
 use towsteer_optim::study::{
     CheckpointFile, Context, OptimumReport, OptimumStudy, Sampling, Search,
@@ -44,7 +44,7 @@ pub struct AeroArgs {
     /// design instead of 0.3 ms; the flutter margins and --min-hump-margin are quasi-steady
     /// only).
     #[arg(long, default_value = "quasi-steady")]
-    pub aero: AeroModel,
+    pub aero: Aerodynamics,
 }
 
 /// Where strategies come from.
@@ -86,17 +86,17 @@ pub struct Lab {
 impl Lab {
     /// The lab of `settings` with `strategies` (quasi-steady aerodynamics).
     pub fn new(settings: Settings, strategies: Registry) -> Result<Self, Failure> {
-        Self::with_aero(settings, strategies, AeroModel::QuasiSteady)
+        Self::with_aero(settings, strategies, Aerodynamics::QuasiSteady)
     }
 
     /// The lab of `settings` with `strategies` under the aerodynamic model `aero`.
     pub fn with_aero(
         settings: Settings,
         strategies: Registry,
-        aero: AeroModel,
+        aero: Aerodynamics,
     ) -> Result<Self, Failure> {
         Ok(Self {
-            evaluator: crate::engine::evaluator(PlateModel::new(settings)?, aero),
+            evaluator: crate::engine::evaluator(PlateModel::new(Settings { aero, ..settings })?),
             strategies,
             bars: Bars::default(),
         })

@@ -106,7 +106,7 @@ fn figures(settings: &Settings, r: &ReproductionReport) -> Result<Vec<(String, S
                 &d,
                 0.5,
                 121,
-                towsteer_core::AeroModel::QuasiSteady,
+                towsteer_core::Aerodynamics::QuasiSteady,
             )?;
             files.push((format!("{fig}_{lower}_{what}.svg"), svg));
             files.push((format!("{fig}_{lower}_{what}.csv"), csv));

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use towsteer_core::stability::{self, StabilityResult};
-use towsteer_core::{AeroModel, Design, PlateModel, Settings};
+use towsteer_core::{Aerodynamics, Design, PlateModel, Settings};
 
 use crate::svg::{degrees, figure, Panel, Series};
 use crate::text::{out_dir, speed, write};
@@ -24,18 +24,21 @@ pub fn sweep_files(
     design: &Design,
     step: f64,
     count: usize,
-    aero: AeroModel,
+    aero: Aerodynamics,
 ) -> Result<(String, String, StabilityResult), Failure> {
-    let model = PlateModel::new(settings.clone())?;
-    let result = model.analyse_with_aero(design, aero)?;
+    let model = PlateModel::new(Settings {
+        aero,
+        ..settings.clone()
+    })?;
+    let result = model.analyse(design)?;
     let speeds: Vec<f64> = (0..count).map(|i| i as f64 * step).collect();
     let points = match aero {
-        AeroModel::QuasiSteady => stability::sweep(&model.modal(design)?, &speeds)
+        Aerodynamics::QuasiSteady => stability::sweep(&model.modal(design)?, &speeds)
             .map_err(|e| Failure::run(e.to_string()))?,
         // The p-k method starts above V = 0 (the reduced frequency is omega b / V).
-        AeroModel::Unsteady => {
+        Aerodynamics::Unsteady => {
             let mut points = model.unsteady_system(design)?.pk_sweep(
-                &towsteer_core::theodorsen::jones,
+                &towsteer_core::aero::theodorsen::jones,
                 PK_MODES,
                 &speeds[1..],
             )?;
@@ -89,8 +92,8 @@ pub fn sweep_files(
         degrees(design.t0),
         degrees(design.t1),
         match aero {
-            AeroModel::QuasiSteady => "",
-            AeroModel::Unsteady => " (unsteady, p-k)",
+            Aerodynamics::QuasiSteady => "",
+            Aerodynamics::Unsteady => " (unsteady, p-k)",
         }
     );
     let svg = figure(
@@ -144,7 +147,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
         "wrote {} ({} speeds) and {}",
         csv_path.display(),
         // The unsteady sweep starts at the first step.
-        count - usize::from(args.aero == AeroModel::Unsteady),
+        count - usize::from(args.aero == Aerodynamics::Unsteady),
         svg_path.display()
     );
     Ok(ExitCode::SUCCESS)

@@ -153,10 +153,10 @@ pub unsafe extern "C" fn ts_model_set_layup(
         if half_stack_deg.is_null() {
             return Err(null("half_stack_deg"));
         }
-        if !(1..=towsteer_core::laminate::MAX_PLIES).contains(&n_plies) {
+        if !(1..=towsteer_core::structure::laminate::MAX_PLIES).contains(&n_plies) {
             return Err(Failure::invalid(format!(
                 "n_plies must lie in [1, {}], got {n_plies}",
-                towsteer_core::laminate::MAX_PLIES
+                towsteer_core::structure::laminate::MAX_PLIES
             )));
         }
         let plies = std::slice::from_raw_parts(half_stack_deg, n_plies).to_vec();

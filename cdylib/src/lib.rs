@@ -92,7 +92,7 @@ pub enum TsMatrix {
 
 /// Result of ts_model_evaluate. Speeds in m/s, frequencies in Hz; a speed is +INFINITY when
 /// there is no such instability below `v_max`. With `aero_model` 1 (unsteady) the speeds are
-/// those of the unsteady model (the core's `PlateModel::analyse_with_aero`), and S(V) below is
+/// those of the unsteady model (the core's `PlateModel::analyse` under the unsteady aerodynamics), and S(V) below is
 /// its 4n x 4n finite-state matrix (ts_model_state_matrix): the margin fields are over its 4n
 /// roots, whose lag roots are real (and 0 at V = 0, where the growth rates are then 0).
 #[repr(C)]

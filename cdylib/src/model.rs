@@ -2,10 +2,10 @@
 //! (rebuilt lazily, once, after any number of changes), the time-response state, and the
 //! evaluation of the stability and the outputs.
 
-use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::response::{Discretisation, TimeResponse};
+use towsteer_core::structure::laminate::min_steering_radius_of;
 use towsteer_core::{
-    stability, AeroModel, AeroelasticSystem, Design, PlateModel, Settings, StabilityResult,
+    stability, Aerodynamics, AeroelasticSystem, Design, PlateModel, Settings, StabilityResult,
     UnsteadySystem,
 };
 
@@ -27,24 +27,16 @@ pub(crate) struct Built {
 }
 
 impl Built {
-    pub(crate) fn new(
-        settings: &Settings,
-        design: &Design,
-        aero: AeroModel,
-    ) -> Result<Self, Failure> {
-        Self::with_plate(PlateModel::new(settings.clone())?, design, aero)
+    pub(crate) fn new(settings: &Settings, design: &Design) -> Result<Self, Failure> {
+        Self::with_plate(PlateModel::new(settings.clone())?, design)
     }
 
     /// The model of `design` on the design-independent part `plate`.
-    pub(crate) fn with_plate(
-        plate: PlateModel,
-        design: &Design,
-        aero: AeroModel,
-    ) -> Result<Self, Failure> {
+    pub(crate) fn with_plate(plate: PlateModel, design: &Design) -> Result<Self, Failure> {
         let system = plate.system(design)?;
-        let (modal, unsteady) = match aero {
-            AeroModel::QuasiSteady => (plate.modal(design)?, None),
-            AeroModel::Unsteady => {
+        let (modal, unsteady) = match plate.settings().aero {
+            Aerodynamics::QuasiSteady => (plate.modal(design)?, None),
+            Aerodynamics::Unsteady => {
                 let u = plate.unsteady_system(design)?;
                 (u.modal().clone(), Some(u))
             }
@@ -59,12 +51,8 @@ impl Built {
     }
 
     /// The aerodynamic model this was built with.
-    pub(crate) fn aero(&self) -> AeroModel {
-        if self.unsteady.is_some() {
-            AeroModel::Unsteady
-        } else {
-            AeroModel::QuasiSteady
-        }
+    pub(crate) fn aero(&self) -> Aerodynamics {
+        self.plate.settings().aero
     }
 
     /// Dimension of the time-response state: 2n, or 4n with the lag states.
@@ -179,8 +167,6 @@ pub(crate) fn within_state_limit(z: &[f64]) -> bool {
 pub struct TsModel {
     pub(crate) settings: Settings,
     pub(crate) design: Design,
-    /// The aerodynamic model (parameter `aero_model`: 0 quasi-steady, 1 unsteady).
-    pub(crate) aero: AeroModel,
     pub(crate) airspeed: f64,
     pub(crate) gust_velocity: f64,
     /// The model of `settings` and `design` unless `stale`; then the model of the values
@@ -205,22 +191,16 @@ pub struct TsModel {
 
 impl TsModel {
     pub(crate) fn new() -> Result<Self, Failure> {
-        Self::with(Settings::default(), Design::c1(), AeroModel::QuasiSteady)
+        Self::with(Settings::default(), Design::c1())
     }
 
-    /// A model of `settings` and `design` (both valid) with the aerodynamic model `aero`, at
-    /// rest, airspeed 0.
-    pub(crate) fn with(
-        settings: Settings,
-        design: Design,
-        aero: AeroModel,
-    ) -> Result<Self, Failure> {
-        let built = Built::new(&settings, &design, aero)?;
+    /// A model of `settings` and `design` (both valid), at rest, airspeed 0.
+    pub(crate) fn with(settings: Settings, design: Design) -> Result<Self, Failure> {
+        let built = Built::new(&settings, &design)?;
         let n = built.state_dim();
         Ok(Self {
             settings,
             design,
-            aero,
             airspeed: 0.0,
             gust_velocity: 0.0,
             built,
@@ -251,11 +231,11 @@ impl TsModel {
     /// otherwise.
     pub(crate) fn ensure_built(&mut self) -> Result<(), Failure> {
         if self.stale {
-            // A new design or aerodynamic model alone keeps the design-independent part.
+            // A new design alone keeps the design-independent part.
             let built = if self.built.plate.settings() == &self.settings {
-                Built::with_plate(self.built.plate.clone(), &self.design, self.aero)?
+                Built::with_plate(self.built.plate.clone(), &self.design)?
             } else {
-                Built::new(&self.settings, &self.design, self.aero)?
+                Built::new(&self.settings, &self.design)?
             };
             self.builds += 1;
             let n = built.state_dim();
@@ -294,9 +274,9 @@ impl TsModel {
 
     /// Stages the aerodynamic model; the model is rebuilt when next needed, and the state
     /// (whose dimension changes) starts again at rest.
-    pub(crate) fn stage_aero(&mut self, aero: AeroModel) {
-        if aero != self.aero {
-            self.aero = aero;
+    pub(crate) fn stage_aero(&mut self, aero: Aerodynamics) {
+        if aero != self.settings.aero {
+            self.settings.aero = aero;
             self.stale = true;
         }
     }
@@ -304,7 +284,7 @@ impl TsModel {
     /// Dimension of the state of the current settings and aerodynamic model (4M, or 8M with
     /// the unsteady model's lag states; built or not).
     pub(crate) fn state_dim(&self) -> usize {
-        self.aero.state_dim(2 * self.settings.terms)
+        self.settings.aero.state_dim(2 * self.settings.terms)
     }
 
     /// The stability analysis of the current settings and design: flutter, divergence, natural
@@ -312,12 +292,11 @@ impl TsModel {
     pub(crate) fn analysis(&mut self) -> Result<&StabilityResult, Failure> {
         self.ensure_built()?;
         if self.analysis.is_none() {
-            // The same route as the core's `PlateModel::analyse_with_aero`, so both report the
-            // same digits.
+            // The core's `PlateModel::analyse`, so both report the same digits.
             let r = self
                 .built
                 .plate
-                .analyse_with_aero(&self.design, self.aero)
+                .analyse(&self.design)
                 .map_err(|e| match e {
                     towsteer_core::Error::Numerical(e) => {
                         Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string())
@@ -339,7 +318,7 @@ impl TsModel {
             let m = self
                 .built
                 .plate
-                .margins_with_aero(&self.design, &r, self.aero)
+                .margins(&self.design, &r)
                 .map_err(|e| Failure::new(TsStatus::TS_ERR_NUMERICAL, e.to_string()))?;
             self.margins = Some(m);
         }
@@ -353,7 +332,7 @@ impl TsModel {
     /// `speed_at_damping_Z` for Z in [`stability::MARGIN_DAMPING_RATIOS`] (+INFINITY when none
     /// below v_max, as `instability_speed`).
     ///
-    /// With the unsteady model they are the finite-state model's ([`PlateModel::margins_with_aero`]).
+    /// With the unsteady model they are the finite-state model's ([`PlateModel::margins`]).
     fn margin_output(&mut self, name: &str) -> Result<Option<f64>, Failure> {
         let hump = |m: &stability::FlutterMargins, f: fn(&stability::Hump) -> f64| {
             m.hump.as_ref().map_or(f64::NAN, f)
@@ -428,7 +407,7 @@ impl TsModel {
             )));
         }
         self.ensure_built()?;
-        if self.aero == AeroModel::Unsteady && self.gust_velocity != 0.0 {
+        if self.settings.aero == Aerodynamics::Unsteady && self.gust_velocity != 0.0 {
             return Err(Failure::invalid(format!(
                 "gust_velocity {} m/s is not accepted with aero_model 1 (unsteady): a gust input \
                  for the unsteady model is not provided yet; set gust_velocity to 0 (state left \

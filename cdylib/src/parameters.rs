@@ -3,7 +3,7 @@
 //! the list of known names in the error message all derive. The header's documentation of
 //! `ts_model_set_parameter` is checked against it (`tests.rs`).
 
-use towsteer_core::{AeroModel, Settings};
+use towsteer_core::{Aerodynamics, Settings};
 
 use crate::boundary::{count, finite, non_negative, Failure};
 use crate::model::TsModel;
@@ -79,11 +79,11 @@ pub(crate) const PARAMETERS: &[Parameter] = &[
 
 /// The aerodynamic model of the value of `aero_model`: 0 quasi-steady, 1 unsteady; any other
 /// value is TS_ERR_INVALID_VALUE naming it and the accepted set.
-fn aero_model(value: f64) -> Result<AeroModel, Failure> {
+fn aero_model(value: f64) -> Result<Aerodynamics, Failure> {
     if value == 0.0 {
-        Ok(AeroModel::QuasiSteady)
+        Ok(Aerodynamics::QuasiSteady)
     } else if value == 1.0 {
-        Ok(AeroModel::Unsteady)
+        Ok(Aerodynamics::Unsteady)
     } else {
         Err(Failure::invalid(format!(
             "aero_model must be 0 (quasi-steady) or 1 (unsteady), got {value}"
@@ -92,10 +92,10 @@ fn aero_model(value: f64) -> Result<AeroModel, Failure> {
 }
 
 /// The value of `aero_model` for an aerodynamic model.
-pub(crate) fn aero_model_value(aero: AeroModel) -> f64 {
+pub(crate) fn aero_model_value(aero: Aerodynamics) -> f64 {
     match aero {
-        AeroModel::QuasiSteady => 0.0,
-        AeroModel::Unsteady => 1.0,
+        Aerodynamics::QuasiSteady => 0.0,
+        Aerodynamics::Unsteady => 1.0,
     }
 }
 
@@ -147,7 +147,7 @@ impl TsModel {
         Ok(match find(name)?.slot {
             Slot::Airspeed => self.airspeed,
             Slot::GustVelocity => self.gust_velocity,
-            Slot::Aero => aero_model_value(self.aero),
+            Slot::Aero => aero_model_value(self.settings.aero),
             Slot::T0 => self.design.t0,
             Slot::T1 => self.design.t1,
             Slot::Real(get, _) => get(&self.settings),

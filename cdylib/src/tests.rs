@@ -448,7 +448,7 @@ fn aero_model_is_a_parameter_with_two_values() {
     unsafe { ts_model_free(m) };
 }
 
-/// With `aero_model` 1 the evaluation is the core's `analyse_with_aero(Unsteady)`, the state
+/// With `aero_model` 1 the evaluation is the core's `analyse` under the unsteady aerodynamics, the state
 /// matrix is the core's `unsteady_system(..).state_matrix(V)`, the margin at the current
 /// airspeed is over the roots of that matrix, and the quasi-steady-only outputs are NAN or
 /// refused.
@@ -459,10 +459,12 @@ fn the_unsteady_model_is_the_cores() {
     assert_eq!(set(m, "T0_deg", -11.0329), 0);
     assert_eq!(set(m, "T1_deg", 61.5508), 0);
     let design = Design::new(vec![0.0, -45.0, 45.0], -11.0329, 61.5508);
-    let plate = PlateModel::new(Settings::default()).unwrap();
-    let core = plate
-        .analyse_with_aero(&design, towsteer_core::AeroModel::Unsteady)
-        .unwrap();
+    let plate = PlateModel::new(Settings {
+        aero: towsteer_core::Aerodynamics::Unsteady,
+        ..Settings::default()
+    })
+    .unwrap();
+    let core = plate.analyse(&design).unwrap();
     let st = evaluate(m);
     let f = core.flutter.unwrap();
     assert_eq!(st.flutter_speed, f.speed);
@@ -505,9 +507,7 @@ fn the_unsteady_model_is_the_cores() {
     }
 
     // The flutter margins are the unsteady model's, bit for bit.
-    let margins = plate
-        .margins_with_aero(&design, &core, towsteer_core::AeroModel::Unsteady)
-        .unwrap();
+    let margins = plate.margins(&design, &core).unwrap();
     let hump =
         |f: fn(&towsteer_core::stability::Hump) -> f64| margins.hump.as_ref().map_or(f64::NAN, f);
     for (name, want) in [

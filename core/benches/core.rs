@@ -6,10 +6,15 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
 use std::hint::black_box;
-use towsteer_core::{AeroModel, Design, PlateModel, Settings};
+use towsteer_core::{Aerodynamics, Design, PlateModel, Settings};
 
 fn evaluate(c: &mut Criterion) {
     let model = PlateModel::new(Settings::default()).unwrap();
+    let unsteady = PlateModel::new(Settings {
+        aero: Aerodynamics::Unsteady,
+        ..Settings::default()
+    })
+    .unwrap();
     let c1 = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
     let mut g = c.benchmark_group("evaluate");
     g.bench_function("c1_steered", |b| {
@@ -18,13 +23,7 @@ fn evaluate(c: &mut Criterion) {
     // The same evaluation with the unsteady (finite-state Theodorsen) model, issue 15: the
     // ratio to c1_steered goes in BENCHMARKS.md.
     g.bench_function("c1_steered_unsteady", |b| {
-        b.iter(|| {
-            black_box(
-                model
-                    .analyse_with_aero(black_box(&c1), AeroModel::Unsteady)
-                    .unwrap(),
-            )
-        })
+        b.iter(|| black_box(unsteady.analyse(black_box(&c1)).unwrap()))
     });
     g.bench_function("c1_baseline", |b| {
         b.iter(|| black_box(model.analyse(&Design::c1()).unwrap()))

@@ -7,7 +7,7 @@
 
 use std::hint::black_box;
 use std::time::Instant;
-use towsteer_core::{AeroModel, Design, PlateModel, Settings};
+use towsteer_core::{Aerodynamics, Design, PlateModel, Settings};
 
 fn median(mut t: Vec<f64>) -> f64 {
     t.sort_by(f64::total_cmp);
@@ -25,11 +25,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err("evaluation count 0: expected a positive integer".into());
     }
     let model = PlateModel::new(Settings::default())?;
+    let unsteady = PlateModel::new(Settings {
+        aero: Aerodynamics::Unsteady,
+        ..Settings::default()
+    })?;
     let d = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
     // `time_unsteady N unsteady`: only the unsteady evaluation, N times (for a profiler).
     if std::env::args().nth(2).as_deref() == Some("unsteady") {
         for _ in 0..n {
-            black_box(model.analyse_with_aero(black_box(&d), AeroModel::Unsteady)?);
+            black_box(unsteady.analyse(black_box(&d))?);
         }
         return Ok(());
     }
@@ -50,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         black_box(model.analyse(black_box(&d))?);
         tq.push(t.elapsed().as_secs_f64() * 1e6);
         let t = Instant::now();
-        black_box(model.analyse_with_aero(black_box(&d), AeroModel::Unsteady)?);
+        black_box(unsteady.analyse(black_box(&d))?);
         tu.push(t.elapsed().as_secs_f64() * 1e6);
     }
     let qs = median(tq);
@@ -63,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         black_box(sys.analyse(150.0, 0.0).unwrap());
     });
     let whole = time(&mut || {
-        black_box(model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap());
+        black_box(unsteady.analyse(&d).unwrap());
     });
     let r = sys.analyse(150.0, 0.0)?;
     println!(

@@ -10,9 +10,9 @@
 //! target/release/examples/time_wide 2000 unsteady margins reps=3
 //! ```
 //!
-//! Options after the count, in any order: `unsteady` times [`PlateModel::analyse_with_aero`]
-//! with the unsteady (finite-state) model instead of the quasi-steady one; `margins` times the
-//! analysis followed by its flutter margins ([`PlateModel::margins_with_aero`]), as
+//! Options after the count, in any order: `unsteady` times [`PlateModel::analyse`] with the
+//! unsteady (finite-state) aerodynamics instead of the quasi-steady one; `margins` times the
+//! analysis followed by its flutter margins ([`PlateModel::margins`]), as
 //! `towsteer analyse` evaluates a design; `reps=K` times each design K times and keeps the
 //! fastest (this machine's host sometimes stalls a single run by 10 to 30 times); `seed=S`
 //! draws from seed S instead of 18.
@@ -21,11 +21,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 use std::time::Instant;
-use towsteer_core::{AeroModel, Design, PlateModel, Settings};
-
-/// The oracle's draw (core/tests/it/draw.rs), with M over its whole range.
-#[path = "../tests/it/draw.rs"]
-mod draw;
+use towsteer_core::testing as draw;
+use towsteer_core::{Aerodynamics, Design, PlateModel, Settings};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = std::env::args()
@@ -33,11 +30,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|s| s.parse())
         .transpose()?
         .unwrap_or(2000);
-    let (mut aero, mut margins, mut reps, mut seed) = (AeroModel::QuasiSteady, false, 1, 18);
+    let (mut aero, mut margins, mut reps, mut seed) = (Aerodynamics::QuasiSteady, false, 1, 18);
     for arg in std::env::args().skip(2) {
         match arg.as_str() {
-            "quasi-steady" => aero = AeroModel::QuasiSteady,
-            "unsteady" => aero = AeroModel::Unsteady,
+            "quasi-steady" => aero = Aerodynamics::QuasiSteady,
+            "unsteady" => aero = Aerodynamics::Unsteady,
             "margins" => margins = true,
             _ => match (
                 arg.strip_prefix("reps=").map(str::parse::<usize>),
@@ -55,7 +52,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             },
         }
     }
-    let model = PlateModel::new(Settings::default())?;
+    let model = PlateModel::new(Settings {
+        aero,
+        ..Settings::default()
+    })?;
     for (name, d) in [
         ("C1", Design::c1()),
         ("C2", Design::c2()),
@@ -69,7 +69,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
         ("hump", Design::new(vec![0.0, -45.0, 45.0], -11.062, 61.581)),
     ] {
-        let r = model.analyse_with_aero(&d, aero)?;
+        let r = model.analyse(&d)?;
         println!(
             "{name}: flutter {:?} divergence {:?} scan speeds {}",
             r.flutter.map(|f| f.speed),
@@ -92,12 +92,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             rejected += 1;
             continue;
         }
-        let model = PlateModel::new(s.clone())?;
+        let model = PlateModel::new(Settings { aero, ..s.clone() })?;
         let timed = || {
             let t = Instant::now();
-            let r = black_box(model.analyse_with_aero(black_box(&d), aero)).and_then(|r| {
+            let r = black_box(model.analyse(black_box(&d))).and_then(|r| {
                 if margins {
-                    model.margins_with_aero(&d, &r, aero)?;
+                    model.margins(&d, &r)?;
                 }
                 Ok(r)
             });

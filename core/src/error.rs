@@ -4,11 +4,54 @@ use thiserror::Error;
 
 pub use crate::eig::NoConvergence;
 
+/// A number as messages print it: six significant digits at most, trailing zeros dropped, in
+/// scientific notation below 1e-4 or from 1e6 on in magnitude.
+///
+/// ```
+/// use towsteer_core::error::Sig;
+/// assert_eq!(Sig(60.138742).to_string(), "60.1387");
+/// assert_eq!(Sig(2000.0).to_string(), "2000");
+/// assert_eq!(Sig(0.0001).to_string(), "0.0001");
+/// assert_eq!(Sig(1e300).to_string(), "1e300");
+/// assert_eq!(Sig(-2.2250738585072014e-308).to_string(), "-2.22507e-308");
+/// assert_eq!(Sig(1e-12).to_string(), "1e-12");
+/// assert_eq!(Sig(0.0).to_string(), "0");
+/// assert_eq!(Sig(f64::NAN).to_string(), "NaN");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sig(pub f64);
+
+impl std::fmt::Display for Sig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if !x.is_finite() || x == 0.0 {
+            return write!(f, "{x}");
+        }
+        let a = x.abs();
+        if (1e-4..1e6).contains(&a) {
+            // Six significant digits: decimals = 5 - floor(log10 |x|).
+            let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
+            let s = format!("{x:.decimals$}");
+            let s = if s.contains('.') {
+                s.trim_end_matches('0').trim_end_matches('.').to_owned()
+            } else {
+                s
+            };
+            f.write_str(&s)
+        } else {
+            let s = format!("{x:.5e}");
+            let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+            write!(f, "{mantissa}e{exponent}")
+        }
+    }
+}
+
 /// A setting or design value that is not acceptable.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SettingsError {
     /// A value that must be finite is NaN or infinite.
-    #[error("{field} must be a finite number, got {value}")]
+    #[error("{field} must be a finite number, got {}", Sig(*.value))]
     NotFinite {
         /// Name of the setting.
         field: &'static str,
@@ -16,7 +59,7 @@ pub enum SettingsError {
         value: f64,
     },
     /// A value that must be strictly positive is zero or negative.
-    #[error("{field} must be positive, got {value}")]
+    #[error("{field} must be positive, got {}", Sig(*.value))]
     NotPositive {
         /// Name of the setting.
         field: &'static str,
@@ -24,7 +67,7 @@ pub enum SettingsError {
         value: f64,
     },
     /// A value outside its admissible interval.
-    #[error("{field} must lie in [{min}, {max}], got {value}")]
+    #[error("{field} must lie in [{}, {}], got {}", Sig(*.min), Sig(*.max), Sig(*.value))]
     OutOfRange {
         /// Name of the setting.
         field: &'static str,
@@ -49,7 +92,7 @@ pub enum SettingsError {
         pairs: usize,
     },
     /// Poisson's ratio and moduli that do not give a positive-definite ply stiffness.
-    #[error("nu12 = {nu12} is not admissible with E1 = {e1}, E2 = {e2}: need nu12^2 < E1/E2")]
+    #[error("nu12 = {} is not admissible with E1 = {}, E2 = {}: need nu12^2 < E1/E2", Sig(*.nu12), Sig(*.e1), Sig(*.e2))]
     InadmissiblePoisson {
         /// Major Poisson ratio.
         nu12: f64,
@@ -60,9 +103,9 @@ pub enum SettingsError {
     },
     /// A pitch-damping derivative that makes the strip aerodynamic damping B indefinite.
     #[error(
-        "pitch_damping = {value} makes the strip aerodynamic damping negative in torsion with \
-         eccentricity {eccentricity} and lift slope {lift_slope}: it must lie in [-10, {max}) \
-         (M_thetadot < -e^2 a0)"
+        "pitch_damping = {} makes the strip aerodynamic damping negative in torsion with \
+         eccentricity {} and lift slope {}: it must lie in [-10, {}) (M_thetadot < -e^2 a0)",
+        Sig(*.value), Sig(*.eccentricity), Sig(*.lift_slope), Sig(*.max)
     )]
     PitchDampingNotDissipative {
         /// The rejected value.
@@ -76,9 +119,10 @@ pub enum SettingsError {
     },
     /// A laminate too thick for thin-plate and thin-aerofoil theory.
     #[error(
-        "the laminate is {thickness} m thick ({plies} plies), {ratio} chords (chord {chord} m): \
-         thickness over chord must be at most {max} (thin-plate and thin-aerofoil theory); use \
-         fewer or thinner plies or a wider chord"
+        "the laminate is {} m thick ({plies} plies), {} chords (chord {} m): thickness over \
+         chord must be at most {} (thin-plate and thin-aerofoil theory); use fewer or thinner \
+         plies or a wider chord",
+        Sig(*.thickness), Sig(*.ratio), Sig(*.chord), Sig(*.max)
     )]
     TooThick {
         /// Thickness over chord h / c.
@@ -94,10 +138,11 @@ pub enum SettingsError {
     },
     /// A laminate too light for strip theory that neglects the air's apparent mass.
     #[error(
-        "mass ratio mu = 4 rho_m h / (pi rho c) = {mu} ({plies} plies) is below {min}: \
+        "mass ratio mu = 4 rho_m h / (pi rho c) = {} ({plies} plies) is below {}: \
          quasi-steady strip theory neglects the air's apparent mass, 1/mu of the plate's (the \
          unsteady model takes the same bound, so that both apply to the same plates); use more \
-         plies, a denser material, a narrower chord or thinner air"
+         plies, a denser material, a narrower chord or thinner air",
+        Sig(*.mu), Sig(*.min)
     )]
     TooLight {
         /// The mass ratio.
@@ -106,27 +151,6 @@ pub enum SettingsError {
         plies: usize,
         /// The smallest accepted mass ratio.
         min: f64,
-    },
-    /// An analysis ceiling at which the air's stiffness far exceeds the plate's.
-    #[error(
-        "v_max = {v_max} m/s gives an aerodynamic stiffness ratio pi rho v_max^2 / (m omega_1^2) \
-         = {ratio} for this design (mass per unit span m = {mass_per_span} kg/m, first natural \
-         frequency {frequency_hz} Hz): it must be at most {max}, i.e. v_max at most {largest} m/s \
-         for this plate, or a stiffer or heavier plate"
-    )]
-    StiffnessRatio {
-        /// The ceiling (m/s).
-        v_max: f64,
-        /// Its stiffness ratio.
-        ratio: f64,
-        /// First natural frequency (Hz).
-        frequency_hz: f64,
-        /// Mass per unit span m (kg/m).
-        mass_per_span: f64,
-        /// The largest accepted ratio.
-        max: f64,
-        /// The largest accepted ceiling for this design (m/s).
-        largest: f64,
     },
 }
 
@@ -149,7 +173,7 @@ pub enum SystemError {
     #[error("the system must have at least one degree of freedom")]
     Empty,
     /// A NaN or infinite entry.
-    #[error("matrix {name} has a non-finite entry {value} at ({row}, {col})")]
+    #[error("matrix {name} has a non-finite entry {} at ({row}, {col})", Sig(*.value))]
     NotFinite {
         /// Which matrix.
         name: &'static str,
@@ -162,7 +186,9 @@ pub enum SystemError {
     },
     /// A matrix that must be symmetric is not.
     #[error(
-        "matrix {name} must be symmetric: entry ({row}, {col}) = {a} but ({col}, {row}) = {b}"
+        "matrix {name} must be symmetric: entry ({row}, {col}) = {} but ({col}, {row}) = {}",
+        Sig(*.a),
+        Sig(*.b)
     )]
     NotSymmetric {
         /// Which matrix.
@@ -185,7 +211,7 @@ pub enum SystemError {
         pivot: usize,
     },
     /// The air density is not positive and finite.
-    #[error("air density must be positive and finite, got {0}")]
+    #[error("air density must be positive and finite, got {}", Sig(*.0))]
     AirDensity(f64),
 }
 
@@ -202,7 +228,7 @@ pub enum NumericalError {
         n: usize,
     },
     /// A flutter scan took more steps than its bound without reaching its ceiling.
-    #[error("the {scan} scan took more than {steps} steps without reaching the ceiling (stopped at V = {speed} m/s)")]
+    #[error("the {scan} scan took more than {steps} steps without reaching the ceiling (stopped at V = {} m/s)", Sig(*.speed))]
     ScanSteps {
         /// Which scan.
         scan: &'static str,
@@ -212,7 +238,7 @@ pub enum NumericalError {
         speed: f64,
     },
     /// Eigenvector refinement did not converge.
-    #[error("eigenpair refinement did not converge at V = {speed} m/s near lambda = {re} + {im}i")]
+    #[error("eigenpair refinement did not converge at V = {} m/s near lambda = {} + {}i", Sig(*.speed), Sig(*.re), Sig(*.im))]
     Refinement {
         /// Airspeed.
         speed: f64,

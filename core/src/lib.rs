@@ -4,9 +4,9 @@
 //! paper "Robust Optimization of the Aeroelastic Behavior of Tow Steered Composite Plates", with
 //! the conventions and errata of the project's docs/model.md:
 //!
-//! material ([`laminate::Ply`]) -> laminate, tow path, lamination parameters, D(x)
-//! ([`laminate`]) -> Rayleigh-Ritz mass and stiffness ([`ritz`]) -> strip aerodynamics
-//! ([`aero`]) -> the aeroelastic system and its state matrix ([`system`]) -> flutter,
+//! material ([`structure::laminate::Ply`]) -> laminate, tow path, lamination parameters, D(x)
+//! ([`structure::laminate`]) -> Rayleigh-Ritz mass and stiffness ([`structure::ritz`]) -> strip
+//! aerodynamics ([`aero`]) -> the aeroelastic system and its state matrix ([`system`]) -> flutter,
 //! divergence and V-g sweeps ([`stability`]).
 //!
 //! ```
@@ -21,29 +21,25 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod aero;
-pub mod basis;
 #[cfg(feature = "bench-internals")]
 #[doc(hidden)]
 pub mod bench_internals;
 pub(crate) mod eig;
 pub mod error;
-pub mod laminate;
 pub(crate) mod linalg;
 pub mod plate;
-pub mod quadrature;
 pub mod response;
-pub mod ritz;
-pub mod section;
 pub mod settings;
 pub mod stability;
+pub mod structure;
 pub mod system;
-pub mod theodorsen;
-pub mod unsteady;
+#[cfg(feature = "testing")]
+pub mod testing;
 
+pub use aero::{Aerodynamics, UnsteadyMatrices, UnsteadySystem};
 pub use error::{Error, NumericalError, SettingsError, SystemError};
 pub use plate::PlateModel;
-pub use section::WingSection;
 pub use settings::{Design, Settings};
 pub use stability::{FlutterPoint, StabilityOptions, StabilityResult, UnconvergedInstability};
+pub use structure::section::WingSection;
 pub use system::{AeroelasticSystem, ModalSystem};
-pub use unsteady::{AeroModel, UnsteadyMatrices, UnsteadySystem};

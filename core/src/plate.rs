@@ -3,16 +3,19 @@
 use faer::Mat;
 use num_complex::Complex64;
 
-use crate::aero::StripTheory;
+use crate::aero::finite_state::{AnalysisParts, UnsteadySystem};
+use crate::aero::strip::StripTheory;
+use crate::aero::unsteady::UnsteadyMatrices;
+use crate::aero::Aerodynamics;
 use crate::eig;
 use crate::error::{Error, NumericalError};
-use crate::laminate::Laminate;
 use crate::linalg;
-use crate::ritz::{mass_matrix, stiffness_matrix, Quadrature};
-use crate::settings::{Design, Settings};
-use crate::stability::{self, StabilityOptions, StabilityResult};
+use crate::settings::{Design, Settings, ValidSettings};
+use crate::stability::finite_state;
+use crate::stability::{self, StabilityOptions, StabilityResult, ValidityLimit};
+use crate::structure::laminate::Laminate;
+use crate::structure::ritz::{mass_matrix, stiffness_matrix, Quadrature};
 use crate::system::{row_major, AeroelasticSystem, ModalSystem};
-use crate::unsteady::{AeroModel, UnsteadyMatrices, UnsteadySystem};
 
 /// A plate model for one set of [`Settings`]: everything that does not depend on the design
 /// (quadrature, basis, aerodynamic matrices, the mass matrix per unit surface density and its
@@ -26,7 +29,7 @@ use crate::unsteady::{AeroModel, UnsteadyMatrices, UnsteadySystem};
 /// ```
 #[derive(Debug, Clone)]
 pub struct PlateModel {
-    settings: Settings,
+    settings: ValidSettings,
     quad: Quadrature,
     /// Mass matrix for unit surface density.
     unit_mass: Mat<f64>,
@@ -39,19 +42,16 @@ pub struct PlateModel {
     c_columns: Vec<usize>,
     /// The unsteady strip matrices (design-independent), built at the first unsteady analysis.
     unsteady: std::sync::OnceLock<UnsteadyMatrices>,
-    /// Whether an analysis checks the ceiling against the stiffness-ratio bound (not in the
-    /// convergence check in M, whose first natural frequency differs in the last digits).
-    checks_ceiling: bool,
-    /// Whether the design's laminate is checked against the bounds of
-    /// [`Settings::check_laminate`] (always, except in the crate's regression tests of the
-    /// search on designs found before the bounds).
-    checks_laminate: bool,
 }
 
 impl PlateModel {
     /// Validates `settings` and precomputes the design-independent parts of the model.
     pub fn new(settings: Settings) -> Result<Self, Error> {
-        settings.validate()?;
+        Self::from_valid(ValidSettings::new(settings)?)
+    }
+
+    /// Precomputes the design-independent parts of the model of `settings`.
+    pub fn from_valid(settings: ValidSettings) -> Result<Self, Error> {
         let quad = Quadrature::new(settings.terms, settings.gauss_points);
         let unit_mass = mass_matrix(&quad, settings.span, settings.chord, 1.0);
         let mut unit_chol = row_major(&unit_mass);
@@ -60,7 +60,7 @@ impl PlateModel {
                 n: 2 * settings.terms,
             }
         })?;
-        let (b, c) = Self::strip(&settings).matrices(&quad);
+        let (b, c) = StripTheory::of(&settings).matrices(&quad);
         let n = 2 * settings.terms;
         let c_columns = (0..n)
             .filter(|&j| (0..n).any(|i| c[(i, j)] != 0.0))
@@ -74,27 +74,19 @@ impl PlateModel {
             c,
             c_columns,
             unsteady: std::sync::OnceLock::new(),
-            checks_ceiling: true,
-            checks_laminate: true,
         })
     }
 
     /// What the unsteady flutter and hump searches need of `design` (its frequencies and
-    /// T(lambda) in its wet modes), once its ceiling has passed the stiffness-ratio bound.
-    pub(crate) fn unsteady_parts(
-        &self,
-        design: &Design,
-    ) -> Result<crate::unsteady::AnalysisParts, Error> {
+    /// T(lambda) in its wet modes).
+    pub(crate) fn unsteady_parts(&self, design: &Design) -> Result<AnalysisParts, Error> {
         let sys = self.system(design)?;
-        let parts = UnsteadySystem::analysis_parts(
+        UnsteadySystem::analysis_parts(
             sys.mass().clone(),
             sys.stiffness().clone(),
             self.unsteady_matrices(),
             self.settings.air_density,
-        )?;
-        let omega_1 = parts.natural_frequencies_hz[0] * std::f64::consts::TAU;
-        self.check_ceiling(design, omega_1 * omega_1)?;
-        Ok(parts)
+        )
     }
 
     /// The unsteady strip matrices of these settings (computed once).
@@ -103,12 +95,13 @@ impl PlateModel {
             .get_or_init(|| UnsteadyMatrices::plate(&self.settings, &self.quad))
     }
 
-    fn strip(s: &Settings) -> StripTheory {
-        strip_theory(s)
-    }
-
     /// The settings of this model.
     pub fn settings(&self) -> &Settings {
+        self.settings.get()
+    }
+
+    /// The settings of this model, validated.
+    pub fn valid_settings(&self) -> &ValidSettings {
         &self.settings
     }
 
@@ -129,9 +122,7 @@ impl PlateModel {
     /// Structural stiffness E of a design.
     pub fn stiffness(&self, design: &Design) -> Result<Mat<f64>, Error> {
         design.validate()?;
-        if self.checks_laminate {
-            self.settings.check_laminate(design.plies())?;
-        }
+        self.settings.check_laminate(design.plies())?;
         let lam = Laminate::new(&self.settings, design);
         let n = self.dofs();
         let mut e = Mat::<f64>::zeros(n, n);
@@ -179,7 +170,13 @@ impl PlateModel {
         )?)
     }
 
-    /// Flutter, divergence and natural frequencies of a design.
+    /// Flutter, divergence and natural frequencies of a design, under the aerodynamics of the
+    /// settings ([`Settings::aero`]).
+    ///
+    /// The search runs up to the lower of `v_max` and the speed up to which the aerodynamics is
+    /// trusted for this design ([`Settings::validity_speed`]); when that limit is the lower,
+    /// [`StabilityResult::limited_by`] says so and a design stable up to it is reported as
+    /// [`StabilityResult::stable_to`] that speed, with [`StabilityResult::validity_warning`].
     ///
     /// The reported speeds are the first instability of the model's own S(V) at the chosen M
     /// (every root). When that first instability is a flutter in the upper half of the Ritz
@@ -187,22 +184,20 @@ impl PlateModel {
     /// at M +- 4 spanwise terms; if the instability moves by more than 1 % in speed or 5 % in
     /// frequency there, or disappears, the result carries [`StabilityResult::unconverged`] and
     /// [`StabilityResult::warning`] says so.
+    ///
+    /// ```
+    /// use towsteer_core::{aero::Aerodynamics, Design, PlateModel, Settings};
+    /// let d = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
+    /// let unsteady = PlateModel::new(Settings { aero: Aerodynamics::Unsteady, ..Settings::default() });
+    /// let r = unsteady.unwrap().analyse(&d).unwrap();
+    /// assert!((r.instability_speed().unwrap() - 36.050).abs() < 1e-3); // docs/model.md section 12
+    /// ```
     pub fn analyse(&self, design: &Design) -> Result<StabilityResult, Error> {
-        self.checked_in_m(design, Self::analyse_at_m)
-    }
-
-    /// The analysis `at_m` of `design` at this M, with the convergence check in M of
-    /// [`PlateModel::analyse`] (the same analysis at [`PlateModel::check_terms`]).
-    fn checked_in_m(
-        &self,
-        design: &Design,
-        at_m: fn(&Self, &Design) -> Result<StabilityResult, Error>,
-    ) -> Result<StabilityResult, Error> {
-        let mut r = at_m(self, design)?;
+        let mut r = self.analyse_at_m(design, self.settings.damping_required, None)?;
         if let (Some(f), Some(v)) = (r.flutter, r.instability_speed()) {
             let upper = stability::converged_bound_hz(&r.natural_frequencies_hz);
             if f.speed <= v && f.frequency_hz > upper {
-                r.unconverged = self.convergence_check(design, f, at_m)?;
+                r.unconverged = self.convergence_check(design, f, r.v_max)?;
             }
         }
         Ok(r)
@@ -218,23 +213,21 @@ impl PlateModel {
         }
     }
 
+    /// The same analysis at [`PlateModel::check_terms`] up to the ceiling `v_top` of the analysis
+    /// at M; `None` when its first instability `f` is converged in M.
     fn convergence_check(
         &self,
         design: &Design,
         f: stability::FlutterPoint,
-        at_m: fn(&Self, &Design) -> Result<StabilityResult, Error>,
+        v_top: f64,
     ) -> Result<Option<stability::UnconvergedInstability>, Error> {
         let terms = self.check_terms();
-        let check = PlateModel {
-            checks_ceiling: false,
-            checks_laminate: self.checks_laminate,
-            ..PlateModel::new(Settings {
-                terms,
-                gauss_points: self.settings.gauss_points.max(terms + 2),
-                ..self.settings.clone()
-            })?
-        };
-        let other = at_m(&check, design)?;
+        let check = PlateModel::new(Settings {
+            terms,
+            gauss_points: self.settings.gauss_points.max(terms + 2),
+            ..self.settings().clone()
+        })?;
+        let other = check.analyse_at_m(design, self.settings.damping_required, Some(v_top))?;
         let converged = match (other.instability_speed(), other.flutter) {
             (Some(v), Some(g)) => {
                 (v - f.speed).abs() <= 0.01 * f.speed
@@ -251,11 +244,80 @@ impl PlateModel {
         }))
     }
 
+    /// The search ceiling of `design`, whose smallest squared natural frequency is `omega2_1`:
+    /// the lower of `v_max` and the validity speed of the aerodynamics, with the limit when it is
+    /// the latter.
+    fn ceiling(&self, design: &Design, omega2_1: f64) -> (f64, Option<ValidityLimit>) {
+        let v_max = self.settings.v_max;
+        let valid = self
+            .settings
+            .validity_speed(design.plies(), omega2_1.max(0.0).sqrt());
+        if valid < v_max {
+            let limit = ValidityLimit {
+                speed: valid,
+                requested_v_max: v_max,
+                reason: self.settings.aero.validity_reason(),
+            };
+            (valid, Some(limit))
+        } else {
+            (v_max, None)
+        }
+    }
+
+    /// The analysis at this M (no convergence check) at the required damping ratio `zeta`, up to
+    /// `cap`, or to the design's own ceiling ([`PlateModel::ceiling`]) when `None`.
+    fn analyse_at_m(
+        &self,
+        design: &Design,
+        zeta: f64,
+        cap: Option<f64>,
+    ) -> Result<StabilityResult, Error> {
+        match self.settings.aero {
+            Aerodynamics::QuasiSteady => {
+                // The caller may have left AVX state behind (see the function).
+                linalg::clear_upper_vector_state();
+                let e = self.stiffness(design)?;
+                let modal = self.modal_of(design, &e)?;
+                let (v_top, limited_by) = match cap {
+                    Some(v) => (v, None),
+                    None => self.ceiling(design, modal.omega2[0]),
+                };
+                let opts = StabilityOptions {
+                    v_max: v_top,
+                    damping_required: zeta,
+                    ..StabilityOptions::default()
+                };
+                let mut r = match self.divergence(&e, v_top)? {
+                    Some(divergence_speed) => {
+                        stability::analyse_with_divergence(&modal, &opts, divergence_speed)?
+                    }
+                    None => stability::analyse(&modal, &opts)?,
+                };
+                r.limited_by = limited_by;
+                Ok(r)
+            }
+            Aerodynamics::Unsteady => {
+                // The search needs the frequencies and T(lambda) only, not the finite-state
+                // realisation.
+                let parts = self.unsteady_parts(design)?;
+                let omega_1 = parts.natural_frequencies_hz[0] * std::f64::consts::TAU;
+                let (v_top, limited_by) = match cap {
+                    Some(v) => (v, None),
+                    None => self.ceiling(design, omega_1 * omega_1),
+                };
+                let mut r = finite_state::analyse_parts(&parts, v_top, zeta)?;
+                r.limited_by = limited_by;
+                Ok(r)
+            }
+        }
+    }
+
     /// The flutter margins of a design whose analysis (by [`PlateModel::analyse`]) is `result`:
     /// the instability speed at each of [`stability::MARGIN_DAMPING_RATIOS`] (the analysis
     /// repeated with that required damping ratio, without the convergence check in M) and the
-    /// hump margin ([`stability::hump`]) below `result`'s instability speed. docs/model.md
-    /// section 6, "Flutter margins".
+    /// hump margin ([`stability::hump`]) below `result`'s instability speed, up to the ceiling
+    /// `result` was searched to. docs/model.md section 6, "Flutter margins"; under the unsteady
+    /// aerodynamics the finite-state model's (section 12).
     ///
     /// ```
     /// use towsteer_core::{Design, PlateModel, Settings};
@@ -271,164 +333,74 @@ impl PlateModel {
         design: &Design,
         result: &StabilityResult,
     ) -> Result<stability::FlutterMargins, Error> {
-        let speeds_at_damping = stability::MARGIN_DAMPING_RATIOS
-            .iter()
-            .map(|&damping_ratio| {
-                let opts = StabilityOptions {
-                    damping_required: damping_ratio,
-                    ..self.stability_options()
-                };
-                Ok(stability::SpeedAtDamping {
-                    damping_ratio,
-                    speed: self.analyse_with(design, &opts)?.instability_speed(),
+        let v_top = result.v_max;
+        let speeds_at_damping = match self.settings.aero {
+            Aerodynamics::QuasiSteady => stability::MARGIN_DAMPING_RATIOS
+                .iter()
+                .map(|&damping_ratio| {
+                    let r = self.analyse_at_m(design, damping_ratio, Some(v_top))?;
+                    Ok(stability::SpeedAtDamping {
+                        damping_ratio,
+                        speed: r.instability_speed(),
+                    })
                 })
-            })
-            .collect::<Result<Vec<_>, Error>>()?;
-        let modal = self.modal(design)?;
-        let hump = stability::hump(
-            &modal,
-            result.instability_speed(),
-            self.settings.v_max,
-            self.settings.damping_required,
-        )?;
-        Ok(stability::FlutterMargins {
-            speeds_at_damping,
-            hump,
-        })
-    }
-
-    /// [`PlateModel::margins`] under the aerodynamic model `aero`, for the `result` of
-    /// [`PlateModel::analyse_with_aero`] with the same model: quasi-steady is exactly
-    /// [`PlateModel::margins`]; unsteady gives the finite-state model's instability speed at each
-    /// required damping ratio and its hump margin (the same grid-and-refine method on the
-    /// finite-state roots, docs/model.md section 12).
-    ///
-    /// ```
-    /// use towsteer_core::{AeroModel, Design, PlateModel, Settings};
-    /// let model = PlateModel::new(Settings::default()).unwrap();
-    /// let d = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
-    /// let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
-    /// let m = model.margins_with_aero(&d, &r, AeroModel::Unsteady).unwrap();
-    /// // A damping requirement lowers the unsteady instability speed (36.05 m/s at zeta = 0)
-    /// // and never raises it.
-    /// let v = r.instability_speed().unwrap();
-    /// assert!(m.speeds_at_damping[0].speed.unwrap() < v);
-    /// assert!(m.speeds_at_damping.iter().all(|s| s.speed.unwrap() <= v));
-    /// ```
-    pub fn margins_with_aero(
-        &self,
-        design: &Design,
-        result: &StabilityResult,
-        aero: AeroModel,
-    ) -> Result<stability::FlutterMargins, Error> {
-        if aero == AeroModel::QuasiSteady {
-            return self.margins(design, result);
-        }
-        let parts = self.unsteady_parts(design)?;
-        let v_max = self.settings.v_max;
-        // The zero-damping search caps every requirement's speed: done once for all.
-        let zero = crate::unsteady::flutter_at(&parts, v_max, 0.0)?;
-        let speeds_at_damping = stability::MARGIN_DAMPING_RATIOS
-            .iter()
-            .map(|&damping_ratio| {
-                let r =
-                    crate::unsteady::analyse_parts_with(&parts, v_max, damping_ratio, Some(zero))?;
-                Ok(stability::SpeedAtDamping {
-                    damping_ratio,
-                    speed: r.instability_speed(),
-                })
-            })
-            .collect::<Result<Vec<_>, Error>>()?;
-        let hump = self.unsteady_hump(&parts, result)?;
-        Ok(stability::FlutterMargins {
-            speeds_at_damping,
-            hump,
-        })
-    }
-
-    /// The hump margin alone (the hump of [`PlateModel::margins_with_aero`]) of `design` under
-    /// `aero`, for the `result` of [`PlateModel::analyse_with_aero`] with the same model.
-    pub fn hump_with_aero(
-        &self,
-        design: &Design,
-        result: &StabilityResult,
-        aero: AeroModel,
-    ) -> Result<Option<stability::Hump>, Error> {
-        let s = &self.settings;
-        if aero == AeroModel::QuasiSteady {
-            let modal = self.modal(design)?;
-            self.check_ceiling(design, modal.omega2[0])?;
-            return Ok(stability::hump(
-                &modal,
-                result.instability_speed(),
-                s.v_max,
-                s.damping_required,
-            )?);
-        }
-        let parts = self.unsteady_parts(design)?;
-        self.unsteady_hump(&parts, result)
-    }
-
-    fn unsteady_hump(
-        &self,
-        parts: &crate::unsteady::AnalysisParts,
-        result: &StabilityResult,
-    ) -> Result<Option<stability::Hump>, Error> {
-        stability::finite_state::hump(
-            &parts.wet,
-            stability::converged_bound_hz(&parts.natural_frequencies_hz),
-            result.instability_speed(),
-            self.settings.v_max,
-            self.settings.damping_required,
-        )
-    }
-
-    /// This model without the bounds that involve the design (thickness, mass ratio, stiffness
-    /// ratio at the ceiling; docs/model.md section 11), for the regression tests of the
-    /// search on draws made before those bounds existed. Not an API: no interface calls it, and
-    /// its results outside the bounds are outside the model's validity.
-    #[doc(hidden)]
-    pub fn without_design_bounds(self) -> Self {
-        Self {
-            checks_ceiling: false,
-            checks_laminate: false,
-            ..self
-        }
-    }
-
-    /// The stiffness-ratio bound of the ceiling ([`Settings::check_scan_ceiling`]) for `design`
-    /// whose smallest squared natural frequency is `omega2_1`.
-    fn check_ceiling(&self, design: &Design, omega2_1: f64) -> Result<(), Error> {
-        if self.checks_ceiling {
-            self.settings
-                .check_scan_ceiling(design.plies(), omega2_1.max(0.0).sqrt())?;
-        }
-        Ok(())
-    }
-
-    /// [`PlateModel::analyse`] without the convergence check.
-    fn analyse_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
-        self.analyse_with(design, &self.stability_options())
-    }
-
-    /// [`PlateModel::analyse_at_m`] with other options.
-    fn analyse_with(
-        &self,
-        design: &Design,
-        opts: &StabilityOptions,
-    ) -> Result<StabilityResult, Error> {
-        // The caller may have left AVX state behind (see the function).
-        linalg::clear_upper_vector_state();
-        let e = self.stiffness(design)?;
-        let modal = self.modal_of(design, &e)?;
-        self.check_ceiling(design, modal.omega2[0])?;
-        let opts = *opts;
-        Ok(match self.divergence(&e, opts.v_max)? {
-            Some(divergence_speed) => {
-                stability::analyse_with_divergence(&modal, &opts, divergence_speed)?
+                .collect::<Result<Vec<_>, Error>>()?,
+            Aerodynamics::Unsteady => {
+                let parts = self.unsteady_parts(design)?;
+                // The zero-damping search caps every requirement's speed: done once for all.
+                let zero = finite_state::flutter_at(&parts, v_top, 0.0)?;
+                stability::MARGIN_DAMPING_RATIOS
+                    .iter()
+                    .map(|&damping_ratio| {
+                        let r = finite_state::analyse_parts_with(
+                            &parts,
+                            v_top,
+                            damping_ratio,
+                            Some(zero),
+                        )?;
+                        Ok(stability::SpeedAtDamping {
+                            damping_ratio,
+                            speed: r.instability_speed(),
+                        })
+                    })
+                    .collect::<Result<Vec<_>, Error>>()?
             }
-            None => stability::analyse(&modal, &opts)?,
+        };
+        Ok(stability::FlutterMargins {
+            speeds_at_damping,
+            hump: self.hump(design, result)?,
         })
+    }
+
+    /// The hump margin alone (the hump of [`PlateModel::margins`]) of `design`, for the `result`
+    /// of [`PlateModel::analyse`].
+    pub fn hump(
+        &self,
+        design: &Design,
+        result: &StabilityResult,
+    ) -> Result<Option<stability::Hump>, Error> {
+        let zeta = self.settings.damping_required;
+        match self.settings.aero {
+            Aerodynamics::QuasiSteady => {
+                let modal = self.modal(design)?;
+                Ok(stability::hump(
+                    &modal,
+                    result.instability_speed(),
+                    result.v_max,
+                    zeta,
+                )?)
+            }
+            Aerodynamics::Unsteady => {
+                let parts = self.unsteady_parts(design)?;
+                finite_state::hump(
+                    &parts.wet,
+                    stability::converged_bound_hz(&parts.natural_frequencies_hz),
+                    result.instability_speed(),
+                    result.v_max,
+                    zeta,
+                )
+            }
+        }
     }
 
     /// Divergence on the columns S of C that are not zero, or `None` when that is no smaller
@@ -492,29 +464,6 @@ impl PlateModel {
             self.settings.air_density,
         )
     }
-
-    /// [`PlateModel::analyse`] with the aerodynamic model `aero`: quasi-steady is exactly
-    /// [`PlateModel::analyse`]; unsteady is [`UnsteadySystem::analyse`] of
-    /// [`PlateModel::unsteady_system`] with the settings' ceiling and required damping, with the
-    /// same convergence check in M as [`PlateModel::analyse`] (a flutter in the upper half of
-    /// the Ritz spectrum is repeated at M +- 4 and flagged when it moves by more than 1 % in
-    /// speed or 5 % in frequency).
-    pub fn analyse_with_aero(
-        &self,
-        design: &Design,
-        aero: AeroModel,
-    ) -> Result<StabilityResult, Error> {
-        match aero {
-            AeroModel::QuasiSteady => self.analyse(design),
-            AeroModel::Unsteady => self.checked_in_m(design, Self::analyse_unsteady_at_m),
-        }
-    }
-
-    fn analyse_unsteady_at_m(&self, design: &Design) -> Result<StabilityResult, Error> {
-        // The search needs the frequencies and T(lambda) only, not the finite-state realisation.
-        let parts = self.unsteady_parts(design)?;
-        crate::unsteady::analyse_parts(&parts, self.settings.v_max, self.settings.damping_required)
-    }
 }
 
 impl PlateModel {
@@ -532,7 +481,7 @@ impl PlateModel {
     /// ```
     pub fn gust_forcing(&self) -> Vec<f64> {
         let m = self.settings.terms;
-        let strip = Self::strip(&self.settings);
+        let strip = StripTheory::of(&self.settings);
         let (s, c, e) = (
             self.settings.span,
             self.settings.chord,
@@ -563,7 +512,7 @@ impl PlateModel {
     /// nose up).
     pub fn tip_rows(&self) -> (Vec<f64>, Vec<f64>) {
         let m = self.settings.terms;
-        let tip = crate::basis::SpanwiseBasis::new(m, &[1.0]);
+        let tip = crate::structure::basis::SpanwiseBasis::new(m, &[1.0]);
         let mut w = vec![0.0; 2 * m];
         let mut t = vec![0.0; 2 * m];
         for k in 0..m {
@@ -571,18 +520,6 @@ impl PlateModel {
             t[m + k] = tip.value(0, k) / self.settings.chord;
         }
         (w, t)
-    }
-}
-
-/// The strip theory of the plate settings `s`.
-pub(crate) fn strip_theory(s: &Settings) -> StripTheory {
-    StripTheory {
-        span: s.span,
-        chord: s.chord,
-        lift_slope: s.lift_slope,
-        tip_loss_exponent: s.tip_loss_exponent,
-        eccentricity: s.eccentricity,
-        pitch_damping: s.pitch_damping,
     }
 }
 

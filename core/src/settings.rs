@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::aero::kind::{Aerodynamics, MASS_RATIO_MIN};
 use crate::error::SettingsError;
 
 /// Every physical and numerical setting of the plate model.
@@ -59,6 +60,23 @@ pub struct Settings {
     /// mode's damping ratio falls to this value from above, or at which a mode that never
     /// reached it goes unstable (0 is the paper's definition; docs/model.md section 6).
     pub damping_required: f64,
+    /// The aerodynamic model (JSON `"quasi-steady"`, the default, or `"unsteady"`); left out of
+    /// the serialised form when it is the default.
+    #[serde(skip_serializing_if = "Aerodynamics::is_default")]
+    pub aero: Aerodynamics,
+    /// Whether the bounds that involve the design hold (docs/model.md section 11): `true`, the
+    /// default, rejects a laminate outside the thin-plate and mass-ratio bounds of
+    /// [`Settings::check_laminate`] and stops every search at the validity speed of the
+    /// aerodynamics ([`Settings::validity_speed`]) when that is below `v_max`; `false` analyses
+    /// any laminate up to `v_max`, for a study of where the model stops holding (its answers
+    /// beyond the bounds are outside the model's validity). Left out of the serialised form when
+    /// `true`.
+    #[serde(skip_serializing_if = "is_true")]
+    pub design_bounds: bool,
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl Default for Settings {
@@ -81,6 +99,8 @@ impl Default for Settings {
             gauss_points: 64,
             v_max: 150.0,
             damping_required: 0.0,
+            aero: Aerodynamics::QuasiSteady,
+            design_bounds: true,
         }
     }
 }
@@ -131,18 +151,7 @@ pub mod limits {
     /// Largest laminate thickness over chord, h / c (h = plies x ply thickness): Kirchhoff plate
     /// theory and thin-aerofoil strip theory both describe a thin plate.
     pub const THICKNESS_TO_CHORD_MAX: f64 = 0.1;
-    /// Smallest mass ratio mu = 4 rho_m h / (pi rho c), the plate's mass per unit span over the
-    /// air's apparent mass rho pi b^2: quasi-steady strip theory neglects that apparent mass, 1/mu
-    /// of the plate's (20 % at the bound).
-    pub const MASS_RATIO_MIN: f64 = 5.0;
-    /// Largest aerodynamic stiffness ratio at the analysis ceiling,
-    /// Lambda = pi rho v_max^2 / (m omega_1^2) (m = rho_m h c the plate's mass per unit span,
-    /// omega_1 its first natural frequency in rad/s): the lift per unit span of a strip pitched by
-    /// an angle alpha over the fundamental mode's restoring force at a deflection alpha c, the
-    /// reduced velocity squared over the mass ratio. The paper's C1 reaches 10 at its flutter
-    /// speed, 60 at its divergence speed and 236 at the default ceiling; beyond 1e4 the scan runs
-    /// through dynamic pressures far past any divergence of the plate.
-    pub const STIFFNESS_RATIO_MAX: f64 = 1e4;
+    pub use crate::aero::kind::{MASS_RATIO_MIN, STIFFNESS_RATIO_MAX};
 
     /// The largest accepted pitch damping for eccentricity `e` and lift slope `a0`: strip
     /// aerodynamic damping is dissipative (B positive definite) exactly when the strip quadratic
@@ -268,8 +277,12 @@ impl Settings {
 
     /// Checks a laminate of `plies` plies in all against the bounds that involve the layup:
     /// thickness over chord at most [`limits::THICKNESS_TO_CHORD_MAX`] and mass ratio at least
-    /// [`limits::MASS_RATIO_MIN`] (docs/model.md section 11).
+    /// [`limits::MASS_RATIO_MIN`] (docs/model.md section 11). With [`Settings::design_bounds`]
+    /// off, every laminate passes.
     pub fn check_laminate(&self, plies: usize) -> Result<(), SettingsError> {
+        if !self.design_bounds {
+            return Ok(());
+        }
         let thickness = self.ply_thickness * plies as f64;
         let ratio = thickness / self.chord;
         if ratio.is_nan() || ratio > limits::THICKNESS_TO_CHORD_MAX {
@@ -282,11 +295,11 @@ impl Settings {
             });
         }
         let mu = self.mass_ratio(plies);
-        if mu.is_nan() || mu < limits::MASS_RATIO_MIN {
+        if mu.is_nan() || mu < MASS_RATIO_MIN {
             return Err(SettingsError::TooLight {
                 mu,
                 plies,
-                min: limits::MASS_RATIO_MIN,
+                min: MASS_RATIO_MIN,
             });
         }
         Ok(())
@@ -305,22 +318,48 @@ impl Settings {
         self.surface_density(plies) * self.chord
     }
 
-    /// Checks the analysis ceiling of a laminate of `plies` plies in all whose first natural
-    /// frequency is `omega_1` (rad/s) against the bound [`limits::STIFFNESS_RATIO_MAX`] on its
-    /// aerodynamic stiffness ratio there (docs/model.md section 11).
-    pub fn check_scan_ceiling(&self, plies: usize, omega_1: f64) -> Result<(), SettingsError> {
-        let ratio = self.stiffness_ratio(self.v_max, plies, omega_1);
-        if ratio.is_nan() || ratio > limits::STIFFNESS_RATIO_MAX {
-            return Err(SettingsError::StiffnessRatio {
-                v_max: self.v_max,
-                ratio,
-                frequency_hz: omega_1 / std::f64::consts::TAU,
-                mass_per_span: self.mass_per_span(plies),
-                max: limits::STIFFNESS_RATIO_MAX,
-                largest: self.v_max * (limits::STIFFNESS_RATIO_MAX / ratio).sqrt(),
-            });
+    /// The highest speed (m/s) at which the chosen aerodynamics is trusted for a laminate of
+    /// `plies` plies in all whose first natural frequency is `omega_1` (rad/s):
+    /// [`Aerodynamics::validity_speed`] (`+inf` with [`Settings::design_bounds`] off). A search
+    /// stops at the lower of it and `v_max`.
+    pub fn validity_speed(&self, plies: usize, omega_1: f64) -> f64 {
+        if !self.design_bounds {
+            return f64::INFINITY;
         }
-        Ok(())
+        self.aero
+            .validity_speed(self.air_density, self.mass_per_span(plies), omega_1)
+    }
+}
+
+/// Settings that have passed [`Settings::validate`]: the only way to make one is
+/// [`ValidSettings::new`], so a value of this type is valid. It reads as the [`Settings`] it holds.
+///
+/// ```
+/// use towsteer_core::settings::{Settings, ValidSettings};
+/// let s = ValidSettings::new(Settings::default()).unwrap();
+/// assert_eq!(s.terms, 12);
+/// assert!(ValidSettings::new(Settings { terms: 0, ..Settings::default() }).is_err());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidSettings(Settings);
+
+impl ValidSettings {
+    /// `settings` once they have passed [`Settings::validate`].
+    pub fn new(settings: Settings) -> Result<Self, SettingsError> {
+        settings.validate()?;
+        Ok(Self(settings))
+    }
+
+    /// The settings.
+    pub fn get(&self) -> &Settings {
+        &self.0
+    }
+}
+
+impl std::ops::Deref for ValidSettings {
+    type Target = Settings;
+    fn deref(&self) -> &Settings {
+        &self.0
     }
 }
 
@@ -516,14 +555,31 @@ mod tests {
                 air_density: 1e-12,
                 ..d()
             }),
-            "air_density must lie in [0.001, 10], got 0.000000000001"
+            "air_density must lie in [0.001, 10], got 1e-12"
         );
         assert_eq!(
             err(Settings { v_max: 1e7, ..d() }),
-            "v_max must lie in [0.1, 400], got 10000000"
+            "v_max must lie in [0.1, 400], got 1e7"
         );
-        assert!(err(Settings { span: 2e77, ..d() })
-            .starts_with("span must lie in [0.05, 10], got 2000"));
+        // Issue 31: six significant digits at most, whatever the magnitude.
+        assert_eq!(
+            err(Settings { span: 2e77, ..d() }),
+            "span must lie in [0.05, 10], got 2e77"
+        );
+        assert_eq!(
+            err(Settings {
+                v_max: 1e300,
+                ..d()
+            }),
+            "v_max must lie in [0.1, 400], got 1e300"
+        );
+        assert_eq!(
+            err(Settings {
+                chord: 2.123456789,
+                ..d()
+            }),
+            "chord must lie in [0.005, 2], got 2.12346"
+        );
         assert_eq!(
             err(Settings {
                 span: 5.0,
@@ -598,28 +654,43 @@ mod tests {
         assert!(e.to_string().contains("is below 5"), "{e}");
     }
 
-    /// The bound on the aerodynamic stiffness ratio at the ceiling: pi rho v_max^2 / (m omega_1^2)
-    /// at most 1e4, with the largest accepted v_max in the message.
+    /// The validity speed is where the aerodynamic stiffness ratio pi rho V^2 / (m omega_1^2)
+    /// reaches 1e4: for C1 (six plies, f1 = 9.997 Hz) 236 at the default ceiling, 1e4 at 977 m/s.
     #[test]
-    fn a_ceiling_beyond_the_stiffness_ratio_bound_is_named_with_the_largest_accepted() {
+    fn the_validity_speed_is_where_the_stiffness_ratio_reaches_its_bound() {
         let s = Settings::default(); // six plies: m = 1.22208 kg/m^2 x 0.0762 m
         let omega_1 = 2.0 * std::f64::consts::PI * 9.997; // C1
         assert!((s.stiffness_ratio(150.0, 6, omega_1) - 235.7).abs() < 0.05);
-        assert!(s.check_scan_ceiling(6, omega_1).is_ok());
-        // The frequency at which 150 m/s is exactly the bound, and a little below it.
-        let at_bound = omega_1 * (s.stiffness_ratio(150.0, 6, omega_1) / 1e4).sqrt();
-        assert!(s.check_scan_ceiling(6, at_bound * (1.0 + 1e-9)).is_ok());
-        let e = s.check_scan_ceiling(6, at_bound / 1.001).unwrap_err();
-        let SettingsError::StiffnessRatio { largest, ratio, .. } = &e else {
-            panic!("{e:?}");
+        let v = s.validity_speed(6, omega_1);
+        assert!((s.stiffness_ratio(v, 6, omega_1) - 1e4).abs() < 1e-8, "{v}");
+        assert!((v - 977.0).abs() < 0.5, "{v}");
+        // Both models share the bound; a plate without stiffness has no validity range.
+        let unsteady = Settings {
+            aero: Aerodynamics::Unsteady,
+            ..Settings::default()
         };
-        assert!((ratio - 1.002001e4).abs() < 1e-6 && (largest - 150.0 / 1.001).abs() < 1e-9);
+        assert_eq!(unsteady.validity_speed(6, omega_1), v);
+        assert_eq!(s.validity_speed(6, 0.0), 0.0);
+        assert_eq!(s.validity_speed(6, f64::NAN), 0.0);
+    }
+
+    /// The aerodynamics and the design bounds are settings whose defaults leave the serialised
+    /// form as it was.
+    #[test]
+    fn default_aerodynamics_and_design_bounds_are_not_serialised() {
+        let plain = serde_json::to_string(&Settings::default()).unwrap();
         assert!(
-            e.to_string()
-                .contains("must be at most 10000, i.e. v_max at most 149.8"),
-            "{e}"
+            !plain.contains("aero") && !plain.contains("design_bounds"),
+            "{plain}"
         );
-        assert!(s.check_scan_ceiling(6, 0.0).is_err());
+        let s: Settings =
+            serde_json::from_str(r#"{"aero": "unsteady", "design_bounds": false}"#).unwrap();
+        assert_eq!(s.aero, Aerodynamics::Unsteady);
+        assert!(!s.design_bounds);
+        assert!(s.check_laminate(200).is_ok());
+        let back = serde_json::to_string(&s).unwrap();
+        assert!(back.contains(r#""aero":"unsteady""#), "{back}");
+        assert!(back.contains(r#""design_bounds":false"#), "{back}");
     }
 
     #[test]

@@ -19,7 +19,7 @@
 #![warn(missing_docs)]
 
 use serde::{Deserialize, Serialize};
-use towsteer_core::{AeroModel, Design, Settings};
+use towsteer_core::{Aerodynamics, Design, Settings};
 
 /// fmi2ValueReference (`unsigned int`).
 pub type ValueReference = u32;
@@ -83,15 +83,6 @@ pub struct FmuResources {
     pub airspeed: f64,
     /// Start value of the parameter `initial_tip_deflection` (m).
     pub initial_tip_deflection: f64,
-    /// The aerodynamic model, fixed at export (`towsteer export-fmu --aero`). Left out of the
-    /// JSON when quasi-steady (the default), so that the resources, the GUID and the model
-    /// description of a quasi-steady FMU are those of before the unsteady model.
-    #[serde(default, skip_serializing_if = "is_quasi_steady")]
-    pub aero: AeroModel,
-}
-
-fn is_quasi_steady(aero: &AeroModel) -> bool {
-    *aero == AeroModel::QuasiSteady
 }
 
 impl FmuResources {
@@ -105,13 +96,12 @@ impl FmuResources {
             settings,
             airspeed: 25.0,
             initial_tip_deflection: 1e-3,
-            aero: AeroModel::QuasiSteady,
         }
     }
 
-    /// These resources with the aerodynamic model `aero`.
-    pub fn with_aero(self, aero: AeroModel) -> Self {
-        Self { aero, ..self }
+    /// The aerodynamic model, fixed at export (`towsteer export-fmu --aero`): a setting.
+    pub fn aero(&self) -> Aerodynamics {
+        self.settings.aero
     }
 
     /// Checks the format tag, design, settings and start values.
@@ -122,7 +112,7 @@ impl FmuResources {
                 self.format
             ));
         }
-        towsteer_core::laminate::check_ply_count(self.design.layup.len())
+        towsteer_core::structure::laminate::check_ply_count(self.design.layup.len())
             .map_err(|e| e.to_string())?;
         self.design.validate().map_err(|e| e.to_string())?;
         self.settings.validate().map_err(|e| e.to_string())?;
@@ -223,7 +213,7 @@ pub const VR_NOT_UNSTEADY: [u32; 1] = [VR_GUST];
 /// last, and the margins at the current airspeed over the roots of the finite-state matrix.
 pub fn variables(res: &FmuResources) -> Vec<Variable> {
     let mut out = quasi_steady_variables(res);
-    if res.aero == AeroModel::Unsteady {
+    if res.aero() == Aerodynamics::Unsteady {
         out.retain(|v| !VR_NOT_UNSTEADY.contains(&v.vr));
         for v in &mut out {
             if matches!(
@@ -532,12 +522,12 @@ pub fn model_description(res: &FmuResources, generation_date: &str) -> String {
     let guid = guid(&res.to_json());
     let d = &res.design;
     let layup: Vec<String> = d.layup.iter().map(|a| format!("{a}")).collect();
-    let aero = match res.aero {
-        AeroModel::QuasiSteady => "strip aerodynamics".to_string(),
-        AeroModel::Unsteady => format!(
+    let aero = match res.aero() {
+        Aerodynamics::QuasiSteady => "strip aerodynamics".to_string(),
+        Aerodynamics::Unsteady => format!(
             "unsteady strip aerodynamics (aero_model = 1: Theodorsen, finite-state with \
              R. T. Jones' two lag states per coordinate, {} states)",
-            AeroModel::Unsteady.state_dim(2 * res.settings.terms)
+            Aerodynamics::Unsteady.state_dim(2 * res.settings.terms)
         ),
     };
     let mut x = String::new();

@@ -17,7 +17,7 @@
 
 use clarabel::solver::SupportedConeT;
 use serde::{Deserialize, Serialize};
-use towsteer_core::laminate::LaminationParameters;
+use towsteer_core::structure::laminate::LaminationParameters;
 
 use crate::conic::ConicProblem;
 use crate::error::LpError;

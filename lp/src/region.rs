@@ -2,7 +2,7 @@
 //!
 //! # The region
 //!
-//! With the core's convention (`towsteer_core::laminate`) the bending lamination parameters are
+//! With the core's convention (`towsteer_core::structure::laminate`) the bending lamination parameters are
 //! through-thickness weighted means over the plies,
 //! zeta9 = <cos 2theta>, zeta10 = <cos 4theta>, zeta11 = <sin 2theta>, zeta12 = <sin 4theta>,
 //! with weights w_k = (u_k^3 - u_(k-1)^3) / 2 >= 0 that sum to 1. With phi = 2 theta they are the
@@ -47,7 +47,7 @@
 //! solver uses.
 
 use faer::{Mat, Side};
-use towsteer_core::laminate::LaminationParameters;
+use towsteer_core::structure::laminate::LaminationParameters;
 
 use crate::conic::{ConicProblem, ConicSolution};
 use crate::error::LpError;
@@ -241,7 +241,7 @@ fn check_finite(lp: &LaminationParameters, what: &str) -> Result<(), LpError> {
 /// Clarabel.
 ///
 /// ```
-/// use towsteer_core::laminate::LaminationParameters;
+/// use towsteer_core::structure::laminate::LaminationParameters;
 /// use towsteer_lp::region::{contains, project};
 /// let outside = LaminationParameters { z9: 1.2, z10: 0.3, z11: 0.4, z12: -0.9 };
 /// assert!(!contains(&outside, 1e-9));

@@ -17,7 +17,7 @@
 //! retrieved design keeps to it by construction.
 
 use serde::Serialize;
-use towsteer_core::laminate::{min_steering_radius, Laminate, LaminationParameters};
+use towsteer_core::structure::laminate::{min_steering_radius, Laminate, LaminationParameters};
 use towsteer_core::{Design, PlateModel};
 use towsteer_optim::problem::MinRadius;
 
@@ -375,7 +375,7 @@ mod tests {
         let plies = [0.0, -45.0, 45.0];
         // The paper's C1 optimum: R = 0.228 m.
         let (t0, t1) = shrink_turn(&plies, -13.84, 62.83, &bound);
-        let r = towsteer_core::laminate::min_steering_radius_of(
+        let r = towsteer_core::structure::laminate::min_steering_radius_of(
             &Design::new(plies.to_vec(), t0, t1),
             0.3048,
         )

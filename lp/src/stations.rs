@@ -24,9 +24,9 @@
 
 use faer::Mat;
 use num_complex::Complex64;
-use towsteer_core::laminate::{Bending, Laminate, LaminationParameters};
-use towsteer_core::ritz::{stiffness_matrix_with, Quadrature};
 use towsteer_core::stability::{self, StabilityOptions, StabilityResult};
+use towsteer_core::structure::laminate::{Bending, Laminate, LaminationParameters};
+use towsteer_core::structure::ritz::{stiffness_matrix_with, Quadrature};
 use towsteer_core::{AeroelasticSystem, Design, ModalSystem, PlateModel, Settings};
 
 use crate::error::LpError;

@@ -5,7 +5,7 @@
 //! relaxation's starting point.
 
 use serde::{Deserialize, Serialize};
-use towsteer_core::laminate::min_steering_radius_of;
+use towsteer_core::structure::laminate::min_steering_radius_of;
 use towsteer_core::{Design, PlateModel};
 use towsteer_optim::problem::MinRadius;
 use towsteer_optim::study::{Context, Margins, OptimumReport, OptimumStudy, Search, ACTIVE};

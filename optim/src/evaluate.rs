@@ -1,7 +1,7 @@
 //! Batch evaluation of designs: the one seam between optimisers and the model.
 
 use rayon::prelude::*;
-use towsteer_core::{AeroModel, Design, Error, PlateModel, Settings};
+use towsteer_core::{Design, Error, PlateModel, Settings};
 use towsteer_plugin_api::StabilitySample;
 
 /// "Evaluate these designs": the stability of each, in order. Optimisers only see this trait,
@@ -12,33 +12,20 @@ pub trait BatchEvaluator: Sync {
     fn evaluate(&self, designs: &[Design]) -> Vec<Result<StabilitySample, Error>>;
 
     /// The settings of the model the designs are analysed with (the studies read the plate's
-    /// span for the steering radius and the ceiling `v_max` from them).
+    /// span for the steering radius, the ceiling `v_max` and the aerodynamics from them).
     fn settings(&self) -> &Settings;
-
-    /// The aerodynamic model the designs are analysed with (the studies compute the flutter
-    /// margins, a property of the quasi-steady tracked search, only under the quasi-steady
-    /// one). Quasi-steady unless an implementation says otherwise.
-    fn aero(&self) -> AeroModel {
-        AeroModel::QuasiSteady
-    }
 }
 
 /// Evaluates designs with one [`PlateModel`] on the current rayon thread pool.
 #[derive(Debug, Clone)]
 pub struct RayonEvaluator {
     model: PlateModel,
-    aero: AeroModel,
 }
 
 impl RayonEvaluator {
-    /// An evaluator of `model`'s designs (quasi-steady aerodynamics).
+    /// An evaluator of `model`'s designs.
     pub fn new(model: PlateModel) -> Self {
-        Self::with_aero(model, AeroModel::QuasiSteady)
-    }
-
-    /// An evaluator of `model`'s designs under the aerodynamic model `aero`.
-    pub fn with_aero(model: PlateModel, aero: AeroModel) -> Self {
-        Self { model, aero }
+        Self { model }
     }
 
     /// The plate model.
@@ -49,16 +36,7 @@ impl RayonEvaluator {
 
 /// The stability of one design as the strategies see it.
 pub fn stability_sample(model: &PlateModel, design: &Design) -> Result<StabilitySample, Error> {
-    stability_sample_with(model, AeroModel::QuasiSteady, design)
-}
-
-/// [`stability_sample`] under the aerodynamic model `aero`.
-pub fn stability_sample_with(
-    model: &PlateModel,
-    aero: AeroModel,
-    design: &Design,
-) -> Result<StabilitySample, Error> {
-    let r = model.analyse_with_aero(design, aero)?;
+    let r = model.analyse(design)?;
     Ok(StabilitySample::new(
         r.flutter.map(|f| f.speed),
         r.divergence_speed,
@@ -71,15 +49,11 @@ impl BatchEvaluator for RayonEvaluator {
         designs
             .par_iter()
             .with_min_len(1)
-            .map(|d| stability_sample_with(&self.model, self.aero, d))
+            .map(|d| stability_sample(&self.model, d))
             .collect()
     }
 
     fn settings(&self) -> &Settings {
         self.model.settings()
-    }
-
-    fn aero(&self) -> AeroModel {
-        self.aero
     }
 }

@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-use towsteer_core::{AeroModel, Design, PlateModel};
+use towsteer_core::{Design, PlateModel};
 use towsteer_plugin_api::{Objective, PluginError, Sense, StabilitySample};
 
 use crate::error::OptimError;
@@ -68,7 +68,7 @@ impl MinRadius {
     /// The relative violation max(0, 1 - R_design / R_min) of `design`: 0 when it meets the
     /// bound, up to 1 for the tightest paths.
     pub fn violation(&self, design: &Design) -> f64 {
-        match towsteer_core::laminate::min_steering_radius_of(design, self.span) {
+        match towsteer_core::structure::laminate::min_steering_radius_of(design, self.span) {
             Some(r) => (1.0 - r / self.radius).max(0.0),
             None => 0.0,
         }
@@ -76,7 +76,7 @@ impl MinRadius {
 
     /// Whether the bound is active at `design`: met, within `rel` of the bound.
     pub fn active(&self, design: &Design, rel: f64) -> bool {
-        towsteer_core::laminate::min_steering_radius_of(design, self.span)
+        towsteer_core::structure::laminate::min_steering_radius_of(design, self.span)
             .is_some_and(|r| r >= self.radius * (1.0 - 1e-12) && r <= self.radius * (1.0 + rel))
     }
 }
@@ -132,7 +132,6 @@ pub struct MinHumpMargin {
     /// The smallest admissible hump margin (damping ratio).
     pub bound: f64,
     model: PlateModel,
-    aero: AeroModel,
     seen: Mutex<HashMap<Vec<u64>, f64>>,
 }
 
@@ -150,24 +149,14 @@ impl MinHumpMargin {
         Ok(Self {
             bound,
             model,
-            aero: AeroModel::QuasiSteady,
             seen: Mutex::new(HashMap::new()),
         })
     }
 
-    /// The same constraint under the aerodynamic model `aero` (the default is quasi-steady).
-    pub fn with_aero(mut self, aero: AeroModel) -> Self {
-        self.aero = aero;
-        self
-    }
-
     /// The hump margin of `design` (`None`: no dip), or the analysis error.
     pub fn hump_margin(&self, design: &Design) -> Result<Option<f64>, towsteer_core::Error> {
-        let r = self.model.analyse_with_aero(design, self.aero)?;
-        Ok(self
-            .model
-            .hump_with_aero(design, &r, self.aero)?
-            .map(|h| h.damping_ratio))
+        let r = self.model.analyse(design)?;
+        Ok(self.model.hump(design, &r)?.map(|h| h.damping_ratio))
     }
 
     /// The relative violation max(0, 1 - h / bound) of `design` with hump margin h (above 1 for

@@ -10,7 +10,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
-use towsteer_core::{AeroModel, Settings};
+use towsteer_core::{Aerodynamics, Settings};
 
 /// Mutated lines when `TOWSTEER_FUZZ_LINES` is not set.
 const LINES: usize = 200;
@@ -157,7 +157,7 @@ fn mutated_batch_lines_are_answered_in_order_without_panics() {
         &text,
         &Settings::default(),
         true,
-        AeroModel::QuasiSteady,
+        Aerodynamics::QuasiSteady,
         &mut out,
         &mut err,
     );

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use serde::Serialize;
 use towsteer_core::stability::{self, StabilityOptions};
-use towsteer_core::{AeroModel, UnsteadySystem, WingSection};
+use towsteer_core::{Aerodynamics, UnsteadySystem, WingSection};
 
 use crate::Failure;
 
@@ -13,7 +13,7 @@ use crate::Failure;
 #[derive(Debug, Serialize)]
 struct SectionReport {
     section: WingSection,
-    aero_model: AeroModel,
+    aero_model: Aerodynamics,
     /// m/s, null when none below v_max.
     flutter_speed: Option<f64>,
     flutter_frequency_rad_s: Option<f64>,
@@ -36,11 +36,11 @@ fn load(spec: &str) -> Result<WingSection, Failure> {
 }
 
 /// Runs `analyse --section`.
-pub fn run(spec: &str, aero: AeroModel, json: bool) -> Result<ExitCode, Failure> {
+pub fn run(spec: &str, aero: Aerodynamics, json: bool) -> Result<ExitCode, Failure> {
     let section = load(spec)?;
     section.validate().map_err(towsteer_core::Error::from)?;
     let result = match aero {
-        AeroModel::QuasiSteady => {
+        Aerodynamics::QuasiSteady => {
             let modal = section
                 .quasi_steady_system()?
                 .modal()
@@ -51,7 +51,7 @@ pub fn run(spec: &str, aero: AeroModel, json: bool) -> Result<ExitCode, Failure>
             };
             stability::analyse(&modal, &opts).map_err(towsteer_core::Error::from)?
         }
-        AeroModel::Unsteady => UnsteadySystem::section(&section)?.analyse(section.v_max, 0.0)?,
+        Aerodynamics::Unsteady => UnsteadySystem::section(&section)?.analyse(section.v_max, 0.0)?,
     };
     let tau = std::f64::consts::TAU;
     let report = SectionReport {
@@ -75,8 +75,8 @@ pub fn run(spec: &str, aero: AeroModel, json: bool) -> Result<ExitCode, Failure>
     } else {
         let none = || format!("none below {} m/s", report.section.v_max);
         let model = match aero {
-            AeroModel::QuasiSteady => "quasi-steady",
-            AeroModel::Unsteady => "unsteady (finite state)",
+            Aerodynamics::QuasiSteady => "quasi-steady",
+            Aerodynamics::Unsteady => "unsteady (finite state)",
         };
         println!("wing section  {spec}, {model} aerodynamics");
         match (report.flutter_speed, report.flutter_frequency_rad_s) {

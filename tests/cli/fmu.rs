@@ -628,7 +628,7 @@ fn without_date(xml: &str) -> String {
 /// eigenvalue of the augmented (8M) state matrix of the core, within 5 %.
 #[test]
 fn an_unsteady_fmu_decays_and_grows_at_the_rate_of_the_augmented_state_matrix() {
-    use towsteer_core::AeroModel;
+    use towsteer_core::Aerodynamics;
     build_library();
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-unsteady");
     std::fs::create_dir_all(&dir).unwrap();
@@ -672,14 +672,13 @@ fn an_unsteady_fmu_decays_and_grows_at_the_rate_of_the_augmented_state_matrix() 
     assert!(!xml.contains("name=\"gust_velocity\""), "{xml}");
     assert!(xml.contains("name=\"hump_margin\""), "{xml}");
 
-    let plate = PlateModel::new(Settings::default()).unwrap();
+    let plate = PlateModel::new(Settings {
+        aero: Aerodynamics::Unsteady,
+        ..Settings::default()
+    })
+    .unwrap();
     let design = Design::c1();
-    let flutter = plate
-        .analyse_with_aero(&design, AeroModel::Unsteady)
-        .unwrap()
-        .flutter
-        .unwrap()
-        .speed;
+    let flutter = plate.analyse(&design).unwrap().flutter.unwrap().speed;
     let us = plate.unsteady_system(&design).unwrap();
     let n = us.state_dim();
     let least_damped = |v: f64| {

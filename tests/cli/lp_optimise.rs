@@ -52,7 +52,7 @@ fn json_report_has_continuous_retrieved_and_direct() {
     );
     assert_eq!(
         retrieved["min_steering_radius"].as_f64(),
-        towsteer_core::laminate::min_steering_radius_of(&shared, 0.3048)
+        towsteer_core::structure::laminate::min_steering_radius_of(&shared, 0.3048)
     );
     assert!(per_ply["min_steering_radius"].as_f64().unwrap() > 0.0);
     // Issue 16, item 4: every design of the report carries its flutter margins.

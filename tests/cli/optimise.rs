@@ -312,7 +312,7 @@ fn pareto_writes_the_front_and_its_plot() {
     for m in front {
         // Every member carries the steering radius of its own tow path.
         let d = towsteer_core::Design::new(vec![0.0, -45.0, 45.0], f(m, "t0"), f(m, "t1"));
-        let want = towsteer_core::laminate::min_steering_radius_of(&d, 0.3048);
+        let want = towsteer_core::structure::laminate::min_steering_radius_of(&d, 0.3048);
         assert_eq!(m["min_steering_radius"].as_f64(), want, "{m}");
     }
     assert!(!front.is_empty());

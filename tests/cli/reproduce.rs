@@ -96,7 +96,7 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
                 f(pick, &["t0"]),
                 f(pick, &["t1"]),
             );
-            let r = towsteer_core::laminate::min_steering_radius_of(&d, 0.3048)
+            let r = towsteer_core::structure::laminate::min_steering_radius_of(&d, 0.3048)
                 .unwrap_or(f64::INFINITY);
             assert!(
                 r >= f(p, &["min_radius"]),

@@ -5,9 +5,9 @@
 use std::ffi::{c_void, CStr, CString};
 use std::path::PathBuf;
 
-use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::stability::{self, Margin};
-use towsteer_core::{AeroModel, Design, Settings};
+use towsteer_core::structure::laminate::min_steering_radius_of;
+use towsteer_core::{Aerodynamics, Design, Settings};
 
 use super::types::*;
 use crate::TsModel;
@@ -194,11 +194,7 @@ impl Instance {
         log_events: bool,
     ) -> Result<Self, crate::boundary::Failure> {
         let params = Self::default_params(&resources);
-        let model = TsModel::with(
-            resources.settings.clone(),
-            resources.design.clone(),
-            resources.aero,
-        )?;
+        let model = TsModel::with(resources.settings.clone(), resources.design.clone())?;
         let mut inst = Self {
             name,
             logger: callbacks.logger,
@@ -284,7 +280,7 @@ impl Instance {
 
     pub(super) fn unknown(&self, vr: Fmi2ValueReference) -> Failure {
         let n = self.resources.design.layup.len() as u32;
-        let below: String = if self.resources.aero == AeroModel::QuasiSteady {
+        let below: String = if self.resources.aero() == Aerodynamics::QuasiSteady {
             format!("0..={VR_LAST}")
         } else {
             let mut vrs: Vec<u32> = variables(&self.resources)
@@ -374,7 +370,7 @@ impl Instance {
     }
 
     pub(super) fn get_real(&mut self, vr: Fmi2ValueReference) -> Result<f64, Failure> {
-        let unsteady = self.resources.aero == AeroModel::Unsteady;
+        let unsteady = self.resources.aero() == Aerodynamics::Unsteady;
         if unsteady && VR_NOT_UNSTEADY.contains(&vr) || !unsteady && vr == VR_AERO_MODEL {
             return Err(self.unknown(vr));
         }

@@ -83,7 +83,7 @@ impl Instance {
             (VR_AIRSPEED, s.airspeed),
         ];
         // An FMU of the unsteady model has no gust input: its states hold a gust of 0.
-        if self.resources.aero == towsteer_core::AeroModel::QuasiSteady {
+        if self.resources.aero() == towsteer_core::Aerodynamics::QuasiSteady {
             values.push((VR_GUST, s.gust));
         } else if s.gust != 0.0 {
             return Err(bad(format!(
@@ -97,7 +97,7 @@ impl Instance {
         }
         let n = self
             .resources
-            .aero
+            .aero()
             .state_dim(2 * self.resources.settings.terms);
         if s.z.len() != n {
             return Err(bad(format!(

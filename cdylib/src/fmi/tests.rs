@@ -684,11 +684,12 @@ fn the_flutter_margins_are_calculated_parameters() {
 /// resources and description have no trace of it.
 #[test]
 fn an_unsteady_fmu_steps_the_augmented_system() {
-    use towsteer_core::AeroModel;
+    use towsteer_core::Aerodynamics;
     let quasi = c1();
     assert!(!quasi.to_json().contains("aero"));
     assert!(!model_description(&quasi, "2026-01-01T00:00:00Z").contains("aero_model"));
-    let res = c1().with_aero(AeroModel::Unsteady);
+    let mut res = c1();
+    res.settings.aero = Aerodynamics::Unsteady;
     assert!(res.to_json().contains("\"aero\": \"unsteady\""));
     let back: FmuResources = serde_json::from_str(&res.to_json()).unwrap();
     assert_eq!(back, res);

@@ -438,12 +438,14 @@ mod tests {
             -87.48859808583266,
             -34.52896478363432,
         );
-        // A draw from before the bounds that involve the design (docs/model.md section 11).
-        PlateModel::new(settings)
-            .unwrap()
-            .without_design_bounds()
-            .modal(&design)
-            .unwrap()
+        // A draw outside the bounds that involve the design (docs/model.md section 11).
+        PlateModel::new(Settings {
+            design_bounds: false,
+            ..settings
+        })
+        .unwrap()
+        .modal(&design)
+        .unwrap()
     }
 
     /// The premise of the pair blocks (assumption A3 for them): wherever the one-mode estimate

@@ -1,7 +1,7 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
-use towsteer_core::{Design, PlateModel, Settings, StabilityResult};
+use towsteer_core::{Aerodynamics, Design, PlateModel, Settings, StabilityResult};
 
 /// Relative difference |a - b| / |b|.
 pub fn rel(a: f64, b: f64) -> f64 {
@@ -11,6 +11,24 @@ pub fn rel(a: f64, b: f64) -> f64 {
 /// The default-setting model.
 pub fn default_model() -> PlateModel {
     PlateModel::new(Settings::default()).expect("default settings are valid")
+}
+
+/// `s` without the bounds that involve the design (`Settings::design_bounds` off): for draws and
+/// regression cases outside them (docs/model.md section 11).
+pub fn unbounded(s: Settings) -> Settings {
+    Settings {
+        design_bounds: false,
+        ..s
+    }
+}
+
+/// The model of `model`'s settings under the unsteady aerodynamics.
+pub fn unsteady(model: &PlateModel) -> PlateModel {
+    PlateModel::new(Settings {
+        aero: Aerodynamics::Unsteady,
+        ..model.settings().clone()
+    })
+    .expect("valid settings")
 }
 
 /// Analyses a [a/b/c]s design.

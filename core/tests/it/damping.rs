@@ -7,6 +7,7 @@
 //! from above), or enters Re lambda > 0 (a branch that never rose above zeta_req goes unstable:
 //! its damping ratio is then 0 < zeta_req), docs/model.md section 6.
 
+use crate::common::unbounded;
 use crate::oracle::polish;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -278,8 +279,8 @@ fn a_damping_ratio_that_rises_past_the_requirement_and_falls_back_within_a_step_
         -32.529974128393825,
         15.164492470848202,
     );
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(unbounded(s.clone())).unwrap();
     let f = model.analyse(&d).unwrap().flutter.expect("flutter");
     let modal = model.modal(&d).unwrap();
     let reference = dense(&modal, s.v_max, s.damping_required).expect("the dense scan's fall");
@@ -322,8 +323,8 @@ fn two_branches_that_pass_in_frequency_within_a_step_are_resolved() {
         -54.83677521129025,
         53.02872577431688,
     );
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(unbounded(s.clone())).unwrap();
     let modal = model.modal(&d).unwrap();
     let reference = dense(&modal, s.v_max, 0.0).expect("the dense scan's crossing");
     assert!((reference - 16.0335173).abs() < 1e-6, "{reference}");

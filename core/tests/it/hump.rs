@@ -1,6 +1,7 @@
 //! Hump safety (docs/model.md section 6).
 
 use crate::common::default_model;
+use crate::common::unbounded;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use towsteer_core::{stability, Design};
@@ -218,8 +219,8 @@ fn a_repeated_scan_that_takes_over_gives_the_whole_model_answer() {
         (light, light_design),
         (fluttering, fluttering_design),
     ] {
-        // A draw from before the bounds that involve the design (docs/model.md section 11).
-        let model = PlateModel::new(settings).unwrap().without_design_bounds();
+        // A draw outside the bounds that involve the design (docs/model.md section 11).
+        let model = PlateModel::new(unbounded(settings)).unwrap();
         let modal = model.modal(&design).unwrap();
         let opts = model.stability_options();
         let all = towsteer_core::StabilityOptions {

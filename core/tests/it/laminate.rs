@@ -2,7 +2,7 @@
 
 use approx::assert_relative_eq;
 use proptest::prelude::*;
-use towsteer_core::laminate::{Laminate, Ply};
+use towsteer_core::structure::laminate::{Laminate, Ply};
 use towsteer_core::{Design, Settings};
 
 fn max_abs(d: &[f64; 6]) -> f64 {

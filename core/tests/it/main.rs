@@ -2,6 +2,7 @@
 //! convergence, humps, the laminate identities, structure, generic systems, margins, sweeps,
 //! steering radii, and the randomized oracle of the flutter search against a brute-force scan.
 
+mod architecture;
 mod bounds;
 mod common;
 mod convergence;

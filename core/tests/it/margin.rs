@@ -2,6 +2,7 @@
 //! oscillatory branch's damping ratio, having exceeded zeta_req, falls back to it, or at which a
 //! branch that never exceeded it goes unstable.
 
+use crate::common::unbounded;
 use crate::common::{analyse, default_model};
 use towsteer_core::{Design, PlateModel, Settings};
 
@@ -79,14 +80,13 @@ fn a_requirement_never_raises_the_instability_speed() {
         -72.84498968279348,
         4.848517013040521,
     );
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
-    let zero = PlateModel::new(Settings {
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(unbounded(s.clone())).unwrap();
+    let zero = PlateModel::new(unbounded(Settings {
         damping_required: 0.0,
         ..s.clone()
-    })
-    .unwrap()
-    .without_design_bounds();
+    }))
+    .unwrap();
     let r0 = zero.analyse(&d).unwrap();
     let f0 = r0.flutter.expect("flutter at zeta = 0");
     assert!((f0.speed - 71.459296).abs() < 1e-5, "{f0:?}");

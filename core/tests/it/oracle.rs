@@ -15,6 +15,7 @@
 //! the first 3,000 of the 10,000-design run of seed 20261216);
 //! `TOWSTEER_ORACLE_SEED` the seed (default [`SEED`]).
 
+use crate::common::unbounded;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -171,9 +172,7 @@ enum Verdict {
 fn check(settings: &Settings, design: &Design) -> (Verdict, bool) {
     // The regression cases include designs from before the bounds that involve the design
     // (docs/model.md section 11); the random draws are the accepted ones (`draw::accepted`).
-    let model = PlateModel::new(settings.clone())
-        .expect("accepted settings")
-        .without_design_bounds();
+    let model = PlateModel::new(unbounded(settings.clone())).expect("accepted settings");
     let r: StabilityResult = match model.analyse(design) {
         Ok(r) => r,
         Err(e) => return (Verdict::Wrong(format!("analyse failed: {e}")), false),
@@ -361,8 +360,8 @@ fn random_designs_over_the_accepted_range_agree_with_the_brute_force() {
 fn the_lowest_pair_of_design_3313_is_stable_once_polished() {
     let mut rng = ChaCha8Rng::seed_from_u64(20261216);
     let (s, d) = (0..=3313).map(|_| draw(&mut rng)).last().unwrap();
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(unbounded(s.clone())).unwrap();
     let modal = model.modal(&d).unwrap();
     for (v, re) in [
         (118.1, -2.519523e-6),
@@ -401,10 +400,9 @@ fn the_lowest_pair_of_design_3313_is_stable_once_polished() {
 fn an_instability_in_an_unconverged_mode_is_reported_and_flagged() {
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     let (s, d) = (0..=5438).map(|_| draw(&mut rng)).last().unwrap();
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let r = PlateModel::new(s.clone())
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let r = PlateModel::new(unbounded(s.clone()))
         .unwrap()
-        .without_design_bounds()
         .analyse(&d)
         .unwrap();
     let u = r.unconverged.expect("flagged");

@@ -9,7 +9,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use towsteer_core::laminate::{min_steering_radius, steering_radii};
+use towsteer_core::structure::laminate::{min_steering_radius, steering_radii};
 use towsteer_core::Design;
 
 /// The smallest radius of curvature of the fibre y(x), dy/dx = tan theta(x), by tracing it.

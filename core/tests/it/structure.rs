@@ -12,7 +12,7 @@ fn unidirectional_plate_bends_like_euler_bernoulli_beam() {
     let model = PlateModel::new(s.clone()).unwrap();
     let design = Design::new(vec![0.0; 3], 0.0, 0.0);
     let r = model.analyse(&design).unwrap();
-    let lam = towsteer_core::laminate::Laminate::new(&s, &design);
+    let lam = towsteer_core::structure::laminate::Laminate::new(&s, &design);
     let d11 = lam.bending_at(0.0)[0];
     let rho_h = s.surface_density(6);
     let beta = 1.875_104_068_711_961_f64;

@@ -3,13 +3,14 @@
 //! method with the exact Theodorsen function, the quasi-steady limit, the paper's plates under
 //! both models, and the free response of the augmented system.
 
+use crate::common::{unbounded, unsteady};
+use towsteer_core::aero::theodorsen::{jones, theodorsen};
 use towsteer_core::aero::StripTheory;
+use towsteer_core::aero::{UnsteadyMatrices, UnsteadySystem};
 use towsteer_core::response::Discretisation;
-use towsteer_core::ritz::Quadrature;
-use towsteer_core::section::WingSection;
-use towsteer_core::theodorsen::{jones, theodorsen};
-use towsteer_core::unsteady::{UnsteadyMatrices, UnsteadySystem};
-use towsteer_core::{AeroModel, Design, PlateModel, Settings};
+use towsteer_core::structure::ritz::Quadrature;
+use towsteer_core::structure::section::WingSection;
+use towsteer_core::{Aerodynamics, Design, PlateModel, Settings};
 
 use crate::common::rel;
 
@@ -192,8 +193,7 @@ fn quasi_steady_limit_reproduces_the_strip_theory() {
     }
 }
 
-/// The paper's plates under both models (M = 12). Quasi-steady through the seam is bit-identical
-/// to `PlateModel::analyse`. Unsteady (finite state): C1 36.784 m/s, C2 48.705, C1 steered
+/// The paper's plates under both models (M = 12). Unsteady (finite state): C1 36.784 m/s, C2 48.705, C1 steered
 /// 36.050, C2 steered 47.189; the p-k method with Jones' C(k) reproduces each to 1e-7 and with
 /// the exact C(k) gives 37.001, 48.599, 34.182, 47.157. The steered C1 optimum sits on a hump
 /// (docs/model.md section 6), where the speed is far more sensitive to C(k): there the two
@@ -217,13 +217,7 @@ fn plates_under_both_models() {
     ];
     for (design, v_fs, v_pk) in cases {
         let q = model.analyse(&design).unwrap();
-        let q2 = model
-            .analyse_with_aero(&design, AeroModel::QuasiSteady)
-            .unwrap();
-        assert_eq!(q, q2);
-        let u = model
-            .analyse_with_aero(&design, AeroModel::Unsteady)
-            .unwrap();
+        let u = unsteady(&model).analyse(&design).unwrap();
         assert_eq!(
             u.divergence_speed,
             q.divergence_speed.map(|_| u.divergence_speed.unwrap())
@@ -353,12 +347,15 @@ fn bad_sections_are_rejected() {
     );
     let e = sys.pk_flutter(&theodorsen, 0, 1.0, 150.0).unwrap_err();
     assert_eq!(e.to_string(), "p-k modes must lie in [1, 20], got 0");
-    assert_eq!("unsteady".parse::<AeroModel>(), Ok(AeroModel::Unsteady));
+    assert_eq!(
+        "unsteady".parse::<Aerodynamics>(),
+        Ok(Aerodynamics::Unsteady)
+    );
     assert!("steady"
-        .parse::<AeroModel>()
+        .parse::<Aerodynamics>()
         .unwrap_err()
         .contains("quasi-steady or unsteady"));
-    assert_eq!(AeroModel::Unsteady.state_dim(24), 96);
+    assert_eq!(Aerodynamics::Unsteady.state_dim(24), 96);
 }
 
 /// The plate's unsteady flutter speed converges in M like the quasi-steady one (docs/model.md
@@ -367,12 +364,14 @@ fn bad_sections_are_rejected() {
 fn plate_unsteady_flutter_converges_in_m() {
     for design in [Design::c1(), Design::c2()] {
         let at = |terms: usize| {
-            PlateModel::new(Settings {
-                terms,
-                ..Settings::default()
-            })
-            .unwrap()
-            .analyse_with_aero(&design, AeroModel::Unsteady)
+            unsteady(
+                &PlateModel::new(Settings {
+                    terms,
+                    ..Settings::default()
+                })
+                .unwrap(),
+            )
+            .analyse(&design)
             .unwrap()
             .flutter
             .unwrap()
@@ -467,7 +466,9 @@ fn the_minimal_lag_realisation_has_the_same_flutter_points() {
 /// The p-k sweep takes speeds that rise from above 0 and says so when they do not.
 #[test]
 fn a_pk_sweep_needs_rising_positive_speeds() {
-    use towsteer_core::{section::WingSection, theodorsen::theodorsen, UnsteadySystem};
+    use towsteer_core::{
+        aero::theodorsen::theodorsen, structure::section::WingSection, UnsteadySystem,
+    };
     let sys = UnsteadySystem::section(&WingSection::goland()).unwrap();
     for bad in [&[0.0][..], &[10.0, 10.0], &[10.0, 5.0], &[f64::NAN]] {
         let e = sys.pk_sweep(&theodorsen, 3, bad).unwrap_err().to_string();
@@ -736,8 +737,8 @@ fn a_root_stalled_at_round_off_is_taken_as_converged() {
         88.05899195206001,
         69.82230576758846,
     );
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(unbounded(s.clone())).unwrap();
     let sys = model.unsteady_system(&d).unwrap();
     let r = sys.analyse(s.v_max, 0.0).unwrap();
     let dense = sys.dense_flutter(s.v_max, 0.0, s.v_max / 600.0).unwrap().0;
@@ -746,7 +747,7 @@ fn a_root_stalled_at_round_off_is_taken_as_converged() {
         (None, None)
     );
     assert!(dense.is_none(), "{dense:?}");
-    let analysed = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
+    let analysed = unsteady(&model).analyse(&d).unwrap();
     assert!(analysed.instability_speed().is_none());
 }
 
@@ -790,8 +791,8 @@ fn a_pair_that_crosses_and_splits_within_a_step_is_found() {
         -76.62203308280782,
         52.6799491434997,
     );
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(unbounded(s.clone())).unwrap();
     let sys = model.unsteady_system(&d).unwrap();
     let dense = sys
         .dense_flutter(s.v_max, 0.0, s.v_max / 600.0)
@@ -804,7 +805,7 @@ fn a_pair_that_crosses_and_splits_within_a_step_is_found() {
     assert!(sys.envelope(dense.speed * 1.001, 0.0).unwrap().0 > 0.0);
     for r in [
         sys.analyse(s.v_max, 0.0).unwrap(),
-        model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap(),
+        unsteady(&model).analyse(&d).unwrap(),
     ] {
         assert_eq!(r.divergence_speed, None);
         let f = r.flutter.expect("the crossing is found");
@@ -865,10 +866,10 @@ fn a_scan_at_the_smallest_step_goes_on() {
         -72.72460584150086,
         -28.78713980296319,
     );
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
-    let r = model
-        .analyse_with_aero(&d, AeroModel::Unsteady)
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(unbounded(s.clone())).unwrap();
+    let r = unsteady(&model)
+        .analyse(&d)
         .expect("the scan reaches the ceiling");
     assert!(r.scan_speeds < 1000, "{} scan speeds", r.scan_speeds);
     let sys = model.unsteady_system(&d).unwrap();
@@ -952,6 +953,7 @@ fn a_failure_above_the_zero_damping_speed_does_not_hide_it() {
         gauss_points: 64,
         v_max: 400.0,
         damping_required: 0.012695271346537777,
+        ..Settings::default()
     };
     let d = Design::new(
         vec![-15.776465882797012],
@@ -959,13 +961,15 @@ fn a_failure_above_the_zero_damping_speed_does_not_hide_it() {
         -79.06331303770138,
     );
     let model = PlateModel::new(s.clone()).unwrap();
-    let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
-    let at_zero = PlateModel::new(Settings {
-        damping_required: 0.0,
-        ..s
-    })
-    .unwrap()
-    .analyse_with_aero(&d, AeroModel::Unsteady)
+    let r = unsteady(&model).analyse(&d).unwrap();
+    let at_zero = unsteady(
+        &PlateModel::new(Settings {
+            damping_required: 0.0,
+            ..s
+        })
+        .unwrap(),
+    )
+    .analyse(&d)
     .unwrap();
     let f0 = at_zero.flutter.expect("flutter at zero damping");
     // The dense oracle's crossing (600 speeds, polished): 26.3713557 m/s.
@@ -1006,15 +1010,16 @@ fn a_branch_unstable_from_the_start_within_round_off_is_found() {
         gauss_points: 64,
         v_max: 0.6268958875643331,
         damping_required: 0.0,
+        ..Settings::default()
     };
     let d = Design::new(
         vec![89.73637429764602, 72.00813628179881],
         -26.843836441014005,
         66.84560748677458,
     );
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let model = PlateModel::new(s.clone()).unwrap().without_design_bounds();
-    let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(unbounded(s.clone())).unwrap();
+    let r = unsteady(&model).analyse(&d).unwrap();
     // The dense scan of the full finite-state matrix (4,000 speeds): unstable at its first.
     let sys = model.unsteady_system(&d).unwrap();
     let dense = sys
@@ -1057,6 +1062,7 @@ fn a_branch_that_crosses_on_its_way_to_the_real_axis_is_found() {
         gauss_points: 64,
         v_max: 8.872322457962323,
         damping_required: 0.0,
+        ..Settings::default()
     };
     let d = Design::new(
         vec![
@@ -1068,9 +1074,9 @@ fn a_branch_that_crosses_on_its_way_to_the_real_axis_is_found() {
         -42.57388846327687,
         78.4763578340658,
     );
-    // A draw from before the bounds that involve the design (docs/model.md section 11).
-    let model = PlateModel::new(s).unwrap().without_design_bounds();
-    let r = model.analyse_with_aero(&d, AeroModel::Unsteady).unwrap();
+    // A draw outside the bounds that involve the design (docs/model.md section 11).
+    let model = PlateModel::new(unbounded(s)).unwrap();
+    let r = unsteady(&model).analyse(&d).unwrap();
     assert!(rel(r.divergence_speed.unwrap(), 0.3224482) < 1e-6, "{r:?}");
     let f = r.flutter.expect("flutter");
     // The dense scan of the full finite-state matrix at 20,000 speeds: 4.4198823 m/s, 0.0310 Hz.

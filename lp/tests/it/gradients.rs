@@ -9,7 +9,7 @@
 //! The designs are away from mode crossings and humps (checked: the flutter mode is the same
 //! at both ends of every difference).
 
-use towsteer_core::laminate::LaminationParameters;
+use towsteer_core::structure::laminate::LaminationParameters;
 use towsteer_core::{Design, PlateModel, Settings};
 use towsteer_lp::region::{from_array, to_array};
 use towsteer_lp::stations::StationModel;

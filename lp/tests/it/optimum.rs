@@ -91,7 +91,7 @@ fn too_few_stations_are_rejected() {
 /// nothing, bit for bit.
 #[test]
 fn retrieval_under_a_steering_radius_bound_keeps_to_it() {
-    use towsteer_core::laminate::min_steering_radius_of;
+    use towsteer_core::structure::laminate::min_steering_radius_of;
     use towsteer_lp::retrieve::{retrieve_ply_tow_angles_within, retrieve_tow_angles_within};
     use towsteer_optim::problem::MinRadius;
 

@@ -8,7 +8,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use towsteer_core::laminate::{Laminate, LaminationParameters};
+use towsteer_core::structure::laminate::{Laminate, LaminationParameters};
 use towsteer_core::{Design, Settings};
 use towsteer_lp::region::{
     contains, embedding, from_array, margin, min_eigenvalue, project, real_form, svec, to_array,

@@ -2,7 +2,7 @@
 //! instability speed f_eff (Eq. 22), minimise the variation J (Eq. 24), by GDE3.
 
 use serde::{Deserialize, Serialize};
-use towsteer_core::laminate::min_steering_radius_of;
+use towsteer_core::structure::laminate::min_steering_radius_of;
 use towsteer_core::Design;
 
 use super::{infeasible, observe, CheckpointFile, Context, Margins, Sampling, ACTIVE};
@@ -191,7 +191,7 @@ pub struct FrontReport {
     pub min_hump_margin: Option<f64>,
     /// The aerodynamic model, when not the quasi-steady default (`unsteady`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aero_model: Option<towsteer_core::AeroModel>,
+    pub aero_model: Option<towsteer_core::Aerodynamics>,
 }
 
 impl FrontReport {

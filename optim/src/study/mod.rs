@@ -136,7 +136,7 @@ impl<'a> Context<'a> {
         bound
             .map(|h| {
                 let model = PlateModel::new(self.evaluator.settings().clone())?;
-                MinHumpMargin::new(h, model).map(|m| Arc::new(m.with_aero(self.evaluator.aero())))
+                MinHumpMargin::new(h, model).map(Arc::new)
             })
             .transpose()
     }
@@ -146,13 +146,12 @@ impl<'a> Context<'a> {
     /// model, in parallel, in input order.
     pub fn margins(&self, designs: &[Design]) -> Result<Vec<Margins>, OptimError> {
         use rayon::prelude::*;
-        let aero = self.evaluator.aero();
         let model = PlateModel::new(self.evaluator.settings().clone())?;
         designs
             .par_iter()
             .map(|d| {
-                let r = model.analyse_with_aero(d, aero)?;
-                let m = model.margins_with_aero(d, &r, aero)?;
+                let r = model.analyse(d)?;
+                let m = model.margins(d, &r)?;
                 Ok(Margins {
                     hump_margin_warning: m.warning(),
                     speeds_at_damping: m.speeds_at_damping,
@@ -250,17 +249,17 @@ impl CheckpointFile {
 
 /// The aerodynamic model a report names: `None` for the quasi-steady default (whose reports
 /// are unchanged), the model otherwise.
-fn aero_of(ctx: &Context<'_>) -> Option<towsteer_core::AeroModel> {
-    let aero = ctx.evaluator.aero();
-    (aero != towsteer_core::AeroModel::QuasiSteady).then_some(aero)
+fn aero_of(ctx: &Context<'_>) -> Option<towsteer_core::Aerodynamics> {
+    let aero = ctx.evaluator.settings().aero;
+    (aero != towsteer_core::Aerodynamics::QuasiSteady).then_some(aero)
 }
 
 /// The aerodynamic model in a checkpoint's fingerprint: nothing for the quasi-steady default
 /// (so that its checkpoints stay valid), " aero=unsteady" otherwise.
 fn aero_fingerprint(ctx: &Context<'_>) -> String {
-    match ctx.evaluator.aero() {
-        towsteer_core::AeroModel::QuasiSteady => String::new(),
-        towsteer_core::AeroModel::Unsteady => " aero=unsteady".into(),
+    match ctx.evaluator.settings().aero {
+        towsteer_core::Aerodynamics::QuasiSteady => String::new(),
+        towsteer_core::Aerodynamics::Unsteady => " aero=unsteady".into(),
     }
 }
 
@@ -271,7 +270,7 @@ pub const ACTIVE: f64 = 0.01;
 fn infeasible(c: &MinRadius, best: &Design) -> OptimError {
     OptimError::Infeasible {
         radius: c.radius,
-        closest: towsteer_core::laminate::min_steering_radius_of(best, c.span),
+        closest: towsteer_core::structure::laminate::min_steering_radius_of(best, c.span),
     }
 }
 

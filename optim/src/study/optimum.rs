@@ -2,7 +2,7 @@
 //! with samples, section 5).
 
 use serde::{Deserialize, Serialize};
-use towsteer_core::laminate::min_steering_radius_of;
+use towsteer_core::structure::laminate::min_steering_radius_of;
 use towsteer_core::Design;
 
 use super::{infeasible, observe, CheckpointFile, Context, Margins, Sampling, ACTIVE};
@@ -250,7 +250,7 @@ pub struct OptimumReport {
     pub min_hump_margin: Option<f64>,
     /// The aerodynamic model, when not the quasi-steady default (`unsteady`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aero_model: Option<towsteer_core::AeroModel>,
+    pub aero_model: Option<towsteer_core::Aerodynamics>,
     /// The optimum's flutter margins (`speeds_at_damping`, `hump_margin`,
     /// `hump_margin_warning`).
     #[serde(flatten)]

@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
-use towsteer_core::{AeroModel, Design, PlateModel, Settings};
+use towsteer_core::{Aerodynamics, Design, PlateModel, Settings};
 
 use super::{
     Context, FrontMember, FrontReport, FrontStudy, Manufacturable, ManufacturableStudy,
@@ -316,8 +316,12 @@ impl Reproduction {
             "{name} under a minimum steering radius ({} radii, 2 fronts)",
             super::TRADE_OFF_RADII.len()
         ));
+        let unsteady_model = PlateModel::new(Settings {
+            aero: Aerodynamics::Unsteady,
+            ..model.settings().clone()
+        })?;
         let unsteady = UnsteadyColumn::of(
-            model,
+            &unsteady_model,
             &steps.baseline,
             &steps.paper_optimum,
             &case.design(optimum.t0, optimum.t1),
@@ -372,8 +376,9 @@ pub struct UnsteadySpeeds {
 }
 
 impl UnsteadySpeeds {
+    /// The speeds of `design` on `model`, a model under the unsteady aerodynamics.
     fn of(model: &PlateModel, design: &Design) -> Result<Self, OptimError> {
-        let r = model.analyse_with_aero(design, AeroModel::Unsteady)?;
+        let r = model.analyse(design)?;
         Ok(Self {
             t0: design.tow(0).0,
             t1: design.tow(0).1,

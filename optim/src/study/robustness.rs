@@ -1,7 +1,7 @@
 //! The robustness of one design under tow-angle perturbations (paper Eqs. 22-24).
 
 use serde::{Deserialize, Serialize};
-use towsteer_core::laminate::min_steering_radius_of;
+use towsteer_core::structure::laminate::min_steering_radius_of;
 use towsteer_core::Design;
 use towsteer_plugin_api::StabilitySample;
 
@@ -129,7 +129,7 @@ pub struct RobustReport {
     pub sample_speeds: Vec<f64>,
     /// The aerodynamic model, when not the quasi-steady default (`unsteady`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aero_model: Option<towsteer_core::AeroModel>,
+    pub aero_model: Option<towsteer_core::Aerodynamics>,
     /// The nominal design's flutter margins (`speeds_at_damping`, `hump_margin`,
     /// `hump_margin_warning`).
     #[serde(flatten)]

@@ -2,7 +2,7 @@
 //! constrained domination in GDE3, on problems whose constrained optima are known in closed
 //! form, and the plate's steering-radius constraint (docs/model.md section 3).
 
-use towsteer_core::laminate::min_steering_radius_of;
+use towsteer_core::structure::laminate::min_steering_radius_of;
 use towsteer_core::Design;
 use towsteer_optim::de::{self, DeOptions};
 use towsteer_optim::pareto::{self, ParetoOptions};

@@ -142,16 +142,23 @@ fn interrupted_and_resumed_run_equals_uninterrupted_run() {
 
 /// Issue 15, item 5: a study runs under the unsteady model through its evaluator. The C1
 /// baseline flutters at 36.784 m/s under it (docs/model.md section 12), the optimum's report
-/// carries the unsteady model's flutter margins (those of `PlateModel::margins_with_aero`), and
+/// carries the unsteady model's flutter margins (those of `PlateModel::margins`), and
 /// a hump-margin bound is evaluated on that model.
 #[test]
 fn studies_run_under_the_unsteady_model() {
-    use towsteer_core::AeroModel;
+    use towsteer_core::Aerodynamics;
     use towsteer_optim::study::Search;
     use towsteer_optim::BatchEvaluator;
 
-    let evaluator = RayonEvaluator::with_aero(model(), AeroModel::Unsteady);
-    assert_eq!(evaluator.aero(), AeroModel::Unsteady);
+    let unsteady = || {
+        PlateModel::new(Settings {
+            aero: Aerodynamics::Unsteady,
+            ..Settings::default()
+        })
+        .unwrap()
+    };
+    let evaluator = RayonEvaluator::new(unsteady());
+    assert_eq!(evaluator.settings().aero, Aerodynamics::Unsteady);
     let s = evaluator.evaluate(&[Design::c1()]).remove(0).unwrap();
     assert!((s.flutter_speed - 36.784).abs() < 1e-3, "{s:?}");
     let strategies = Registry::with_builtins();
@@ -165,17 +172,12 @@ fn studies_run_under_the_unsteady_model() {
         ..OptimumStudy::new(Design::c1())
     };
     let r = study.run(&ctx).unwrap();
-    let check = model()
-        .analyse_with_aero(
-            &Design::new(r.layup.clone(), r.t0, r.t1),
-            AeroModel::Unsteady,
-        )
+    let check = unsteady()
+        .analyse(&Design::new(r.layup.clone(), r.t0, r.t1))
         .unwrap();
     assert_eq!(check.instability_speed(), Some(r.instability_speed));
     let d = Design::new(r.layup.clone(), r.t0, r.t1);
-    let m = model()
-        .margins_with_aero(&d, &check, AeroModel::Unsteady)
-        .unwrap();
+    let m = unsteady().margins(&d, &check).unwrap();
     assert_eq!(r.margins.speeds_at_damping, m.speeds_at_damping);
     assert_eq!(r.margins.hump_margin, m.hump);
     // A hump-margin bound under the unsteady model: every reported design meets it.

@@ -15,10 +15,10 @@
 use faer::Mat;
 use serde::{Deserialize, Serialize};
 
-use crate::basis::SpanwiseBasis;
 use crate::error::{Error, SettingsError};
-use crate::quadrature::gauss_legendre;
 use crate::settings::{in_range, within, MAX_GAUSS_POINTS, MAX_TERMS};
+use crate::structure::basis::SpanwiseBasis;
+use crate::structure::quadrature::gauss_legendre;
 use crate::system::AeroelasticSystem;
 
 /// The first three roots beta_n L of the clamped-free beam, 1 + cos(x) cosh(x) = 0.
@@ -33,7 +33,7 @@ pub const CANTILEVER_ROOTS: [f64; 3] = [
 /// The default is the Goland wing (Goland 1945; the data of Patil, Hodges & Cesnik 2001).
 ///
 /// ```
-/// use towsteer_core::section::WingSection;
+/// use towsteer_core::structure::section::WingSection;
 /// let g = WingSection::goland();
 /// assert!(g.validate().is_ok());
 /// let w = g.natural_frequencies().unwrap();
@@ -264,18 +264,12 @@ impl WingSection {
         Ok((a, e))
     }
 
-    /// The quasi-steady aeroelastic system of the section (strip theory of docs/model.md
-    /// section 5 with the section's e = x_ea - 1/4, its M_thetadot and no tip loss).
-    pub fn quasi_steady_system(&self) -> Result<AeroelasticSystem, Error> {
-        let (a, e) = self.structure()?;
-        let u = crate::unsteady::UnsteadyMatrices::section(self);
-        let (b, c) = u.quasi_steady(self.pitch_damping);
-        Ok(AeroelasticSystem::new(a, b, c, e, self.air_density)?)
-    }
-
     /// Coupled natural frequencies (rad/s), ascending.
     pub fn natural_frequencies(&self) -> Result<Vec<f64>, Error> {
-        let modal = self.quasi_steady_system()?.modal()?;
+        let (a, e) = self.structure()?;
+        let n = a.nrows();
+        let none = Mat::<f64>::zeros(n, n);
+        let modal = AeroelasticSystem::new(a, none.clone(), none, e, self.air_density)?.modal()?;
         Ok(modal.omega2.iter().map(|w| w.max(0.0).sqrt()).collect())
     }
 

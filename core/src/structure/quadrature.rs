@@ -6,7 +6,7 @@
 /// Legendre polynomial P_n from the Tricomi initial guesses.
 ///
 /// ```
-/// let (x, w) = towsteer_core::quadrature::gauss_legendre(5);
+/// let (x, w) = towsteer_core::structure::quadrature::gauss_legendre(5);
 /// let integral: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(9)).sum();
 /// assert!((integral - 0.1).abs() < 1e-15);
 /// ```

@@ -1,16 +1,16 @@
 //! Rayleigh-Ritz structure of the cantilevered plate: mass A and stiffness E (paper Eqs. 1-5).
 //!
 //! w(x, y, t) = sum_k q_k0 f_k(xi) + sum_k q_k1 f_k(xi) eta, xi = x/s, eta = y/c - 1/2,
-//! with the spanwise functions of [`crate::basis`]. Degrees of freedom are ordered
+//! with the spanwise functions of [`crate::structure::basis`]. Degrees of freedom are ordered
 //! `[q_00 .. q_(M-1)0, q_01 .. q_(M-1)1]`: the first M carry plunge, the last M twist.
 //! Since w_yy = 0 only D11, D16 and D66 enter the strain energy; the chordwise integrals are
 //! exact (int 1 = c, int eta = 0, int eta^2 = c/12) and the spanwise ones use Gauss-Legendre.
 
 use faer::Mat;
 
-use crate::basis::SpanwiseBasis;
-use crate::laminate::{Bending, Laminate};
-use crate::quadrature::gauss_legendre;
+use crate::structure::basis::SpanwiseBasis;
+use crate::structure::laminate::{Bending, Laminate};
+use crate::structure::quadrature::gauss_legendre;
 
 /// The spanwise functions tabulated at the Gauss points, shared by every design of a setting.
 #[derive(Debug, Clone, PartialEq)]
@@ -91,7 +91,7 @@ pub fn stiffness_matrix(
 ///
 /// ```
 /// use faer::Mat;
-/// use towsteer_core::{laminate::Laminate, ritz::{stiffness_matrix, stiffness_matrix_with, Quadrature}};
+/// use towsteer_core::{structure::laminate::Laminate, structure::ritz::{stiffness_matrix, stiffness_matrix_with, Quadrature}};
 /// use towsteer_core::{Design, Settings};
 /// let s = Settings::default();
 /// let quad = Quadrature::new(s.terms, s.gauss_points);

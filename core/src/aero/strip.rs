@@ -12,7 +12,8 @@
 
 use faer::Mat;
 
-use crate::ritz::Quadrature;
+use crate::settings::Settings;
+use crate::structure::ritz::Quadrature;
 
 /// Strip-theory parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,6 +33,18 @@ pub struct StripTheory {
 }
 
 impl StripTheory {
+    /// The strip theory of the plate settings `s`.
+    pub fn of(s: &Settings) -> Self {
+        Self {
+            span: s.span,
+            chord: s.chord,
+            lift_slope: s.lift_slope,
+            tip_loss_exponent: s.tip_loss_exponent,
+            eccentricity: s.eccentricity,
+            pitch_damping: s.pitch_damping,
+        }
+    }
+
     /// a_w at xi = x / s (paper Eq. 15).
     pub fn lift_slope_at(&self, xi: f64) -> f64 {
         self.lift_slope * (1.0 - xi.powf(self.tip_loss_exponent))

@@ -11,7 +11,7 @@ pub const MAX_PLIES: usize = 1000;
 /// Checks that a half stack of `plies` plies has 1 to [`MAX_PLIES`] plies.
 ///
 /// ```
-/// use towsteer_core::laminate::{check_ply_count, MAX_PLIES};
+/// use towsteer_core::structure::laminate::{check_ply_count, MAX_PLIES};
 /// assert!(check_ply_count(3).is_ok());
 /// assert!(check_ply_count(MAX_PLIES + 1).is_err());
 /// ```
@@ -124,7 +124,7 @@ pub type Bending = [f64; 6];
 /// A symmetric laminate of one ply material with the linear tow path of paper Eq. 6.
 ///
 /// ```
-/// use towsteer_core::{laminate::Laminate, Design, Settings};
+/// use towsteer_core::{structure::laminate::Laminate, Design, Settings};
 /// let lam = Laminate::new(&Settings::default(), &Design::c1());
 /// let d = lam.bending_at(0.0);
 /// // D from lamination parameters equals the direct ply sum.
@@ -256,7 +256,7 @@ impl Laminate {
 /// R_min = span / (|tip - root| max |cos theta|) (docs/model.md section 3).
 ///
 /// ```
-/// use towsteer_core::laminate::min_steering_radius;
+/// use towsteer_core::structure::laminate::min_steering_radius;
 /// // The paper's C1 optimum, 0-degree ply: T0 = -13.84, T1 = 62.83 deg over 0.3048 m passes
 /// // through 0 degrees, so R = s / |T1 - T0| = 0.228 m.
 /// let r = min_steering_radius((-13.84f64).to_radians(), 62.83f64.to_radians(), 0.3048);

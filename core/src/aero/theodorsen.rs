@@ -96,7 +96,7 @@ fn asymptotic_pair(nu: f64, x: f64) -> (f64, f64) {
 /// Theodorsen's function C(k) = F(k) + i G(k) for a reduced frequency k >= 0 (C(0) = 1).
 ///
 /// ```
-/// let c = towsteer_core::theodorsen::theodorsen(0.5);
+/// let c = towsteer_core::aero::theodorsen::theodorsen(0.5);
 /// assert!((c.re - 0.5979).abs() < 1e-4 && (c.im + 0.1507).abs() < 1e-4);
 /// ```
 pub fn theodorsen(k: f64) -> Complex64 {
@@ -113,7 +113,7 @@ pub fn theodorsen(k: f64) -> Complex64 {
 /// Jones' approximation C_J(k) = 1 - sum_j A_j ik / (ik + b_j) ([`JONES`]).
 ///
 /// ```
-/// let (c, cj) = (towsteer_core::theodorsen::theodorsen(0.5), towsteer_core::theodorsen::jones(0.5));
+/// let (c, cj) = (towsteer_core::aero::theodorsen::theodorsen(0.5), towsteer_core::aero::theodorsen::jones(0.5));
 /// assert!((c - cj).norm() < 0.015); // the largest error, 0.0145, is at k = 0.41
 /// ```
 pub fn jones(k: f64) -> Complex64 {
