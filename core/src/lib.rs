@@ -29,6 +29,7 @@ pub(crate) mod eig;
 pub mod error;
 pub mod laminate;
 pub(crate) mod linalg;
+pub mod loads;
 pub mod plate;
 pub mod quadrature;
 pub mod response;

@@ -112,6 +112,12 @@ impl PlateModel {
         &self.settings
     }
 
+    /// The Gauss rule and the Ritz functions tabulated on it, on which the matrices are
+    /// assembled.
+    pub fn quadrature(&self) -> &Quadrature {
+        &self.quad
+    }
+
     /// Degrees of freedom 2M.
     pub fn dofs(&self) -> usize {
         2 * self.settings.terms
@@ -575,7 +581,7 @@ impl PlateModel {
 }
 
 /// The strip theory of the plate settings `s`.
-pub(crate) fn strip_theory(s: &Settings) -> StripTheory {
+pub fn strip_theory(s: &Settings) -> StripTheory {
     StripTheory {
         span: s.span,
         chord: s.chord,

@@ -10,6 +10,7 @@ mod draw;
 mod generic_system;
 mod hump;
 mod laminate;
+mod loads;
 mod margin;
 mod margins;
 mod oracle;
