@@ -1,11 +1,13 @@
-//! `towsteer export-fmu`: writes an FMI 2.0 co-simulation FMU of a design, a zip archive of
+//! `towsteer export-fmu`: writes an FMU of a design, for FMI 2.0 or 3.0 (`--fmi`),
+//! Co-Simulation, Model Exchange or both (`--kind`), a zip archive of
 //!
 //! - `modelDescription.xml` (from `towsteer_fmi::model_description`: the crate `towsteer-fmi`
 //!   declares the variables and their value references for this tool and for the library);
-//! - `binaries/linux64/towsteer.so`: the shared library `libtowsteer.so` of the `towsteer-capi`
-//!   crate, which exports both the `ts_*` API and the 34 FMI 2.0 functions;
-//! - `resources/model.json`: the design and settings, read by fmi2Instantiate (its GUID is a
-//!   hash of this file and of the library version);
+//! - `binaries/linux64/towsteer.so` (FMI 2.0) or `binaries/x86_64-linux/towsteer.so` (FMI 3.0):
+//!   the shared library `libtowsteer.so` of the `towsteer-capi` crate, which exports the `ts_*`
+//!   API, the 44 FMI 2.0 functions and the 75 FMI 3.0 functions, for every kind of FMU;
+//! - `resources/model.json`: the design, settings and interfaces, read at instantiation (its
+//!   GUID, the FMI 3.0 instantiation token, is a hash of this file and of the library version);
 //! - `documentation/index.html`.
 //!
 //! The tool does not depend on the library's crate; it takes the library from, in this order:
@@ -22,20 +24,51 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 use towsteer_core::{AeroModel, PlateModel};
-use towsteer_fmi::{self as fmi, FmuResources};
+use towsteer_fmi::{self as fmi, FmiVersion, FmuResources, Interfaces};
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
 use crate::text::speed;
 use crate::{DesignArgs, Failure};
 
+/// The FMI version of `--fmi`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FmiArg {
+    /// FMI 2.0.
+    #[value(name = "2")]
+    Two,
+    /// FMI 3.0.
+    #[value(name = "3")]
+    Three,
+}
+
+/// The interface types of `--kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum KindArg {
+    /// Co-Simulation: the FMU steps itself, exactly.
+    Cs,
+    /// Model Exchange: the host's solver integrates the continuous states.
+    Me,
+    /// Both in one FMU.
+    Both,
+}
+
 /// Arguments of `towsteer export-fmu`.
 #[derive(Debug, Args)]
 pub struct ExportFmuArgs {
-    /// The .fmu file to write (its directory is created if needed).
+    /// The .fmu file to write (".fmu" is added when the name has no extension; its directory is
+    /// created if needed).
     path: PathBuf,
+    /// FMI version: 2 (FMI 2.0, the default) or 3 (FMI 3.0, with the state-space matrices,
+    /// natural frequencies and mode shapes as arrays).
+    #[arg(long, value_enum, default_value = "2")]
+    fmi: FmiArg,
+    /// Interface type: cs (Co-Simulation, the default), me (Model Exchange: continuous states
+    /// q, q' for the host's solver, with directional derivatives) or both.
+    #[arg(long, value_enum, default_value = "cs")]
+    kind: KindArg,
     #[command(flatten)]
     design: DesignArgs,
     /// The libtowsteer.so to pack (default: the one next to this executable, as `cargo build
@@ -43,9 +76,9 @@ pub struct ExportFmuArgs {
     #[arg(long)]
     library: Option<PathBuf>,
     /// Aerodynamic model of the FMU, fixed at export: quasi-steady (the paper's strip theory,
-    /// the default: the FMU is that of before) or unsteady (Theodorsen strip theory in
-    /// finite-state form, docs/model.md section 12: 8M states with the lag states; the FMU
-    /// declares `aero_model` = 1 and has no gust input and no flutter margins yet).
+    /// the default) or unsteady (Theodorsen strip theory in finite-state form, docs/model.md
+    /// section 12: 8M states with the lag states; the FMU declares `aero_model` = 1 and has no
+    /// gust input and no root loads yet; Co-Simulation only).
     #[arg(long, default_value = "quasi-steady")]
     aero: AeroModel,
 }
@@ -103,29 +136,42 @@ fn is_shared_library(bytes: &[u8]) -> bool {
 /// bound, `--library /dev/zero` read until memory ran out.
 const MAX_LIBRARY_BYTES: u64 = 1 << 30;
 
-/// Reads the library and checks that it is a shared library naming the FMI functions.
-fn read_library(path: &Path) -> Result<Vec<u8>, Failure> {
+/// Reads the library and checks that it is a shared library naming the FMI functions of the
+/// version `fmi` (the Model Exchange ones too when `me`).
+fn read_library(path: &Path, fmi: FmiVersion, me: bool) -> Result<Vec<u8>, Failure> {
     let bytes = towsteer_optim::checkpoint::read_bounded(path, MAX_LIBRARY_BYTES)
         .map_err(|e| Failure::input(format!("cannot read --library {}: {e}", path.display())))?;
-    let names_fmi = bytes.windows(12).any(|w| w == b"\0fmi2DoStep\0");
-    if !is_shared_library(&bytes) || !names_fmi {
+    let names = |name: &str| {
+        let needle = format!("\0{name}\0");
+        bytes.windows(needle.len()).any(|w| w == needle.as_bytes())
+    };
+    let (version, step, me_function) = match fmi {
+        FmiVersion::Fmi2 => ("2.0", "fmi2DoStep", "fmi2GetDerivatives"),
+        FmiVersion::Fmi3 => ("3.0", "fmi3DoStep", "fmi3GetContinuousStateDerivatives"),
+    };
+    if !is_shared_library(&bytes) || !names(step) || (me && !names(me_function)) {
         return Err(Failure::input(format!(
-            "{} is not a towsteer shared library with the FMI 2.0 functions (expected an ELF \
-             libtowsteer.so from `cargo build --release -p towsteer-capi`)",
-            path.display()
+            "{} is not a towsteer shared library with the FMI {version} functions{} (expected \
+             an ELF libtowsteer.so from `cargo build --release -p towsteer-capi`)",
+            path.display(),
+            if me { " of Model Exchange" } else { "" }
         )));
     }
     Ok(bytes)
 }
 
-fn find_library(explicit: Option<&Path>) -> Result<(PathBuf, Vec<u8>), Failure> {
+fn find_library(
+    explicit: Option<&Path>,
+    fmi: FmiVersion,
+    me: bool,
+) -> Result<(PathBuf, Vec<u8>), Failure> {
     if let Some(p) = explicit {
-        return Ok((p.to_path_buf(), read_library(p)?));
+        return Ok((p.to_path_buf(), read_library(p, fmi, me)?));
     }
     let candidates = library_candidates();
     for p in &candidates {
         if p.is_file() {
-            return Ok((p.clone(), read_library(p)?));
+            return Ok((p.clone(), read_library(p, fmi, me)?));
         }
     }
     let searched: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
@@ -191,10 +237,18 @@ fn documentation(
             fmi::Causality::Input => "input",
             fmi::Causality::CalculatedParameter => "calculated parameter (fixed)",
             fmi::Causality::Output => "output",
+            fmi::Causality::Local => "continuous state or derivative",
+            fmi::Causality::Independent => "independent (time)",
+        };
+        let shape = if v.dims.is_empty() {
+            String::new()
+        } else {
+            let dims: Vec<String> = v.dims.iter().map(usize::to_string).collect();
+            format!(" [{}]", dims.join(" x "))
         };
         rows += &format!(
-            "<tr><td><code>{}</code></td><td>{}</td><td>{causality}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-            v.name,
+            "<tr><td><code>{}</code>{shape}</td><td>{}</td><td>{causality}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            html_escape(&v.name),
             v.vr,
             v.unit,
             v.start.map_or(String::new(), |s| format!("{s}")),
@@ -202,6 +256,34 @@ fn documentation(
         );
     }
     let v_max = res.settings.v_max;
+    let i = res.interfaces;
+    let p = match i.fmi_version {
+        FmiVersion::Fmi2 => "fmi2",
+        FmiVersion::Fmi3 => "fmi3",
+    };
+    let mut running = String::new();
+    if i.co_simulation {
+        running += &format!(
+            "<h2>Co-Simulation</h2>\n<p>The inputs are held over each communication step and \
+             <code>{p}DoStep</code> advances the state by the exact zero-order-hold \
+             discretisation of the linear system over that step (one matrix exponential, \
+             computed anew whenever the airspeed or the step size changes, so variable \
+             communication step sizes are exact too).</p>\n"
+        );
+    }
+    if i.model_exchange {
+        running += &format!(
+            "<h2>Model Exchange</h2>\n<p>The continuous states are the generalised coordinates \
+             and velocities x = [q; q'] of the Ritz basis (<code>{p}GetContinuousStates</code>, \
+             nominal values {nq} m and {nv} m/s), and <code>{p}GetDerivatives</code> gives \
+             x' = S(V) x + g(V) w<sub>g</sub> of the exact linear system at the current inputs; \
+             <code>{p}GetDirectionalDerivative</code> gives its exact partial derivatives. The \
+             model has no events: its equations are continuous in the inputs, so an input may \
+             change in continuous-time mode (no event indicators, no time events).</p>\n",
+            nq = fmi::NOMINAL_Q,
+            nv = fmi::NOMINAL_QDOT,
+        );
+    }
     let warning = warning.map_or(String::new(), |w| {
         format!("<p><strong>{}</strong></p>\n", html_escape(w))
     });
@@ -209,23 +291,20 @@ fn documentation(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>towsteer FMU</title></head>
 <body>
-<h1>towsteer: tow-steered composite plate, FMI 2.0 co-simulation</h1>
+<h1>towsteer: tow-steered composite plate, {kind}</h1>
 <p>A cantilevered, symmetric, variable-angle-tow composite plate (semi-span {span} m, chord
 {chord} m) with the layup [{layup}]s, tow angles T0 = {t0} deg at the root and T1 = {t1} deg at
 the tip, modelled with {terms} spanwise Rayleigh-Ritz terms and {aero}</p>
 <p>Flutter speed {flutter}; divergence speed {divergence} (at the start value of the air
 density).</p>
-{warning}<h2>Stepping</h2>
-<p>The inputs are held over each communication step and <code>fmi2DoStep</code> advances the
-state by the exact zero-order-hold discretisation of the linear system over that step (one
-matrix exponential, computed anew whenever the airspeed or the step size changes, so variable
-communication step sizes are exact too). The plate starts at rest in the static shape of a tip
-point load that gives <code>initial_tip_deflection</code>.</p>
-<p>The parameters are fixed: set them before <code>fmi2ExitInitializationMode</code>. Calls
-that break the FMI 2.0 state machine, unknown value references and non-finite or out-of-range
-values return fmi2Error and log the reason (category logStatusError). FMU states can be saved,
-restored and serialised. Directional derivatives, input and output derivatives and
-asynchronous steps are not provided.</p>
+{warning}{running}<p>The plate starts at rest in the static shape of a tip point load that
+gives <code>initial_tip_deflection</code>. The root loads are the resultants of the model's
+distributed lift and inertial loads (force summation).</p>
+<p>The parameters are fixed: set them before <code>{p}ExitInitializationMode</code>. Calls
+that break the state machine, unknown value references and non-finite or out-of-range values
+return an error status and log the reason (category logStatusError). FMU states can be saved,
+restored and serialised. Input and output derivatives, asynchronous steps, intermediate
+updates, clocks and event mode in Co-Simulation are not provided.</p>
 <h2>Variables</h2>
 <table border="1" cellpadding="3">
 <tr><th>name</th><th>value reference</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>
@@ -233,6 +312,7 @@ asynchronous steps are not provided.</p>
 <p>Generated by towsteer {version}.</p>
 </body></html>
 "#,
+        kind = describe(i),
         span = res.settings.span,
         chord = res.settings.chord,
         layup = layup.join("/"),
@@ -242,7 +322,7 @@ asynchronous steps are not provided.</p>
         aero = match res.aero {
             AeroModel::QuasiSteady => "strip-theory quasi-steady\naerodynamics: A q'' + rho V B q' + (rho V<sup>2</sup> C + E) q = -rho V w<sub>g</sub> G.".to_string(),
             AeroModel::Unsteady => format!(
-                "Theodorsen's unsteady strip\ntheory in finite-state form (R. T. Jones' two lag states per generalised coordinate;\n{} states: [Omega r; r'; Omega y1; Omega y2] in the in-vacuo modal coordinates r,\ndocs/model.md section 12; <code>aero_model</code> = 1). A gust input and the flutter margins\nof this model are not provided yet.",
+                "Theodorsen's unsteady strip\ntheory in finite-state form (R. T. Jones' two lag states per generalised coordinate;\n{} states: [Omega r; r'; Omega y1; Omega y2] in the in-vacuo modal coordinates r,\ndocs/model.md section 12; <code>aero_model</code> = 1). A gust input and the root loads of\nthis model are not provided yet.",
                 AeroModel::Unsteady.state_dim(2 * res.settings.terms)
             ),
         },
@@ -272,13 +352,52 @@ fn write_zip(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<(), Failure>
     towsteer_optim::checkpoint::write_atomic(path, &bytes).map_err(|e| Failure::run(e.to_string()))
 }
 
+/// The path to write: `path` itself when it ends in ".fmu", with ".fmu" added when it has no
+/// extension, refused with another extension.
+fn fmu_path(path: &Path) -> Result<PathBuf, Failure> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("fmu") => Ok(path.to_path_buf()),
+        None => {
+            let mut p = path.as_os_str().to_owned();
+            p.push(".fmu");
+            Ok(PathBuf::from(p))
+        }
+        Some(other) => Err(Failure::input(format!(
+            "the FMU's file name {} must end in .fmu, not .{other} (a name without an \
+             extension gets .fmu added)",
+            path.display()
+        ))),
+    }
+}
+
+/// The interfaces of `--fmi` and `--kind`.
+fn interfaces(args: &ExportFmuArgs) -> Interfaces {
+    Interfaces {
+        fmi_version: match args.fmi {
+            FmiArg::Two => FmiVersion::Fmi2,
+            FmiArg::Three => FmiVersion::Fmi3,
+        },
+        co_simulation: args.kind != KindArg::Me,
+        model_exchange: args.kind != KindArg::Cs,
+    }
+}
+
 /// Runs the command.
 pub fn run(args: &ExportFmuArgs) -> Result<ExitCode, Failure> {
+    let path = fmu_path(&args.path)?;
     let (settings, design) = args.design.resolve()?;
-    let (library_path, library) = find_library(args.library.as_deref())?;
-    let model = PlateModel::new(settings.clone())?;
+    let interfaces = interfaces(args);
+    let res = FmuResources::new(design.clone(), settings.clone())
+        .with_aero(args.aero)
+        .with_interfaces(interfaces);
+    res.validate().map_err(Failure::input)?;
+    let (library_path, library) = find_library(
+        args.library.as_deref(),
+        interfaces.fmi_version,
+        interfaces.model_exchange,
+    )?;
+    let model = PlateModel::new(settings)?;
     let result = model.analyse_with_aero(&design, args.aero)?;
-    let res = FmuResources::new(design, settings).with_aero(args.aero);
     let json = res.to_json();
     let xml = fmi::model_description(&res, &now_utc());
     // Issue 17: a first instability in a mode not converged in M is said, here and in the FMU
@@ -293,10 +412,14 @@ pub fn run(args: &ExportFmuArgs) -> Result<ExitCode, Failure> {
         result.divergence_speed,
         warning.as_deref(),
     );
-    let binary = format!("binaries/linux64/{}.so", fmi::MODEL_IDENTIFIER);
+    let platform = match interfaces.fmi_version {
+        FmiVersion::Fmi2 => "linux64",
+        FmiVersion::Fmi3 => "x86_64-linux",
+    };
+    let binary = format!("binaries/{platform}/{}.so", fmi::MODEL_IDENTIFIER);
     let resource = format!("resources/{}", fmi::RESOURCE_FILE);
     write_zip(
-        &args.path,
+        &path,
         &[
             ("modelDescription.xml", xml.as_bytes(), 0o644),
             (&binary, &library, 0o755),
@@ -305,13 +428,28 @@ pub fn run(args: &ExportFmuArgs) -> Result<ExitCode, Failure> {
         ],
     )?;
     println!(
-        "wrote {} (guid {}, {} from {})",
-        args.path.display(),
+        "wrote {} ({}; guid {}, {} from {})",
+        path.display(),
+        describe(interfaces),
         fmi::guid(&json),
         binary,
         library_path.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// "FMI 2.0 Co-Simulation", "FMI 3.0 Co-Simulation and Model Exchange", ...
+fn describe(i: Interfaces) -> String {
+    let version = match i.fmi_version {
+        FmiVersion::Fmi2 => "FMI 2.0",
+        FmiVersion::Fmi3 => "FMI 3.0",
+    };
+    let kinds = match (i.co_simulation, i.model_exchange) {
+        (true, true) => "Co-Simulation and Model Exchange",
+        (false, true) => "Model Exchange",
+        _ => "Co-Simulation",
+    };
+    format!("{version} {kinds}")
 }
 
 #[cfg(test)]

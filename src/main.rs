@@ -55,7 +55,7 @@ enum Command {
     /// Continuous lamination-parameter optimum (an upper bound), the fibre angles retrieved from
     /// it with their true speed, and the direct T0/T1 optimum.
     LpOptimise(lp_optimise::LpOptimiseArgs),
-    /// Write an FMI 2.0 co-simulation FMU of a design (PATH.fmu).
+    /// Write an FMU of a design (PATH.fmu): FMI 2.0 or 3.0, Co-Simulation and/or Model Exchange.
     ExportFmu(fmu::ExportFmuArgs),
     /// The child process of one plugin library (started by towsteer itself).
     #[command(hide = true)]

@@ -3,6 +3,7 @@
 //! evaluation of the stability and the outputs.
 
 use towsteer_core::laminate::min_steering_radius_of;
+use towsteer_core::loads::{RootLoad, RootLoads};
 use towsteer_core::response::{Discretisation, TimeResponse};
 use towsteer_core::{
     stability, AeroModel, AeroelasticSystem, Design, PlateModel, Settings, StabilityResult,
@@ -24,6 +25,8 @@ pub(crate) struct Built {
     /// [Omega r; r'; Omega y1; Omega y2] (docs/architecture.md, "The unsteady model from a
     /// shell").
     pub(crate) unsteady: Option<UnsteadySystem>,
+    /// The root loads of the quasi-steady model (force summation, docs/model.md section 13).
+    pub(crate) loads: Option<RootLoads>,
 }
 
 impl Built {
@@ -50,11 +53,16 @@ impl Built {
             }
         };
         let response = TimeResponse::new(&plate, &system, modal)?;
+        let loads = match aero {
+            AeroModel::QuasiSteady => Some(RootLoads::new(&plate, design)?),
+            AeroModel::Unsteady => None,
+        };
         Ok(Self {
             system,
             plate,
             response,
             unsteady,
+            loads,
         })
     }
 
@@ -461,12 +469,44 @@ impl TsModel {
         Ok(())
     }
 
+    /// The root loads of the current state, airspeed and gust (quasi-steady model): the
+    /// accelerations from the state equation z' = S_z(V) z + g(V) w_g, mapped with the state to
+    /// the generalised coordinates.
+    pub(crate) fn root_loads(&mut self) -> Result<RootLoad, Failure> {
+        self.ensure_built()?;
+        let b = &self.built;
+        let Some(loads) = &b.loads else {
+            return Err(Failure::invalid(
+                "the root loads are not provided with aero_model 1 (unsteady) yet: the \
+                 unsteady strip loads (apparent mass, circulation through the lag states) are \
+                 not summed; set aero_model 0",
+            ));
+        };
+        let (v, w) = (self.airspeed, self.gust_velocity);
+        let r = &b.response;
+        let dim = r.state_dim();
+        let s = r.state_matrix(v);
+        let g = r.gust_input(v);
+        let zdot: Vec<f64> = (0..dim)
+            .map(|i| {
+                let row = &s[i * dim..(i + 1) * dim];
+                row.iter().zip(&self.z).map(|(a, b)| a * b).sum::<f64>() + g[i] * w
+            })
+            .collect();
+        let n = dim / 2;
+        let (x, xdot) = (r.to_physical(&self.z), r.to_physical(&zdot));
+        Ok(loads.of_motion(v, w, &x[..n], &x[n..], &xdot[n..]))
+    }
+
     pub(crate) fn output(&mut self, name: &str) -> Result<f64, Failure> {
         self.ensure_built()?;
         let r = &self.built.response;
         match name {
             "tip_deflection" => Ok(r.tip_deflection(&self.z)),
             "tip_twist" => Ok(r.tip_twist(&self.z)),
+            "root_shear" => Ok(self.root_loads()?.shear),
+            "root_bending_moment" => Ok(self.root_loads()?.bending_moment),
+            "root_torque" => Ok(self.root_loads()?.torque),
             "time" => Ok(self.time),
             "min_steering_radius" => {
                 Ok(min_steering_radius_of(&self.design, self.settings.span)
@@ -479,7 +519,8 @@ impl TsModel {
                 Failure::new(
                     TsStatus::TS_ERR_UNKNOWN_NAME,
                     format!(
-                        "unknown output \"{name}\" (known: tip_deflection, tip_twist, time, \
+                        "unknown output \"{name}\" (known: tip_deflection, tip_twist, \
+                         root_shear, root_bending_moment, root_torque, time, \
                          min_steering_radius, unconverged_modes_unstable_below, hump_margin, \
                          hump_speed, hump_frequency_hz, speed_at_damping_0.005, \
                          speed_at_damping_0.01, speed_at_damping_0.03)"

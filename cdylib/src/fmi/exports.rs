@@ -1,17 +1,20 @@
-//! The panic boundary of the exports and the FMI 2.0 functions other than those of FMU states
-//! (which are in `snapshot`).
+//! The panic boundary of the exports and the FMI 2.0 functions common to both interface
+//! types and those of Co-Simulation (the FMU-state ones are in `snapshot`, those of Model
+//! Exchange in `fmi2_me`).
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use super::instance::{emit, fail, load_resources, unsupported, Failure, Instance, Mode};
+use super::instance::{
+    check_interface, emit, fail, load_resources, unsupported, Failure, Instance, Kind, Logger, Mode,
+};
 use super::types::*;
 use crate::boundary::panic_message;
-use towsteer_fmi::*;
+use towsteer_fmi::FmiVersion;
 
 /// Runs `f` on the instance `c` inside the panic boundary. A failure is logged, returns
-/// fmi2Error and (unless the function is merely unsupported) puts the instance in the error
-/// state.
+/// fmi2Error (fmi3Error: the same code) and (unless the function is merely unsupported) puts the
+/// instance in the error state (in FMI 3.0: Terminated after an error).
 ///
 /// # Safety
 /// `c` is NULL or an instance from fmi2Instantiate not yet freed.
@@ -23,7 +26,17 @@ pub(super) unsafe fn guarded(
     let Some(inst) = c.cast::<Instance>().as_mut() else {
         return FMI2_ERROR;
     };
-    let result = catch_unwind(AssertUnwindSafe(|| f(&mut *inst)));
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // An FMI 2.0 function on an FMI 3.0 instance (or the reverse) is the host's mistake.
+        if !func.starts_with(inst.prefix()) {
+            return Err(fail(format!(
+                "{func} called on an instance created by {}Instantiate...: use the {} functions",
+                inst.prefix(),
+                inst.prefix()
+            )));
+        }
+        f(&mut *inst)
+    }));
     let failure = match result {
         Ok(Ok(status)) => return status,
         Ok(Err(e)) => e,
@@ -104,39 +117,14 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> Fmi2Status {
     guarded(c, "fmi2SetDebugLogging", |inst| {
         let list = in_slice(categories, n_categories, "categories")?;
-        let mut events = n_categories == 0;
-        let mut warnings = n_categories == 0;
-        for &p in list {
-            if p.is_null() {
-                return Err(fail("a category is NULL"));
-            }
-            let name = CStr::from_ptr(p).to_string_lossy();
-            match name.as_ref() {
-                "logEvents" => events = true,
-                "logStatusWarning" => warnings = true,
-                "logStatusError" => {}
-                other => {
-                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|c| c.0).collect();
-                    return Err(fail(format!(
-                        "unknown log category \"{other}\" (known: {})",
-                        known.join(", ")
-                    )));
-                }
-            }
-        }
-        if events {
-            inst.log_events = logging_on != 0;
-        }
-        if warnings {
-            inst.log_warnings = logging_on != 0;
-        }
-        Ok(FMI2_OK)
+        super::fmi3::set_debug_logging(inst, logging_on != 0, list)
     })
 }
 
-/// A new co-simulation instance of the FMU whose resources are at `fmu_resource_location` (a
-/// file URI); NULL, with the reason logged, when the type is not co-simulation, the GUID does
-/// not match the resources, or they cannot be read.
+/// A new instance of the FMU whose resources are at `fmu_resource_location` (a file URI), of
+/// the interface type `fmu_type` (fmi2ModelExchange = 0, fmi2CoSimulation = 1) that the FMU
+/// declares; NULL, with the reason logged, when it does not declare it, the GUID does not match
+/// the resources, or they cannot be read.
 ///
 /// # Safety
 /// The strings are NULL or NUL-terminated; `functions` is NULL or a valid
@@ -158,32 +146,35 @@ pub unsafe extern "C" fn fmi2Instantiate(
         } else {
             CStr::from_ptr(instance_name).to_owned()
         };
+        let logger = functions
+            .and_then(|f| f.logger.map(|l| Logger::Fmi2(l, f.component_environment)))
+            .unwrap_or(Logger::None);
         let report = |message: &str| {
-            if let Some(logger) = functions.and_then(|f| f.logger) {
-                let env = functions.map_or(std::ptr::null_mut(), |f| f.component_environment);
-                emit(
-                    logger,
-                    env,
-                    &name,
-                    FMI2_ERROR,
-                    "logStatusError",
-                    &format!("fmi2Instantiate: {message}"),
-                );
-            }
+            emit(
+                logger,
+                &name,
+                FMI2_ERROR,
+                "logStatusError",
+                &format!("fmi2Instantiate: {message}"),
+            );
             std::ptr::null_mut()
         };
-        let Some(functions) = functions else {
+        if functions.is_none() {
             return std::ptr::null_mut();
-        };
+        }
         if instance_name.is_null() || name.as_bytes().is_empty() {
             return report("instanceName must be a non-empty string");
         }
-        if fmu_type != 1 {
-            return report(&format!(
-                "fmuType {fmu_type} is not supported: this FMU is co-simulation only \
-                 (fmi2CoSimulation = 1)"
-            ));
-        }
+        let kind = match fmu_type {
+            0 => Kind::ModelExchange,
+            1 => Kind::CoSimulation,
+            other => {
+                return report(&format!(
+                    "fmuType {other} is not an fmi2Type (fmi2ModelExchange = 0, \
+                     fmi2CoSimulation = 1)"
+                ))
+            }
+        };
         if fmu_guid.is_null() || fmu_resource_location.is_null() {
             return report("fmuGUID and fmuResourceLocation must not be NULL");
         }
@@ -193,7 +184,17 @@ pub unsafe extern "C" fn fmi2Instantiate(
             Ok(r) => r,
             Err(e) => return report(&e),
         };
-        match Instance::new(name.clone(), functions, res, logging_on != 0) {
+        if let Err(e) = check_interface(&res, FmiVersion::Fmi2, kind) {
+            return report(&format!("fmuType {fmu_type}: {e}"));
+        }
+        match Instance::new(
+            name.clone(),
+            FmiVersion::Fmi2,
+            kind,
+            logger,
+            res,
+            logging_on != 0,
+        ) {
             Ok(inst) => {
                 inst.event(&format!(
                     "instantiated from {location} (M = {})",
@@ -264,8 +265,8 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2St
     })
 }
 
-/// initialisation mode -> step mode: builds the model of the parameters and puts the plate at
-/// rest at the initial tip deflection.
+/// initialisation mode -> step mode (Co-Simulation) or event mode (Model Exchange): builds the
+/// model of the parameters and puts the plate at rest at the initial tip deflection.
 ///
 /// # Safety
 /// `c` is an instance.
@@ -274,7 +275,10 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Sta
     guarded(c, "fmi2ExitInitializationMode", |inst| {
         inst.require("fmi2ExitInitializationMode", &[Mode::Initialisation])?;
         inst.prepare()?;
-        inst.mode = Mode::Step;
+        inst.mode = match inst.kind {
+            Kind::CoSimulation => Mode::Step,
+            Kind::ModelExchange => Mode::Event,
+        };
         inst.event(&format!(
             "initialised: V = {} m/s, initial tip deflection {} m, t = {} s",
             inst.model.airspeed, inst.params.initial_tip_deflection, inst.time
@@ -283,14 +287,17 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Sta
     })
 }
 
-/// step mode -> terminated.
+/// step mode (Co-Simulation), event or continuous-time mode (Model Exchange) -> terminated.
 ///
 /// # Safety
 /// `c` is an instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
     guarded(c, "fmi2Terminate", |inst| {
-        inst.require("fmi2Terminate", &[Mode::Step])?;
+        inst.require(
+            "fmi2Terminate",
+            &[Mode::Step, Mode::Event, Mode::ContinuousTime],
+        )?;
         inst.mode = Mode::Terminated;
         inst.event(&format!("terminated at t = {} s", inst.time));
         Ok(FMI2_OK)
@@ -333,24 +340,23 @@ pub unsafe extern "C" fn fmi2GetReal(
             &[
                 Mode::Initialisation,
                 Mode::Step,
+                Mode::Event,
+                Mode::ContinuousTime,
                 Mode::Terminated,
                 Mode::Error,
             ],
         )?;
         let vr = in_slice(vr, nvr, "vr")?;
         let value = out_slice(value, nvr, "value")?;
-        if inst.mode == Mode::Initialisation {
-            inst.prepare()?;
-        }
-        for (r, v) in vr.iter().zip(value.iter_mut()) {
-            *v = inst.get_real(*r)?;
-        }
+        let values = inst.read_all(vr)?;
+        value.copy_from_slice(&values);
         Ok(FMI2_OK)
     })
 }
 
 /// Sets Real variables: parameters and inputs before the end of the initialisation, inputs in
-/// step mode. Every value must be finite and in range; on error none is set.
+/// step mode (Co-Simulation) and in event and continuous-time mode (Model Exchange). Every
+/// value must be finite and in range; on error none is set.
 ///
 /// # Safety
 /// `c` is an instance; `vr` and `value` hold `nvr` entries.
@@ -364,17 +370,17 @@ pub unsafe extern "C" fn fmi2SetReal(
     guarded(c, "fmi2SetReal", |inst| {
         inst.require(
             "fmi2SetReal",
-            &[Mode::Instantiated, Mode::Initialisation, Mode::Step],
+            &[
+                Mode::Instantiated,
+                Mode::Initialisation,
+                Mode::Step,
+                Mode::Event,
+                Mode::ContinuousTime,
+            ],
         )?;
         let vr = in_slice(vr, nvr, "vr")?;
         let value = in_slice(value, nvr, "value")?;
-        let mut params = inst.params.clone();
-        let mut inputs = (inst.model.airspeed, inst.model.gust_velocity);
-        for (r, v) in vr.iter().zip(value) {
-            inst.set_real(*r, *v, &mut params, &mut inputs)?;
-        }
-        inst.params = params;
-        (inst.model.airspeed, inst.model.gust_velocity) = inputs;
+        inst.write_all(vr, value)?;
         Ok(FMI2_OK)
     })
 }
@@ -484,27 +490,6 @@ pub unsafe extern "C" fn fmi2SetString(
     })
 }
 
-/// Not provided (providesDirectionalDerivative="false"): fmi2Error.
-///
-/// # Safety
-/// `c` is an instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-    c: Fmi2Component,
-    _v_unknown_ref: *const Fmi2ValueReference,
-    _n_unknown: usize,
-    _v_known_ref: *const Fmi2ValueReference,
-    _n_known: usize,
-    _dv_known: *const f64,
-    _dv_unknown: *mut f64,
-) -> Fmi2Status {
-    guarded(c, "fmi2GetDirectionalDerivative", |_| {
-        Err(unsupported(
-            "not provided by this FMU (providesDirectionalDerivative=\"false\")",
-        ))
-    })
-}
-
 /// Not provided (canInterpolateInputs="false": inputs are held over each step): fmi2Error.
 ///
 /// # Safety
@@ -558,6 +543,11 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> Fmi2Status {
     guarded(c, "fmi2DoStep", |inst| {
         inst.require("fmi2DoStep", &[Mode::Step])?;
+        if inst.kind != Kind::CoSimulation {
+            return Err(fail(
+                "fmi2DoStep is a Co-Simulation function; this instance is Model Exchange",
+            ));
+        }
         inst.do_step(current_communication_point, communication_step_size)?;
         Ok(FMI2_OK)
     })

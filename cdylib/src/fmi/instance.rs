@@ -1,18 +1,22 @@
-//! One FMU instance: its parameters, inputs and model, the FMI 2.0 co-simulation state machine
-//! (`Mode`), the logging through the host's logger, and the reading of the resources at
-//! fmi2Instantiate.
+//! One FMU instance, for every FMI version and interface type: its parameters, inputs and
+//! model, the state machine (`Mode`), the logging through the host's logger, and the reading
+//! of the resources at instantiation. The values of the variables are in `values`.
 
+use std::collections::HashMap;
 use std::ffi::{c_void, CStr, CString};
 use std::path::PathBuf;
 
-use towsteer_core::laminate::min_steering_radius_of;
-use towsteer_core::stability::{self, Margin};
+use towsteer_core::stability::Margin;
 use towsteer_core::{AeroModel, Design, Settings};
 
+use super::linear::LinearPlate;
 use super::types::*;
 use crate::TsModel;
 use towsteer_fmi::*;
 
+/// The states of the FMI 2.0 and 3.0 state machines for Co-Simulation and Model Exchange.
+/// FMI 3.0 has no separate error state (an error leads to Terminated, FMI 3.0 section 2.3.1);
+/// `Error` stands for "terminated by an error" there and allows what Terminated allows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Mode {
     Instantiated,
@@ -20,7 +24,19 @@ pub(super) enum Mode {
     Step,
     Terminated,
     Error,
+    Event,
+    ContinuousTime,
 }
+
+const MODES: [Mode; 7] = [
+    Mode::Instantiated,
+    Mode::Initialisation,
+    Mode::Step,
+    Mode::Terminated,
+    Mode::Error,
+    Mode::Event,
+    Mode::ContinuousTime,
+];
 
 impl Mode {
     pub(super) fn name(self) -> &'static str {
@@ -30,24 +46,33 @@ impl Mode {
             Mode::Step => "step mode",
             Mode::Terminated => "terminated",
             Mode::Error => "error",
+            Mode::Event => "event mode",
+            Mode::ContinuousTime => "continuous-time mode",
         }
     }
 
     pub(super) fn code(self) -> u64 {
-        self as u64
+        MODES.iter().position(|&m| m == self).unwrap_or(0) as u64
     }
 
     pub(super) fn from_code(c: u64) -> Option<Self> {
-        [
-            Mode::Instantiated,
-            Mode::Initialisation,
-            Mode::Step,
-            Mode::Terminated,
-            Mode::Error,
-        ]
-        .get(c as usize)
-        .copied()
+        MODES.get(c as usize).copied()
     }
+}
+
+/// The interface type of an instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Kind {
+    CoSimulation,
+    ModelExchange,
+}
+
+/// The host's logger of the FMI version the instance was created by.
+#[derive(Clone, Copy)]
+pub(super) enum Logger {
+    None,
+    Fmi2(Fmi2CallbackLogger, *mut c_void),
+    Fmi3(Fmi3LogMessage, *mut c_void),
 }
 
 /// The parameter values (staged until the model is built).
@@ -71,7 +96,7 @@ pub(super) fn fail(message: impl Into<String>) -> Failure {
     }
 }
 
-/// A function the FMU does not provide: fmi2Error, but the instance is unchanged.
+/// A function the FMU does not provide: an error status, but the instance is unchanged.
 pub(super) fn unsupported(message: impl Into<String>) -> Failure {
     Failure {
         message: message.into(),
@@ -100,7 +125,6 @@ pub(super) fn checked(var: &Variable, value: f64) -> Result<f64, Failure> {
         let range = match (var.min, var.max) {
             (Some(a), Some(b)) => format!("lie in [{a}, {b}]"),
             (Some(0.0), None) => "be zero or positive".to_string(),
-            (Some(MIN_AIR_DENSITY), None) => "be positive".to_string(),
             (Some(a), None) => format!("be at least {a:e}"),
             (None, Some(b)) => format!("be at most {b:e}"),
             (None, None) => String::new(),
@@ -127,20 +151,29 @@ pub(super) struct Stability {
 /// One FMU instance.
 pub(super) struct Instance {
     pub(super) name: CString,
-    pub(super) logger: Option<Fmi2CallbackLogger>,
-    pub(super) environment: *mut c_void,
+    pub(super) version: FmiVersion,
+    pub(super) kind: Kind,
+    pub(super) logger: Logger,
     /// Debug logging of the category logEvents.
     pub(super) log_events: bool,
     /// Logging of the category logStatusWarning (the unconverged-mode warning).
     pub(super) log_warnings: bool,
     pub(super) mode: Mode,
     pub(super) resources: FmuResources,
+    /// The variables the model description declares, and their positions by value reference.
+    pub(super) vars: Vec<Variable>,
+    pub(super) by_vr: HashMap<ValueReference, usize>,
     pub(super) params: Params,
     /// The parameters `model` was built with.
     pub(super) built: Params,
     pub(super) model: TsModel,
+    /// The linear model of the build in the generalised coordinates (quasi-steady
+    /// aerodynamics), made on first use.
+    pub(super) linear: Option<LinearPlate>,
+    /// Model Exchange: the continuous state x = [q; q'] as the host set it.
+    pub(super) x: Vec<f64>,
     pub(super) start_time: f64,
-    /// The stopTime of fmi2SetupExperiment, when defined: no step may end after it.
+    /// The stop time of the experiment, when defined: no Co-Simulation step may end after it.
     pub(super) stop_time: Option<f64>,
     pub(super) time: f64,
     /// The stability outputs of `built`.
@@ -152,30 +185,37 @@ pub(super) struct Instance {
     /// What [`Instance::log`] passed to the logger (status, category, message), for the unit
     /// tests, which have no C logger to capture it.
     #[cfg(test)]
-    pub(super) logged: std::cell::RefCell<Vec<(Fmi2Status, String, String)>>,
+    pub(super) logged: std::cell::RefCell<Vec<(i32, String, String)>>,
 }
 
 impl Instance {
-    pub(super) fn log(&self, status: Fmi2Status, category: &str, message: &str) {
+    pub(super) fn log(&self, status: i32, category: &str, message: &str) {
         #[cfg(test)]
         self.logged
             .borrow_mut()
             .push((status, category.to_string(), message.to_string()));
-        if let Some(logger) = self.logger {
-            emit(
-                logger,
-                self.environment,
-                &self.name,
-                status,
-                category,
-                message,
-            );
-        }
+        emit(self.logger, &self.name, status, category, message);
     }
 
     pub(super) fn event(&self, message: &str) {
         if self.log_events {
             self.log(FMI2_OK, "logEvents", message);
+        }
+    }
+
+    /// "fmi2" or "fmi3": the prefix of the functions of this instance's FMI version.
+    pub(super) fn prefix(&self) -> &'static str {
+        match self.version {
+            FmiVersion::Fmi2 => "fmi2",
+            FmiVersion::Fmi3 => "fmi3",
+        }
+    }
+
+    /// The name of the function that restores a saved state in this FMI version.
+    fn set_state_function(&self) -> &'static str {
+        match self.version {
+            FmiVersion::Fmi2 => "fmi2SetFMUstate",
+            FmiVersion::Fmi3 => "fmi3SetFMUState",
         }
     }
 
@@ -189,7 +229,9 @@ impl Instance {
 
     pub(super) fn new(
         name: CString,
-        callbacks: &Fmi2CallbackFunctions,
+        version: FmiVersion,
+        kind: Kind,
+        logger: Logger,
         resources: FmuResources,
         log_events: bool,
     ) -> Result<Self, crate::boundary::Failure> {
@@ -199,22 +241,29 @@ impl Instance {
             resources.design.clone(),
             resources.aero,
         )?;
+        let vars = variables(&resources);
+        let by_vr = vars.iter().enumerate().map(|(i, v)| (v.vr, i)).collect();
         let mut inst = Self {
             name,
-            logger: callbacks.logger,
-            environment: callbacks.component_environment,
+            version,
+            kind,
+            logger,
             log_events,
             log_warnings: log_events,
             mode: Mode::Instantiated,
             params: params.clone(),
             built: params,
             model,
+            linear: None,
+            x: Vec::new(),
             start_time: 0.0,
             stop_time: None,
             time: 0.0,
             stability: None,
             hump_warned: false,
             margin: None,
+            vars,
+            by_vr,
             resources,
             #[cfg(test)]
             logged: Default::default(),
@@ -236,6 +285,9 @@ impl Instance {
             .static_tip_state(self.params.initial_tip_deflection);
         self.model.time = 0.0;
         self.time = self.start_time;
+        if self.kind == Kind::ModelExchange {
+            self.x = self.model.built.to_physical(&self.model.z);
+        }
     }
 
     /// Builds the model of the staged parameters if they changed; before the end of the
@@ -255,6 +307,7 @@ impl Instance {
             self.built = self.params.clone();
             self.stability = None;
             self.margin = None;
+            self.linear = None;
             self.hump_warned = false;
         }
         if matches!(self.mode, Mode::Instantiated | Mode::Initialisation) {
@@ -263,17 +316,40 @@ impl Instance {
         Ok(())
     }
 
+    /// The linear model of the current build (quasi-steady aerodynamics only).
+    pub(super) fn linear(&mut self) -> Result<&LinearPlate, Failure> {
+        if self.linear.is_none() {
+            if self.resources.aero != AeroModel::QuasiSteady {
+                return Err(fail(
+                    "internal: the generalised-coordinate model is that of the quasi-steady \
+                     aerodynamics",
+                ));
+            }
+            let b = &self.model.built;
+            let l = LinearPlate::new(&b.plate, &b.system, &self.model.design)
+                .map_err(|e| fail(format!("the linear model cannot be built: {e}")))?;
+            self.linear = Some(l);
+        }
+        self.linear
+            .as_ref()
+            .ok_or_else(|| fail("internal: linear model missing"))
+    }
+
     pub(super) fn require(&self, func: &str, allowed: &[Mode]) -> Result<(), Failure> {
         if allowed.contains(&self.mode) {
             return Ok(());
         }
         let names: Vec<&str> = allowed.iter().map(|m| m.name()).collect();
+        let p = self.prefix();
         let hint = match self.mode {
             Mode::Instantiated => {
-                "; call fmi2EnterInitializationMode and fmi2ExitInitializationMode first"
+                format!("; call {p}EnterInitializationMode and {p}ExitInitializationMode first")
             }
-            Mode::Error => "; call fmi2Reset or fmi2SetFMUstate to recover",
-            _ => "",
+            Mode::Error => format!(
+                "; call {p}Reset or {} to recover",
+                self.set_state_function()
+            ),
+            _ => String::new(),
         };
         Err(fail(format!(
             "{func} is not allowed in the state {} (allowed in: {}){hint}",
@@ -282,42 +358,50 @@ impl Instance {
         )))
     }
 
-    pub(super) fn unknown(&self, vr: Fmi2ValueReference) -> Failure {
-        let n = self.resources.design.layup.len() as u32;
-        let below: String = if self.resources.aero == AeroModel::QuasiSteady {
-            format!("0..={VR_LAST}")
+    /// The value references of this FMU as ranges, for the message of an unknown one.
+    fn declared(&self) -> String {
+        let mut vrs: Vec<u32> = self.vars.iter().map(|v| v.vr).collect();
+        vrs.sort_unstable();
+        let mut parts: Vec<String> = Vec::new();
+        let mut i = 0;
+        while i < vrs.len() {
+            let mut j = i;
+            while j + 1 < vrs.len() && vrs[j + 1] == vrs[j] + 1 {
+                j += 1;
+            }
+            parts.push(if j == i {
+                vrs[i].to_string()
+            } else {
+                format!("{}..={}", vrs[i], vrs[j])
+            });
+            i = j + 1;
+        }
+        parts.join(", ")
+    }
+
+    pub(super) fn unknown(&self, vr: ValueReference) -> Failure {
+        let unsteady = if self.resources.aero == AeroModel::Unsteady {
+            " (an FMU of the unsteady model declares no gust input and no root loads)"
         } else {
-            let mut vrs: Vec<u32> = variables(&self.resources)
-                .iter()
-                .map(|v| v.vr)
-                .filter(|&v| v < VR_PLY0)
-                .collect();
-            vrs.sort_unstable();
-            let list: Vec<String> = vrs.iter().map(u32::to_string).collect();
-            format!(
-                "{} (an FMU of the unsteady model declares no gust input and no flutter \
-                 margins)",
-                list.join(", ")
-            )
+            ""
         };
         fail(format!(
-            "unknown value reference {vr} (this FMU has the Real variables {below} \
-             and the plies {VR_PLY0}..={})",
-            VR_PLY0 + n - 1
+            "unknown value reference {vr} (this FMU has the value references {}{unsteady})",
+            self.declared()
         ))
     }
 
-    pub(super) fn variable(&self, vr: Fmi2ValueReference) -> Result<Variable, Failure> {
-        variables(&self.resources)
-            .into_iter()
-            .find(|v| v.vr == vr)
+    pub(super) fn variable(&self, vr: ValueReference) -> Result<&Variable, Failure> {
+        self.by_vr
+            .get(&vr)
+            .map(|&i| &self.vars[i])
             .ok_or_else(|| self.unknown(vr))
     }
 
     /// The stability outputs of the parameters' model: the analysis of the C API
     /// (`PlateModel::analyse`, with its convergence check in M), run once per build. When the
     /// first instability is in a mode not converged in M, its warning is logged (status
-    /// fmi2Warning, category logStatusWarning) if that logging is on.
+    /// Warning, category logStatusWarning) if that logging is on.
     pub(super) fn stability(&mut self) -> Result<Stability, Failure> {
         if let Some(s) = self.stability {
             return Ok(s);
@@ -340,17 +424,17 @@ impl Instance {
     }
 
     /// A hump output of the C API (`hump_margin`, `hump_speed`), `none` when there is no hump
-    /// (an FMI Real is finite); the hump-margin warning is logged (status fmi2Warning, category
+    /// (an FMI Real is finite); the hump-margin warning is logged (status Warning, category
     /// logStatusWarning) once per build when that logging is on.
-    fn hump(&mut self, name: &str, none: f64) -> Result<f64, Failure> {
+    pub(super) fn hump(&mut self, name: &str, none: f64) -> Result<f64, Failure> {
         let v = self.model.output(name)?;
         let margin = self.model.output("hump_margin")?;
-        if self.log_warnings && !self.hump_warned && margin < stability::HUMP_MARGIN_WARNING {
+        let threshold = towsteer_core::stability::HUMP_MARGIN_WARNING;
+        if self.log_warnings && !self.hump_warned && margin < threshold {
             self.hump_warned = true;
             let w = format!(
-                "warning: hump margin {margin:.2e} below {} (MIL-A-8870C, g = 0.03) at {:.2} m/s: \
-                 the instability speed is sensitive to damping",
-                stability::HUMP_MARGIN_WARNING,
+                "warning: hump margin {margin:.2e} below {threshold} (MIL-A-8870C, g = 0.03) at \
+                 {:.2} m/s: the instability speed is sensitive to damping",
                 self.model.output("hump_speed")?
             );
             self.log(FMI2_WARNING, "logStatusWarning", &w);
@@ -373,87 +457,7 @@ impl Instance {
             .ok_or_else(|| fail("internal: margin missing"))
     }
 
-    pub(super) fn get_real(&mut self, vr: Fmi2ValueReference) -> Result<f64, Failure> {
-        let unsteady = self.resources.aero == AeroModel::Unsteady;
-        if unsteady && VR_NOT_UNSTEADY.contains(&vr) || !unsteady && vr == VR_AERO_MODEL {
-            return Err(self.unknown(vr));
-        }
-        let p = &self.params;
-        Ok(match vr {
-            VR_AERO_MODEL => 1.0,
-            VR_T0 => p.design.t0,
-            VR_T1 => p.design.t1,
-            VR_AIR_DENSITY => p.air_density,
-            VR_W0 => p.initial_tip_deflection,
-            VR_AIRSPEED => self.model.airspeed,
-            VR_GUST => self.model.gust_velocity,
-            VR_TIP_DEFLECTION => self.model.output("tip_deflection")?,
-            VR_TIP_TWIST => self.model.output("tip_twist")?,
-            VR_FLUTTER => self.stability()?.flutter_speed,
-            VR_DIVERGENCE => self.stability()?.divergence_speed,
-            VR_UNCONVERGED => self.stability()?.unconverged_below,
-            VR_MIN_DAMPING => self.margin()?.min_damping_ratio,
-            VR_MAX_GROWTH => self.margin()?.max_growth_rate,
-            VR_ALL_MIN_DAMPING => self.margin()?.all_roots_min_damping_ratio,
-            VR_ALL_MAX_GROWTH => self.margin()?.all_roots_max_growth_rate,
-            VR_HUMP_MARGIN => self.hump("hump_margin", 1.0)?,
-            VR_HUMP_SPEED => self.hump("hump_speed", 0.0)?,
-            _ if VR_SPEEDS_AT_DAMPING.contains(&vr) => {
-                let at = ["0.005", "0.01", "0.03"][(vr - VR_SPEEDS_AT_DAMPING[0]) as usize];
-                self.model.output(&format!("speed_at_damping_{at}"))?
-            }
-            VR_MIN_RADIUS => min_steering_radius_of(&p.design, self.resources.settings.span)
-                .unwrap_or(f64::INFINITY),
-            _ => match vr
-                .checked_sub(VR_PLY0)
-                .and_then(|k| p.design.layup.get(k as usize))
-            {
-                Some(a) => *a,
-                None => return Err(self.unknown(vr)),
-            },
-        })
-    }
-
-    /// Checks and stages one value; `params` is the candidate set, committed by the caller.
-    pub(super) fn set_real(
-        &self,
-        vr: Fmi2ValueReference,
-        value: f64,
-        params: &mut Params,
-        inputs: &mut (f64, f64),
-    ) -> Result<(), Failure> {
-        let var = self.variable(vr)?;
-        let name = &var.name;
-        match var.causality {
-            Causality::Output | Causality::CalculatedParameter => {
-                return Err(fail(format!(
-                    "{name} (value reference {vr}) is calculated by the FMU and cannot be set"
-                )))
-            }
-            Causality::Parameter
-                if !matches!(self.mode, Mode::Instantiated | Mode::Initialisation) =>
-            {
-                return Err(fail(format!(
-                    "{name} (value reference {vr}) is a fixed parameter: set it before \
-                     fmi2ExitInitializationMode (the state is {})",
-                    self.mode.name()
-                )))
-            }
-            _ => {}
-        }
-        let value = checked(&var, value)?;
-        match vr {
-            VR_T0 => params.design.t0 = value,
-            VR_T1 => params.design.t1 = value,
-            VR_AIR_DENSITY => params.air_density = value,
-            VR_W0 => params.initial_tip_deflection = value,
-            VR_AIRSPEED => inputs.0 = value,
-            VR_GUST => inputs.1 = value,
-            _ => params.design.layup[(vr - VR_PLY0) as usize] = value,
-        }
-        Ok(())
-    }
-
+    /// Advances a Co-Simulation instance by `h` from `current` (the end of the last step).
     pub(super) fn do_step(&mut self, current: f64, h: f64) -> Result<(), Failure> {
         if !(h > 0.0 && h.is_finite()) {
             return Err(fail(format!(
@@ -475,7 +479,7 @@ impl Instance {
             if end > stop + 1e-9 * stop.abs().max(1.0) {
                 return Err(fail(format!(
                     "the step from {current} s by {h} s ends at {end} s, after the stopTime \
-                     {stop} s of fmi2SetupExperiment"
+                     {stop} s of the experiment"
                 )));
             }
         }
@@ -491,28 +495,39 @@ impl Instance {
         self.time = current + h;
         Ok(())
     }
+
+    /// The physical state [q; q'] (quasi-steady): the host's state in Model Exchange, the
+    /// stepped modal state mapped back in Co-Simulation.
+    pub(super) fn physical_state(&self) -> Vec<f64> {
+        match self.kind {
+            Kind::ModelExchange => self.x.clone(),
+            Kind::CoSimulation => self.model.built.to_physical(&self.model.z),
+        }
+    }
 }
 
-pub(super) fn emit(
-    logger: Fmi2CallbackLogger,
-    environment: *mut c_void,
-    instance: &CStr,
-    status: Fmi2Status,
-    category: &str,
-    message: &str,
-) {
+/// Passes a message to the host's logger, if any: FMI 2.0's variadic logger with the format
+/// "%s" and the message as its one argument, or FMI 3.0's logMessage.
+pub(super) fn emit(logger: Logger, instance: &CStr, status: i32, category: &str, message: &str) {
     let category = CString::new(category).unwrap_or_default();
     let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
-    // SAFETY: the host's logger takes a printf format and its arguments: "%s" and one string.
-    unsafe {
-        logger(
-            environment,
-            instance.as_ptr(),
-            status,
-            category.as_ptr(),
-            c"%s".as_ptr(),
-            message.as_ptr(),
-        );
+    match logger {
+        Logger::None => {}
+        // SAFETY: the host's logger takes a printf format and its arguments: "%s" and one
+        // string.
+        Logger::Fmi2(f, env) => unsafe {
+            f(
+                env,
+                instance.as_ptr(),
+                status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            );
+        },
+        // SAFETY: logMessage(instanceEnvironment, status, category, message), strings valid for
+        // the call.
+        Logger::Fmi3(f, env) => unsafe { f(env, status, category.as_ptr(), message.as_ptr()) },
     }
 }
 
@@ -552,16 +567,20 @@ pub(super) fn file_uri_path(uri: &str) -> Result<PathBuf, String> {
     Ok(PathBuf::from(text))
 }
 
-/// Reads and checks the resources and the GUID for fmi2Instantiate.
-pub(super) fn load_resources(location: &str, guid_given: &str) -> Result<FmuResources, String> {
-    let dir = file_uri_path(location)?;
+/// Reads and checks the resources in `dir` and the GUID (FMI 3.0: the instantiation token)
+/// `guid_given`; `token` names that argument in messages.
+pub(super) fn load_resources_in(
+    dir: &std::path::Path,
+    guid_given: &str,
+    token: &str,
+) -> Result<FmuResources, String> {
     let path = dir.join(RESOURCE_FILE);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let expected = guid(&text);
     if guid_given != expected {
         return Err(format!(
-            "fmuGUID \"{guid_given}\" does not match the GUID \"{expected}\" of {} and this \
+            "{token} \"{guid_given}\" does not match the GUID \"{expected}\" of {} and this \
              binary (towsteer {}): the model description, resources and binary come from \
              different exports",
             path.display(),
@@ -573,4 +592,48 @@ pub(super) fn load_resources(location: &str, guid_given: &str) -> Result<FmuReso
     res.validate()
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(res)
+}
+
+/// Reads and checks the resources and the GUID for fmi2Instantiate.
+pub(super) fn load_resources(location: &str, guid_given: &str) -> Result<FmuResources, String> {
+    load_resources_in(&file_uri_path(location)?, guid_given, "fmuGUID")
+}
+
+/// Whether the FMU of `res` declares the interface `kind` in FMI `version`; otherwise the
+/// message that says what it declares.
+pub(super) fn check_interface(
+    res: &FmuResources,
+    version: FmiVersion,
+    kind: Kind,
+) -> Result<(), String> {
+    let i = &res.interfaces;
+    let declared = match kind {
+        Kind::CoSimulation => i.co_simulation,
+        Kind::ModelExchange => i.model_exchange,
+    };
+    if i.fmi_version == version && declared {
+        return Ok(());
+    }
+    let mut kinds = Vec::new();
+    if i.co_simulation {
+        kinds.push("Co-Simulation");
+    }
+    if i.model_exchange {
+        kinds.push("Model Exchange");
+    }
+    let wanted = match kind {
+        Kind::CoSimulation => "Co-Simulation",
+        Kind::ModelExchange => "Model Exchange",
+    };
+    let v = |v: FmiVersion| match v {
+        FmiVersion::Fmi2 => "FMI 2.0",
+        FmiVersion::Fmi3 => "FMI 3.0",
+    };
+    Err(format!(
+        "this FMU was exported for {} {} only, not {} {wanted} (towsteer export-fmu --fmi \
+         --kind chooses)",
+        v(i.fmi_version),
+        kinds.join(" and "),
+        v(version),
+    ))
 }

@@ -1,12 +1,12 @@
 //! FMU states: what a state saves ([`Snapshot`]), how a saved state is checked and restored,
 //! its serialised form (versioned, with a digest), and the six exports that handle states.
 
-use std::ffi::c_char;
+use std::ffi::{c_char, c_void};
 
 use towsteer_core::Design;
 
 use super::exports::{guarded, in_slice, out_slice};
-use super::instance::{checked, fail, Failure, Instance, Mode, Params};
+use super::instance::{checked, fail, Failure, Instance, Kind, Mode, Params};
 use super::types::*;
 use towsteer_fmi::*;
 
@@ -20,7 +20,10 @@ pub(super) struct Snapshot {
     pub(super) airspeed: f64,
     pub(super) gust: f64,
     pub(super) params: Params,
-    /// The model state (balanced modal coordinates of the model built from `params`).
+    /// Whether it is the state of a Model Exchange instance.
+    pub(super) model_exchange: bool,
+    /// The model state: in Co-Simulation the balanced modal coordinates of the model built
+    /// from `params`, in Model Exchange the continuous state [q; q'] the host set.
     pub(super) z: Vec<f64>,
 }
 
@@ -34,7 +37,11 @@ impl Instance {
             airspeed: self.model.airspeed,
             gust: self.model.gust_velocity,
             params: self.params.clone(),
-            z: self.model.z.clone(),
+            model_exchange: self.kind == Kind::ModelExchange,
+            z: match self.kind {
+                Kind::CoSimulation => self.model.z.clone(),
+                Kind::ModelExchange => self.x.clone(),
+            },
         }
     }
 
@@ -44,9 +51,38 @@ impl Instance {
     pub(super) fn check_snapshot(&self, s: &Snapshot) -> Result<(), Failure> {
         let bad = |what: String| fail(format!("the FMU state cannot be restored: {what}"));
         if s.mode == Mode::Error {
-            return Err(bad(
-                "it was saved in the error state (recover with fmi2Reset instead)".into(),
-            ));
+            return Err(bad(format!(
+                "it was saved in the error state (recover with {}Reset instead)",
+                self.prefix()
+            )));
+        }
+        if s.model_exchange != (self.kind == Kind::ModelExchange) {
+            return Err(bad(format!(
+                "it is the state of a {} instance, this one is {}",
+                if s.model_exchange {
+                    "Model Exchange"
+                } else {
+                    "Co-Simulation"
+                },
+                if s.model_exchange {
+                    "Co-Simulation"
+                } else {
+                    "Model Exchange"
+                }
+            )));
+        }
+        let me_modes = [Mode::Event, Mode::ContinuousTime];
+        let cs_modes = [Mode::Step];
+        let foreign = if s.model_exchange {
+            &cs_modes[..]
+        } else {
+            &me_modes[..]
+        };
+        if foreign.contains(&s.mode) {
+            return Err(bad(format!(
+                "its state {} is not one of this interface",
+                s.mode.name()
+            )));
         }
         if !(s.start_time.is_finite() && s.time.is_finite() && s.time >= s.start_time) {
             return Err(bad(format!(
@@ -93,7 +129,7 @@ impl Instance {
         }
         values.extend((0..).zip(&p.design.layup).map(|(k, a)| (VR_PLY0 + k, *a)));
         for (vr, value) in values {
-            checked(&self.variable(vr)?, value).map_err(|e| bad(e.message))?;
+            checked(self.variable(vr)?, value).map_err(|e| bad(e.message))?;
         }
         let n = self
             .resources
@@ -117,7 +153,10 @@ impl Instance {
         // Build the model of the saved parameters, without the initialisation-mode reset.
         self.mode = Mode::Terminated;
         self.prepare()?;
-        self.model.z.copy_from_slice(&s.z);
+        match self.kind {
+            Kind::CoSimulation => self.model.z.copy_from_slice(&s.z),
+            Kind::ModelExchange => self.x.clone_from(&s.z),
+        }
         self.model.airspeed = s.airspeed;
         self.model.gust_velocity = s.gust;
         self.time = s.time;
@@ -154,7 +193,10 @@ impl Snapshot {
     pub(super) fn serialise(&self) -> Vec<u8> {
         let mut b = STATE_MAGIC.to_vec();
         b.extend_from_slice(&STATE_VERSION.to_le_bytes());
-        b.extend_from_slice(&self.mode.code().to_le_bytes());
+        // A Model Exchange state adds 8 to the mode's code, so that the layout of a
+        // Co-Simulation state is that of before Model Exchange.
+        let code = self.mode.code() + if self.model_exchange { 8 } else { 0 };
+        b.extend_from_slice(&code.to_le_bytes());
         b.extend_from_slice(&u64::from(self.stop_time.is_some()).to_le_bytes());
         let p = &self.params;
         for v in [
@@ -214,7 +256,10 @@ impl Snapshot {
             )));
         }
         let code = u64::from_le_bytes(word()?);
-        let mode = Mode::from_code(code).ok_or_else(|| bad(format!("bad mode {code}")))?;
+        let model_exchange = code >= 8;
+        let mode = Mode::from_code(code % 8)
+            .filter(|_| code < 16)
+            .ok_or_else(|| bad(format!("bad mode {code}")))?;
         let stop_defined = match u64::from_le_bytes(word()?) {
             0 => false,
             1 => true,
@@ -250,9 +295,90 @@ impl Snapshot {
                 air_density: f[7],
                 initial_tip_deflection: f[8],
             },
+            model_exchange,
             z,
         })
     }
+}
+
+/// Saves the instance state into `*slot` (which already holds one, or NULL for a new one).
+///
+/// # Safety
+/// `slot` is NULL or valid for one read and write, `*slot` NULL or a state of this FMU.
+pub(super) unsafe fn save(inst: &Instance, slot: *mut *mut c_void) -> Result<(), Failure> {
+    let slot = slot.as_mut().ok_or_else(|| fail("FMUstate is NULL"))?;
+    let snap = inst.snapshot();
+    match (*slot).cast::<Snapshot>().as_mut() {
+        Some(existing) => *existing = snap,
+        None => *slot = Box::into_raw(Box::new(snap)).cast(),
+    }
+    Ok(())
+}
+
+/// The state behind `state`.
+///
+/// # Safety
+/// `state` is NULL or a live state of this FMU.
+pub(super) unsafe fn saved<'a>(state: *mut c_void) -> Result<&'a Snapshot, Failure> {
+    state
+        .cast::<Snapshot>()
+        .as_ref()
+        .ok_or_else(|| fail("FMUstate is NULL"))
+}
+
+/// Frees `*slot` and sets it to NULL; NULL is a no-op.
+///
+/// # Safety
+/// `slot` is NULL or valid for one read and write, `*slot` NULL or a live state of this FMU.
+pub(super) unsafe fn free(slot: *mut *mut c_void) -> Result<(), Failure> {
+    let slot = slot.as_mut().ok_or_else(|| fail("FMUstate is NULL"))?;
+    if !slot.is_null() {
+        drop(Box::from_raw(slot.cast::<Snapshot>()));
+        *slot = std::ptr::null_mut();
+    }
+    Ok(())
+}
+
+/// Writes the serialised form of `state` into `out` (exactly `size` bytes).
+///
+/// # Safety
+/// `state` is NULL or a live state; `out` holds `size` bytes.
+pub(super) unsafe fn serialise_into(
+    state: *mut c_void,
+    out: *mut u8,
+    size: usize,
+) -> Result<(), Failure> {
+    let bytes = saved(state)?.serialise();
+    if size != bytes.len() {
+        return Err(fail(format!(
+            "size is {size} but the serialised state has {} bytes",
+            bytes.len()
+        )));
+    }
+    out_slice(out, size, "serializedState")?.copy_from_slice(&bytes);
+    Ok(())
+}
+
+/// A state from its serialised form, checked against `inst`, into `*slot`.
+///
+/// # Safety
+/// `bytes` holds `size` bytes; `slot` is NULL or valid for one read and write, `*slot` NULL or
+/// a live state of this FMU.
+pub(super) unsafe fn deserialise_into(
+    inst: &Instance,
+    bytes: *const u8,
+    size: usize,
+    slot: *mut *mut c_void,
+) -> Result<(), Failure> {
+    let bytes = in_slice(bytes, size, "serializedState")?;
+    let slot = slot.as_mut().ok_or_else(|| fail("FMUstate is NULL"))?;
+    let snap = Snapshot::deserialise(bytes)?;
+    inst.check_snapshot(&snap)?;
+    match (*slot).cast::<Snapshot>().as_mut() {
+        Some(existing) => *existing = snap,
+        None => *slot = Box::into_raw(Box::new(snap)).cast(),
+    }
+    Ok(())
 }
 
 /// Saves the instance state (into `*state` if it already holds one, else a new one).
@@ -263,12 +389,7 @@ impl Snapshot {
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
     guarded(c, "fmi2GetFMUstate", |inst| {
-        let slot = state.as_mut().ok_or_else(|| fail("FMUstate is NULL"))?;
-        let snap = inst.snapshot();
-        match (*slot).cast::<Snapshot>().as_mut() {
-            Some(existing) => *existing = snap,
-            None => *slot = Box::into_raw(Box::new(snap)).cast(),
-        }
+        save(inst, state)?;
         Ok(FMI2_OK)
     })
 }
@@ -280,11 +401,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuSt
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
     guarded(c, "fmi2SetFMUstate", |inst| {
-        let snap = state
-            .cast::<Snapshot>()
-            .as_ref()
-            .ok_or_else(|| fail("FMUstate is NULL"))?;
-        inst.restore(&snap.clone())?;
+        inst.restore(&saved(state)?.clone())?;
         Ok(FMI2_OK)
     })
 }
@@ -300,11 +417,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
     guarded(c, "fmi2FreeFMUstate", |_| {
-        let slot = state.as_mut().ok_or_else(|| fail("FMUstate is NULL"))?;
-        if !slot.is_null() {
-            drop(Box::from_raw(slot.cast::<Snapshot>()));
-            *slot = std::ptr::null_mut();
-        }
+        free(state)?;
         Ok(FMI2_OK)
     })
 }
@@ -320,12 +433,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> Fmi2Status {
     guarded(c, "fmi2SerializedFMUstateSize", |_| {
-        let snap = state
-            .cast::<Snapshot>()
-            .as_ref()
-            .ok_or_else(|| fail("FMUstate is NULL"))?;
-        let size = size.as_mut().ok_or_else(|| fail("size is NULL"))?;
-        *size = snap.serialise().len();
+        let snap = saved(state)?;
+        *size.as_mut().ok_or_else(|| fail("size is NULL"))? = snap.serialise().len();
         Ok(FMI2_OK)
     })
 }
@@ -343,18 +452,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> Fmi2Status {
     guarded(c, "fmi2SerializeFMUstate", |_| {
-        let snap = state
-            .cast::<Snapshot>()
-            .as_ref()
-            .ok_or_else(|| fail("FMUstate is NULL"))?;
-        let bytes = snap.serialise();
-        if size != bytes.len() {
-            return Err(fail(format!(
-                "size is {size} but the serialised state has {} bytes",
-                bytes.len()
-            )));
-        }
-        out_slice(serialized.cast::<u8>(), size, "serializedState")?.copy_from_slice(&bytes);
+        serialise_into(state, serialized.cast(), size)?;
         Ok(FMI2_OK)
     })
 }
@@ -372,14 +470,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
     guarded(c, "fmi2DeSerializeFMUstate", |inst| {
-        let bytes = in_slice(serialized.cast::<u8>(), size, "serializedState")?;
-        let slot = state.as_mut().ok_or_else(|| fail("FMUstate is NULL"))?;
-        let snap = Snapshot::deserialise(bytes)?;
-        inst.check_snapshot(&snap)?;
-        match (*slot).cast::<Snapshot>().as_mut() {
-            Some(existing) => *existing = snap,
-            None => *slot = Box::into_raw(Box::new(snap)).cast(),
-        }
+        deserialise_into(inst, serialized.cast(), size, state)?;
         Ok(FMI2_OK)
     })
 }
