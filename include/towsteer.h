@@ -326,7 +326,12 @@ int ts_model_step(struct TsModel *model,
                   double dt);
 
 // Reads a named output of the time response into `*out`: `tip_deflection` (m, positive down,
-// at the reference axis y = c/2), `tip_twist` (rad, nose up), `time` (s since the last reset),
+// at the reference axis y = c/2), `tip_twist` (rad, nose up), the root loads at the current
+// state, airspeed and gust velocity, by force summation of the model's distributed lift and
+// inertial loads (docs/model.md section 13): `root_shear` (N, positive up),
+// `root_bending_moment` (N m, positive tip up) and `root_torque` (N m about the mid-chord axis,
+// positive nose up; not provided with `aero_model` 1: TS_ERR_INVALID_VALUE), `time` (s since
+// the last reset),
 // or of the design: `min_steering_radius` (m, the smallest radius of curvature of any fibre,
 // +INFINITY for straight fibres; also in TsStability), `unconverged_modes_unstable_below`
 // (m/s: when the first instability of ts_model_evaluate is in a mode not converged in M, i.e.
@@ -342,9 +347,9 @@ int ts_model_step(struct TsModel *model,
 // those of the unsteady model (the same definitions on its finite-state roots, docs/model.md
 // section 12, about 90 ms); the tip outputs are those of its state.
 //
-// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE or
-// TS_ERR_NUMERICAL from a deferred rebuild that fails (the values set cannot be modelled, see
-// ts_model_set_parameter), or TS_ERR_PANIC.
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_UNKNOWN_NAME, TS_ERR_INVALID_VALUE (a root load
+// with `aero_model` 1), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that
+// fails (the values set cannot be modelled, see ts_model_set_parameter), or TS_ERR_PANIC.
 //
 // # Safety
 // `model` is NULL or a live model; `name` is NULL or a NUL-terminated string; `out` is NULL or

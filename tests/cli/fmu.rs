@@ -27,7 +27,7 @@ fn target_dir() -> PathBuf {
         .to_path_buf()
 }
 
-fn workspace() -> PathBuf {
+pub(crate) fn workspace() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
@@ -90,7 +90,7 @@ fn loud_skip(check: &str, why: &str, enable: &str) {
 }
 
 /// The python with FMPy, or None (skip) outside CI.
-fn python() -> Option<PathBuf> {
+pub(crate) fn python() -> Option<PathBuf> {
     static PYTHON: OnceLock<Result<PathBuf, String>> = OnceLock::new();
     match PYTHON.get_or_init(provision) {
         Ok(p) => Some(p.clone()),
@@ -112,7 +112,7 @@ fn python() -> Option<PathBuf> {
 /// directory of the `towsteer` binary of this build, with the same profile, once per test run:
 /// `export-fmu` then finds it next to the executable, as after the README's
 /// `cargo build --release -p towsteer-capi`. Cargo does nothing when it is up to date.
-fn build_library() {
+pub(crate) fn build_library() {
     static BUILT: OnceLock<()> = OnceLock::new();
     BUILT.get_or_init(|| {
         let exe = PathBuf::from(env!("CARGO_BIN_EXE_towsteer"));
@@ -152,7 +152,7 @@ fn build_library() {
 }
 
 /// Runs `towsteer export-fmu PATH ARGS...` (the binary of this build).
-fn export_fmu(path: &Path, args: &[&str]) -> std::process::Output {
+pub(crate) fn export_fmu(path: &Path, args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_towsteer"))
         .arg("export-fmu")
         .arg(path)
@@ -182,7 +182,7 @@ fn c1_fmu() -> PathBuf {
 }
 
 /// Runs a Python script with the FMPy python and returns the JSON after its "RESULT " line.
-fn run_python(python: &Path, args: &[&Path]) -> Value {
+pub(crate) fn run_python(python: &Path, args: &[&Path]) -> Value {
     let out = Command::new(python).args(args).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -203,11 +203,11 @@ fn checks(python: &Path, command: &str) -> Value {
     run_python(python, &[&script, Path::new(command), &c1_fmu()])
 }
 
-fn num(v: &Value) -> f64 {
+pub(crate) fn num(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"))
 }
 
-fn unzip(fmu: &Path, name: &str) -> Vec<u8> {
+pub(crate) fn unzip(fmu: &Path, name: &str) -> Vec<u8> {
     let mut archive = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
     let mut entry = archive.by_name(name).unwrap();
     let mut bytes = Vec::new();
@@ -254,8 +254,11 @@ fn the_archive_holds_the_fmi_files_deflated() {
     assert!(xml.contains(&format!("guid=\"{guid}\"")), "{guid}");
 }
 
+/// The binary exports exactly the 44 FMI 2.0 functions (common, Co-Simulation and Model
+/// Exchange) and the 75 FMI 3.0 functions of `fmi3Functions.h`, for every kind of FMU, and the
+/// C API.
 #[test]
-fn nm_lists_the_34_fmi_functions() {
+fn nm_lists_the_fmi_functions() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-nm");
     std::fs::create_dir_all(&dir).unwrap();
     let so = dir.join("towsteer.so");
@@ -267,16 +270,25 @@ fn nm_lists_the_34_fmi_functions() {
         .expect("nm (binutils) runs");
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    let exported: BTreeSet<&str> = text
-        .lines()
-        .filter_map(|l| match l.split_whitespace().collect::<Vec<_>>()[..] {
-            [_, "T", name] if name.starts_with("fmi2") => Some(name),
-            _ => None,
-        })
+    let exported = |prefix: &str| -> BTreeSet<String> {
+        text.lines()
+            .filter_map(|l| match l.split_whitespace().collect::<Vec<_>>()[..] {
+                [_, "T", name] if name.starts_with(prefix) => Some(name.to_string()),
+                _ => None,
+            })
+            .collect()
+    };
+    let fmi2: BTreeSet<String> = towsteer_fmi::FMI2_EXPORTS
+        .iter()
+        .map(|s| s.to_string())
         .collect();
-    let expected: BTreeSet<&str> = towsteer_fmi::EXPORTS.into_iter().collect();
-    assert_eq!(expected.len(), 34);
-    assert_eq!(exported, expected);
+    let fmi3: BTreeSet<String> = towsteer_fmi::FMI3_EXPORTS
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!((fmi2.len(), fmi3.len()), (44, 75));
+    assert_eq!(exported("fmi2"), fmi2);
+    assert_eq!(exported("fmi3"), fmi3);
     // The ts_* C API is in the same library.
     assert!(text.contains(" T ts_model_step"));
 }
@@ -423,7 +435,7 @@ fn growth_rate(speed: f64) -> f64 {
     balanced
 }
 
-fn max_real_part(s: &faer::Mat<f64>) -> f64 {
+pub(crate) fn max_real_part(s: &faer::Mat<f64>) -> f64 {
     s.eigenvalues()
         .unwrap()
         .iter()

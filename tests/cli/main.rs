@@ -12,6 +12,7 @@ mod dependencies;
 mod docs_refs;
 mod figures;
 mod fmu;
+mod fmu_kinds;
 mod lp_optimise;
 mod mpi;
 mod optimise;

@@ -4,6 +4,11 @@
     python fmpy_checks.py simulate FMU   -> JSON of the measured responses (simulate_fmu)
     python fmpy_checks.py misuse FMU     -> JSON of wrong call sequences (FMU2Slave API)
     python fmpy_checks.py unsteady FMU V:STOP:STEP...  -> JSON of free responses of an unsteady FMU
+    python fmpy_checks.py kinds FMU KIND:FMU...  -> validation and a short simulation of each FMU
+                                                    (KIND CoSimulation or ModelExchange)
+    python fmpy_checks.py me_vs_cs CS_FMU ME_FMU  -> the ME FMU by CVode and by an explicit
+                                                    Dormand-Prince 5(4) against the CS FMU
+    python fmpy_checks.py fmi3 FMU               -> the arrays and illegal calls of an FMI 3.0 FMU
 
 The numbers are measured here; the references and tolerances are in tests/fmu.rs.
 """
@@ -342,8 +347,212 @@ def unsteady(path):
     return report
 
 
+LOADS = ["tip_deflection", "tip_twist", "root_shear", "root_bending_moment", "root_torque"]
+
+
+def kinds(path):
+    """Each KIND:FMU of sys.argv[3:]: validate_fmu's problems, and 0.1 s at 25 m/s from the
+    1 mm initial tip deflection with a 0.5 m/s gust, by simulate_fmu in that interface
+    (Model Exchange by CVode at 1e-8)."""
+    from fmpy import simulate_fmu
+    from fmpy.validation import validate_fmu
+
+    report = {}
+    for arg in sys.argv[3:]:
+        kind, fmu = arg.split(":", 1)
+        r = simulate_fmu(fmu, fmi_type=kind, start_time=0.0, stop_time=0.1, step_size=1e-3,
+                         output_interval=1e-3, relative_tolerance=1e-8, output=LOADS,
+                         start_values={"airspeed": 25.0, "gust_velocity": 0.5})
+        report[arg] = {"problems": validate_fmu(fmu),
+                       "samples": int(len(r["time"])),
+                       "final": {name: float(r[name][-1]) for name in LOADS},
+                       "peak": {name: float(np.max(np.abs(r[name]))) for name in LOADS}}
+    return report
+
+
+def model_exchange(path, md):
+    """A Model Exchange instance of `path` (FMI 2.0 or 3.0) in continuous-time mode at 25 m/s
+    in a 0.5 m/s gust, and its number of states."""
+    from fmpy import extract
+
+    unzipdir = extract(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    if md.fmiVersion == "2.0":
+        from fmpy.fmi2 import FMU2Model
+        fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipdir,
+                        modelIdentifier=md.modelExchange.modelIdentifier, instanceName="dp5")
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setReal([vr["airspeed"], vr["gust_velocity"]], [25.0, 0.5])
+        fmu.exitInitializationMode()
+        while fmu.newDiscreteStates()[0]:
+            pass
+        derivatives = fmu.getDerivatives
+        real = fmu.getReal
+    else:
+        from fmpy.fmi3 import FMU3Model
+        fmu = FMU3Model(guid=md.guid, unzipDirectory=unzipdir,
+                        modelIdentifier=md.modelExchange.modelIdentifier, instanceName="dp5")
+        fmu.instantiate()
+        fmu.enterInitializationMode(startTime=0.0)
+        fmu.setFloat64([vr["airspeed"], vr["gust_velocity"]], [25.0, 0.5])
+        fmu.exitInitializationMode()
+        while fmu.updateDiscreteStates()[0]:
+            pass
+        derivatives = fmu.getContinuousStateDerivatives
+        real = fmu.getFloat64
+    fmu.enterContinuousTimeMode()
+    return fmu, vr, derivatives, real, md.numberOfContinuousStates
+
+
+def dormand_prince(path, times, rtol):
+    """The Model Exchange FMU `path` integrated by the explicit Dormand-Prince 5(4) pair with
+    step control (relative tolerance `rtol`, absolute rtol times the states' nominal values),
+    landing on each of `times`; returns the LOADS there and the number of steps."""
+    from fmpy import read_model_description
+
+    md = read_model_description(path)
+    fmu, vr, derivatives, real, n = model_exchange(path, md)
+    x = np.zeros(n)
+    dx = np.zeros(n)
+    px = x.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+    pdx = dx.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+    fmu.getContinuousStates(px, n)
+    nominal = np.zeros(n)
+    fmu.getNominalsOfContinuousStates(nominal.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), n)
+    atol = rtol * nominal
+    state = x.copy()
+
+    def f(t, y):
+        fmu.setTime(t)
+        x[:] = y
+        fmu.setContinuousStates(px, n)
+        derivatives(pdx, n)
+        return dx.copy()
+
+    a = [[],
+         [1 / 5],
+         [3 / 40, 9 / 40],
+         [44 / 45, -56 / 15, 32 / 9],
+         [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729],
+         [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+         [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]]
+    c = [0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1, 1]
+    b5 = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
+    b4 = np.array([5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40])
+    t, h, steps, rejected = 0.0, 1e-6, 0, 0
+    out = {name: [] for name in LOADS}
+    k1 = f(t, state)
+    for target in times:
+        while target - t > 1e-14:
+            h = min(h, target - t)
+            k = [k1]
+            for i in range(1, 7):
+                k.append(f(t + c[i] * h, state + h * sum(a[i][j] * k[j] for j in range(i))))
+            new = state + h * sum(b5[j] * k[j] for j in range(7))
+            err = h * sum((b5[j] - b4[j]) * k[j] for j in range(7))
+            scale = atol + rtol * np.maximum(np.abs(state), np.abs(new))
+            e = np.sqrt(np.mean((err / scale) ** 2))
+            if e <= 1.0:
+                t, state, k1 = t + h, new, k[6]
+                steps += 1
+            else:
+                rejected += 1
+            h *= min(5.0, max(0.2, 0.9 * e ** -0.2 if e > 0 else 5.0))
+        x[:] = state
+        fmu.setTime(t)
+        fmu.setContinuousStates(px, n)
+        values = real([vr[name] for name in LOADS])
+        for name, value in zip(LOADS, values):
+            out[name].append(value)
+    fmu.terminate()
+    fmu.freeInstance()
+    return out, steps, rejected
+
+
+def me_vs_cs(path):
+    """The CS FMU `path` (exact steps of 1 ms) against the ME FMU sys.argv[3] by CVode and by
+    Dormand-Prince 5(4), both at relative tolerance 1e-10, over 0.1 s at 25 m/s in a 0.5 m/s
+    gust from the 1 mm initial tip deflection: the largest difference over the samples, relative
+    to the largest magnitude of the CS output."""
+    from fmpy import simulate_fmu
+
+    me_path = sys.argv[3]
+    stop, step = 0.1, 1e-3
+    common = dict(start_time=0.0, stop_time=stop, output_interval=step, output=LOADS,
+                  start_values={"airspeed": 25.0, "gust_velocity": 0.5})
+    cs = simulate_fmu(path, fmi_type="CoSimulation", step_size=step, **common)
+    cvode = simulate_fmu(me_path, fmi_type="ModelExchange", solver="CVode",
+                         relative_tolerance=1e-10, record_events=False, **common)
+    times = cs["time"][1:]
+    dp5, steps, rejected = dormand_prince(me_path, times, 1e-10)
+    report = {"samples": int(len(times)), "dp5_steps": steps, "dp5_rejected": rejected}
+    for name in LOADS:
+        ref = cs[name][1:]
+        peak = float(np.max(np.abs(ref)))
+        cv = np.interp(times, cvode["time"], cvode[name])
+        report[name] = {
+            "peak": peak,
+            "cvode": float(np.max(np.abs(cv - ref)) / peak),
+            "dormand_prince": float(np.max(np.abs(np.array(dp5[name]) - ref)) / peak),
+        }
+    return report
+
+
+def fmi3(path):
+    """An FMI 3.0 Co-Simulation FMU through FMU3Slave: the arrays with their declared shapes
+    (FMPy's reading of the Dimension elements), after 10 steps at 30 m/s; and illegal calls,
+    which must return fmi3Error and log the reason."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi3 import FMU3Slave
+
+    md = read_model_description(path)
+    var = {v.name: v for v in md.modelVariables}
+    shapes = {name: [int(d.start) for d in var[name].dimensions]
+              for name in ["state_matrix", "input_matrix", "natural_frequencies_hz", "mode_shapes",
+                           "grid_x", "grid_y"]}
+    messages = []
+
+    def log(env, status, category, message):
+        messages.append({"status": status, "category": category.decode(), "message": message.decode()})
+
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="arrays")
+    fmu.instantiate(logMessage=log)
+
+    def attempt(call):
+        del messages[:]
+        try:
+            call()
+            status = 0
+        except FMICallException as e:
+            status = e.status
+        return {"status": status, "messages": list(messages)}
+
+    cases = {"doStep_before_initialisation": attempt(lambda: fmu.doStep(0.0, 1e-3))}
+    cases["reset"] = attempt(lambda: fmu.reset())
+    fmu.enterInitializationMode(startTime=0.0)
+    fmu.setFloat64([var["airspeed"].valueReference], [30.0])
+    fmu.exitInitializationMode()
+    t = 0.0
+    for _ in range(10):
+        fmu.doStep(t, 1e-3)
+        t += 1e-3
+    arrays = {}
+    for name, shape in shapes.items():
+        values = fmu.getFloat64([var[name].valueReference], int(np.prod(shape)))
+        arrays[name] = np.array(values).reshape(shape).tolist()
+    cases["wrong_nValues"] = attempt(lambda: fmu.getFloat64([var["state_matrix"].valueReference], 3))
+    cases["enterEventMode"] = attempt(lambda: fmu.enterEventMode())
+    fmu.freeInstance()
+    return {"shapes": shapes, "arrays": arrays, "cases": cases}
+
+
 if __name__ == "__main__":
     command, path = sys.argv[1], sys.argv[2]
     result = {"validate": validate, "simulate": simulate, "misuse": misuse,
-              "flagged": flagged, "unsteady": unsteady}[command](path)
+              "flagged": flagged, "unsteady": unsteady, "kinds": kinds, "me_vs_cs": me_vs_cs,
+              "fmi3": fmi3}[command](path)
     print("RESULT " + json.dumps(result, allow_nan=True))

@@ -10,6 +10,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use towsteer_core::{Design, Settings};
 use towsteer_fmi::*;
 
+mod fmi3;
+mod me;
 mod states;
 
 /// A fresh directory holding the resources of the C1 FMU; returns (location URI, GUID).
