@@ -680,3 +680,66 @@ fn designs_outside_the_design_bounds_are_rejected_with_the_bound() {
     assert_eq!(unsafe { ts_model_step(m, 1e-3) }, 0);
     unsafe { ts_model_free(m) };
 }
+
+/// Issue 33: the root loads of the C API are the core's force summation (`RootLoads`) of its
+/// state, with the accelerations of A q'' = -rho V B q' - (rho V^2 C + E) q - rho V w_g G solved
+/// here; with aero_model 1 they are refused with the reason.
+#[test]
+fn the_root_loads_are_the_force_summation_of_the_state() {
+    use faer::linalg::solvers::Solve;
+    use towsteer_core::loads::RootLoads;
+    let m = ts_model_new();
+    let (v, w) = (28.0, -0.6);
+    assert_eq!(set(m, "airspeed", v), 0);
+    assert_eq!(set(m, "gust_velocity", w), 0);
+    assert_eq!(unsafe { ts_model_reset_tip_deflection(m, 2e-3) }, 0);
+    for _ in 0..37 {
+        assert_eq!(unsafe { ts_model_step(m, 1e-3) }, 0);
+    }
+    let plate = PlateModel::new(Settings::default()).unwrap();
+    let design = Design::c1();
+    let sys = plate.system(&design).unwrap();
+    let n = sys.dofs();
+    let mut x = vec![0.0; 2 * n];
+    assert_eq!(unsafe { ts_model_get_state(m, x.as_mut_ptr(), 2 * n) }, 0);
+    let (q, qd) = x.split_at(n);
+    let g = plate.gust_forcing();
+    let rho = 1.225;
+    let rhs = faer::Mat::from_fn(n, 1, |i, _| {
+        -rho * v * w * g[i]
+            - (0..n)
+                .map(|j| {
+                    rho * v * sys.aero_damping()[(i, j)] * qd[j]
+                        + (rho * v * v * sys.aero_stiffness()[(i, j)] + sys.stiffness()[(i, j)])
+                            * q[j]
+                })
+                .sum::<f64>()
+    });
+    let a = sys.mass().llt(faer::Side::Lower).unwrap().solve(&rhs);
+    let qdd: Vec<f64> = (0..n).map(|i| a[(i, 0)]).collect();
+    let want = RootLoads::new(&plate, &design)
+        .unwrap()
+        .of_motion(v, w, q, qd, &qdd);
+    for (name, want) in [
+        ("root_shear", want.shear),
+        ("root_bending_moment", want.bending_moment),
+        ("root_torque", want.torque),
+    ] {
+        let got = output(m, name);
+        assert!(
+            (got - want).abs() < 1e-8 * want.abs(),
+            "{name}: {got} vs {want}"
+        );
+    }
+    assert_eq!(set(m, "aero_model", 1.0), 0);
+    let name = CString::new("root_shear").unwrap();
+    let mut out = 0.0;
+    let rc = unsafe { ts_model_get_output(m, name.as_ptr(), &mut out) };
+    assert_eq!(rc, TsStatus::TS_ERR_INVALID_VALUE as c_int);
+    assert!(
+        last_error().contains("not provided with aero_model 1"),
+        "{}",
+        last_error()
+    );
+    unsafe { ts_model_free(m) };
+}

@@ -220,6 +220,11 @@ static void test_free_response(TsModel *m) {
   CHECK(ts_model_reset(m) == TS_OK);
   for (int k = 0; k < 20000; k++) CHECK(ts_model_step(m, dt) == TS_OK);
   CHECK(output(m, "tip_deflection") < 0.0);
+  /* Its lift is carried to the root: shear up, bending moment tip up, their ratio (the lift's
+     centre) inside the span, and a nose-up torque (the lift acts ahead of the mid-chord). */
+  const double shear = output(m, "root_shear"), moment = output(m, "root_bending_moment");
+  CHECK(shear > 0.0 && moment > 0.0 && moment / shear < 0.3048);
+  CHECK(output(m, "root_torque") > 0.0);
   CHECK(ts_model_set_parameter(m, "gust_velocity", 0.0) == TS_OK);
   /* The physical state's first half is q; the tip deflection is sum q_k0 f_k(1). */
   double x[48];
