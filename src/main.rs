@@ -12,6 +12,7 @@ mod plugins;
 mod progress;
 mod reproduce;
 mod robust;
+mod simulate;
 mod svg;
 mod sweep;
 mod text;
@@ -55,6 +56,9 @@ enum Command {
     /// Continuous lamination-parameter optimum (an upper bound), the fibre angles retrieved from
     /// it with their true speed, and the direct T0/T1 optimum.
     LpOptimise(lp_optimise::LpOptimiseArgs),
+    /// Time response of a design at an airspeed in a gust: tip deflection and twist and root
+    /// loads (shear, bending moment, torque) at every step, exact, as CSV.
+    Simulate(simulate::SimulateArgs),
     /// Write an FMU of a design (PATH.fmu): FMI 2.0 or 3.0, Co-Simulation and/or Model Exchange.
     ExportFmu(fmu::ExportFmuArgs),
     /// The child process of one plugin library (started by towsteer itself).
@@ -288,6 +292,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Plugins(args) => plugins::run(&args),
         Command::LpOptimise(args) => lp_optimise::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
         Command::ExportFmu(args) => fmu::run(&args),
         Command::PluginHost(args) => plugins::run_host(&args),
     };

@@ -131,21 +131,27 @@ fn fmpy_validates_and_simulates_the_four_kinds() {
         );
         assert_eq!(run["samples"], 101, "{run}");
     }
-    let at = |k: usize, name: &str| {
-        num(&r[format!("{}:{}", four[k].0, four[k].1.display())]["final"][name])
+    let at = |k: usize, what: &str, name: &str| {
+        num(&r[format!("{}:{}", four[k].0, four[k].1.display())][what][name])
     };
-    for name in [
-        "tip_deflection",
-        "root_shear",
-        "root_bending_moment",
-        "root_torque",
+    for (name, tol) in [
+        ("tip_deflection", 1e-6),
+        ("root_shear", 1e-4),
+        ("root_bending_moment", 1e-5),
+        ("root_torque", 1e-4),
     ] {
         // FMI 2.0 and 3.0 Co-Simulation: the same binary, steps and values, bit for bit.
-        assert_eq!(at(0, name), at(2, name), "{name}");
-        // Model Exchange by CVode at 1e-8 on the Co-Simulation FMU's exact step.
+        assert_eq!(at(0, "final", name), at(2, "final", name), "{name}");
+        // Model Exchange by CVode at 1e-8 on the Co-Simulation FMU's exact step, relative to
+        // the largest magnitude over the run (the root loads carry the accelerations of the
+        // top of the Ritz spectrum, which CVode resolves less closely than the deflection).
         for me in [1, 3] {
-            let (a, b) = (at(me, name), at(0, name));
-            assert!((a - b).abs() < 1e-5 * b.abs(), "{name}: {a} vs {b}");
+            let (a, b) = (at(me, "final", name), at(0, "final", name));
+            let peak = at(0, "peak", name);
+            assert!(
+                (a - b).abs() < tol * peak,
+                "{name}: {a} vs {b} (peak {peak})"
+            );
         }
     }
 }

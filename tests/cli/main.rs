@@ -18,5 +18,6 @@ mod mpi;
 mod optimise;
 mod plugins;
 mod reproduce;
+mod simulate;
 mod study;
 mod unsteady;

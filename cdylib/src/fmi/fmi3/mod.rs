@@ -103,22 +103,35 @@ pub(super) unsafe fn set_debug_logging(
     Ok(FMI2_OK)
 }
 
-/// Creates an instance of `kind` (FMI 3.0) from the resources in `resource_path`, or NULL with
-/// the reason logged.
-///
-/// # Safety
-/// The strings are NULL or NUL-terminated.
-unsafe fn instantiate(
+/// The arguments of an FMI 3.0 instantiation that every interface type has.
+struct Request {
     kind: Kind,
-    func: &str,
+    func: &'static str,
     instance_name: *const c_char,
     token: *const c_char,
     resource_path: *const c_char,
     logging_on: Fmi3Boolean,
     environment: *mut c_void,
     log_message: Option<Fmi3LogMessage>,
-    extra: impl FnOnce() -> Result<(), String>,
-) -> Fmi3Instance {
+}
+
+/// Creates an instance of the request's kind (FMI 3.0) from the resources in its
+/// `resource_path`, or NULL with the reason logged; `extra` checks the arguments particular to
+/// the interface type.
+///
+/// # Safety
+/// The request's strings are NULL or NUL-terminated.
+unsafe fn instantiate(r: Request, extra: impl FnOnce() -> Result<(), String>) -> Fmi3Instance {
+    let Request {
+        kind,
+        func,
+        instance_name,
+        token,
+        resource_path,
+        logging_on,
+        environment,
+        log_message,
+    } = r;
     let result = catch_unwind(AssertUnwindSafe(|| {
         let name = if instance_name.is_null() {
             CString::default()
@@ -198,17 +211,17 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     instance_environment: *mut c_void,
     log_message: Option<Fmi3LogMessage>,
 ) -> Fmi3Instance {
-    instantiate(
-        Kind::ModelExchange,
-        "fmi3InstantiateModelExchange",
+    let request = Request {
+        kind: Kind::ModelExchange,
+        func: "fmi3InstantiateModelExchange",
         instance_name,
-        instantiation_token,
+        token: instantiation_token,
         resource_path,
         logging_on,
-        instance_environment,
+        environment: instance_environment,
         log_message,
-        || Ok(()),
-    )
+    };
+    instantiate(request, || Ok(()))
 }
 
 /// A new Co-Simulation instance, or NULL with the reason logged; `event_mode_used` must be
@@ -233,32 +246,32 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     log_message: Option<Fmi3LogMessage>,
     _intermediate_update: Option<Fmi3IntermediateUpdate>,
 ) -> Fmi3Instance {
-    instantiate(
-        Kind::CoSimulation,
-        "fmi3InstantiateCoSimulation",
+    let request = Request {
+        kind: Kind::CoSimulation,
+        func: "fmi3InstantiateCoSimulation",
         instance_name,
-        instantiation_token,
+        token: instantiation_token,
         resource_path,
         logging_on,
-        instance_environment,
+        environment: instance_environment,
         log_message,
-        || {
-            if event_mode_used != 0 {
-                return Err(
-                    "eventModeUsed must be false: this FMU has no event mode in \
+    };
+    instantiate(request, || {
+        if event_mode_used != 0 {
+            return Err(
+                "eventModeUsed must be false: this FMU has no event mode in \
                             Co-Simulation (hasEventMode=\"false\")"
-                        .to_string(),
-                );
-            }
-            if n_required_intermediate_variables != 0 {
-                return Err(format!(
+                    .to_string(),
+            );
+        }
+        if n_required_intermediate_variables != 0 {
+            return Err(format!(
                     "{n_required_intermediate_variables} intermediate variables required, but \
                      this FMU provides no intermediate update (providesIntermediateUpdate=\"false\")"
                 ));
-            }
-            Ok(())
-        },
-    )
+        }
+        Ok(())
+    })
 }
 
 /// Scheduled Execution is not declared: NULL, with the reason logged.

@@ -3,6 +3,9 @@
 //! illegal call returns fmi3Error and logs why; instantiation refuses what the FMU does not
 //! declare.
 
+// The checks index the state, matrix and seed with the same subscripts, as the formulas do.
+#![allow(clippy::needless_range_loop)]
+
 use super::me::both;
 use super::*;
 use crate::fmi::fmi3::*;

@@ -4,6 +4,9 @@
 //! those of finite differences of the derivatives function, and the state machine refuses what
 //! Model Exchange does not allow.
 
+// The checks index the state, matrix and seed with the same subscripts, as the formulas do.
+#![allow(clippy::needless_range_loop)]
+
 use super::*;
 use faer::linalg::solvers::Solve;
 use towsteer_core::PlateModel;
