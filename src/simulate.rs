@@ -147,6 +147,15 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// Writes the CSV to `path`, creating its directory if needed.
+fn write_csv(path: &std::path::Path, csv: &str) -> Result<(), Failure> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure::run(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    write(path, csv)
+}
+
 /// Runs the command.
 pub fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
     let samples = respond(args)?;
@@ -188,14 +197,14 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
             },
         });
         if let Some(path) = &args.out {
-            write(path, &csv)?;
+            write_csv(path, &csv)?;
         }
         println!("{summary:#}");
         return Ok(ExitCode::SUCCESS);
     }
     match &args.out {
         Some(path) => {
-            write(path, &csv)?;
+            write_csv(path, &csv)?;
             println!(
                 "wrote {} ({} steps); at t = {} s: tip {:.4e} m, root shear {:.4e} N, bending \
                  moment {:.4e} N m, torque {:.4e} N m",
