@@ -3,7 +3,7 @@
 //! `fmi3Functions.h`), and the model description and resources that `towsteer export-fmu`
 //! packs next to this library in the `.fmu` archive.
 //!
-//! Every interface is a thin layer over one [`Instance`](instance): one
+//! Every interface is a thin layer over one instance (`instance::Instance`): one
 //! [`TsModel`](crate::TsModel) (the same model, exact zero-order-hold time response and
 //! stability analysis as the `ts_*` API), one set of variables (`towsteer_fmi::variables`), their
 //! values (`values`), FMU states (`snapshot`) and one state machine (`instance::Mode`):

@@ -1,5 +1,5 @@
 //! The FMI 3.0 interface: all 75 functions of `fmi3Functions.h` (FMI 3.0 section 2.5 requires
-//! them all). Model Exchange and Co-Simulation instances are the same [`Instance`] as FMI
+//! them all). Model Exchange and Co-Simulation instances are the same `Instance` as FMI
 //! 2.0's, with the same model, variables, values and FMU states; this layer translates the
 //! calls, the types and the state machine of FMI 3.0 (section 2.3):
 //!

@@ -581,3 +581,51 @@ fn fmi3_illegal_calls_are_errors_with_a_logged_reason() {
         assert!(last_error(&log).contains("Scheduled Execution"));
     }
 }
+
+/// An FMI 3.0 Co-Simulation FMU of the unsteady model: its state matrix is the 8M x 8M
+/// finite-state matrix of the core, it has no gust input, no input matrix and no root loads,
+/// and it steps as the FMI 2.0 one does.
+#[test]
+fn fmi3_unsteady_co_simulation_gives_the_finite_state_matrix() {
+    use towsteer_core::AeroModel;
+    let res = c1()
+        .with_aero(AeroModel::Unsteady)
+        .with_interfaces(Interfaces {
+            fmi_version: FmiVersion::Fmi3,
+            co_simulation: true,
+            model_exchange: false,
+        });
+    let mut log = Log::new();
+    let c = cs(&res, &mut log);
+    assert!(!c.is_null(), "{log:?}");
+    let big = 8 * res.settings.terms;
+    let v = 20.0;
+    unsafe {
+        assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), FMI2_OK);
+        set(c, VR_AIRSPEED, v);
+        assert_eq!(fmi3ExitInitializationMode(c), FMI2_OK);
+        let plate = PlateModel::new(res.settings.clone()).unwrap();
+        let want = plate.unsteady_system(&res.design).unwrap().state_matrix(v);
+        assert_eq!(get(c, VR_STATE_MATRIX, big * big), want);
+        for vr in [VR_GUST, VR_INPUT_MATRIX, VR_ROOT_SHEAR] {
+            let mut x = [0.0; 1];
+            assert_eq!(
+                fmi3GetFloat64(c, &vr, 1, x.as_mut_ptr(), 1),
+                FMI2_ERROR,
+                "{vr}"
+            );
+            assert!(last_error(&log).contains("no gust input and no root loads"));
+            assert_eq!(fmi3Reset(c), FMI2_OK);
+            assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), FMI2_OK);
+            set(c, VR_AIRSPEED, v);
+            assert_eq!(fmi3ExitInitializationMode(c), FMI2_OK);
+        }
+        let (mut b, mut t) = (0u8, 0.0);
+        assert_eq!(
+            fmi3DoStep(c, 0.0, 1e-3, 1, &mut b, &mut b, &mut b, &mut t),
+            FMI2_OK
+        );
+        assert!(get(c, VR_TIP_DEFLECTION, 1)[0].is_finite());
+        fmi3FreeInstance(c);
+    }
+}
