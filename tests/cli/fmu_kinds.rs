@@ -90,6 +90,11 @@ fn every_kind_is_declared_as_exported() {
         }
         assert!(x.contains("min=\"1e-3\""), "air_density's lower bound");
     }
+    // The interfaces are in the resources (and so in the GUID), except for FMI 2.0
+    // Co-Simulation, the default, whose resources and GUID are those of before.
+    let json = |p: &Path| String::from_utf8(unzip(p, "resources/model.json")).unwrap();
+    assert!(!json(&cs2.1).contains("interfaces"));
+    assert!(json(&me3.1).contains("\"fmi_version\": \"3.0\""));
     // FMI 3.0 binaries under the platform tuple, FMI 2.0 under linux64; the same library.
     assert_eq!(
         unzip(&cs3.1, "binaries/x86_64-linux/towsteer.so"),
