@@ -11,11 +11,13 @@ use towsteer_fmi::*;
 impl Instance {
     /// Appends the values of `v` to `out`: all its elements, or for an FMI 2.0 element of a
     /// vector quantity that one.
-    pub(super) fn read(&mut self, v: &Variable, out: &mut Vec<f64>) -> Result<(), Failure> {
+    pub(super) fn read(&mut self, index: usize, out: &mut Vec<f64>) -> Result<(), Failure> {
+        let v = &self.vars[index];
+        let (quantity, element, len) = (v.quantity, v.element, v.len());
         let start = out.len();
         let p = &self.params;
         let one = |out: &mut Vec<f64>, x: f64| out.push(x);
-        match v.quantity {
+        match quantity {
             Quantity::AeroModel => one(out, 1.0),
             Quantity::T0 => one(out, p.design.t0),
             Quantity::T1 => one(out, p.design.t1),
@@ -26,7 +28,7 @@ impl Instance {
             Quantity::Gust => one(out, self.model.gust_velocity),
             Quantity::Time => one(out, self.time),
             Quantity::TipDeflection | Quantity::TipTwist => {
-                let deflection = v.quantity == Quantity::TipDeflection;
+                let deflection = quantity == Quantity::TipDeflection;
                 let value = match self.kind {
                     Kind::CoSimulation => self.model.output(if deflection {
                         "tip_deflection"
@@ -46,7 +48,7 @@ impl Instance {
                 one(out, value);
             }
             Quantity::RootShear | Quantity::RootBendingMoment | Quantity::RootTorque => {
-                let k = match v.quantity {
+                let k = match quantity {
                     Quantity::RootShear => 0,
                     Quantity::RootBendingMoment => 1,
                     _ => 2,
@@ -104,16 +106,12 @@ impl Instance {
             Quantity::GridX | Quantity::GridY => {
                 let s = &self.resources.settings;
                 let (gx, gy) = grid(s.span, s.chord);
-                out.extend(if v.quantity == Quantity::GridX {
-                    gx
-                } else {
-                    gy
-                });
+                out.extend(if quantity == Quantity::GridX { gx } else { gy });
             }
             Quantity::Q | Quantity::QDot => {
                 let x = self.physical_state();
                 let n = x.len() / 2;
-                let part = if v.quantity == Quantity::Q {
+                let part = if quantity == Quantity::Q {
                     &x[..n]
                 } else {
                     &x[n..]
@@ -125,23 +123,23 @@ impl Instance {
                 let (speed, gust) = (self.model.airspeed, self.model.gust_velocity);
                 let d = self.linear()?.derivative(speed, gust, &x);
                 let n = d.len() / 2;
-                out.extend_from_slice(if v.quantity == Quantity::DerQ {
+                out.extend_from_slice(if quantity == Quantity::DerQ {
                     &d[..n]
                 } else {
                     &d[n..]
                 });
             }
         }
-        if let Some(i) = v.element {
+        if let Some(i) = element {
             let value = out[start + i];
             out.truncate(start);
             out.push(value);
         }
-        let expected = if v.element.is_some() { 1 } else { v.len() };
+        let expected = if element.is_some() { 1 } else { len };
         if out.len() - start != expected {
             return Err(fail(format!(
                 "internal: {} has {} values, its declaration {expected}",
-                v.name,
+                self.vars[index].name,
                 out.len() - start
             )));
         }
@@ -157,8 +155,8 @@ impl Instance {
         }
         let mut out = Vec::new();
         for &vr in vrs {
-            let v = self.variable(vr)?.clone();
-            self.read(&v, &mut out)?;
+            let index = *self.by_vr.get(&vr).ok_or_else(|| self.unknown(vr))?;
+            self.read(index, &mut out)?;
         }
         Ok(out)
     }
