@@ -27,6 +27,7 @@ pub mod bench_internals;
 pub(crate) mod eig;
 pub mod error;
 pub(crate) mod linalg;
+pub mod loads;
 pub mod plate;
 pub mod response;
 pub mod settings;

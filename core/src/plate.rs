@@ -105,6 +105,12 @@ impl PlateModel {
         &self.settings
     }
 
+    /// The Gauss rule and the Ritz functions tabulated on it, on which the matrices are
+    /// assembled.
+    pub fn quadrature(&self) -> &Quadrature {
+        &self.quad
+    }
+
     /// Degrees of freedom 2M.
     pub fn dofs(&self) -> usize {
         2 * self.settings.terms

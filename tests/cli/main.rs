@@ -1,6 +1,6 @@
 //! The command-line tool's integration tests, one binary: every command as a user runs it
-//! (analyse, sweep, optimise, robust, pareto, reproduce, lp-optimise, export-fmu, plugins), and
-//! the studies run through the library against the same commands.
+//! (analyse, sweep, optimise, robust, pareto, reproduce, lp-optimise, simulate, export-fmu,
+//! plugins), and the studies run through the library against the same commands.
 
 // The SVG module of the tool, for its read-back check of the figures (`svg::check`).
 #[allow(dead_code)]
@@ -12,10 +12,12 @@ mod dependencies;
 mod docs_refs;
 mod figures;
 mod fmu;
+mod fmu_kinds;
 mod lp_optimise;
 mod mpi;
 mod optimise;
 mod plugins;
 mod reproduce;
+mod simulate;
 mod study;
 mod unsteady;
