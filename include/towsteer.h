@@ -64,7 +64,7 @@ typedef struct TsModel TsModel;
 
 // Result of ts_model_evaluate. Speeds in m/s, frequencies in Hz; a speed is +INFINITY when
 // there is no such instability below `v_max`. With `aero_model` 1 (unsteady) the speeds are
-// those of the unsteady model (the core's `PlateModel::analyse_with_aero`), and S(V) below is
+// those of the unsteady model (the core's `PlateModel::analyse` under the unsteady aerodynamics), and S(V) below is
 // its 4n x 4n finite-state matrix (ts_model_state_matrix): the margin fields are over its 4n
 // roots, whose lag roots are real (and 0 at V = 0, where the growth rates are then 0).
 typedef struct TsStability {
@@ -112,6 +112,12 @@ typedef struct TsStability {
   // decay rate of a free response of the discretised model, which a simulated tip response
   // follows once its converged modes have decayed.
   double all_roots_max_growth_rate;
+  // The speed (m/s) the stability search ran to: `v_max`, or the validity limit of the
+  // aerodynamics for this design when that is lower (docs/model.md section 11). Speeds above
+  // it are not analysed: an instability speed of +INFINITY means stable up to this speed.
+  double searched_to;
+  // 1 when `searched_to` is the validity limit of the aerodynamics (below `v_max`), else 0.
+  int32_t limited_by_validity;
 } TsStability;
 
 #ifdef __cplusplus

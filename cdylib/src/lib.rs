@@ -142,6 +142,12 @@ pub struct TsStability {
     /// decay rate of a free response of the discretised model, which a simulated tip response
     /// follows once its converged modes have decayed.
     pub all_roots_max_growth_rate: f64,
+    /// The speed (m/s) the stability search ran to: `v_max`, or the validity limit of the
+    /// aerodynamics for this design when that is lower (docs/model.md section 11). Speeds above
+    /// it are not analysed: an instability speed of +INFINITY means stable up to this speed.
+    pub searched_to: f64,
+    /// 1 when `searched_to` is the validity limit of the aerodynamics (below `v_max`), else 0.
+    pub limited_by_validity: i32,
 }
 
 #[cfg(test)]

@@ -477,7 +477,13 @@ fn the_unsteady_model_is_the_cores() {
         st.instability_speed,
         core.instability_speed().unwrap_or(f64::INFINITY)
     );
-    let quasi = plate.analyse(&design).unwrap().flutter.unwrap().speed;
+    let quasi = PlateModel::new(Settings::default())
+        .unwrap()
+        .analyse(&design)
+        .unwrap()
+        .flutter
+        .unwrap()
+        .speed;
     assert!(
         (st.flutter_speed - quasi).abs() > 1e-6 * quasi,
         "{} {quasi}",
@@ -644,23 +650,26 @@ fn free_response_rate(m: *mut TsModel, v: f64) -> f64 {
 }
 
 /// The bounds that involve the design (docs/model.md section 11) through the C API: a [90]s
-/// laminate of the paper's material at the default v_max = 150 m/s is past the stiffness-ratio
-/// bound, so ts_model_evaluate returns TS_ERR_INVALID_VALUE naming the largest accepted v_max
-/// (60.1 m/s); with v_max = 60 it evaluates. A 58-ply laminate is too thick: the rebuild that
+/// laminate of the paper's material at the default v_max = 150 m/s is searched up to its
+/// validity limit, 60.14 m/s, and its flutter at 3.93 m/s reported (issue 31); with
+/// v_max = 60 the search runs to 60. A 58-ply laminate is too thick: the rebuild that
 /// ts_model_step needs fails, and setting the layup back recovers.
 #[test]
 fn designs_outside_the_design_bounds_are_rejected_with_the_bound() {
     let m = ts_model_new();
     let mut s = unsafe { std::mem::zeroed::<TsStability>() };
     assert_eq!(unsafe { ts_model_set_layup(m, [90.0].as_ptr(), 1) }, 0);
-    assert_eq!(
-        unsafe { ts_model_evaluate(m, &mut s) },
-        TsStatus::TS_ERR_INVALID_VALUE as c_int
+    assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
+    assert!((s.searched_to - 60.1391).abs() < 1e-3, "{}", s.searched_to);
+    assert_eq!(s.limited_by_validity, 1);
+    assert!(
+        (s.instability_speed - 3.933).abs() < 1e-3,
+        "{}",
+        s.instability_speed
     );
-    let e = last_error();
-    assert!(e.contains("v_max at most 60.13"), "{e}");
     assert_eq!(set(m, "v_max", 60.0), 0);
     assert_eq!(unsafe { ts_model_evaluate(m, &mut s) }, 0);
+    assert_eq!((s.searched_to, s.limited_by_validity), (60.0, 0));
     assert!(s.instability_speed < 60.0, "{}", s.instability_speed);
 
     assert_eq!(unsafe { ts_model_set_layup(m, [0.0; 29].as_ptr(), 29) }, 0);
