@@ -36,6 +36,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 pub mod abi;
+pub mod codec;
 pub mod export;
 #[cfg(feature = "host")]
 mod host;

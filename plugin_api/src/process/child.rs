@@ -149,7 +149,7 @@ fn answer(
         strategy: String::new(),
         message: format!("plugin host: malformed request ({m})"),
     };
-    let mut f = Fields(payload);
+    let mut f = Fields::new(payload);
     let tag = f.u8().map_err(bad)?;
     let id = f.u64().map_err(bad)?;
     match tag {
@@ -206,8 +206,8 @@ fn answer(
         EVALUATE => {
             let nominal = f.sample().map_err(bad)?;
             let n = f.usize().map_err(bad)?;
-            if n > f.0.len() / 32 {
-                return Err(bad(format!("{n} samples in {} bytes", f.0.len())));
+            if n > f.left() / 32 {
+                return Err(bad(format!("{n} samples in {} bytes", f.left())));
             }
             let samples = (0..n)
                 .map(|_| f.sample())

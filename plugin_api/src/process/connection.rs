@@ -161,7 +161,7 @@ impl Connection {
     }
 
     fn hello(&self, payload: &[u8]) -> Result<Vec<crate::StrategyInfo>, String> {
-        let mut f = Fields(payload);
+        let mut f = Fields::new(payload);
         if f.u8()? != HELLO || f.u32()? != MAGIC {
             return Err("the plugin host did not answer as a towsteer plugin host".into());
         }
@@ -231,7 +231,7 @@ impl Connection {
         match link.frames.recv_timeout(self.timeout) {
             Ok(Ok(payload)) => {
                 if payload.first() == Some(&ERROR) {
-                    let mut f = Fields(&payload[1..]);
+                    let mut f = Fields::new(&payload[1..]);
                     return Err(match get_error(&mut f) {
                         Ok(e) => CallError::Answer(e),
                         Err(m) => self.malformed(link, &m, doing),

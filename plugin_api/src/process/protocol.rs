@@ -3,6 +3,7 @@
 
 use std::io::{self, Read};
 
+use crate::codec::{Reader, Writer};
 use crate::{PluginError, Sense, StabilitySample};
 
 pub(super) const MAGIC: u32 = 0x4850_5354; // "TSPH"
@@ -19,37 +20,34 @@ pub(super) const ERROR: u8 = 0x82;
 pub(super) const CREATED: u8 = 0x83;
 pub(super) const NUMBERS: u8 = 0x84;
 
-pub(super) struct Frame(Vec<u8>);
+/// A frame being written: a `u32` length prefix (filled in by [`Frame::finish`]), the tag, and
+/// the fields in the shared codec.
+pub(super) struct Frame(Writer);
 
 impl Frame {
     pub(super) fn new(tag: u8) -> Self {
-        let mut v = Vec::with_capacity(64);
-        v.extend_from_slice(&[0; 4]);
-        v.push(tag);
-        Self(v)
+        let mut w = Writer::with_capacity(64);
+        w.u32(0).u8(tag);
+        Self(w)
     }
     pub(super) fn u8(&mut self, x: u8) -> &mut Self {
-        self.0.push(x);
+        self.0.u8(x);
         self
     }
     pub(super) fn u32(&mut self, x: u32) -> &mut Self {
-        self.0.extend_from_slice(&x.to_le_bytes());
+        self.0.u32(x);
         self
     }
     pub(super) fn u64(&mut self, x: u64) -> &mut Self {
-        self.0.extend_from_slice(&x.to_le_bytes());
+        self.0.u64(x);
         self
     }
     pub(super) fn f64s(&mut self, xs: &[f64]) -> &mut Self {
-        self.0.reserve(xs.len() * 8);
-        for x in xs {
-            self.0.extend_from_slice(&x.to_bits().to_le_bytes());
-        }
+        self.0.f64s(xs);
         self
     }
     pub(super) fn str(&mut self, s: &str) -> &mut Self {
-        self.u32(s.len() as u32);
-        self.0.extend_from_slice(s.as_bytes());
+        self.0.str(s);
         self
     }
     pub(super) fn sample(&mut self, s: &StabilitySample) -> &mut Self {
@@ -63,68 +61,52 @@ impl Frame {
     /// The bytes to write: the length prefix filled in.
     pub(super) fn finish(&mut self) -> &[u8] {
         let len = (self.0.len() - 4) as u32;
-        self.0[..4].copy_from_slice(&len.to_le_bytes());
-        &self.0
+        self.0.set_u32(0, len);
+        self.0.as_slice()
     }
 }
 
-/// Reads the fields of a payload; every read checks the length.
-pub(super) struct Fields<'a>(pub(super) &'a [u8]);
+/// Reads the fields of a payload with the shared codec; every read checks the length, and a
+/// failure is the message the protocol reports.
+pub(super) struct Fields<'a>(Reader<'a>);
 
 impl<'a> Fields<'a> {
-    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
-        if self.0.len() < n {
-            return Err(format!("a field of {n} bytes past the end of the message"));
-        }
-        let (a, b) = self.0.split_at(n);
-        self.0 = b;
-        Ok(a)
+    pub(super) fn new(payload: &'a [u8]) -> Self {
+        Self(Reader::new(payload))
     }
     pub(super) fn u8(&mut self) -> Result<u8, String> {
-        Ok(self.take(1)?[0])
+        Ok(self.0.u8()?)
     }
     pub(super) fn u32(&mut self) -> Result<u32, String> {
-        Ok(u32::from_le_bytes(
-            self.take(4)?.try_into().unwrap_or([0; 4]),
-        ))
+        Ok(self.0.u32()?)
     }
     pub(super) fn u64(&mut self) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(
-            self.take(8)?.try_into().unwrap_or([0; 8]),
-        ))
+        Ok(self.0.u64()?)
     }
     pub(super) fn usize(&mut self) -> Result<usize, String> {
-        usize::try_from(self.u64()?).map_err(|_| "a count that does not fit".to_string())
-    }
-    pub(super) fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_bits(self.u64()?))
+        Ok(self.0.usize()?)
     }
     pub(super) fn str(&mut self) -> Result<String, String> {
-        let n = self.u32()? as usize;
-        String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "a string not UTF-8".to_string())
+        Ok(self.0.str()?)
     }
     pub(super) fn sample(&mut self) -> Result<StabilitySample, String> {
         Ok(StabilitySample {
-            instability_speed: self.f64()?,
-            flutter_speed: self.f64()?,
-            divergence_speed: self.f64()?,
-            v_max: self.f64()?,
+            instability_speed: self.0.f64()?,
+            flutter_speed: self.0.f64()?,
+            divergence_speed: self.0.f64()?,
+            v_max: self.0.f64()?,
         })
     }
-    /// `n` f64 into `out`.
+    /// `out.len()` f64 into `out`.
     pub(super) fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), String> {
-        let bytes = self.take(out.len() * 8)?;
-        for (o, b) in out.iter_mut().zip(bytes.chunks_exact(8)) {
-            *o = f64::from_bits(u64::from_le_bytes(b.try_into().unwrap_or([0; 8])));
-        }
-        Ok(())
+        Ok(self.0.f64s_into(out)?)
     }
     pub(super) fn end(&self) -> Result<(), String> {
-        if self.0.is_empty() {
-            Ok(())
-        } else {
-            Err(format!("{} unexpected bytes at the end", self.0.len()))
-        }
+        Ok(self.0.end()?)
+    }
+    /// The bytes not read yet.
+    pub(super) fn left(&self) -> usize {
+        self.0.rest().len()
     }
 }
 
@@ -174,7 +156,7 @@ pub(super) fn read_frame(r: &mut impl Read) -> io::Result<Option<Vec<u8>>> {
 
 /// The value names and senses of a `CREATED` answer.
 pub(super) fn parse_created(payload: &[u8]) -> Result<Vec<(String, Sense)>, String> {
-    let mut f = Fields(payload);
+    let mut f = Fields::new(payload);
     if f.u8()? != CREATED {
         return Err("not CREATED".to_string());
     }
@@ -195,7 +177,7 @@ pub(super) fn parse_created(payload: &[u8]) -> Result<Vec<(String, Sense)>, Stri
 
 /// The numbers of a `NUMBERS` answer into `out`, which must hold exactly as many.
 pub(super) fn parse_numbers(payload: &[u8], out: &mut [f64]) -> Result<(), String> {
-    let mut f = Fields(payload);
+    let mut f = Fields::new(payload);
     if f.u8()? != NUMBERS {
         return Err("not NUMBERS".to_string());
     }
