@@ -106,17 +106,21 @@ impl<'a> Context<'a> {
         Self { progress, ..self }
     }
 
-    /// The objective strategy `name` (default parameters).
-    pub fn objective(&self, name: &str) -> Result<Arc<dyn Objective>, OptimError> {
+    /// The objective strategy of `spec`: `NAME`, or `NAME:KEY=VALUE,KEY=VALUE` with its
+    /// parameters (the others take their defaults; see [`strategy_spec`]).
+    pub fn objective(&self, spec: &str) -> Result<Arc<dyn Objective>, OptimError> {
+        let (name, params) = strategy_spec("objective", spec)?;
         self.strategies
-            .objective(name, &[])
+            .objective(name, &params)
             .map_err(OptimError::Lookup)
     }
 
-    /// The sampler strategy `name` (default parameters).
-    pub fn sampler(&self, name: &str) -> Result<Arc<dyn Sampler>, OptimError> {
+    /// The sampler strategy of `spec`: `NAME`, or `NAME:KEY=VALUE,KEY=VALUE` with its
+    /// parameters (see [`strategy_spec`]).
+    pub fn sampler(&self, spec: &str) -> Result<Arc<dyn Sampler>, OptimError> {
+        let (name, params) = strategy_spec("sampler", spec)?;
         self.strategies
-            .sampler(name, &[])
+            .sampler(name, &params)
             .map_err(OptimError::Lookup)
     }
 
@@ -167,6 +171,51 @@ impl<'a> Context<'a> {
         let mut r = self.evaluator.evaluate(std::slice::from_ref(design));
         Ok(r.pop().expect("one result per design")?)
     }
+}
+
+/// A strategy's name and its `(key, value)` parameters.
+pub type Spec<'s> = (&'s str, Vec<(&'s str, &'s str)>);
+
+/// A strategy as a study names it: `NAME`, or `NAME:KEY=VALUE,KEY=VALUE` with parameters
+/// (`reliability:required_speed=35`, `monte-carlo:rounds=20`); `kind` ("objective",
+/// "sampler") names it in the error.
+///
+/// ```
+/// use towsteer_optim::study::strategy_spec;
+/// assert_eq!(strategy_spec("objective", "lhs").unwrap(), ("lhs", vec![]));
+/// assert_eq!(
+///     strategy_spec("objective", "reliability:required_speed=35").unwrap(),
+///     ("reliability", vec![("required_speed", "35")])
+/// );
+/// assert!(strategy_spec("objective", "reliability:required_speed").is_err());
+/// ```
+pub fn strategy_spec<'s>(kind: &'static str, spec: &'s str) -> Result<Spec<'s>, OptimError> {
+    let bad = || {
+        OptimError::option(
+            kind,
+            spec,
+            "a strategy NAME, or NAME:KEY=VALUE,KEY=VALUE with its parameters (towsteer plugins lists them)",
+        )
+    };
+    let (name, rest) = match spec.split_once(':') {
+        Some((name, rest)) => (name.trim(), Some(rest)),
+        None => (spec.trim(), None),
+    };
+    if name.is_empty() {
+        return Err(bad());
+    }
+    let mut params = Vec::new();
+    if let Some(rest) = rest {
+        for pair in rest.split(',') {
+            let (k, v) = pair.split_once('=').ok_or_else(bad)?;
+            let (k, v) = (k.trim(), v.trim());
+            if k.is_empty() {
+                return Err(bad());
+            }
+            params.push((k, v));
+        }
+    }
+    Ok((name, params))
 }
 
 /// The flutter margins of a reported design (docs/model.md section 6, "Flutter margins"):
