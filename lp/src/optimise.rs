@@ -1,5 +1,6 @@
-//! The continuous optimum: station lamination parameters that maximise the instability speed,
-//! by sequential convex programming.
+//! The optimum of the relaxation: station lamination parameters that maximise the instability
+//! speed, by sequential convex programming: a local optimum (the iteration climbs from its
+//! start), so an estimate of what the lamination parameters reach, not a bound.
 //!
 //! Each iteration linearises the flutter and divergence speeds at the current point x (their
 //! gradients from [`crate::stations`]) and solves, with Clarabel,
@@ -18,6 +19,7 @@
 use clarabel::solver::SupportedConeT;
 use serde::{Deserialize, Serialize};
 use towsteer_core::laminate::LaminationParameters;
+use towsteer_optim::study::{Progress, Silent};
 
 use crate::conic::ConicProblem;
 use crate::error::LpError;
@@ -127,6 +129,29 @@ pub fn maximise_instability_speed(
     start: &[LaminationParameters],
     opts: &ScpOptions,
 ) -> Result<ContinuousOptimum, LpError> {
+    maximise_instability_speed_observed(model, start, opts, &Silent)
+}
+
+/// [`maximise_instability_speed`], telling `progress` about its iterations (a run of at most
+/// `opts.max_iterations` steps).
+pub fn maximise_instability_speed_observed(
+    model: &StationModel,
+    start: &[LaminationParameters],
+    opts: &ScpOptions,
+    progress: &dyn Progress,
+) -> Result<ContinuousOptimum, LpError> {
+    progress.start("relaxation", opts.max_iterations);
+    let out = climb(model, start, opts, progress);
+    progress.finish();
+    out
+}
+
+fn climb(
+    model: &StationModel,
+    start: &[LaminationParameters],
+    opts: &ScpOptions,
+    progress: &dyn Progress,
+) -> Result<ContinuousOptimum, LpError> {
     opts.validate()?;
     let mut warnings = Vec::new();
     let mut x = Vec::with_capacity(start.len());
@@ -163,6 +188,7 @@ pub fn maximise_instability_speed(
             break;
         }
         iterations += 1;
+        progress.advance(iterations);
         let (step, predicted) = subproblem(model, &x, &ev, r, &mut warnings)?;
         if predicted - current < opts.tolerance {
             stop = format!(

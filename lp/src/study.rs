@@ -1,5 +1,8 @@
-//! The study of `towsteer lp-optimise`: the continuous lamination-parameter optimum (an upper
-//! bound on what tow steering reaches), the fibre angles retrieved from it (one shared T0/T1
+//! The study of `towsteer lp-optimise`: the optimum of the lamination-parameter relaxation (a
+//! local optimum, climbed from the direct optimum's lamination parameters, of the plate whose
+//! D(x) is interpolated linearly between K stations: an estimate of what tow steering reaches,
+//! not a bound: with few stations the interpolation cannot follow a tow path, and the relaxation's
+//! optimum can lie below the direct one), the fibre angles retrieved from it (one shared T0/T1
 //! pair, and one pair per ply) with their true speeds, and the direct T0/T1 optimum by
 //! differential evolution ([`towsteer_optim::study::OptimumStudy`]), whose tow path is the
 //! relaxation's starting point.
@@ -12,7 +15,7 @@ use towsteer_optim::study::{Context, Margins, OptimumReport, OptimumStudy, Searc
 use towsteer_optim::DeOptions;
 
 use crate::error::LpError;
-use crate::optimise::{maximise_instability_speed, ContinuousOptimum, ScpOptions};
+use crate::optimise::{maximise_instability_speed_observed, ContinuousOptimum, ScpOptions};
 use crate::retrieve::{retrieve_ply_tow_angles_within, retrieve_tow_angles_within, Retrieved};
 use crate::stations::StationModel;
 
@@ -29,8 +32,8 @@ pub struct LpStudy {
     /// The sequential convex programme.
     pub scp: ScpOptions,
     /// Smallest admissible steering radius of any fibre (m; none: no bound), kept by the
-    /// direct optimum (feasibility-first) and by both retrievals (projected). The continuous
-    /// optimum ignores it, so it stays an upper bound of the designs that meet it.
+    /// direct optimum (feasibility-first) and by both retrievals (projected). The relaxation
+    /// ignores it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_radius: Option<f64>,
 }
@@ -75,10 +78,10 @@ impl LpStudy {
         }
         .run(ctx)?;
         let st = StationModel::new(&plate, layup, self.stations)?;
-        // The relaxation starts from the best tow path, so the bound it reports is never below
-        // it by more than the interpolation between stations.
+        // The relaxation starts from the best tow path, so its optimum is never below that path's
+        // lamination parameters interpolated between the stations (`start_speed`).
         let start = st.sample(&Design::new(layup.clone(), direct.t0, direct.t1));
-        let opt = maximise_instability_speed(&st, &start, &self.scp)?;
+        let opt = maximise_instability_speed_observed(&st, &start, &self.scp, ctx.progress)?;
         let lp: Vec<_> = opt
             .stations
             .iter()
@@ -113,11 +116,15 @@ pub struct Station {
     pub zeta12: f64,
 }
 
-/// The continuous optimum.
+/// The optimum of the relaxation: a local optimum, an estimate (not a bound).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Continuous {
     /// Instability speed (m/s).
     pub instability_speed: f64,
+    /// Instability speed (m/s) of the starting point: the direct optimum's lamination
+    /// parameters at the stations, interpolated between them.
+    #[serde(default)]
+    pub start_speed: f64,
     /// Flutter speed (m/s) or null.
     pub flutter_speed: Option<f64>,
     /// Divergence speed (m/s) or null.
@@ -220,7 +227,7 @@ pub struct LpReport {
     /// The steering-radius bound (m) the designs keep to; absent without one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_radius: Option<f64>,
-    /// The continuous optimum (the upper bound).
+    /// The optimum of the relaxation (a local optimum: an estimate, not a bound).
     pub continuous: Continuous,
     /// Retrieved, one shared T0/T1 pair.
     pub retrieved: RetrievedReport,
@@ -252,6 +259,7 @@ impl LpReport {
             min_radius: bound.map(|b| b.radius),
             continuous: Continuous {
                 instability_speed: opt.instability_speed,
+                start_speed: opt.start_speed,
                 flutter_speed: opt.flutter_speed,
                 divergence_speed: opt.divergence_speed,
                 lamination_parameters: opt
