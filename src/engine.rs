@@ -9,10 +9,12 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use clap::ValueEnum;
+use rayon::prelude::*;
 use towsteer_core::{AeroModel, Design, Error, PlateModel, Settings};
 use towsteer_optim::{BatchEvaluator, RayonEvaluator};
 use towsteer_plugin_api::StabilitySample;
 
+use crate::analysis::{Line, LineAnalyser};
 use crate::Failure;
 
 /// The evaluation engine of a study command.
@@ -79,6 +81,28 @@ pub fn evaluator(model: PlateModel, aero: AeroModel) -> Box<dyn BatchEvaluator> 
         return Box::new(Timed::new(cluster.evaluator(model, aero)));
     }
     Box::new(Timed::new(RayonEvaluator::with_aero(model, aero)))
+}
+
+/// Analyses the lines of an `analyse --batch` on the engine of this process, sending each
+/// line's result with its index to `done` as it is ready (in any order).
+pub fn lines(
+    lines: &[&str],
+    analyser: &LineAnalyser,
+    done: std::sync::mpsc::Sender<(usize, Line)>,
+) {
+    #[cfg(feature = "mpi")]
+    if let Some(cluster) = crate::mpi::cluster().filter(|c| c.workers() > 0) {
+        cluster.lines(lines, analyser, &mut |i, line| {
+            let _ = done.send((i, line));
+        });
+        return;
+    }
+    lines
+        .par_iter()
+        .enumerate()
+        .for_each_with(done, |tx, (i, l)| {
+            let _ = tx.send((i, analyser.run(l)));
+        });
 }
 
 /// What the evaluator of a command did, printed to stderr as one JSON line at its end when

@@ -1,63 +1,54 @@
-//! `towsteer lp-optimise`: the continuous lamination-parameter optimum (an upper bound on what
-//! tow steering reaches), the fibre angles retrieved from it with their true speed, and the
-//! direct T0/T1 optimum by differential evolution. The study is
-//! [`towsteer_lp::study::LpStudy`].
+//! `towsteer lp-optimise`: the lamination-parameter relaxation's optimum (a local optimum
+//! climbed from the direct T0/T1 optimum: an estimate of what tow steering reaches, not a
+//! bound), the fibre angles retrieved from it with their true speed, and the direct T0/T1
+//! optimum by differential evolution. The study is [`towsteer_lp::study::LpStudy`].
 
 use std::process::ExitCode;
 
 use clap::Args;
+use towsteer_core::AeroModel;
 use towsteer_lp::study::{LpReport, LpStudy};
-use towsteer_lp::LpError;
-
 use towsteer_plugin_api::Registry;
 
+use crate::messages::num;
 use crate::optimise::Lab;
+use crate::settings::{Run, RunArgs};
 use crate::text::radius;
-use crate::{parse_layup, Failure, SettingsArgs};
+use crate::Failure;
 
 /// Arguments of `towsteer lp-optimise`.
 #[derive(Debug, Args)]
 pub struct LpOptimiseArgs {
-    /// Half stack in degrees, outer ply first, comma separated (the laminate is symmetric).
-    #[arg(long, default_value = "0,-45,45", allow_hyphen_values = true)]
-    layup: String,
     /// Spanwise stations K (at least 2) carrying lamination parameters; D(x) is interpolated
-    /// linearly between them.
+    /// linearly between them (the memory it needs is checked against the machine's).
     #[arg(long, default_value_t = 5, allow_hyphen_values = true)]
     stations: i64,
     /// Seed of the differential evolution of the direct T0/T1 optimum.
     #[arg(long)]
     seed: Option<u64>,
     /// Smallest admissible steering radius of any fibre (m), kept by the direct optimum
-    /// (feasibility-first) and by both retrievals (docs/model.md section 3); the continuous
-    /// bound ignores it and stays an upper bound. Default: none.
+    /// (feasibility-first) and by both retrievals (docs/model.md section 3); the relaxation
+    /// ignores it. Default: none.
     #[arg(long, allow_hyphen_values = true)]
     min_radius: Option<f64>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
     #[command(flatten)]
-    settings: SettingsArgs,
+    settings: RunArgs,
 }
 
-impl From<LpError> for Failure {
-    fn from(e: LpError) -> Self {
-        match e {
-            LpError::Core(core) => Failure::from(core),
-            LpError::Optim(optim) => Failure::from(optim),
-            LpError::Option { .. } | LpError::NotFinite { .. } => Failure::input(e.to_string()),
-            _ => Failure::run(e.to_string()),
-        }
-    }
+/// The memory of a station of the relaxation with `dofs` degrees of freedom (bytes): the four
+/// stiffness matrices of its lamination parameters (dofs x dofs each), twice for the
+/// sensitivities' work, and its share of the conic programme.
+pub fn station_bytes(dofs: usize) -> f64 {
+    2.0 * 4.0 * (dofs * dofs * 8) as f64 + 4096.0
 }
 
 impl LpOptimiseArgs {
-    /// The study the arguments describe.
-    pub fn study(&self) -> Result<LpStudy, Failure> {
-        let layup = parse_layup(&self.layup)?;
-        towsteer_core::Design::new(layup.clone(), 0.0, 0.0)
-            .validate()
-            .map_err(|e| Failure::input(e.to_string()))?;
+    /// The study the arguments describe, on the laminate of `run`.
+    pub fn study(&self, run: &Run) -> Result<LpStudy, Failure> {
+        let layup = run.design.layup.clone();
         let stations = usize::try_from(self.stations)
             .ok()
             .filter(|&k| k >= 2)
@@ -67,6 +58,13 @@ impl LpOptimiseArgs {
                     self.stations
                 ))
             })?;
+        let dofs = 2 * run.settings.terms;
+        crate::budget::check(
+            &format!("--stations {stations}"),
+            stations as u64,
+            station_bytes(dofs),
+            &format!("a station at M = {}", run.settings.terms),
+        )?;
         let mut study = LpStudy::new(layup, stations);
         if let Some(seed) = self.seed {
             study.de.seed = seed;
@@ -77,7 +75,12 @@ impl LpOptimiseArgs {
 }
 
 fn speeds(flutter: Option<f64>, divergence: Option<f64>, v_max: f64) -> String {
-    let s = |v: Option<f64>| v.map_or_else(|| format!("none below {v_max}"), |v| format!("{v:.3}"));
+    let s = |v: Option<f64>| {
+        v.map_or_else(
+            || format!("none below {}", num(v_max)),
+            |v| format!("{v:.3}"),
+        )
+    };
     format!("flutter {}, divergence {}", s(flutter), s(divergence))
 }
 
@@ -99,8 +102,9 @@ fn table(r: &LpReport) -> String {
     );
     let c = &r.continuous;
     out += &format!(
-        "continuous    {:.3} m/s ({}; {} SCP iterations, stopped: {})\n",
+        "relaxation    {:.3} m/s, a local optimum of the lamination-parameter relaxation (an estimate, not a bound), climbed from {:.3} m/s at the direct optimum's parameters ({}; {} SCP iterations, stopped: {})\n",
         c.instability_speed,
+        c.start_speed,
         speeds(c.flutter_speed, c.divergence_speed, r.v_max),
         c.iterations,
         c.stop
@@ -154,9 +158,16 @@ fn table(r: &LpReport) -> String {
         out += &format!("margins of the {label}:\n");
         out += &crate::text::margins(m, r.v_max, 16);
     }
+    if c.instability_speed < d.instability_speed {
+        out += &format!(
+            "note          the relaxation's optimum is below the direct T0/T1 optimum: with {} stations D(x), interpolated linearly between them, cannot follow the tow path ({:.3} m/s at the direct optimum's parameters against its {:.3}); more --stations follow it closer\n",
+            r.stations, c.start_speed, d.instability_speed
+        );
+    }
     if let Some(bound) = r.min_radius {
         out += &format!(
-            "constraint    min radius >= {bound} m (retrieved and direct designs; the continuous bound ignores it)\n"
+            "constraint    min radius >= {} m (retrieved and direct designs; the relaxation ignores it)\n",
+            num(bound)
         );
     }
     out
@@ -164,10 +175,22 @@ fn table(r: &LpReport) -> String {
 
 /// Runs the command.
 pub fn run(args: &LpOptimiseArgs) -> Result<ExitCode, Failure> {
-    let settings = args.settings.settings()?;
-    let study = args.study()?;
+    args.settings.refuse(
+        &["t0", "t1"],
+        "lp-optimise",
+        "its direct optimum searches T0 and T1, and the relaxation the lamination parameters",
+    )?;
+    let run = args.settings.run()?;
+    if run.aero != AeroModel::QuasiSteady {
+        return Err(Failure::input(format!(
+            "lp-optimise takes the quasi-steady aerodynamics only (its sensitivities are those of the quasi-steady model), got {} from {}",
+            serde_json::to_string(&run.aero).unwrap_or_default(),
+            run.document.name("aero")
+        )));
+    }
+    let study = args.study(&run)?;
     // The study names only built-in strategies.
-    let lab = Lab::new(settings, Registry::with_builtins())?;
+    let lab = Lab::of(&run, Registry::with_builtins())?;
     let r = study.run(&lab.context())?;
     for w in &r.warnings {
         eprintln!("warning: {w}");
@@ -176,7 +199,7 @@ pub fn run(args: &LpOptimiseArgs) -> Result<ExitCode, Failure> {
     crate::text::warn(&r.retrieved_per_ply.margins, "the per-ply design");
     crate::text::warn(&r.direct.margins, "the direct optimum");
     if args.json {
-        let text = serde_json::to_string_pretty(&r)
+        let text = serde_json::to_string_pretty(&run.record(&r))
             .map_err(|e| Failure::run(format!("cannot write the JSON report: {e}")))?;
         println!("{text}");
     } else {

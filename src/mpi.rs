@@ -13,8 +13,9 @@
 //! them at once (a busy coordinator would hold every finished worker for a chunk's time), and at
 //! scale it is one rank in N. With `-n 1` it analyses everything itself, on its rayon threads.
 //!
-//! Messages are byte buffers: designs and results as the bit patterns of their `f64`s (so a
-//! worker's numbers are the ones the rayon engine computes, bit for bit), the settings as JSON
+//! Messages are byte buffers in the little-endian codec the plugin hosts speak
+//! ([`towsteer_plugin_api::codec`]): designs and results as the bit patterns of their `f64`s (so
+//! a worker's numbers are the ones the rayon engine computes, bit for bit), the settings as JSON
 //! (checked to read back to the same JSON on the worker). A worker that fails to analyse a
 //! design sends the error's text; rank 0 then analyses that design itself, which gives the same
 //! typed error the single-process run reports (the analysis is deterministic), so the study
@@ -38,9 +39,11 @@ use rayon::prelude::*;
 use towsteer_core::{AeroModel, Design, Error, PlateModel, Settings};
 use towsteer_optim::evaluate::stability_sample_with;
 use towsteer_optim::BatchEvaluator;
+use towsteer_plugin_api::codec::{DecodeError, Reader, Writer};
 use towsteer_plugin_api::StabilitySample;
 
-use crate::analyse::{Line, LineAnalyser};
+use crate::analysis::{Line, LineAnalyser};
+use crate::settings::Document;
 use crate::Failure;
 
 /// A chunk of work, rank 0 to a worker.
@@ -54,9 +57,8 @@ const TAG_STOP: i32 = 3;
 const KIND_STABILITY: u64 = 1;
 /// The same under the unsteady aerodynamic model.
 const KIND_STABILITY_UNSTEADY: u64 = 3;
-/// A chunk of `analyse --batch` lines with the base settings, the margins flag and the
-/// aerodynamic model (0 quasi-steady, 1 unsteady) in its header:
-/// each line's JSON report and warnings, or its error, back.
+/// A chunk of `analyse --batch` lines with the base settings document and the margins flag in
+/// its header: each line's JSON report and warnings, or its error, back.
 const KIND_LINES: u64 = 2;
 
 /// The largest chunk: 64 designs are about 20 ms of analysis, small enough to balance the load.
@@ -240,14 +242,11 @@ impl Cluster {
             .map(|a| {
                 let b = (a + size).min(n);
                 let mut w = Writer::default();
-                w.u64(kind);
-                w.bytes(header);
-                w.u64(a as u64);
-                w.u64((b - a) as u64);
+                w.u64(kind).bytes(header).u64(a as u64).u64((b - a) as u64);
                 for i in a..b {
                     encode(i, &mut w);
                 }
-                w.0
+                w.into_bytes()
             })
             .collect();
         counters.chunks += chunks.len();
@@ -292,7 +291,7 @@ impl Cluster {
                 // Forget the sends that are done.
                 sending = sending.into_iter().filter_map(|r| r.test().err()).collect();
                 let mut r = Reader::new(&reply);
-                if let (TAG_DONE, Some(first), Some(count)) = (status.tag(), r.usize(), r.usize()) {
+                if let (TAG_DONE, Ok(first), Ok(count)) = (status.tag(), r.usize(), r.usize()) {
                     for i in first..first.saturating_add(count).min(n) {
                         decode(i, &mut r);
                     }
@@ -311,33 +310,32 @@ impl Cluster {
     pub fn lines(
         &self,
         lines: &[&str],
-        base: &Settings,
-        margins: bool,
-        aero: AeroModel,
+        analyser: &LineAnalyser,
         done: &mut dyn FnMut(usize, Line),
     ) {
         let mut header = Writer::default();
-        header.bytes(&serde_json::to_vec(base).unwrap_or_default());
-        header.u64(u64::from(margins));
-        header.u64(u64::from(aero == AeroModel::Unsteady));
+        header
+            .bytes(analyser.base().to_wire().as_bytes())
+            .u64(u64::from(analyser.margins()));
         let mut seen = vec![false; lines.len()];
         self.map(
             KIND_LINES,
-            &header.0,
+            header.as_slice(),
             lines.len(),
-            &|i, w| w.bytes(lines[i].as_bytes()),
+            &|i, w| {
+                w.bytes(lines[i].as_bytes());
+            },
             &mut |i, r| {
-                if let Some(line) = read_line(r) {
+                if let Ok(line) = read_line(r) {
                     seen[i] = true;
                     done(i, line);
                 }
             },
         );
         // A reply that did not decode: those lines here.
-        let local = LineAnalyser::new(base.clone(), margins, aero);
         for (i, seen) in seen.iter().enumerate() {
             if !seen {
-                done(i, local.run(lines[i]));
+                done(i, analyser.run(lines[i]));
             }
         }
     }
@@ -373,7 +371,7 @@ impl BatchEvaluator for MpiEvaluator {
             designs.len(),
             &|i, w| write_design(w, &designs[i]),
             &mut |i, r| {
-                if let Some(s) = read_sample(r) {
+                if let Ok(Some(s)) = read_sample(r) {
                     out[i] = Some(Ok(s));
                 }
             },
@@ -419,9 +417,8 @@ fn serve(world: &SimpleCommunicator) {
             let mut r = Reader::new(&buf);
             let _kind = r.u64();
             let _header = r.bytes();
-            w.u64(r.u64().unwrap_or(0));
-            w.u64(0);
-            w.0
+            w.u64(r.u64().unwrap_or(0)).u64(0);
+            w.into_bytes()
         });
         root.send_with_tag(&reply[..], TAG_DONE);
     }
@@ -434,12 +431,11 @@ fn work(
     analyser: &mut Option<(Vec<u8>, LineAnalyser)>,
 ) -> Option<Vec<u8>> {
     let mut r = Reader::new(buf);
-    let kind = r.u64()?;
-    let header = r.bytes()?;
-    let (first, count) = (r.u64()?, r.usize()?);
+    let kind = r.u64().ok()?;
+    let header = r.bytes().ok()?;
+    let (first, count) = (r.u64().ok()?, r.usize().ok()?);
     let mut w = Writer::default();
-    w.u64(first);
-    w.u64(count as u64);
+    w.u64(first).u64(count as u64);
     match kind {
         KIND_STABILITY | KIND_STABILITY_UNSTEADY => {
             let aero = if kind == KIND_STABILITY {
@@ -452,24 +448,20 @@ fn work(
             }
             let m = model.as_ref().map(|(_, m)| m)?;
             for _ in 0..count {
-                let design = read_design(&mut r)?;
+                let design = read_design(&mut r).ok()?;
                 match m.as_ref().map_err(Clone::clone).and_then(|m| {
                     stability_sample_with(m, aero, &design).map_err(|e| e.to_string())
                 }) {
                     Ok(s) => {
-                        w.u64(0);
-                        for x in [
+                        w.u64(0).f64s(&[
                             s.instability_speed,
                             s.flutter_speed,
                             s.divergence_speed,
                             s.v_max,
-                        ] {
-                            w.f64(x);
-                        }
+                        ]);
                     }
                     Err(e) => {
-                        w.u64(1);
-                        w.bytes(e.as_bytes());
+                        w.u64(1).bytes(e.as_bytes());
                     }
                 }
             }
@@ -477,37 +469,30 @@ fn work(
         KIND_LINES => {
             if analyser.as_ref().is_none_or(|(key, _)| key != header) {
                 let mut h = Reader::new(header);
-                let base: Settings = serde_json::from_slice(h.bytes()?).ok()?;
-                let margins = h.u64()? != 0;
-                let aero = match h.u64()? {
-                    0 => AeroModel::QuasiSteady,
-                    1 => AeroModel::Unsteady,
-                    _ => return None,
-                };
-                *analyser = Some((header.to_vec(), LineAnalyser::new(base, margins, aero)));
+                let wire = std::str::from_utf8(h.bytes().ok()?).ok()?;
+                let base = Document::from_wire(wire).ok()?;
+                let margins = h.u64().ok()? != 0;
+                *analyser = Some((header.to_vec(), LineAnalyser::new(base, margins)));
             }
             let a = analyser.as_ref().map(|(_, a)| a)?;
             for _ in 0..count {
-                let line = std::str::from_utf8(r.bytes()?).ok()?;
+                let line = std::str::from_utf8(r.bytes().ok()?).ok()?;
                 match a.run(line) {
                     Ok((json, warnings)) => {
-                        w.u64(0);
-                        w.bytes(json.as_bytes());
-                        w.u64(warnings.len() as u64);
+                        w.u64(0).bytes(json.as_bytes()).u64(warnings.len() as u64);
                         for x in warnings {
                             w.bytes(x.as_bytes());
                         }
                     }
                     Err(e) => {
-                        w.u64(1);
-                        w.bytes(e.as_bytes());
+                        w.u64(1).bytes(e.as_bytes());
                     }
                 }
             }
         }
         _ => return None,
     }
-    Some(w.0)
+    Some(w.into_bytes())
 }
 
 /// The model of the settings JSON of a chunk header; the settings must read back to the same
@@ -522,37 +507,36 @@ fn model_of(json: &[u8]) -> Result<PlateModel, String> {
 }
 
 fn write_design(w: &mut Writer, d: &Design) {
-    w.u64(d.layup.len() as u64);
-    for &a in &d.layup {
-        w.f64(a);
-    }
-    w.f64(d.t0);
-    w.f64(d.t1);
+    w.u64(d.layup.len() as u64)
+        .f64s(&d.layup)
+        .f64(d.t0)
+        .f64(d.t1);
     match &d.ply_tow {
-        None => w.u64(0),
+        None => {
+            w.u64(0);
+        }
         Some(p) => {
             w.u64(1 + p.len() as u64);
             for [a, b] in p {
-                w.f64(*a);
-                w.f64(*b);
+                w.f64(*a).f64(*b);
             }
         }
     }
 }
 
-fn read_design(r: &mut Reader) -> Option<Design> {
+fn read_design(r: &mut Reader) -> Result<Design, DecodeError> {
     let plies = r.usize()?;
-    let layup = (0..plies).map(|_| r.f64()).collect::<Option<Vec<_>>>()?;
+    let layup = (0..plies).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
     let (t0, t1) = (r.f64()?, r.f64()?);
     let ply_tow = match r.usize()? {
         0 => None,
         n => Some(
             (1..n)
-                .map(|_| Some([r.f64()?, r.f64()?]))
-                .collect::<Option<Vec<_>>>()?,
+                .map(|_| Ok([r.f64()?, r.f64()?]))
+                .collect::<Result<Vec<_>, DecodeError>>()?,
         ),
     };
-    Some(Design {
+    Ok(Design {
         layup,
         t0,
         t1,
@@ -560,80 +544,35 @@ fn read_design(r: &mut Reader) -> Option<Design> {
     })
 }
 
-/// One design's reply: its sample, or `None` when the worker failed (or the reply is cut).
-fn read_sample(r: &mut Reader) -> Option<StabilitySample> {
+/// One design's reply: its sample, or `None` when the worker failed.
+fn read_sample(r: &mut Reader) -> Result<Option<StabilitySample>, DecodeError> {
     match r.u64()? {
-        0 => Some(StabilitySample {
+        0 => Ok(Some(StabilitySample {
             instability_speed: r.f64()?,
             flutter_speed: r.f64()?,
             divergence_speed: r.f64()?,
             v_max: r.f64()?,
-        }),
+        })),
         _ => {
-            let _message = r.bytes();
-            None
+            let _message = r.bytes()?;
+            Ok(None)
         }
     }
 }
 
 /// One line's reply.
-fn read_line(r: &mut Reader) -> Option<Line> {
-    let text = |r: &mut Reader| Some(String::from_utf8_lossy(r.bytes()?).into_owned());
+fn read_line(r: &mut Reader) -> Result<Line, DecodeError> {
+    let text = |r: &mut Reader| -> Result<String, DecodeError> {
+        Ok(String::from_utf8_lossy(r.bytes()?).into_owned())
+    };
     match r.u64()? {
         0 => {
             let json = text(r)?;
             let n = r.usize()?;
-            let warnings = (0..n).map(|_| text(r)).collect::<Option<Vec<_>>>()?;
-            Some(Ok((json, warnings)))
+            let warnings = (0..n).map(|_| text(r)).collect::<Result<Vec<_>, _>>()?;
+            Ok(Ok((json, warnings)))
         }
-        _ => Some(Err(text(r)?)),
-    }
-}
-
-/// A message being written: little-endian `u64`s, `f64` bit patterns, length-prefixed bytes.
-#[derive(Default)]
-struct Writer(Vec<u8>);
-
-impl Writer {
-    fn u64(&mut self, x: u64) {
-        self.0.extend_from_slice(&x.to_le_bytes());
-    }
-    fn f64(&mut self, x: f64) {
-        self.u64(x.to_bits());
-    }
-    fn bytes(&mut self, b: &[u8]) {
-        self.u64(b.len() as u64);
-        self.0.extend_from_slice(b);
-    }
-}
-
-/// A message being read; every read is `None` past its end.
-struct Reader<'a>(&'a [u8]);
-
-impl<'a> Reader<'a> {
-    fn new(b: &'a [u8]) -> Self {
-        Self(b)
-    }
-    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
-        if self.0.len() < n {
-            return None;
-        }
-        let (a, b) = self.0.split_at(n);
-        self.0 = b;
-        Some(a)
-    }
-    fn u64(&mut self) -> Option<u64> {
-        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
-    }
-    fn usize(&mut self) -> Option<usize> {
-        usize::try_from(self.u64()?).ok()
-    }
-    fn f64(&mut self) -> Option<f64> {
-        Some(f64::from_bits(self.u64()?))
-    }
-    fn bytes(&mut self) -> Option<&'a [u8]> {
-        let n = self.usize()?;
-        self.take(n)
+        _ => Ok(Err(text(r)?)),
     }
 }
 
@@ -654,16 +593,17 @@ mod tests {
         for d in &designs {
             write_design(&mut w, d);
         }
-        let mut r = Reader::new(&w.0);
+        let bytes = w.into_bytes();
+        let mut r = Reader::new(&bytes);
         for d in &designs {
             let back = read_design(&mut r).unwrap();
             assert_eq!(format!("{back:?}"), format!("{d:?}"));
             assert_eq!(back.t1.to_bits(), d.t1.to_bits());
         }
-        assert!(read_design(&mut r).is_none(), "nothing left");
-        // A cut message reads as None, never a panic.
-        for cut in 0..w.0.len() {
-            let mut r = Reader::new(&w.0[..cut]);
+        assert!(read_design(&mut r).is_err(), "nothing left");
+        // A cut message reads as an error, never a panic.
+        for cut in 0..bytes.len() {
+            let mut r = Reader::new(&bytes[..cut]);
             let _ = read_design(&mut r);
         }
     }

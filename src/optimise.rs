@@ -1,6 +1,6 @@
 //! `towsteer optimise`: the optimum of the tow angles by differential evolution (paper section
 //! 4), and what the study commands share: the plugin and sampling arguments, the context a
-//! study runs on, and the exit codes of the optimisation layer's errors.
+//! study runs on, and the bounds of the counts a user gives.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,41 +11,13 @@ use towsteer_optim::de::{BoundHandling, DeOptions, DeStrategy};
 use towsteer_optim::study::{
     CheckpointFile, Context, OptimumReport, OptimumStudy, Sampling, Search,
 };
-use towsteer_optim::{BatchEvaluator, OptimError};
+use towsteer_optim::BatchEvaluator;
 use towsteer_plugin_api::Registry;
 
-use crate::progress::Bars;
+use crate::progress::{Bars, Designs};
+use crate::settings::{Run, RunArgs};
 use crate::text::{json, radius, speed};
-use crate::{DesignArgs, Failure};
-
-impl From<OptimError> for Failure {
-    fn from(e: OptimError) -> Self {
-        match e {
-            OptimError::Option { .. } | OptimError::Checkpoint { .. } | OptimError::Lookup(_) => {
-                Self::input(e.to_string())
-            }
-            OptimError::Model(m) => m.into(),
-            OptimError::Infeasible { radius, closest } => Self::run(format!(
-                "no design within the bounds meets --min-radius {radius} m: the closest found has a steering radius of {} m (the constraint is infeasible here; widen the bounds or lower the radius)",
-                closest.map_or("infinite".into(), |r| format!("{r:.4}"))
-            )),
-            OptimError::InfeasibleHumpMargin { .. }
-            | OptimError::Strategy(_)
-            | OptimError::Write { .. } => Self::run(e.to_string()),
-        }
-    }
-}
-
-/// The aerodynamic model of a study command.
-#[derive(Debug, Clone, Copy, Args)]
-pub struct AeroArgs {
-    /// Aerodynamic model: quasi-steady (the paper's strip theory, the default) or unsteady
-    /// (Theodorsen strip theory in finite-state form, docs/model.md section 12; about 50 ms a
-    /// design instead of 0.3 ms; the flutter margins and --min-hump-margin are quasi-steady
-    /// only).
-    #[arg(long, default_value = "quasi-steady")]
-    pub aero: AeroModel,
-}
+use crate::Failure;
 
 /// Where strategies come from.
 #[derive(Debug, Clone, Args)]
@@ -84,22 +56,20 @@ pub struct Lab {
 }
 
 impl Lab {
-    /// The lab of `settings` with `strategies` (quasi-steady aerodynamics).
-    pub fn new(settings: Settings, strategies: Registry) -> Result<Self, Failure> {
-        Self::with_aero(settings, strategies, AeroModel::QuasiSteady)
+    /// The lab of `settings` with `strategies` under the aerodynamic model `aero`.
+    pub fn new(settings: Settings, strategies: Registry, aero: AeroModel) -> Result<Self, Failure> {
+        let bars = Bars::default();
+        let inner = crate::engine::evaluator(PlateModel::new(settings)?, aero);
+        Ok(Self {
+            evaluator: Box::new(Designs::new(inner, bars.running())),
+            strategies,
+            bars,
+        })
     }
 
-    /// The lab of `settings` with `strategies` under the aerodynamic model `aero`.
-    pub fn with_aero(
-        settings: Settings,
-        strategies: Registry,
-        aero: AeroModel,
-    ) -> Result<Self, Failure> {
-        Ok(Self {
-            evaluator: crate::engine::evaluator(PlateModel::new(settings)?, aero),
-            strategies,
-            bars: Bars::default(),
-        })
+    /// The lab of a run's settings and aerodynamic model.
+    pub fn of(run: &Run, strategies: Registry) -> Result<Self, Failure> {
+        Self::new(run.settings.clone(), strategies, run.aero)
     }
 
     /// The context of a study.
@@ -121,7 +91,7 @@ pub enum StrategyArg {
 #[derive(Debug, Args)]
 pub struct OptimiseArgs {
     #[command(flatten)]
-    design: DesignArgs,
+    settings: RunArgs,
     /// Population size.
     #[arg(long, default_value_t = 20, allow_hyphen_values = true)]
     pop: i64,
@@ -158,14 +128,16 @@ pub struct OptimiseArgs {
     /// 6, "Flutter margins"); each design's costs about 26 ms more. Default: none.
     #[arg(long, allow_hyphen_values = true)]
     min_hump_margin: Option<f64>,
-    /// Objective strategy (maximised or minimised as it declares), e.g. instability-speed, or
-    /// mean-effective with --samples for a robust single-objective optimum.
+    /// Objective strategy (maximised or minimised as it declares), with its parameters as
+    /// NAME:KEY=VALUE,KEY=VALUE: e.g. instability-speed, mean-effective with --samples for a
+    /// robust single-objective optimum, reliability:required_speed=35 (towsteer plugins lists
+    /// them).
     #[arg(long, default_value = "instability-speed")]
     objective: String,
     /// Perturbed samples per design for robust objectives (0: deterministic).
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     samples: i64,
-    /// Sampler strategy of the perturbations.
+    /// Sampler strategy of the perturbations, with its parameters as NAME:KEY=VALUE.
     #[arg(long, default_value = "lhs")]
     sampler: String,
     /// Perturbation amplitude (degrees) on T0 and T1.
@@ -175,8 +147,6 @@ pub struct OptimiseArgs {
     checkpoint: CheckpointArgs,
     #[command(flatten)]
     plugins: PluginArgs,
-    #[command(flatten)]
-    aero: AeroArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -209,7 +179,8 @@ pub struct SamplingArgs {
     /// Perturbed samples N per design.
     #[arg(long, default_value_t = 100, allow_hyphen_values = true)]
     samples: i64,
-    /// Sampler strategy (built in: monte-carlo, lhs, sobol).
+    /// Sampler strategy (built in: monte-carlo, lhs, sobol), with its parameters as
+    /// NAME:KEY=VALUE (towsteer plugins lists them).
     #[arg(long, default_value = "lhs")]
     sampler: String,
     /// Perturbation amplitude a (degrees): T0 and T1 each uniform in [-a, a].
@@ -225,7 +196,7 @@ impl SamplingArgs {
     pub fn sampling(&self) -> Result<Sampling, Failure> {
         let s = Sampling {
             sampler: self.sampler.clone(),
-            samples: count("samples", self.samples, 1, 1_000_000)?,
+            samples: count("samples", self.samples, 1, MAX_SAMPLES)?,
             amplitude: self.amplitude,
             seed: self.seed,
         };
@@ -234,14 +205,52 @@ impl SamplingArgs {
     }
 }
 
+/// The most perturbed samples a design (the memory of a study is checked too).
+pub const MAX_SAMPLES: i64 = 1_000_000;
+/// The largest population.
+pub const MAX_POPULATION: i64 = 100_000;
+/// The most generations.
+pub const MAX_GENERATIONS: i64 = 1_000_000;
+
 /// `--field` as a whole number in `min..=max`.
 pub fn count(field: &str, value: i64, min: i64, max: i64) -> Result<usize, Failure> {
     if value < min || value > max {
         return Err(Failure::input(format!(
-            "--{field} must be a whole number in {min}..={max}, got {value}"
+            "--{field} must be a whole number in [{min}, {max}], got {value}"
         )));
     }
     Ok(value as usize)
+}
+
+/// Checks that a study of `population` designs a generation over `generations` generations,
+/// each design with `samples` perturbed samples, fits in memory: the largest batch is a
+/// generation's designs with their samples, and every generation keeps its history.
+pub fn check_memory(
+    population: usize,
+    generations: usize,
+    samples: usize,
+    plies: usize,
+) -> Result<(), Failure> {
+    let each = crate::budget::per_design(plies);
+    let batch = (population as u64).saturating_mul(1 + samples as u64);
+    let subject = if samples > 0 {
+        format!("--pop {population} with --samples {samples} ({batch} designs a generation)")
+    } else {
+        format!("--pop {population}")
+    };
+    crate::budget::check(
+        &subject,
+        batch,
+        each,
+        &format!("a design of {plies} plies with its result"),
+    )?;
+    // A generation's history: its best value and the population's objective values.
+    crate::budget::check(
+        &format!("--gens {generations}"),
+        generations as u64,
+        8.0 * (population as f64 + 2.0),
+        &format!("a generation of {population}"),
+    )
 }
 
 /// `--field` as two numbers "A,B".
@@ -260,12 +269,12 @@ pub fn pair(field: &str, text: &str) -> Result<(f64, f64), Failure> {
 }
 
 impl OptimiseArgs {
-    /// The study the arguments describe.
-    pub fn study(&self) -> Result<OptimumStudy, Failure> {
-        let (_, design) = self.design.resolve()?;
+    /// The study the arguments describe, on the design of `run`.
+    pub fn study(&self, run: &Run) -> Result<OptimumStudy, Failure> {
+        let design = run.design.clone();
         let de = DeOptions {
-            population: count("pop", self.pop, 4, 100_000)?,
-            generations: count("gens", self.gens, 0, 1_000_000)?,
+            population: count("pop", self.pop, 4, MAX_POPULATION)?,
+            generations: count("gens", self.gens, 0, MAX_GENERATIONS)?,
             f: self.de_f,
             cr: self.de_cr,
             strategy: match self.strategy {
@@ -296,7 +305,7 @@ impl OptimiseArgs {
             objective: self.objective.clone(),
             sampling: Sampling {
                 sampler: self.sampler.clone(),
-                samples: count("samples", self.samples, 0, 1_000_000)?,
+                samples: count("samples", self.samples, 0, MAX_SAMPLES)?,
                 amplitude: self.amplitude,
                 seed: self.seed,
             },
@@ -305,15 +314,32 @@ impl OptimiseArgs {
     }
 }
 
+/// Refuses `--t0` and `--t1` on a command that optimises them.
+pub fn refuse_tow_angles(settings: &RunArgs, command: &str) -> Result<(), Failure> {
+    settings.refuse(
+        &["t0", "t1"],
+        command,
+        "it searches T0 and T1 within --bounds (the tow angles of --settings are not used either)",
+    )
+}
+
 /// `towsteer optimise`.
 pub fn run(args: &OptimiseArgs) -> Result<ExitCode, Failure> {
-    let study = args.study()?;
-    let settings = args.design.settings.settings()?;
-    let v_max = settings.v_max;
-    let lab = Lab::with_aero(settings, args.plugins.registry()?, args.aero.aero)?;
+    refuse_tow_angles(&args.settings, "optimise")?;
+    let run = args.settings.run()?;
+    let study = args.study(&run)?;
+    let samples = study.sampling.samples;
+    check_memory(
+        study.de.population,
+        study.de.generations,
+        samples,
+        run.design.layup.len(),
+    )?;
+    let v_max = run.settings.v_max;
+    let lab = Lab::of(&run, args.plugins.registry()?)?;
     let report = study.run(&lab.context())?;
     if args.json {
-        println!("{}", json(&report)?);
+        println!("{}", json(&run.record(&report))?);
     } else {
         print_optimum(&report, v_max);
     }
@@ -336,17 +362,24 @@ fn print_optimum(r: &OptimumReport, v_max: f64) {
         None => println!("T0 / T1         {:.3} / {:.3} deg", r.t0, r.t1),
     }
     println!("objective       {} = {:.4}", r.objective, r.objective_value);
-    println!("instability     {:.3} m/s", r.instability_speed);
+    println!(
+        "instability     {}",
+        speed(Some(r.instability_speed), v_max)
+    );
     println!("flutter         {}", speed(r.flutter_speed, v_max));
     println!("divergence      {}", speed(r.divergence_speed, v_max));
     println!("steering        {}", radius(r.min_steering_radius));
     print!("{}", crate::text::margins(&r.margins, v_max, 16));
     if let Some(bound) = r.min_hump_margin {
-        println!("constraint      hump margin >= {bound}");
+        println!(
+            "constraint      hump margin >= {}",
+            crate::messages::num(bound)
+        );
     }
     if let (Some(bound), Some(active)) = (r.min_radius, r.min_radius_active) {
         println!(
-            "constraint      min radius >= {bound} m: {}",
+            "constraint      min radius >= {} m: {}",
+            crate::messages::num(bound),
             if active {
                 "active at the optimum"
             } else {

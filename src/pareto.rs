@@ -9,16 +9,21 @@ use clap::Args;
 use towsteer_optim::pareto::ParetoOptions;
 use towsteer_optim::study::{FrontReport, FrontStudy};
 
-use crate::optimise::{count, pair, AeroArgs, CheckpointArgs, Lab, PluginArgs, SamplingArgs};
+use crate::messages::num;
+use crate::optimise::{
+    check_memory, count, pair, refuse_tow_angles, CheckpointArgs, Lab, PluginArgs, SamplingArgs,
+    MAX_GENERATIONS, MAX_POPULATION,
+};
+use crate::settings::{Run, RunArgs};
 use crate::svg::{figure, Panel, Series};
-use crate::text::{json, out_dir, write};
-use crate::{DesignArgs, Failure};
+use crate::text::{json, write_files};
+use crate::Failure;
 
 /// Options of `towsteer pareto`.
 #[derive(Debug, Args)]
 pub struct ParetoArgs {
     #[command(flatten)]
-    design: DesignArgs,
+    settings: RunArgs,
     /// Population size.
     #[arg(long, default_value_t = 15, allow_hyphen_values = true)]
     pop: i64,
@@ -30,7 +35,8 @@ pub struct ParetoArgs {
     /// Reference point of the hypervolume: "MEAN,J" (mean instability speed in m/s, variation J).
     #[arg(long, default_value = "0,1", allow_hyphen_values = true)]
     reference: String,
-    /// Output directory (created if needed): front.csv, front.json, pareto.svg.
+    /// Output directory (created if needed): front.csv, front.json, pareto.svg; nothing is
+    /// written when the study fails or the front is empty.
     #[arg(long)]
     out: PathBuf,
     /// Smallest admissible steering radius of any fibre (m), handled by constrained domination
@@ -46,23 +52,21 @@ pub struct ParetoArgs {
     checkpoint: CheckpointArgs,
     #[command(flatten)]
     plugins: PluginArgs,
-    #[command(flatten)]
-    aero: AeroArgs,
     /// Print JSON instead of a summary.
     #[arg(long)]
     json: bool,
 }
 
 impl ParetoArgs {
-    /// The study the arguments describe.
-    pub fn study(&self) -> Result<FrontStudy, Failure> {
-        let (_, design) = self.design.resolve()?;
+    /// The study the arguments describe, on the design of `run`.
+    pub fn study(&self, run: &Run) -> Result<FrontStudy, Failure> {
+        let design = run.design.clone();
         let sampling = self.sampling.sampling()?;
         let (m, j) = pair("reference", &self.reference)?;
         Ok(FrontStudy {
             gde3: ParetoOptions {
-                population: count("pop", self.pop, 4, 100_000)?,
-                generations: count("gens", self.gens, 0, 1_000_000)?,
+                population: count("pop", self.pop, 4, MAX_POPULATION)?,
+                generations: count("gens", self.gens, 0, MAX_GENERATIONS)?,
                 seed: sampling.seed,
                 ..ParetoOptions::default()
             },
@@ -93,28 +97,54 @@ pub fn front_svg(title: &str, fronts: &[(&str, &FrontReport)]) -> String {
     figure(
         title,
         "mean instability speed f_eff (m/s)",
-        &[Panel {
-            y_label: "variation J = mean |f_k - f_0| / f_0".into(),
-            series,
-            zero_line: false,
-        }],
+        &[Panel::new("variation J = mean |f_k - f_0| / f_0", series)],
     )
+}
+
+/// Why a front of `evaluations` designs is empty: the analysis of the laminate's straight-fibre
+/// design when it is refused, else that no design gave a finite mean speed and variation.
+fn empty_front(run: &Run, evaluations: usize) -> String {
+    let why = match towsteer_core::PlateModel::new(run.settings.clone())
+        .and_then(|m| m.analyse_with_aero(&run.design, run.aero))
+    {
+        Err(e) => format!(
+            "the analysis of the laminate refuses it: {}",
+            Failure::from(e)
+        ),
+        Ok(_) => format!(
+            "no design gave a finite mean instability speed and variation J below --v-max {} m/s",
+            num(run.settings.v_max)
+        ),
+    };
+    format!("the Pareto front of {evaluations} designs is empty: {why}. Nothing was written.")
 }
 
 /// `towsteer pareto`.
 pub fn run(args: &ParetoArgs) -> Result<ExitCode, Failure> {
-    let study = args.study()?;
-    let (settings, design) = args.design.resolve()?;
-    let lab = Lab::with_aero(settings, args.plugins.registry()?, args.aero.aero)?;
-    out_dir(&args.out)?;
+    refuse_tow_angles(&args.settings, "pareto")?;
+    let run = args.settings.run()?;
+    let study = args.study(&run)?;
+    check_memory(
+        study.gde3.population,
+        study.gde3.generations,
+        study.sampling.samples,
+        run.design.layup.len(),
+    )?;
+    let lab = Lab::of(&run, args.plugins.registry()?)?;
     let r = study.run(&lab.context())?;
-    let layup: Vec<String> = design.layup.iter().map(|a| format!("{a}")).collect();
+    if r.front.is_empty() {
+        return Err(Failure::no_answer(empty_front(&run, r.evaluations)));
+    }
+    let layup: Vec<String> = run.design.layup.iter().map(|a| format!("{a}")).collect();
     let title = format!("[{}]s: robust Pareto front", layup.join("/"));
-    write(&args.out.join("front.csv"), &front_csv(&r))?;
-    write(&args.out.join("front.json"), &json(&r)?)?;
-    write(
-        &args.out.join("pareto.svg"),
-        &front_svg(&title, &[("front", &r)]),
+    let recorded = json(&run.record(&r))?;
+    write_files(
+        &args.out,
+        &[
+            ("front.csv".into(), front_csv(&r)),
+            ("front.json".into(), recorded.clone()),
+            ("pareto.svg".into(), front_svg(&title, &[("front", &r)])),
+        ],
     )?;
     for m in &r.front {
         crate::text::warn(
@@ -123,7 +153,7 @@ pub fn run(args: &ParetoArgs) -> Result<ExitCode, Failure> {
         );
     }
     if args.json {
-        println!("{}", json(&r)?);
+        println!("{recorded}");
     } else {
         println!("   T0 (deg)   T1 (deg)  mean (m/s)          J");
         for m in &r.front {
@@ -134,8 +164,8 @@ pub fn run(args: &ParetoArgs) -> Result<ExitCode, Failure> {
             "{} designs on the front; hypervolume {:.5} w.r.t. (mean {} m/s, J {}); {} designs, {} analyses",
             r.front.len(),
             r.hypervolume,
-            m,
-            j,
+            num(m),
+            num(j),
             r.evaluations,
             r.analyses
         );
@@ -144,12 +174,13 @@ pub fn run(args: &ParetoArgs) -> Result<ExitCode, Failure> {
         }
         if let Some(bound) = r.min_radius {
             println!(
-                "constraint: min radius >= {bound} m ({} members on the bound)",
+                "constraint: min radius >= {} m ({} members on the bound)",
+                num(bound),
                 r.min_radius_active_members
             );
         }
         if let Some(bound) = r.min_hump_margin {
-            println!("constraint: hump margin >= {bound} (every member)");
+            println!("constraint: hump margin >= {} (every member)", num(bound));
         }
         println!(
             "wrote front.csv, front.json, pareto.svg in {}",

@@ -5,7 +5,9 @@ use std::process::ExitCode;
 
 use clap::Args;
 use serde_json::{json, Value};
-use towsteer_plugin_api::{Isolation, PluginHost, Registry, StrategyInfo};
+use towsteer_plugin_api::{
+    is_plugin_file_name, Isolation, PluginHost, Registry, StrategyInfo, StrategyKind,
+};
 
 use crate::Failure;
 
@@ -70,12 +72,61 @@ pub fn registry(
     for dir in dirs {
         reg.load_dir(dir)
             .map_err(|e| Failure::input(e.to_string()))?;
+        if let Some(note) = unnamed_libraries(dir) {
+            eprintln!("{note}");
+        }
     }
     for file in files {
         reg.load_library(file)
             .map_err(|e| Failure::input(e.to_string()))?;
     }
     Ok(reg)
+}
+
+/// The note on the shared libraries of `dir` that are not named as plugins (and so were not
+/// loaded), naming them and the rule; `None` when there are none.
+pub fn unnamed_libraries(dir: &std::path::Path) -> Option<String> {
+    let suffix = std::env::consts::DLL_SUFFIX;
+    let mut skipped: Vec<String> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().is_file())
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter(|n| n.ends_with(suffix) && !is_plugin_file_name(n))
+        .collect();
+    if skipped.is_empty() {
+        return None;
+    }
+    skipped.sort();
+    Some(format!(
+        "note: --plugin-dir {}: not loaded, as their names are not plugin names: {}. A directory's plugins are the files named libtowsteer_plugin_NAME{suffix} or towsteer_plugin_NAME{suffix}; rename a plugin so, or load it by path with --plugin FILE",
+        dir.display(),
+        skipped.join(", ")
+    ))
+}
+
+/// How a strategy and its parameters are given on the command line.
+fn usage(s: &StrategyInfo) -> String {
+    let flag = match s.kind {
+        StrategyKind::Sampler => "--sampler",
+        StrategyKind::Objective => "--objective",
+    };
+    let params: Vec<String> = s
+        .parameters
+        .iter()
+        .map(|p| {
+            format!(
+                "{}={}",
+                p.name,
+                p.default.clone().unwrap_or_else(|| "VALUE".into())
+            )
+        })
+        .collect();
+    if params.is_empty() {
+        format!("{flag} {}", s.name)
+    } else {
+        format!("{flag} {}:{}", s.name, params.join(","))
+    }
 }
 
 fn to_json(s: &StrategyInfo) -> Value {
@@ -89,6 +140,7 @@ fn to_json(s: &StrategyInfo) -> Value {
             "description": p.description,
         })).collect::<Vec<_>>(),
         "origin": s.origin.to_string(),
+        "usage": usage(s),
     })
 }
 
@@ -101,6 +153,9 @@ pub fn run(args: &PluginsArgs) -> Result<ExitCode, Failure> {
         println!("{}", Value::Array(all));
         return Ok(ExitCode::SUCCESS);
     }
+    println!(
+        "A strategy takes its parameters as NAME:KEY=VALUE,KEY=VALUE (those left out keep their defaults),\ne.g. --objective reliability:required_speed=35 or --sampler monte-carlo:rounds=20.\n"
+    );
     for s in &strategies {
         println!("{:<9} {:<20} {}", s.kind, s.name, s.origin);
         println!("          {}", s.description);
@@ -111,6 +166,7 @@ pub fn run(args: &PluginsArgs) -> Result<ExitCode, Failure> {
             };
             println!("          {}=... ({default}): {}", p.name, p.description);
         }
+        println!("          use: {}", usage(s));
     }
     Ok(ExitCode::SUCCESS)
 }

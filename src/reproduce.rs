@@ -9,16 +9,17 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use towsteer_core::{Design, Settings};
+use towsteer_core::{AeroModel, Design, Settings};
 use towsteer_optim::study::{
     CaseResults, Manufacturable, Reproduction, ReproductionReport, RobustReport, TRADE_OFF_RADII,
 };
 
-use crate::optimise::{Lab, PluginArgs};
+use crate::optimise::{Lab, PluginArgs, MAX_SAMPLES};
 use crate::pareto::{front_csv, front_svg};
+use crate::settings::RunArgs;
 use crate::svg::{degrees, figure, Panel, Series};
 use crate::sweep::sweep_files;
-use crate::text::{json, out_dir, write};
+use crate::text::{json, write_files};
 use crate::Failure;
 
 /// Options of `towsteer reproduce`.
@@ -33,7 +34,7 @@ pub struct ReproduceArgs {
     /// Perturbed samples per design (the paper's robust budget: 100).
     #[arg(long, default_value_t = 100, allow_hyphen_values = true)]
     samples: i64,
-    /// Sampler strategy of the perturbations.
+    /// Sampler strategy of the perturbations, with its parameters as NAME:KEY=VALUE.
     #[arg(long, default_value = "lhs")]
     sampler: String,
     /// Skip the larger-budget search for optima beyond the paper's.
@@ -44,6 +45,10 @@ pub struct ReproduceArgs {
     /// Print the JSON behind the report instead of the summary.
     #[arg(long)]
     json: bool,
+    /// The plate model's settings (the paper's by default); the laminates, tow angles and
+    /// aerodynamics are the study's.
+    #[command(flatten)]
+    settings: RunArgs,
 }
 
 impl ReproduceArgs {
@@ -51,7 +56,7 @@ impl ReproduceArgs {
     pub fn study(&self) -> Result<Reproduction, Failure> {
         Ok(Reproduction {
             seed: self.seed,
-            samples: crate::optimise::count("samples", self.samples, 1, 1_000_000)?,
+            samples: crate::optimise::count("samples", self.samples, 1, MAX_SAMPLES)?,
             sampler: self.sampler.clone(),
             extended: !self.no_extended,
             ..Reproduction::default()
@@ -61,30 +66,39 @@ impl ReproduceArgs {
 
 /// Runs the command.
 pub fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
+    args.settings.refuse(
+        &["layup", "t0", "t1", "aero"],
+        "reproduce",
+        "it runs the paper's laminates C1 and C2 and their tow angles, quasi-steady (its unsteady column beside)",
+    )?;
+    let run = args.settings.run()?;
     let study = args.study()?;
-    let settings = Settings::default();
-    let lab = Lab::new(settings.clone(), args.plugins.registry()?)?;
+    // The fronts: 15 designs a generation, each with its samples.
+    crate::optimise::check_memory(15, 15, study.samples, 3)?;
+    let settings = run.settings.clone();
+    let lab = Lab::new(
+        settings.clone(),
+        args.plugins.registry()?,
+        AeroModel::QuasiSteady,
+    )?;
     // Check the sampler before any work.
     lab.context().sampler(&study.sampler)?;
-    out_dir(&args.out)?;
     let results = study.run(&lab.context())?;
-    let files = figures(&settings, &results)?;
+    let mut files = figures(&settings, &results)?;
     let report = report::report_md(&study, &results);
-    let mut strip = json(&results)?;
+    let mut strip = json(&run.record(&results))?;
     strip.push('\n');
-    for (name, contents) in &files {
-        write(&args.out.join(name), contents)?;
-    }
-    write(&args.out.join("results.json"), &strip)?;
-    write(&args.out.join("report.md"), &report)?;
+    let figures = files.len();
+    files.push(("results.json".into(), strip.clone()));
+    files.push(("report.md".into(), report));
+    write_files(&args.out, &files)?;
     if args.json {
         print!("{strip}");
     } else {
         print!("{}", report::summary(&results));
         println!(
-            "wrote {} (report.md, results.json, {} figure and data files) in {:.1} s",
+            "wrote {} (report.md, results.json, {figures} figure and data files) in {:.1} s",
             args.out.display(),
-            files.len(),
             results.total_seconds
         );
     }
@@ -101,15 +115,9 @@ fn figures(settings: &Settings, r: &ReproductionReport) -> Result<Vec<(String, S
         let layup = &c.optimum.layup;
         let mut sweep = |fig: &str, what: &str, t0: f64, t1: f64| -> Result<(), Failure> {
             let d = Design::new(layup.clone(), t0, t1);
-            let (csv, svg, _) = sweep_files(
-                settings,
-                &d,
-                0.5,
-                121,
-                towsteer_core::AeroModel::QuasiSteady,
-            )?;
-            files.push((format!("{fig}_{lower}_{what}.svg"), svg));
-            files.push((format!("{fig}_{lower}_{what}.csv"), csv));
+            let s = sweep_files(settings, &d, 0.5, 121, AeroModel::QuasiSteady)?;
+            files.push((format!("{fig}_{lower}_{what}.svg"), s.svg));
+            files.push((format!("{fig}_{lower}_{what}.csv"), s.csv));
             Ok(())
         };
         sweep("fig5", "baseline", 0.0, 0.0)?;
@@ -195,11 +203,7 @@ fn quantile_svg(title: &str, curves: &[(String, &RobustReport)]) -> String {
     figure(
         title,
         "cumulative fraction of perturbed samples",
-        &[Panel {
-            y_label: "instability speed (m/s)".into(),
-            series,
-            zero_line: false,
-        }],
+        &[Panel::new("instability speed (m/s)", series)],
     )
 }
 
@@ -227,10 +231,6 @@ fn trade_off_svg(cases: &[(&str, &Manufacturable, f64)]) -> String {
     figure(
         "Instability speed of the optimum against the minimum steering radius",
         "minimum steering radius (m)",
-        &[Panel {
-            y_label: "instability speed (m/s)".into(),
-            series,
-            zero_line: false,
-        }],
+        &[Panel::new("instability speed (m/s)", series)],
     )
 }

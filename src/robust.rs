@@ -6,15 +6,17 @@ use std::process::ExitCode;
 use clap::Args;
 use towsteer_optim::study::{RobustReport, RobustnessStudy};
 
-use crate::optimise::{AeroArgs, Lab, PluginArgs, SamplingArgs};
+use crate::messages::num;
+use crate::optimise::{Lab, PluginArgs, SamplingArgs};
+use crate::settings::RunArgs;
 use crate::text::{json, radius};
-use crate::{DesignArgs, Failure};
+use crate::Failure;
 
 /// Options of `towsteer robust`.
 #[derive(Debug, Args)]
 pub struct RobustArgs {
     #[command(flatten)]
-    design: DesignArgs,
+    settings: RunArgs,
     #[command(flatten)]
     sampling: SamplingArgs,
     /// Smallest admissible steering radius (m): the report says whether the nominal design and
@@ -23,8 +25,6 @@ pub struct RobustArgs {
     min_radius: Option<f64>,
     #[command(flatten)]
     plugins: PluginArgs,
-    #[command(flatten)]
-    aero: AeroArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -32,16 +32,23 @@ pub struct RobustArgs {
 
 /// `towsteer robust`.
 pub fn run(args: &RobustArgs) -> Result<ExitCode, Failure> {
-    let (settings, design) = args.design.resolve()?;
-    let v_max = settings.v_max;
+    let run = args.settings.run()?;
+    let v_max = run.settings.v_max;
+    let sampling = args.sampling.sampling()?;
+    crate::budget::check(
+        &format!("--samples {}", sampling.samples),
+        sampling.samples as u64,
+        crate::budget::per_design(run.design.layup.len()),
+        "a sample with its result",
+    )?;
     let study = RobustnessStudy {
         min_radius: args.min_radius,
-        ..RobustnessStudy::new(design, args.sampling.sampling()?)
+        ..RobustnessStudy::new(run.design.clone(), sampling)
     };
-    let lab = Lab::with_aero(settings, args.plugins.registry()?, args.aero.aero)?;
+    let lab = Lab::of(&run, args.plugins.registry()?)?;
     let r = study.run(&lab.context())?;
     if args.json {
-        println!("{}", json(&r)?);
+        println!("{}", json(&run.record(&r))?);
     } else {
         print!("{}", table(&r, v_max));
     }
@@ -64,7 +71,7 @@ fn table(r: &RobustReport, v_max: f64) -> String {
     if let Some(c) = &r.min_radius {
         out += &format!(
             "constraint  min radius >= {} m: nominal {}, {} of {} samples meet it\n",
-            c.radius,
+            num(c.radius),
             if c.nominal_meets {
                 "meets it"
             } else {
@@ -78,10 +85,14 @@ fn table(r: &RobustReport, v_max: f64) -> String {
         "samples     {} by {}, amplitude +-{} deg, seed {}{}\n",
         r.samples,
         r.sampler,
-        r.amplitude,
+        num(r.amplitude),
         r.seed,
         if r.censored > 0 {
-            format!(", {} censored at v_max", r.censored)
+            format!(
+                ", {} censored at the ceiling --v-max {} m/s",
+                r.censored,
+                num(v_max)
+            )
         } else {
             String::new()
         }

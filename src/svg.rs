@@ -8,11 +8,6 @@
 
 use std::fmt::Write;
 
-// A path that also holds when tests/ include this file with #[path].
-#[cfg(test)]
-#[path = "svg/check.rs"]
-pub(crate) mod check;
-
 /// One curve: a label and its points; `None` breaks the line.
 pub struct Series {
     /// Legend text.
@@ -60,11 +55,65 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Draw a horizontal reference line at y = 0.
     pub zero_line: bool,
+    /// Reference lines across the panel (a flutter speed, a required damping ratio), each
+    /// with its legend entry.
+    pub marks: Vec<Mark>,
+    /// The y range to show (extended to its ticks); the curves are cut at the frame where they
+    /// leave it. `None`: the range of the data.
+    pub y_window: Option<(f64, f64)>,
+}
+
+impl Panel {
+    /// A panel of `series` under the y-axis label `y_label`, without reference lines.
+    pub fn new(y_label: impl Into<String>, series: Vec<Series>) -> Self {
+        Self {
+            y_label: y_label.into(),
+            series,
+            zero_line: false,
+            marks: Vec::new(),
+            y_window: None,
+        }
+    }
+}
+
+/// A dashed reference line across a panel: vertical at an x value or horizontal at a y value.
+pub struct Mark {
+    /// Vertical (at an x value) or horizontal (at a y value).
+    pub vertical: bool,
+    /// Where it is.
+    pub at: f64,
+    /// Its legend text.
+    pub label: String,
+}
+
+impl Mark {
+    /// A vertical line at `x`.
+    pub fn at_x(x: f64, label: impl Into<String>) -> Self {
+        Self {
+            vertical: true,
+            at: x,
+            label: label.into(),
+        }
+    }
+
+    /// A horizontal line at `y`.
+    pub fn at_y(y: f64, label: impl Into<String>) -> Self {
+        Self {
+            vertical: false,
+            at: y,
+            label: label.into(),
+        }
+    }
 }
 
 const COLOURS: [&str; 8] = [
     "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
 ];
+/// The dash patterns of line series, one per round through [`COLOURS`] (solid first), so that
+/// up to 32 curves of a panel differ in colour or dash.
+const DASHES: [&str; 4] = ["", "7 3", "2 2", "9 3 2 3"];
+/// The colours of reference lines (marks), apart from the series' palette.
+const MARK_COLOURS: [&str; 4] = ["#000000", "#555555", "#7f7f00", "#003f5c"];
 
 /// The fonts asked for; DejaVu Sans (and Verdana, of the same metrics) is the widest of the
 /// usual sans-serif faces, so [`text_width`] bounds the others too.
@@ -75,8 +124,9 @@ const FONT: f64 = 12.0;
 const TITLE_FONT: f64 = 15.0;
 /// Extent of a line of text above and below its baseline, in font sizes (DejaVu Sans: 0.928
 /// and 0.236).
-const ASCENT: f64 = 0.93;
-const DESCENT: f64 = 0.24;
+pub const ASCENT: f64 = 0.93;
+/// See [`ASCENT`].
+pub const DESCENT: f64 = 0.24;
 /// Blank border of the canvas (px).
 const PAD: f64 = 10.0;
 /// Plot area of a panel (px).
@@ -104,7 +154,7 @@ const PREFERRED_INTERVALS: i64 = 6;
 
 /// An upper bound of the width of `s` set in `font_size` px, from DejaVu Sans's advance widths
 /// rounded up by classes of characters (digits 0.636 em, 'O' 0.787, 'W' 0.989, 'r' 0.411).
-fn text_width(s: &str, font_size: f64) -> f64 {
+pub fn text_width(s: &str, font_size: f64) -> f64 {
     let em: f64 = s
         .chars()
         .map(|c| match c {
@@ -320,16 +370,76 @@ fn marker(svg: &mut String, shape: usize, x: f64, y: f64, colour: &str) {
     };
 }
 
+/// The finite points of a curve in runs that stay within `lo..=hi` in y: a segment that leaves
+/// the band ends where it crosses the band's edge, and one that comes back starts there.
+fn clipped(points: &[Option<(f64, f64)>], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+    let inside = |y: f64| (lo..=hi).contains(&y);
+    let edge = |a: (f64, f64), b: (f64, f64)| {
+        let y = if b.1 > hi || a.1 > hi { hi } else { lo };
+        let t = (y - a.1) / (b.1 - a.1);
+        (a.0 + t * (b.0 - a.0), y)
+    };
+    let mut runs = Vec::new();
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    let mut last: Option<(f64, f64)> = None;
+    for p in points {
+        let p = p.filter(|(x, y)| x.is_finite() && y.is_finite());
+        match (last, p) {
+            (_, None) => {
+                runs.push(std::mem::take(&mut run));
+            }
+            (None, Some(b)) => {
+                if inside(b.1) {
+                    run.push(b);
+                }
+            }
+            (Some(a), Some(b)) => match (inside(a.1), inside(b.1)) {
+                (true, true) => run.push(b),
+                (true, false) => {
+                    run.push(edge(a, b));
+                    runs.push(std::mem::take(&mut run));
+                }
+                (false, true) => {
+                    run.push(edge(b, a));
+                    run.push(b);
+                }
+                // Across the whole band in one step: the part inside, on its own.
+                (false, false) if (a.1 < lo && b.1 > hi) || (a.1 > hi && b.1 < lo) => {
+                    let at = |y: f64| {
+                        let t = (y - a.1) / (b.1 - a.1);
+                        (a.0 + t * (b.0 - a.0), y)
+                    };
+                    let (first, second) = if a.1 < lo { (lo, hi) } else { (hi, lo) };
+                    runs.push(vec![at(first), at(second)]);
+                }
+                (false, false) => {}
+            },
+        }
+        last = p;
+    }
+    runs.push(run);
+    runs.retain(|r| !r.is_empty());
+    runs
+}
+
 /// Renders stacked panels sharing the x axis. Line series get a line in the legend, scatter
 /// series their marker; markers are kept clear of the frame by a margin around the data.
 pub fn figure(title: &str, x_label: &str, panels: &[Panel]) -> String {
     let scatter = |p: &Panel| p.series.iter().any(|s| s.markers);
     let margin = |scatter: bool| if scatter { 0.04 } else { 0.0 };
+    let marks = |p: &'_ Panel, vertical: bool| -> Vec<f64> {
+        p.marks
+            .iter()
+            .filter(|m| m.vertical == vertical && m.at.is_finite())
+            .map(|m| m.at)
+            .collect()
+    };
     let (x0, x1) = range(
         panels
             .iter()
             .flat_map(|p| &p.series)
-            .flat_map(|s| s.finite().map(|p| p.0)),
+            .flat_map(|s| s.finite().map(|p| p.0))
+            .chain(panels.iter().flat_map(|p| marks(p, true))),
         false,
         margin(panels.iter().any(scatter)),
     );
@@ -337,11 +447,17 @@ pub fn figure(title: &str, x_label: &str, panels: &[Panel]) -> String {
     let y_ticks: Vec<Ticks> = panels
         .iter()
         .map(|p| {
-            let (y0, y1) = range(
-                p.series.iter().flat_map(|s| s.finite().map(|p| p.1)),
-                p.zero_line,
-                margin(scatter(p)),
-            );
+            let (y0, y1) = match p.y_window {
+                Some((lo, hi)) if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),
+                _ => range(
+                    p.series
+                        .iter()
+                        .flat_map(|s| s.finite().map(|p| p.1))
+                        .chain(marks(p, false)),
+                    p.zero_line,
+                    margin(scatter(p)),
+                ),
+            };
             Ticks::covering(y0, y1)
         })
         .collect();
@@ -351,12 +467,12 @@ pub fn figure(title: &str, x_label: &str, panels: &[Panel]) -> String {
         texts.map(|t| text_width(&t, FONT)).fold(0.0, f64::max)
     };
     let y_tick_w = widest(&mut y_ticks.iter().flat_map(|t| t.labelled()).map(|t| t.1));
-    let legend_w = widest(
-        &mut panels
+    let legend_w = widest(&mut panels.iter().flat_map(|p| {
+        p.series
             .iter()
-            .flat_map(|p| &p.series)
-            .map(|s| s.label.clone()),
-    );
+            .map(|s| s.label.clone())
+            .chain(p.marks.iter().map(|m| m.label.clone()))
+    }));
     let y_label_x = PAD + ASCENT * FONT;
     let ml = y_label_x + DESCENT * FONT + TICK_GAP + y_tick_w + TICK_GAP;
     let mr = LEGEND_GAP + SWATCH + SWATCH_GAP + legend_w + PAD;
@@ -436,34 +552,48 @@ pub fn figure(title: &str, x_label: &str, panels: &[Panel]) -> String {
             bottom + X_LABEL_BASELINE,
             esc(x_label)
         );
+        for (j, m) in panel.marks.iter().filter(|m| m.at.is_finite()).enumerate() {
+            let colour = MARK_COLOURS[j % MARK_COLOURS.len()];
+            let (x1, y1, x2, y2) = if m.vertical {
+                (sx(m.at), top, sx(m.at), bottom)
+            } else {
+                (ml, sy(m.at), ml + PLOT_W, sy(m.at))
+            };
+            let _ = writeln!(
+                svg,
+                r#"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}" stroke="{colour}" stroke-width="1.4" stroke-dasharray="8 3 2 3"/>"#
+            );
+        }
         for (i, s) in panel.series.iter().enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
+            let dash = DASHES[(i / COLOURS.len()) % DASHES.len()];
+            let dash = if dash.is_empty() {
+                String::new()
+            } else {
+                format!(r#" stroke-dasharray="{dash}""#)
+            };
+            let (ylo, yhi) = (y_ticks.lo(), y_ticks.hi());
             if s.markers {
-                for (x, y) in s.finite() {
+                for (x, y) in s.finite().filter(|p| (ylo..=yhi).contains(&p.1)) {
                     marker(&mut svg, i, sx(x), sy(y), colour);
                 }
             } else {
                 let mut path = String::new();
-                let mut pen_up = true;
-                for p in &s.points {
-                    match p {
-                        Some((x, y)) if x.is_finite() && y.is_finite() => {
-                            let _ = write!(
-                                path,
-                                "{}{:.2},{:.2} ",
-                                if pen_up { "M" } else { "L" },
-                                sx(*x),
-                                sy(*y)
-                            );
-                            pen_up = false;
-                        }
-                        _ => pen_up = true,
+                for run in clipped(&s.points, ylo, yhi) {
+                    for (k, (x, y)) in run.iter().enumerate() {
+                        let _ = write!(
+                            path,
+                            "{}{:.2},{:.2} ",
+                            if k == 0 { "M" } else { "L" },
+                            sx(*x),
+                            sy(*y)
+                        );
                     }
                 }
                 if !path.is_empty() {
                     let _ = writeln!(
                         svg,
-                        r#"<path d="{}" fill="none" stroke="{colour}" stroke-width="1.6"/>"#,
+                        r#"<path d="{}" fill="none" stroke="{colour}" stroke-width="1.6"{dash}/>"#,
                         path.trim_end()
                     );
                 }
@@ -475,7 +605,7 @@ pub fn figure(title: &str, x_label: &str, panels: &[Panel]) -> String {
             } else {
                 let _ = writeln!(
                     svg,
-                    r#"<line x1="{lx:.2}" y1="{ly}" x2="{:.2}" y2="{ly}" stroke="{colour}" stroke-width="2"/>"#,
+                    r#"<line x1="{lx:.2}" y1="{ly}" x2="{:.2}" y2="{ly}" stroke="{colour}" stroke-width="2"{dash}/>"#,
                     lx + SWATCH
                 );
             }
@@ -485,6 +615,23 @@ pub fn figure(title: &str, x_label: &str, panels: &[Panel]) -> String {
                 lx + SWATCH + SWATCH_GAP,
                 ly + 0.35 * FONT,
                 esc(&s.label)
+            );
+        }
+        for (j, m) in panel.marks.iter().filter(|m| m.at.is_finite()).enumerate() {
+            let colour = MARK_COLOURS[j % MARK_COLOURS.len()];
+            let ly = top + 12.0 + LEGEND_PITCH * (panel.series.len() + j) as f64;
+            let lx = ml + PLOT_W + LEGEND_GAP;
+            let _ = writeln!(
+                svg,
+                r#"<line x1="{lx:.2}" y1="{ly}" x2="{:.2}" y2="{ly}" stroke="{colour}" stroke-width="1.4" stroke-dasharray="8 3 2 3"/>"#,
+                lx + SWATCH
+            );
+            let _ = writeln!(
+                svg,
+                r#"<text x="{:.2}" y="{:.2}">{}</text>"#,
+                lx + SWATCH + SWATCH_GAP,
+                ly + 0.35 * FONT,
+                esc(&m.label)
             );
         }
     }
@@ -563,192 +710,6 @@ mod tests {
         assert_eq!(decimal_label(-5, -4), "-0.0005");
         assert_eq!(scientific_label(-25, -6), "-2.5e-5");
         assert_eq!(scientific_label(100, 4), "1e6");
-    }
-
-    /// A V-g / V-f figure of `towsteer sweep` and Figures 5, 6 and 9: six branches over
-    /// 0..60 m/s, one crossing zero damping, one ending at divergence.
-    fn vg_figure(title: &str) -> String {
-        let speeds: Vec<f64> = (0..=120).map(|i| 0.5 * i as f64).collect();
-        let f0 = [8.1, 21.5, 47.9, 62.0, 93.4, 120.7];
-        let branches = |damping: bool| -> Vec<Series> {
-            (0..6)
-                .map(|m| {
-                    let points = speeds.iter().map(|&v| {
-                        let mf = m as f64;
-                        let g = match m {
-                            1 => 0.02 - 0.0009 * v,
-                            _ => (0.01 + 0.002 * mf + 0.0015 * v * (1.0 - v / (35.0 + 8.0 * mf)))
-                                .abs(),
-                        };
-                        let f = f0[m] + if m == 0 { 0.2 * v } else { -0.05 * v };
-                        (m != 0 || v <= 46.4).then_some((v, if damping { g } else { f }))
-                    });
-                    Series::line(format!("mode {}", m + 1), points.collect())
-                })
-                .collect()
-        };
-        figure(
-            title,
-            "airspeed V (m/s)",
-            &[
-                Panel {
-                    y_label: "damping ratio".into(),
-                    series: branches(true),
-                    zero_line: true,
-                },
-                Panel {
-                    y_label: "frequency (Hz)".into(),
-                    series: branches(false),
-                    zero_line: false,
-                },
-            ],
-        )
-    }
-
-    /// Figure 7: quantile curves of N = 100 samples under the legend entries `reproduce` writes.
-    fn quantile_figure() -> String {
-        let curve = |label: &str, lo: f64, hi: f64| {
-            let n = 100;
-            let points = (0..n).map(|i| {
-                let p = (i as f64 + 0.5) / n as f64;
-                Some((p, lo + (hi - lo) * p.powf(0.7)))
-            });
-            Series::line(label, points.collect())
-        };
-        figure(
-            "C1: instability speed under ±2° tow-angle perturbations (N = 100)",
-            "cumulative fraction of perturbed samples",
-            &[Panel {
-                y_label: "instability speed (m/s)".into(),
-                series: vec![
-                    curve("paper det. -13.84°/62.83°", 31.5, 41.2),
-                    curve("paper rob. -2.005°/35.53°", 36.42, 37.86),
-                    curve("our det. -13.52°/61.97°", 31.9, 41.4),
-                ],
-                zero_line: false,
-            }],
-        )
-    }
-
-    /// Figure 8: two fronts of 15 designs, J from 0.004 to 0.066.
-    fn fronts_figure() -> String {
-        let front = |m0: f64, j0: f64| -> Vec<(f64, f64)> {
-            (0..15)
-                .map(|i| {
-                    let t = i as f64 / 14.0;
-                    (m0 + 6.0 * t, j0 + 0.06 * t * t)
-                })
-                .collect()
-        };
-        figure(
-            "Robust Pareto fronts (maximise mean instability speed, minimise J)",
-            "mean instability speed f_eff (m/s)",
-            &[Panel {
-                y_label: "variation J = mean |V_k - V_0| / V_0".into(),
-                series: vec![
-                    Series::scatter("C1", front(35.2, 0.004)),
-                    Series::scatter("C2", front(38.0, 0.0062)),
-                ],
-                zero_line: false,
-            }],
-        )
-    }
-
-    /// The figures above, and corner cases: no data, one point, non-finite values.
-    fn figures() -> Vec<(&'static str, String)> {
-        let one = |title: &str, series| {
-            figure(
-                title,
-                "x",
-                &[Panel {
-                    y_label: "y".into(),
-                    series,
-                    zero_line: true,
-                }],
-            )
-        };
-        vec![
-            (
-                "vg",
-                vg_figure("[0/-45/45]s, T0 = -2.005°, T1 = 35.533°: V-g and V-f"),
-            ),
-            ("quantile", quantile_figure()),
-            ("fronts", fronts_figure()),
-            ("long_title", one(&"a long title ".repeat(8), vec![])),
-            ("empty", one("t", vec![Series::line("nothing", vec![None])])),
-            (
-                "point",
-                one("t", vec![Series::scatter("one", vec![(3.0, 3.0)])]),
-            ),
-            (
-                "non_finite",
-                one(
-                    "t",
-                    vec![Series::line(
-                        "gaps",
-                        vec![
-                            Some((0.0, 1.0)),
-                            Some((1.0, f64::NAN)),
-                            Some((2.0, f64::INFINITY)),
-                            Some((3.0, -2.0)),
-                        ],
-                    )],
-                ),
-            ),
-        ]
-    }
-
-    /// Every figure reads back clean; with TOWSTEER_FIGURE_DIR set they are also written there,
-    /// to be looked at (rsvg-convert -o f.png f.svg).
-    #[test]
-    fn figures_read_back_clean() {
-        let dir = std::env::var_os("TOWSTEER_FIGURE_DIR").map(std::path::PathBuf::from);
-        for (name, svg) in figures() {
-            if let Some(dir) = &dir {
-                std::fs::create_dir_all(dir).unwrap();
-                std::fs::write(dir.join(format!("{name}.svg")), &svg).unwrap();
-            }
-            let problems = check::problems(&svg);
-            assert!(problems.is_empty(), "{name}: {problems:#?}");
-        }
-    }
-
-    #[test]
-    fn scatter_legends_show_markers() {
-        let svg = fronts_figure();
-        // 15 circles for C1 and one in the legend; the legend draws no line.
-        assert_eq!(svg.matches("<circle").count(), 16);
-        // The frame, and 15 squares and one legend square for C2.
-        assert_eq!(svg.matches("<rect x").count(), 1 + 16);
-        assert_eq!(
-            svg.matches("<line").count() - svg.matches("stroke=\"#ddd\"").count(),
-            0
-        );
-    }
-
-    #[test]
-    fn the_check_catches_the_old_defects() {
-        let svg = quantile_figure();
-        let noisy = svg.replacen(">0.6<", ">0.6000000000000001<", 1);
-        let clipped = svg.replace("paper det.", "paper deterministic optimum of the paper");
-        let lined = fronts_figure().replacen(
-            "<circle",
-            r##"<line x1="700" y1="52" x2="722" y2="52" stroke="#1f77b4"/><circle"##,
-            1,
-        );
-        for (what, svg, needle) in [
-            ("noise", noisy, "not a short decimal"),
-            ("clipped", clipped, "leaves the canvas"),
-            ("lined", lined, "has a line in the legend"),
-            (
-                "title",
-                vg_figure("T0 = -2.0049731234567891: V-g and V-f"),
-                "float noise",
-            ),
-        ] {
-            let p = check::problems(&svg);
-            assert!(p.iter().any(|p| p.contains(needle)), "{what}: {p:#?}");
-        }
     }
 
     #[test]

@@ -3,13 +3,14 @@
 use serde::Serialize;
 use towsteer_optim::study::Margins;
 
+use crate::messages::num;
 use crate::Failure;
 
 /// A speed as the tables print it: "31.150 m/s", or "none below 150 m/s" when there is none
 /// below the ceiling `v_max`.
 pub fn speed(v: Option<f64>, v_max: f64) -> String {
     v.map_or_else(
-        || format!("none below {v_max} m/s"),
+        || format!("none below {} m/s", num(v_max)),
         |v| format!("{v:.3} m/s"),
     )
 }
@@ -59,20 +60,28 @@ pub fn json<T: Serialize>(v: &T) -> Result<String, Failure> {
     serde_json::to_string(v).map_err(|e| Failure::run(format!("cannot write JSON: {e}")))
 }
 
-/// Creates the output directory `path` if needed.
-pub fn out_dir(path: &std::path::Path) -> Result<(), Failure> {
-    std::fs::create_dir_all(path).map_err(|e| {
+/// Writes the files `files` (name, contents) into the directory `dir`, creating it if needed,
+/// each file atomically (the workspace's one atomic writer). All or nothing: when one cannot be
+/// written, those written before it are removed, and the directory too if this call made it.
+pub fn write_files(dir: &std::path::Path, files: &[(String, String)]) -> Result<(), Failure> {
+    let existed = dir.is_dir();
+    std::fs::create_dir_all(dir).map_err(|e| {
         Failure::input(format!(
             "cannot create output directory {}: {e}",
-            path.display()
+            dir.display()
         ))
-    })
-}
-
-/// Writes `contents` to `path` with the workspace's one atomic writer.
-pub fn write(path: &std::path::Path, contents: &str) -> Result<(), Failure> {
-    Ok(towsteer_optim::checkpoint::write_atomic(
-        path,
-        contents.as_bytes(),
-    )?)
+    })?;
+    for (k, (name, contents)) in files.iter().enumerate() {
+        let path = dir.join(name);
+        if let Err(e) = towsteer_optim::checkpoint::write_atomic(&path, contents.as_bytes()) {
+            for (written, _) in &files[..k] {
+                let _ = std::fs::remove_file(dir.join(written));
+            }
+            if !existed {
+                let _ = std::fs::remove_dir(dir);
+            }
+            return Err(e.into());
+        }
+    }
+    Ok(())
 }

@@ -10,7 +10,9 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
-use towsteer_core::{AeroModel, Settings};
+
+use crate::analysis::LineAnalyser;
+use crate::settings::Document;
 
 /// Mutated lines when `TOWSTEER_FUZZ_LINES` is not set.
 const LINES: usize = 200;
@@ -145,22 +147,17 @@ fn mutated_batch_lines_are_answered_in_order_without_panics() {
         text += &mutate(seed, &mut rng);
         text.push('\n');
     }
-    // The lines batch_to answers: the non-empty ones after trimming.
+    // The lines batch_to answers: the non-empty ones after trimming
+    // (a line of only a byte-order mark is empty).
     let expected: Vec<usize> = text
         .lines()
         .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
+        .filter(|(_, l)| !l.trim().trim_start_matches('\u{feff}').trim().is_empty())
         .map(|(i, _)| i + 1)
         .collect();
     let (mut out, mut err) = (Vec::new(), Vec::new());
-    let bad = super::batch_to(
-        &text,
-        &Settings::default(),
-        true,
-        AeroModel::QuasiSteady,
-        &mut out,
-        &mut err,
-    );
+    let analyser = LineAnalyser::new(Document::default(), true);
+    let bad = super::batch_to(&text, &analyser, &mut out, &mut err, false);
     let out = String::from_utf8(out).expect("UTF-8 output");
     let answers: Vec<Value> = out
         .lines()

@@ -89,10 +89,10 @@ fn analyse_reports_the_flutter_margins_and_warns_on_a_knife_edge() {
     assert!(o.status.success(), "{}", stderr(&o));
     let table = stdout(&o);
     assert!(table.contains("hump margin   damping ratio 7.7"), "{table}");
-    assert!(
-        table.contains("0.01: 30.535 m/s") && table.contains(warning),
-        "{table}"
-    );
+    assert!(table.contains("0.01: 30.535 m/s"), "{table}");
+    // Issue 31: each warning once, on standard error, not again in the table.
+    assert!(!table.contains(warning), "{table}");
+    assert_eq!(stderr(&o).matches(warning).count(), 1, "{}", stderr(&o));
     // Straight fibres: no hump, null, no warning.
     let o = towsteer(&["analyse", "--layup", "0,-45,45", "--json"]);
     let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
@@ -444,35 +444,35 @@ fn bad_input_gives_clear_errors_and_nonzero_exit() {
     let cases: &[(&[&str], &str)] = &[
         (
             &["analyse", "--terms", "0"],
-            "terms must lie in [1, 20], got 0",
+            "--terms must lie in [1, 20], got 0",
         ),
         (
             &["analyse", "--terms", "21"],
-            "terms must lie in [1, 20], got 21",
+            "--terms must lie in [1, 20], got 21",
         ),
         (
             &["analyse", "--terms", "-3"],
-            "terms must be a positive whole number, got -3",
+            "--terms must be a whole number in [1, 20], got -3",
         ),
         (
             &["analyse", "--v-max", "-5"],
-            "v_max must be positive, got -5",
+            "--v-max must be positive, got -5",
         ),
         (
             &["analyse", "--v-max", "NaN"],
-            "v_max must be a finite number, got NaN",
+            "--v-max must be a finite number, got NaN",
         ),
         (
             &["analyse", "--v-max", "inf"],
-            "v_max must be a finite number, got inf",
+            "--v-max must be a finite number, got inf",
         ),
         (
             &["analyse", "--air-density", "0"],
-            "air_density must be positive, got 0",
+            "--air-density must be positive, got 0",
         ),
         (
             &["analyse", "--layup", "90"],
-            "it must be at most 10000, i.e. v_max at most 60.13",
+            "it must be at most 10000, i.e. --v-max at most 60.13",
         ),
         (
             &["analyse", "--layup", "0", "--air-density", "3"],
@@ -484,11 +484,11 @@ fn bad_input_gives_clear_errors_and_nonzero_exit() {
         ),
         (
             &["analyse", "--damping-required", "0.9"],
-            "damping_required must lie in [0, 0.5], got 0.9",
+            "--damping-required must lie in [0, 0.5], got 0.9",
         ),
         (
             &["analyse", "--gauss-points", "5"],
-            "gauss_points must lie in [14, 1024], got 5",
+            "--gauss-points must lie in [14, 1024], got 5",
         ),
         (
             &["analyse", "--layup", ""],
@@ -500,11 +500,11 @@ fn bad_input_gives_clear_errors_and_nonzero_exit() {
         ),
         (
             &["analyse", "--layup", "0,nan"],
-            "layup must be a finite number, got NaN",
+            "--layup must be a finite number, got NaN",
         ),
         (
             &["analyse", "--t0", "1e9"],
-            "t0 must lie in [-360, 360], got 1000000000",
+            "--t0 must lie in [-360, 360], got 1e9",
         ),
         (
             &["analyse", "--batch", "/nonexistent/file.jsonl", "--json"],
@@ -522,6 +522,8 @@ fn bad_input_gives_clear_errors_and_nonzero_exit() {
         let err = stderr(&o);
         assert!(!o.status.success(), "{args:?} succeeded");
         assert_ne!(o.status.code(), Some(101), "{args:?} panicked: {err}");
+        // Issue 31: a usage or input error exits 1 (clap's own usage errors too).
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
         assert!(
             err.contains(expected),
             "{args:?}: expected '{expected}' in:\n{err}"

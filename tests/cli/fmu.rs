@@ -286,17 +286,17 @@ fn export_fmu_errors_name_the_problem() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fmu-errors");
     let run = |args: &[&str]| export_fmu(&dir.join("x.fmu"), args);
     let o = run(&["--library", "/nonexistent/libtowsteer.so"]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("/nonexistent/libtowsteer.so"), "{err}");
     let o = run(&["--library", env!("CARGO_BIN_EXE_towsteer")]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a towsteer shared library"));
     let o = run(&["--layup", "0,x"]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("'x' is not a ply angle"));
     let o = run(&["--terms", "0"]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("terms"));
 }
 
@@ -322,7 +322,7 @@ fn export_fmu_finds_the_library_next_to_the_executable_or_says_how_to_build_it()
             .unwrap()
     };
     let o = export();
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     for needle in [
         "cannot find libtowsteer.so".to_string(),
@@ -363,7 +363,7 @@ fn export_fmu_reads_a_bounded_library_and_writes_atomically() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let o = export_fmu(&dir.join("x.fmu"), &["--library", "/dev/zero"]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("/dev/zero") && err.contains("not a regular file"),

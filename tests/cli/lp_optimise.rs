@@ -1,8 +1,10 @@
 //! `towsteer lp-optimise`: the JSON report of issue 7 and clear errors for bad input.
 //!
 //! Reference: the best T0/T1 design of C1 = [0/-45/45]s flutters at 40.543 m/s (docs/model.md
-//! section 8); the continuous lamination-parameter optimum starts from the direct optimum and
-//! must be at least that.
+//! section 8). The relaxation climbs from the direct optimum's lamination parameters, so at 3 to
+//! 5 stations, where the interpolation follows the tow path closely, it ends above the direct
+//! optimum; at 2 stations it cannot follow it and ends below (issue 31: an estimate, not a
+//! bound, and printed as one).
 
 use std::process::{Command, Output};
 
@@ -77,7 +79,7 @@ fn json_report_has_continuous_retrieved_and_direct() {
 #[test]
 fn bad_station_count_is_rejected_with_its_value() {
     let o = towsteer(&["lp-optimise", "--stations", "1"]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--stations") && err.contains('1'), "{err}");
 }
@@ -85,7 +87,7 @@ fn bad_station_count_is_rejected_with_its_value() {
 #[test]
 fn bad_layup_is_rejected() {
     let o = towsteer(&["lp-optimise", "--layup", "0,x"]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("'x'"));
 }
 
@@ -116,7 +118,7 @@ fn min_radius_binds_the_direct_and_retrieved_designs() {
             assert!(active, "{key}: radius {r}");
         }
     }
-    // The continuous bound ignores the radius, so it bounds the constrained designs too.
+    // The relaxation ignores the radius; at 3 stations it ends above the constrained designs.
     let continuous = v["continuous"]["instability_speed"].as_f64().unwrap();
     assert!(continuous >= v["direct"]["instability_speed"].as_f64().unwrap() - 1e-9);
     let table = towsteer(&["lp-optimise", "--stations", "3", "--min-radius", "0.5"]);
@@ -130,8 +132,42 @@ fn min_radius_binds_the_direct_and_retrieved_designs() {
 fn bad_min_radius_is_rejected_with_its_value() {
     for bad in ["-1", "0", "NaN", "inf"] {
         let o = towsteer(&["lp-optimise", "--min-radius", bad]);
-        assert_eq!(o.status.code(), Some(2), "{bad}");
+        assert_eq!(o.status.code(), Some(1), "{bad}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains("min-radius"), "{bad}: {err}");
     }
+}
+
+/// Issue 31, item 4: the relaxation's optimum is a local optimum climbed from the direct
+/// optimum's lamination parameters, an estimate and not a bound: at 2 stations it lies below the
+/// direct optimum (about 38.7 against 41.09 m/s), and the table says what it is and why.
+#[test]
+fn the_relaxation_is_printed_as_an_estimate_not_a_bound() {
+    let v: Value =
+        serde_json::from_slice(&towsteer(&["lp-optimise", "--stations", "2", "--json"]).stdout)
+            .unwrap();
+    let relaxation = v["continuous"]["instability_speed"].as_f64().unwrap();
+    let start = v["continuous"]["start_speed"].as_f64().unwrap();
+    let direct = v["direct"]["instability_speed"].as_f64().unwrap();
+    // The climb never goes down from its start; at 2 stations the start is below the direct
+    // optimum (linear D(x) between root and tip cannot follow the tow path), and so is the end.
+    assert!(relaxation >= start - 1e-9, "{relaxation} < {start}");
+    assert!(relaxation < direct, "{relaxation} >= {direct}");
+    let o = towsteer(&["lp-optimise", "--stations", "2"]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !table.contains("upper bound") && !table.contains("continuous"),
+        "{table}"
+    );
+    assert!(
+        table.contains(&format!(
+            "relaxation    {relaxation:.3} m/s, a local optimum of the lamination-parameter relaxation (an estimate, not a bound)"
+        )),
+        "{table}"
+    );
+    assert!(
+        table.contains("note          the relaxation's optimum is below the direct T0/T1 optimum"),
+        "{table}"
+    );
 }

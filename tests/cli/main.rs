@@ -1,13 +1,10 @@
-//! The command-line tool's integration tests, one binary: every command as a user runs it
-//! (analyse, sweep, optimise, robust, pareto, reproduce, lp-optimise, export-fmu, plugins), and
-//! the studies run through the library against the same commands.
-
-// The SVG module of the tool, for its read-back check of the figures (`svg::check`).
-#[allow(dead_code)]
-#[path = "../../src/svg.rs"]
-mod svg;
+//! The command-line tool's integration tests, one binary linking the tool's library: every
+//! command as a user runs it (analyse, sweep, optimise, robust, pareto, reproduce, lp-optimise,
+//! export-fmu, plugins, settings), the commands of the README against what it shows, and the
+//! studies run through the library against the same commands.
 
 mod cli;
+mod conventions;
 mod dependencies;
 mod docs_refs;
 mod figures;
@@ -15,7 +12,11 @@ mod fmu;
 mod lp_optimise;
 mod mpi;
 mod optimise;
+mod plugin_libs;
 mod plugins;
+mod readme;
 mod reproduce;
+mod settings;
 mod study;
+mod svg_check;
 mod unsteady;

@@ -7,7 +7,8 @@
 
 use std::process::Command;
 
-/// A binary built without the feature says which feature it lacks, with exit code 2.
+/// A binary built without the feature says which feature it lacks, with exit code 1 (a usage
+/// error).
 #[cfg(not(feature = "mpi"))]
 #[test]
 fn engine_mpi_without_the_feature_names_the_feature() {
@@ -15,7 +16,7 @@ fn engine_mpi_without_the_feature_names_the_feature() {
         .args(["--engine", "mpi", "optimise", "--pop", "4", "--gens", "0"])
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(o.stdout.is_empty());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -32,7 +33,7 @@ fn engine_mpi_on_a_single_process_command_is_refused() {
         .args(["--engine", "mpi", "sweep", "--out", "unused"])
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--engine mpi applies to optimise"), "{err}");
 }

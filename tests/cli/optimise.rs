@@ -341,7 +341,7 @@ fn bad_optimisation_input_is_named() {
     let cases: [(&[&str], &str); 9] = [
         (
             &["optimise", "--pop", "2"],
-            "--pop must be a whole number in 4..=100000, got 2",
+            "--pop must be a whole number in [4, 100000], got 2",
         ),
         (
             &["optimise", "--gens", "-1"],
@@ -363,7 +363,7 @@ fn bad_optimisation_input_is_named() {
         ),
         (
             &["robust", "--samples", "0"],
-            "--samples must be a whole number in 1..=1000000, got 0",
+            "--samples must be a whole number in [1, 1000000], got 0",
         ),
         (
             &["robust", "--sampler", "nosuch"],
@@ -497,7 +497,7 @@ fn min_radius_is_honoured_and_active_where_it_binds() {
 fn a_bad_min_radius_is_rejected_with_its_value() {
     for bad in ["0", "-0.3", "nan", "inf"] {
         let o = towsteer(&["optimise", "--layup", "0,-45,45", "--min-radius", bad]);
-        assert_eq!(o.status.code(), Some(2), "--min-radius {bad}");
+        assert_eq!(o.status.code(), Some(1), "--min-radius {bad}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(
             err.contains("min-radius") && err.contains("positive"),
@@ -506,8 +506,9 @@ fn a_bad_min_radius_is_rejected_with_its_value() {
     }
 }
 
-/// Issue 16, item 5: a constraint no design in the bounds meets is a clear error (exit 1), not
-/// a silent unconstrained answer, and a front writes nothing. A radius of 1,000 km admits only
+/// Issue 16, item 5: a constraint no design in the bounds meets is a clear error (exit 2, no
+/// feasible design: issue 31), not a silent unconstrained answer, and a front writes nothing. A
+/// radius of 1,000 km admits only
 /// exactly straight fibres, which differential evolution does not land on; on [45/-45/0]s with
 /// T0, T1 in [27, 30] degrees every design has a hump (0.0085 at 27/27, 0.021 at 30/32), so a
 /// hump margin of 0.5 cannot be met.
@@ -522,7 +523,7 @@ fn a_constraint_no_design_meets_is_reported_as_infeasible() {
         "--gens",
         "3",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("no design within the bounds meets --min-radius 1000000 m")
@@ -545,7 +546,7 @@ fn a_constraint_no_design_meets_is_reported_as_infeasible() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("meets --min-radius"), "{err}");
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "files written");
@@ -562,7 +563,7 @@ fn a_constraint_no_design_meets_is_reported_as_infeasible() {
         "--gens",
         "2",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("no design found within the bounds meets the minimum hump margin 0.5")

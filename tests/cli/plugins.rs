@@ -5,12 +5,10 @@
 //! (`towsteer plugin-host LIBRARY`) unless `--in-process-plugins`: the same optimum either way,
 //! and a plugin that segfaults or loops fails the command with a message naming it.
 
-#[path = "../../plugin_api/tests/it/support.rs"]
-mod support;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use crate::plugin_libs;
 use serde_json::Value;
 use towsteer_core::{Design, PlateModel, Settings};
 use towsteer_plugin_api::{Isolation, Objective, PluginHost, Registry, Sampler, StabilitySample};
@@ -55,7 +53,7 @@ fn an_external_plugin_equals_the_builtins_bit_for_bit_in_a_robustness_evaluation
     let host = PluginHost::new(env!("CARGO_BIN_EXE_towsteer")).arg("plugin-host");
     let reg = Registry::with_builtins().with_isolation(Isolation::OutOfProcess(host));
     let added = reg
-        .load_library(support::rust_plugin("towsteer-example-plugin"))
+        .load_library(plugin_libs::rust_plugin("towsteer-example-plugin"))
         .unwrap();
     assert_eq!(added, ["example-lhs", "example-mean-effective"]);
     let model = PlateModel::new(Settings::default()).unwrap();
@@ -127,9 +125,9 @@ fn towsteer_plugins_lists_builtin_and_loaded_strategies() {
     }
     assert!(out.contains("required_speed=... (required)"), "{out}");
 
-    let dir = support::scratch("cli-plugins");
+    let dir = plugin_libs::scratch("cli-plugins");
     let lib = dir.join("libtowsteer_plugin_example.so");
-    std::fs::copy(support::rust_plugin("towsteer-example-plugin"), &lib).unwrap();
+    std::fs::copy(plugin_libs::rust_plugin("towsteer-example-plugin"), &lib).unwrap();
     let o = towsteer(
         &["plugins", "--json", "--plugin-dir", dir.to_str().unwrap()],
         None,
@@ -165,23 +163,23 @@ fn towsteer_plugins_lists_builtin_and_loaded_strategies() {
 #[test]
 fn towsteer_plugins_reports_bad_plugin_locations() {
     let o = towsteer(&["plugins", "--plugin-dir", "/nonexistent/plugins"], None);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     let e = text(&o.stderr);
     assert!(
         e.contains("/nonexistent/plugins") && e.contains("cannot read plugin directory"),
         "{e}"
     );
     let o = towsteer(&["plugins"], Some("relative/dir"));
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("must be absolute directories, got 'relative/dir'"));
 }
 
 /// A copy of a plugin library in a directory of its own, so that its path names this test's
 /// plugin host processes alone.
 fn private_copy(package: &str, test: &str) -> PathBuf {
-    let dir = support::scratch(test);
+    let dir = plugin_libs::scratch(test);
     let lib = dir.join(format!("libtowsteer_plugin_{test}.so"));
-    std::fs::copy(support::rust_plugin(package), &lib).unwrap();
+    std::fs::copy(plugin_libs::rust_plugin(package), &lib).unwrap();
     lib.canonicalize().unwrap()
 }
 
@@ -203,7 +201,7 @@ fn processes_of(lib: &Path) -> Vec<String> {
 
 #[test]
 fn the_optimum_with_a_plugin_is_the_same_in_and_out_of_process() {
-    let lib = support::rust_plugin("towsteer-example-plugin");
+    let lib = plugin_libs::rust_plugin("towsteer-example-plugin");
     let lib = lib.to_str().unwrap();
     let run = |extra: &[&str]| {
         let mut args = vec![
@@ -293,7 +291,7 @@ fn a_plugin_that_segfaults_or_loops_fails_the_command_with_its_name() {
     cmd.args(["plugins", "--plugin", path])
         .env("TOWSTEER_PLUGIN_TIMEOUT", "soon");
     let o = cmd.output().unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(
         text(&o.stderr)
             .contains("TOWSTEER_PLUGIN_TIMEOUT: expected a number of seconds > 0, got 'soon'"),

@@ -5,7 +5,7 @@ use std::process::Command;
 
 use serde_json::Value;
 
-use crate::svg;
+use crate::svg_check;
 
 fn f(v: &Value, path: &[&str]) -> f64 {
     let mut x = v;
@@ -202,7 +202,7 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
             "{fig}"
         );
         // Issue 12, item 4: tick labels, legends and text a reader can read.
-        let problems = svg::check::problems(&svg);
+        let problems = svg_check::problems(&svg);
         assert!(problems.is_empty(), "{fig}: {problems:#?}");
     }
 }

@@ -1,8 +1,10 @@
 //! The study API of `towsteer-optim` and the commands that are its shells: the same study run
-//! through the library and through the command line gives the same JSON, byte for byte.
+//! through the library and through the command line gives the same JSON, byte for byte, the
+//! command's with the settings of its run after the report's fields.
 
 use std::process::Command;
 
+use towsteer_cli::settings::{Document, Source};
 use towsteer_core::{Design, PlateModel, Settings};
 use towsteer_optim::pareto::ParetoOptions;
 use towsteer_optim::study::{Context, FrontStudy, OptimumStudy, RobustnessStudy, Sampling};
@@ -24,12 +26,29 @@ fn cli(args: &[&str]) -> String {
     String::from_utf8(o.stdout).expect("UTF-8")
 }
 
-/// The report of a study run through the library, as the commands print it.
-fn library<T: serde::Serialize>(run: impl FnOnce(&Context<'_>) -> T) -> String {
+/// The report of a study run through the library, as the commands print it: with the settings
+/// of the run (the defaults, and the design keys the command line gave) after its fields.
+fn library<T: serde::Serialize>(
+    flags: &[(&str, serde_json::Value)],
+    run: impl FnOnce(&Context<'_>) -> T,
+) -> String {
     let evaluator = RayonEvaluator::new(PlateModel::new(Settings::default()).unwrap());
     let strategies = Registry::with_builtins();
     let report = run(&Context::new(&evaluator, &strategies));
-    serde_json::to_string(&report).unwrap() + "\n"
+    let mut settings = Document::default();
+    for (k, v) in flags {
+        settings.set(k, v.clone(), Source::Flag);
+    }
+    let report = serde_json::to_string(&report).unwrap();
+    format!(
+        "{},\"settings\":{}}}\n",
+        report.strip_suffix('}').unwrap(),
+        serde_json::to_string(&settings).unwrap()
+    )
+}
+
+fn c1_layup() -> (&'static str, serde_json::Value) {
+    ("layup", serde_json::json!([0.0, -45.0, 45.0]))
 }
 
 fn c1() -> Design {
@@ -57,7 +76,7 @@ fn optimise_through_the_library_and_the_cli_gives_the_same_json() {
         ..OptimumStudy::new(c1())
     };
     assert_eq!(
-        library(|ctx| study.run(ctx).unwrap()),
+        library(&[c1_layup()], |ctx| study.run(ctx).unwrap()),
         cli(&[
             "optimise", "--layup", "0,-45,45", "--pop", "6", "--gens", "2", "--jde", "--seed", "3",
             "--json",
@@ -74,7 +93,7 @@ fn optimise_through_the_library_and_the_cli_gives_the_same_json() {
         ..study
     };
     assert_eq!(
-        library(|ctx| robust.run(ctx).unwrap()),
+        library(&[c1_layup()], |ctx| robust.run(ctx).unwrap()),
         cli(&[
             "optimise",
             "--layup",
@@ -107,7 +126,14 @@ fn robust_through_the_library_and_the_cli_gives_the_same_json() {
         )
     };
     assert_eq!(
-        library(|ctx| study.run(ctx).unwrap()),
+        library(
+            &[
+                c1_layup(),
+                ("t0", serde_json::json!(-13.84)),
+                ("t1", serde_json::json!(62.83)),
+            ],
+            |ctx| study.run(ctx).unwrap()
+        ),
         cli(&[
             "robust",
             "--layup",
@@ -156,7 +182,7 @@ fn pareto_through_the_library_and_the_cli_gives_the_same_json() {
         out.to_str().unwrap(),
         "--json",
     ]);
-    let expected = library(|ctx| study.run(ctx).unwrap());
+    let expected = library(&[c1_layup()], |ctx| study.run(ctx).unwrap());
     assert_eq!(expected, printed);
     let written = std::fs::read_to_string(out.join("front.json")).unwrap();
     assert_eq!(expected.trim_end(), written);

@@ -2,11 +2,12 @@
 //! with float noise or uneven steps, text running off the canvas or into other text, markers
 //! cut by the frame, scatter series shown as lines in the legend.
 //!
-//! It knows the figure only as SVG (frames are the `fill="none" stroke="black"` rectangles;
+//! The test oracle of the figures, beside the tests that use it. It knows the figure only as
+//! SVG (frames are the `fill="none" stroke="black"` rectangles;
 //! text extents come from [`text_width`] and the font's ascent and descent), so that it also
 //! reads the files `towsteer` writes.
 
-use super::{text_width, ASCENT, DESCENT};
+use towsteer_cli::svg::{text_width, ASCENT, DESCENT};
 
 /// One element: its name, its attributes, and for `<text>` its content (unescaped).
 struct Element {
@@ -189,7 +190,7 @@ fn axis_problems(what: &str, mut ticks: Vec<(f64, String)>, out: &mut Vec<String
 }
 
 /// Every problem found in `svg`; empty when the figure is clean.
-pub(crate) fn problems(svg: &str) -> Vec<String> {
+pub fn problems(svg: &str) -> Vec<String> {
     let elements = match elements(svg) {
         Ok(e) => e,
         Err(e) => return vec![format!("not readable: {e}")],

@@ -18,8 +18,8 @@ fn json(args: &[&str]) -> Value {
     serde_json::from_slice(&o.stdout).expect("JSON")
 }
 
-/// The Goland wing from the command line: unsteady 137.335 m/s at 69.35 rad/s (published 137 and
-/// 70.7), quasi-steady 105.32 m/s; a section file overrides the Goland values it names and a bad
+/// The Goland wing from the command line: unsteady 137.335 m/s at 11.037 Hz = 69.35 rad/s
+/// (published 137 m/s and 70.7 rad/s), quasi-steady 105.32 m/s; a section file overrides the Goland values it names and a bad
 /// value is rejected with its range.
 #[test]
 fn analyse_a_wing_section_under_both_models() {
@@ -36,7 +36,9 @@ fn analyse_a_wing_section_under_both_models() {
         (u["flutter_speed"].as_f64().unwrap() - 137.335).abs() < 5e-3,
         "{u}"
     );
-    assert!((u["flutter_frequency_rad_s"].as_f64().unwrap() - 69.346).abs() < 5e-3);
+    // Issue 31: Hz to users, as for the plate (69.346 rad/s).
+    let hz = u["flutter_frequency_hz"].as_f64().unwrap();
+    assert!((hz * std::f64::consts::TAU - 69.346).abs() < 5e-3, "{u}");
     let q = json(&["analyse", "--section", "goland", "--json"]);
     assert_eq!(q["aero_model"], "quasi-steady");
     assert!(
@@ -52,7 +54,7 @@ fn analyse_a_wing_section_under_both_models() {
     let bad = dir.join("section-bad.json");
     std::fs::write(&bad, r#"{"elastic_axis": 1.5}"#).unwrap();
     let o = towsteer(&["analyse", "--section", bad.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("elastic_axis must lie in [0, 1], got 1.5"));
 }
 
@@ -81,7 +83,7 @@ fn analyse_the_plate_under_the_unsteady_model() {
     assert!(q.get("aero_model").is_none());
     assert!((q["flutter_speed"].as_f64().unwrap() - 31.149).abs() < 2e-3);
     let o = towsteer(&["analyse", "--aero", "steady"]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("quasi-steady or unsteady"));
 }
 
