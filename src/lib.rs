@@ -36,7 +36,14 @@ pub use settings::{parse_layup, DesignArgs, RunArgs};
 
 /// Flutter, divergence and V-g sweeps of cantilevered tow-steered composite plates.
 #[derive(Debug, Parser)]
-#[command(name = "towsteer", version, about, long_about = None)]
+#[command(
+    name = "towsteer",
+    version,
+    about,
+    long_about = None,
+    after_help = "Exit codes: 0 the command answered; 1 a usage or input error, or a failure while \
+                  running; 2 no answer exists (no feasible design, an empty result)."
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,

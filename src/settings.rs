@@ -94,8 +94,8 @@ use Kind::{Aero, Count, Layup, Number};
 /// Every key with a flag, in the order `towsteer settings --print` writes them.
 pub static KEYS: &[Key] = &[
     key("layup", "layup", Layup, "deg", "Half stack, outer ply first, comma separated (the laminate is symmetric)", DESIGN),
-    key("t0", "t0", Number, "deg", "Tow angle at the root T0, in [-360, 360]", DESIGN),
-    key("t1", "t1", Number, "deg", "Tow angle at the tip T1, in [-360, 360]", DESIGN),
+    key("t0", "t0", Number, "deg", "Tow angle at the root T0", DESIGN),
+    key("t1", "t1", Number, "deg", "Tow angle at the tip T1", DESIGN),
     key("aero", "aero", Aero, "-", "quasi-steady (the paper's strip theory) or unsteady (Theodorsen, finite state; docs/model.md section 12)", AERODYNAMICS),
     key("span", "span", Number, "m", "Semi-span s, the root clamped", GEOMETRY),
     key("chord", "chord", Number, "m", "Chord c", GEOMETRY),
@@ -300,7 +300,7 @@ impl Document {
         };
         match kind {
             Number => match value.as_f64() {
-                Some(_) => Ok(value),
+                Some(x) => Ok(Value::from(x)),
                 None => Err(format!("must be a number{range}, got {}", shown(&value))),
             },
             Count => {
@@ -325,7 +325,9 @@ impl Document {
                 Some(a) if a.iter().all(Value::is_number) => {
                     towsteer_core::laminate::check_ply_count(a.len())
                         .map_err(|e| format!("({e})"))?;
-                    Ok(value)
+                    Ok(Value::from(
+                        a.iter().filter_map(Value::as_f64).collect::<Vec<f64>>(),
+                    ))
                 }
                 _ => Err(format!(
                     "must be a list of ply angles in degrees such as [0, -45, 45], got {}",

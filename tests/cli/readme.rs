@@ -94,12 +94,19 @@ fn run(dir: &Path, e: &Example) -> Result<(), String> {
             e.line, e.command
         ));
     };
-    let o = Command::new(env!("CARGO_BIN_EXE_towsteer"))
-        .args(args.split_whitespace())
-        .current_dir(dir)
-        .env_remove("TOWSTEER_PLUGIN_PATH")
-        .output()
-        .map_err(|err| err.to_string())?;
+    let ran;
+    let o = if args == "reproduce" {
+        // The paper's whole study: run once, for this test and the one of what it writes.
+        &crate::reproduce::paper_run().1
+    } else {
+        ran = Command::new(env!("CARGO_BIN_EXE_towsteer"))
+            .args(args.split_whitespace())
+            .current_dir(dir)
+            .env_remove("TOWSTEER_PLUGIN_PATH")
+            .output()
+            .map_err(|err| err.to_string())?;
+        &ran
+    };
     let refusal = e.shown.first().is_some_and(|l| l.starts_with("error:"));
     let stdout = String::from_utf8_lossy(if refusal { &o.stderr } else { &o.stdout });
     let printed: Vec<&str> = stdout.lines().collect();

@@ -1,7 +1,8 @@
 //! `towsteer reproduce`: the paper's results from one command (issue 6, items 1-3).
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Command, Output};
+use std::sync::OnceLock;
 
 use serde_json::Value;
 
@@ -15,20 +16,43 @@ fn f(v: &Value, path: &[&str]) -> f64 {
     x.as_f64().unwrap_or_else(|| panic!("{path:?} missing"))
 }
 
+/// `towsteer reproduce` as the README shows it, run once for this test binary (the README's
+/// test compares what it prints, this one what it writes): its working directory and output.
+pub fn paper_run() -> &'static (PathBuf, Output) {
+    static RUN: OnceLock<(PathBuf, Output)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let cwd = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("paper-run");
+        let _ = std::fs::remove_dir_all(&cwd);
+        std::fs::create_dir_all(&cwd).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_towsteer"))
+            .arg("reproduce")
+            .current_dir(&cwd)
+            .env_remove("TOWSTEER_PLUGIN_PATH")
+            .output()
+            .unwrap();
+        (cwd, o)
+    })
+}
+
 #[test]
 fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("reproduce");
-    let _ = std::fs::remove_dir_all(&dir);
-    let o = Command::new(env!("CARGO_BIN_EXE_towsteer"))
-        .args(["reproduce", "--out", dir.to_str().unwrap(), "--json"])
-        .env_remove("TOWSTEER_PLUGIN_PATH")
-        .output()
-        .unwrap();
+    let (cwd, o) = paper_run();
+    let dir = cwd.join("reproduce");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
-    let saved: Value =
+    let v: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
-    assert_eq!(saved, v);
+    // The summary printed is the file's.
+    let summary = String::from_utf8_lossy(&o.stdout);
+    let c1_baseline = format!(
+        "C1: baseline flutter {:.2} m/s",
+        f(&v["cases"][0], &["baseline", "flutter_speed"])
+    );
+    assert!(summary.contains(&c1_baseline), "{summary}");
+    assert!(
+        v["settings"]["terms"] == 12,
+        "the settings of the run: {}",
+        v["settings"]
+    );
     let cases = v["cases"].as_array().unwrap();
     assert_eq!(cases.len(), 2);
     let (c1, c2) = (&cases[0], &cases[1]);
