@@ -1,5 +1,5 @@
 //! `--engine rayon|mpi`: what evaluates a study's batches of designs. The rayon engine uses the
-//! threads of this process; the MPI engine (cargo feature `mpi`, [`crate::mpi`]) the ranks of an
+//! threads of this process; the MPI engine (cargo feature `mpi`, `crate::mpi`) the ranks of an
 //! `mpirun` job, rank 0 running the command and the others analysing the designs it sends them.
 //! Both sit behind the `BatchEvaluator` seam and give the same numbers, bit for bit.
 
@@ -74,7 +74,7 @@ impl Session {
 }
 
 /// The evaluator of `model`'s designs under `aero` on the engine of this process, timed (see
-/// [`Stats`]).
+/// `TOWSTEER_ENGINE_STATS`).
 pub fn evaluator(model: PlateModel, aero: AeroModel) -> Box<dyn BatchEvaluator> {
     #[cfg(feature = "mpi")]
     if let Some(cluster) = crate::mpi::cluster() {

@@ -86,9 +86,15 @@ pub fn flag(key: &str) -> String {
 impl From<OptimError> for Failure {
     fn from(e: OptimError) -> Self {
         match e {
-            OptimError::Option { .. } | OptimError::Checkpoint { .. } | OptimError::Lookup(_) => {
-                Self::input(e.to_string())
-            }
+            OptimError::Option {
+                field,
+                value,
+                expected,
+            } => Self::input(format!(
+                "{} {value} is not admissible: {expected}",
+                option_flag(field)
+            )),
+            OptimError::Checkpoint { .. } | OptimError::Lookup(_) => Self::input(e.to_string()),
             OptimError::Model(m) => m.into(),
             OptimError::Infeasible { radius, closest } => Self::no_answer(format!(
                 "no design within the bounds meets --min-radius {} m: the closest found has a steering radius of {} (the constraint is infeasible here; widen the bounds or lower the radius)",
@@ -99,6 +105,25 @@ impl From<OptimError> for Failure {
             OptimError::Strategy(_) | OptimError::Write { .. } => Self::run(e.to_string()),
         }
     }
+}
+
+/// The flag of an option of the optimisation layer (its field name in `OptimError::Option`).
+fn option_flag(field: &str) -> String {
+    let flag = match field {
+        "F" => "--de-f",
+        "CR" => "--de-cr",
+        "population" => "--pop",
+        "generations" => "--gens",
+        "amplitude" => "--amplitude",
+        "bounds" => "--bounds",
+        "min-radius" => "--min-radius",
+        "min-hump-margin" => "--min-hump-margin",
+        "samples" => "--samples",
+        "objective" | "objectives" => "--objective",
+        "sampler" => "--sampler",
+        other => return other.to_string(),
+    };
+    flag.to_string()
 }
 
 impl From<LpError> for Failure {

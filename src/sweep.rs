@@ -15,7 +15,7 @@ use crate::text::{speed, write_files};
 use crate::Failure;
 
 /// Modes of the unsteady (p-k) sweep.
-const PK_MODES: usize = 8;
+pub const PK_MODES: usize = 8;
 
 /// The most speeds of a sweep (its memory is checked against the machine's too).
 pub const MAX_SPEEDS: usize = 100_000;

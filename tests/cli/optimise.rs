@@ -347,7 +347,7 @@ fn bad_optimisation_input_is_named() {
             &["optimise", "--gens", "-1"],
             "--gens must be a whole number",
         ),
-        (&["optimise", "--de-f", "0"], "F = 0"),
+        (&["optimise", "--de-f", "0"], "--de-f 0 is not admissible"),
         (&["optimise", "--bounds", "5,1"], "--bounds must be LO,HI"),
         (
             &["optimise", "--bounds", "abc"],
