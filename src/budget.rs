@@ -94,7 +94,8 @@ pub fn check(subject: &str, count: u64, each: f64, what: &str) -> Result<(), Fai
 
 /// The bytes one design of a batch costs while it is evaluated (the design, its sample point,
 /// its result and its place in the report), for a half stack of `plies` plies: 256 bytes and 8
-/// a ply, above what the types hold.
+/// a ply, above the 183 bytes a sample measured for three plies (peak resident memory of
+/// `robust` with 1,000 and 200,000 samples).
 pub fn per_design(plies: usize) -> f64 {
     256.0 + 8.0 * plies as f64
 }

@@ -40,7 +40,8 @@ pub struct LpOptimiseArgs {
 
 /// The memory of a station of the relaxation with `dofs` degrees of freedom (bytes): the four
 /// stiffness matrices of its lamination parameters (dofs x dofs each), twice for the
-/// sensitivities' work, and its share of the conic programme.
+/// sensitivities' work, and its share of the conic programme: 41 KB at M = 12, above the 28 KB a
+/// station measured (peak resident memory of 50 and 1,600 stations at M = 12).
 pub fn station_bytes(dofs: usize) -> f64 {
     2.0 * 4.0 * (dofs * dofs * 8) as f64 + 4096.0
 }

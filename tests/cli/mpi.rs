@@ -242,7 +242,7 @@ mod under_mpirun {
         assert_eq!(one.stdout, three.stdout);
         let err = String::from_utf8_lossy(&three.stderr);
         assert!(
-            err.contains("error: line 13: bad setting")
+            err.contains("error: line 13: \"terms\" must be a whole number in [1, 20], got -3")
                 && err.contains("error: 1 of 14 lines failed"),
             "{err}"
         );
