@@ -9,6 +9,7 @@ mod dependencies;
 mod docs_refs;
 mod figures;
 mod fmu;
+mod layout;
 mod lp_optimise;
 mod mpi;
 mod optimise;

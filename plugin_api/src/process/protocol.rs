@@ -145,7 +145,9 @@ pub(super) fn read_frame(r: &mut impl Read) -> io::Result<Option<Vec<u8>>> {
         Err(e) if e.kind() == io::ErrorKind::UnexpectedEof => return Ok(None),
         Err(e) => return Err(e),
     }
-    let len = u32::from_le_bytes(len) as usize;
+    let len = Reader::new(&len)
+        .u32()
+        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))? as usize;
     let mut payload = Vec::with_capacity(len.min(1 << 20));
     r.take(len as u64).read_to_end(&mut payload)?;
     if payload.len() != len {
