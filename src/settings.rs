@@ -287,13 +287,25 @@ impl Document {
     /// becomes `12`), else what is wrong with it (after the key's name).
     fn checked(&self, name: &str, value: Value) -> Result<Value, String> {
         let range = range_of(name).map_or(String::new(), |r| format!(" in {r}"));
-        let kind = key_of(name)
-            .map(|k| k.kind)
-            .unwrap_or_else(|| match self.get(name) {
-                Some(Value::Number(n)) if n.is_u64() => Count,
-                Some(Value::Array(_)) => Layup,
-                _ => Number,
-            });
+        let kind = match (key_of(name), self.get(name)) {
+            (Some(k), _) => k.kind,
+            // A setting of the core the table does not know yet: of its default's kind.
+            (None, Some(Value::Number(n))) if n.is_u64() => Count,
+            (None, Some(Value::Number(_))) => Number,
+            (None, Some(Value::Array(_))) => Layup,
+            (None, default) => {
+                let same = default
+                    .is_some_and(|d| std::mem::discriminant(d) == std::mem::discriminant(&value));
+                return if same {
+                    Ok(value)
+                } else {
+                    Err(format!(
+                        "must be like its default {}, got {value}",
+                        default.map_or_else(String::new, Value::to_string)
+                    ))
+                };
+            }
+        };
         let shown = |v: &Value| match v {
             Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), num),
             other => other.to_string(),
