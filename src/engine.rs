@@ -1,5 +1,5 @@
 //! `--engine rayon|mpi`: what evaluates a study's batches of designs. The rayon engine uses the
-//! threads of this process; the MPI engine (cargo feature `mpi`, [`crate::mpi`]) the ranks of an
+//! threads of this process; the MPI engine (cargo feature `mpi`, `crate::mpi`) the ranks of an
 //! `mpirun` job, rank 0 running the command and the others analysing the designs it sends them.
 //! Both sit behind the `BatchEvaluator` seam and give the same numbers, bit for bit.
 
@@ -9,10 +9,12 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use clap::ValueEnum;
+use rayon::prelude::*;
 use towsteer_core::{Design, Error, PlateModel, Settings};
 use towsteer_optim::{BatchEvaluator, RayonEvaluator};
 use towsteer_plugin_api::StabilitySample;
 
+use crate::analysis::{Line, LineAnalyser};
 use crate::Failure;
 
 /// The evaluation engine of a study command.
@@ -71,13 +73,36 @@ impl Session {
     pub fn end(self) {}
 }
 
-/// The evaluator of `model`'s designs on the engine of this process, timed (see [`Stats`]).
+/// The evaluator of `model`'s designs on the engine of this process, timed (see
+/// `TOWSTEER_ENGINE_STATS`).
 pub fn evaluator(model: PlateModel) -> Box<dyn BatchEvaluator> {
     #[cfg(feature = "mpi")]
     if let Some(cluster) = crate::mpi::cluster() {
         return Box::new(Timed::new(cluster.evaluator(model)));
     }
     Box::new(Timed::new(RayonEvaluator::new(model)))
+}
+
+/// Analyses the lines of an `analyse --batch` on the engine of this process, sending each
+/// line's result with its index to `done` as it is ready (in any order).
+pub fn lines(
+    lines: &[&str],
+    analyser: &LineAnalyser,
+    done: std::sync::mpsc::Sender<(usize, Line)>,
+) {
+    #[cfg(feature = "mpi")]
+    if let Some(cluster) = crate::mpi::cluster().filter(|c| c.workers() > 0) {
+        cluster.lines(lines, analyser, &mut |i, line| {
+            let _ = done.send((i, line));
+        });
+        return;
+    }
+    lines
+        .par_iter()
+        .enumerate()
+        .for_each_with(done, |tx, (i, l)| {
+            let _ = tx.send((i, analyser.run(l)));
+        });
 }
 
 /// What the evaluator of a command did, printed to stderr as one JSON line at its end when
