@@ -49,6 +49,7 @@ use crate::system::ModalSystem;
 mod branches;
 mod confirm;
 mod divergence;
+mod eigenpair;
 pub(crate) mod finite_state;
 mod hermite;
 mod margin;
@@ -61,6 +62,7 @@ mod truncation;
 
 pub(crate) use divergence::divergence_from_eigenvalues;
 pub use divergence::divergence_speed;
+pub use eigenpair::eigenpair_near;
 pub use margin::{converged_bound_hz, margin, margin_of_roots, Margin};
 pub use margins::{
     hump, FlutterMargins, Hump, SpeedAtDamping, HUMP_MARGIN_WARNING, MARGIN_DAMPING_RATIOS,
