@@ -34,6 +34,7 @@ pub mod quadrature;
 pub mod response;
 pub mod ritz;
 pub mod section;
+pub mod sensitivity;
 pub mod settings;
 pub mod stability;
 pub mod system;

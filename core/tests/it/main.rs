@@ -14,6 +14,7 @@ mod margin;
 mod margins;
 mod oracle;
 mod reference;
+mod sensitivity;
 mod steering;
 mod structure;
 mod sweep;
