@@ -207,6 +207,9 @@ pub enum Origin {
     Builtin,
     /// Loaded from this shared library.
     Library(PathBuf),
+    /// Made and registered by the program holding the registry (for example a Python object
+    /// registered by the Python package).
+    Host,
 }
 
 impl fmt::Display for Origin {
@@ -214,6 +217,7 @@ impl fmt::Display for Origin {
         match self {
             Self::Builtin => f.write_str("built-in"),
             Self::Library(p) => write!(f, "{}", p.display()),
+            Self::Host => f.write_str("registered by the host program"),
         }
     }
 }

@@ -19,6 +19,10 @@ pub(super) enum Source {
     Builtin(&'static StrategyDef),
     Library(LibraryStrategy),
     Process(Arc<Connection>),
+    /// A strategy the host program made itself ([`Registry::register_sampler`],
+    /// [`Registry::register_objective`]).
+    HostSampler(Arc<dyn Sampler>),
+    HostObjective(Arc<dyn Objective>),
 }
 
 #[derive(Clone)]
@@ -164,6 +168,8 @@ impl Registry {
                 Ok(Arc::new(PluginSampler { instance }))
             }
             Source::Process(conn) => Ok(Arc::new(RemoteSampler::create(conn, name, &resolved)?)),
+            Source::HostSampler(s) => Ok(s),
+            Source::HostObjective(_) => Err(strategy_error(name, "is not a sampler")),
         }
     }
 
@@ -187,7 +193,75 @@ impl Registry {
                 Ok(Arc::new(PluginObjective::new(instance)?))
             }
             Source::Process(conn) => Ok(Arc::new(RemoteObjective::create(conn, name, &resolved)?)),
+            Source::HostObjective(o) => Ok(o),
+            Source::HostSampler(_) => Err(strategy_error(name, "is not an objective")),
         }
+    }
+
+    /// Registers a sampler made by the program that holds the registry (a language binding's
+    /// object, say), under `name`, without parameters; it runs in process. Refused when a
+    /// sampler of that name is registered already.
+    pub fn register_sampler(
+        &self,
+        name: &str,
+        description: &str,
+        sampler: Arc<dyn Sampler>,
+    ) -> Result<(), PluginError> {
+        self.register_host(
+            StrategyKind::Sampler,
+            name,
+            description,
+            Source::HostSampler(sampler),
+        )
+    }
+
+    /// Registers an objective made by the program that holds the registry, as
+    /// [`Registry::register_sampler`] does a sampler.
+    pub fn register_objective(
+        &self,
+        name: &str,
+        description: &str,
+        objective: Arc<dyn Objective>,
+    ) -> Result<(), PluginError> {
+        self.register_host(
+            StrategyKind::Objective,
+            name,
+            description,
+            Source::HostObjective(objective),
+        )
+    }
+
+    fn register_host(
+        &self,
+        kind: StrategyKind,
+        name: &str,
+        description: &str,
+        source: Source,
+    ) -> Result<(), PluginError> {
+        let mut entries = self.entries.write().unwrap_or_else(|e| e.into_inner());
+        if let Some(o) = entries
+            .iter()
+            .find(|o| o.info.kind == kind && o.info.name == name)
+        {
+            return Err(strategy_error(
+                name,
+                format!(
+                    "a {kind} of this name is already registered ({})",
+                    o.info.origin
+                ),
+            ));
+        }
+        entries.push(Entry {
+            info: StrategyInfo {
+                kind,
+                name: name.to_string(),
+                description: description.to_string(),
+                parameters: Vec::new(),
+                origin: Origin::Host,
+            },
+            source,
+        });
+        Ok(())
     }
 
     /// Loads the plugin library at `path` and registers its strategies. All or nothing: a
