@@ -71,6 +71,11 @@ pub trait Progress {
     fn advance(&self, _done: usize) {}
     /// The current run is over.
     fn finish(&self) {}
+    /// Whether the study should stop (a user's interrupt): asked after every generation, and a
+    /// run then stops there, as an optimiser observer that returns false stops it.
+    fn stop_requested(&self) -> bool {
+        false
+    }
 }
 
 /// A [`Progress`] that shows nothing.
@@ -284,6 +289,6 @@ fn observe<'a>(
     progress.start(label, total);
     move |done, _, _| {
         progress.advance(done);
-        true
+        !progress.stop_requested()
     }
 }
