@@ -16,6 +16,7 @@ mod lp_optimise;
 mod mpi;
 mod optimise;
 mod plugins;
+mod python;
 mod reproduce;
 mod study;
 mod unsteady;
