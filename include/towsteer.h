@@ -25,6 +25,9 @@
 // Capacity of the frequency arrays of TsStability.
 #define TS_MAX_MODES 16
 
+// Number of outputs of ts_model_gradients (its gradient array holds two doubles per output).
+#define TS_GRADIENT_OUTPUTS 6
+
 // Status codes returned by the `int` functions of the library.
 typedef enum TsStatus {
   // Success.
@@ -55,6 +58,23 @@ typedef enum TsMatrix {
   // Structural stiffness matrix E.
   TS_MATRIX_E = 3,
 } TsMatrix;
+
+// The outputs of ts_model_gradients, in the order of its arrays (the JSON keys of
+// `towsteer analyse --json`).
+typedef enum TsGradientOutput {
+  // Flutter speed (m/s), at the required damping ratio `damping_required`.
+  TS_GRADIENT_FLUTTER_SPEED = 0,
+  // Divergence speed (m/s).
+  TS_GRADIENT_DIVERGENCE_SPEED = 1,
+  // Instability speed min(flutter, divergence) (m/s).
+  TS_GRADIENT_INSTABILITY_SPEED = 2,
+  // Instability speed (m/s) at the required damping ratio given to ts_model_gradients.
+  TS_GRADIENT_SPEED_AT_DAMPING = 3,
+  // Hump margin: the least damping ratio of a branch dip below the instability speed.
+  TS_GRADIENT_HUMP_MARGIN = 4,
+  // Smallest steering radius of any fibre (m).
+  TS_GRADIENT_MIN_STEERING_RADIUS = 5,
+} TsGradientOutput;
 
 // An opaque plate model with its design, airspeed, gust input and time-response state.
 // Create it with `ts_model_new`, free it with `ts_model_free`. A model may be moved between
@@ -380,6 +400,37 @@ int ts_model_warning(const struct TsModel *model, char *out, size_t len, size_t 
 // # Safety
 // `model` is NULL or a live model; `out` is NULL or valid for `len` writes.
 int ts_model_get_state(const struct TsModel *model, double *out, size_t len);
+
+// Writes the analytic gradients of the current design's outputs (TsGradientOutput) with
+// respect to its tow angles: `out[2 o]` = d(output o) / d T0_deg and `out[2 o + 1]` =
+// d(output o) / d T1_deg, per degree (the plies share T0 and T1), 2 * TS_GRADIENT_OUTPUTS
+// doubles. `damping_ratio` (in [0, 0.5]) is the required damping ratio of
+// TS_GRADIENT_SPEED_AT_DAMPING. Both entries of an output are NAN where it is not
+// differentiable near the design: it has no value (no instability below v_max, no dip, straight
+// fibres), or, to first order, a point where it is not differentiable (the critical branch
+// switching, a hump tangency or knife edge, flutter and divergence exchanging, the steering
+// radius passing to another ply) lies within 0.05 degrees of the design (docs/model.md
+// section 13). `values`, when not NULL, receives TS_GRADIENT_OUTPUTS doubles: the outputs'
+// values, speeds +INFINITY when none below v_max (as in TsStability), the hump margin NAN when
+// no branch dips, the steering radius +INFINITY for straight fibres. The gradients are those of
+// the quasi-steady model: with `aero_model` 1 the call returns TS_ERR_INVALID_VALUE. It costs
+// about 0.1 s (two analyses and two tracked V-g grids).
+//
+// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE (a
+// damping ratio outside [0, 0.5], or `aero_model` 1), TS_ERR_NUMERICAL (an eigenvalue
+// computation failed), TS_ERR_INVALID_VALUE or TS_ERR_NUMERICAL from a deferred rebuild that
+// fails (the values set cannot be modelled, see ts_model_set_parameter), or TS_ERR_PANIC. On
+// error `out` and `values` are not written.
+//
+// # Safety
+// `model` is NULL or a live model; `out` is NULL or valid for `len` writes; `values` is NULL or
+// valid for `values_len` writes.
+int ts_model_gradients(struct TsModel *model,
+                       double damping_ratio,
+                       double *out,
+                       size_t len,
+                       double *values,
+                       size_t values_len);
 
 #ifdef __cplusplus
 }  // extern "C"

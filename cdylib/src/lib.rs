@@ -13,7 +13,8 @@
 //!
 //! The files by concern: `lib.rs` (the C types), `boundary.rs` (errors, the panic boundary, the
 //! checks of arguments), `parameters.rs` (the one table of named parameters), `model.rs` (the
-//! model behind the handle), `exports.rs` (the `ts_*` functions) and [`fmi`] (the FMU).
+//! model behind the handle), `exports.rs` (the `ts_*` functions), `gradients.rs`
+//! (`ts_model_gradients`, the design gradients) and [`fmi`] (the FMU).
 //!
 //! ```
 //! use std::ffi::CString;
@@ -33,10 +34,12 @@
 mod boundary;
 mod exports;
 pub mod fmi;
+mod gradients;
 mod model;
 mod parameters;
 
 pub use exports::*;
+pub use gradients::*;
 pub use model::TsModel;
 
 /// Major version of the library (TOWSTEER_VERSION_MAJOR in the header).

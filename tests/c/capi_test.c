@@ -342,6 +342,40 @@ static void test_errors(TsModel *m) {
   CHECK(ts_model_evaluate(m, &s) == TS_OK && close_rel(s.flutter_speed, 31.149, 5e-4));
 }
 
+/* The design gradients (docs/model.md section 13): d(flutter speed)/d(T0, T1) of the paper's
+   C1 optimum against central differences of ts_model_evaluate over +-1e-3 degrees, to 1e-5 of
+   the larger; straight fibres have no steering-radius gradient (NAN). */
+static void test_gradients(TsModel *m) {
+  double g[2 * TS_GRADIENT_OUTPUTS], v[TS_GRADIENT_OUTPUTS];
+  CHECK(ts_model_set_parameter(m, "T0_deg", -13.84) == TS_OK);
+  CHECK(ts_model_set_parameter(m, "T1_deg", 62.83) == TS_OK);
+  CHECK(ts_model_gradients(m, 0.01, g, 2 * TS_GRADIENT_OUTPUTS, v, TS_GRADIENT_OUTPUTS) == TS_OK);
+  CHECK(close_rel(v[TS_GRADIENT_FLUTTER_SPEED], 40.543, 5e-4));
+  const double h = 1e-3;
+  const char *names[2] = {"T0_deg", "T1_deg"};
+  const double base[2] = {-13.84, 62.83};
+  double fd[2];
+  for (int j = 0; j < 2; ++j) {
+    TsStability up, down;
+    CHECK(ts_model_set_parameter(m, names[j], base[j] + h) == TS_OK);
+    CHECK(ts_model_evaluate(m, &up) == TS_OK);
+    CHECK(ts_model_set_parameter(m, names[j], base[j] - h) == TS_OK);
+    CHECK(ts_model_evaluate(m, &down) == TS_OK);
+    CHECK(ts_model_set_parameter(m, names[j], base[j]) == TS_OK);
+    fd[j] = (up.flutter_speed - down.flutter_speed) / (2 * h);
+  }
+  const double scale = fmax(fabs(fd[0]), fabs(fd[1]));
+  printf("C1 optimum: dV_f/dT0 = %.6f (differences %.6f), dV_f/dT1 = %.6f (%.6f) m/s per degree\n",
+         g[0], fd[0], g[1], fd[1]);
+  CHECK(fabs(g[0] - fd[0]) <= 1e-5 * scale && fabs(g[1] - fd[1]) <= 1e-5 * scale);
+  CHECK_ERR(ts_model_gradients(m, 0.01, g, 3, NULL, 0), TS_ERR_BUFFER_TOO_SMALL, "12");
+  CHECK_ERR(ts_model_gradients(m, 0.7, g, 12, NULL, 0), TS_ERR_INVALID_VALUE, "damping_ratio");
+  CHECK(ts_model_set_parameter(m, "T0_deg", 0.0) == TS_OK);
+  CHECK(ts_model_set_parameter(m, "T1_deg", 0.0) == TS_OK);
+  CHECK(ts_model_gradients(m, 0.01, g, 12, v, 6) == TS_OK);
+  CHECK(isinf(v[TS_GRADIENT_MIN_STEERING_RADIUS]) && isnan(g[2 * TS_GRADIENT_MIN_STEERING_RADIUS]));
+}
+
 int main(int argc, char **argv) {
   if (argc < 2) {
     fprintf(stderr, "usage: %s EXPECTED_STATE_MATRIX\n", argv[0]);
@@ -355,6 +389,7 @@ int main(int argc, char **argv) {
   test_state_matrix(m, argv[1]);
   test_free_response(m);
   test_errors(m);
+  test_gradients(m);
   ts_model_free(m);
   if (failures) {
     fprintf(stderr, "%d check(s) failed\n", failures);

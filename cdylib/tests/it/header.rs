@@ -59,6 +59,7 @@ fn every_function_documents_the_codes_it_returns() {
         ("ts_model_get_output", &["TS_ERR_UNKNOWN_NAME"]),
         ("ts_model_get_state", &["TS_ERR_BUFFER_TOO_SMALL"]),
         ("ts_model_warning", &["TS_ERR_BUFFER_TOO_SMALL"]),
+        ("ts_model_gradients", &["TS_ERR_BUFFER_TOO_SMALL"]),
     ];
     let needs_model = [
         "ts_model_state_matrix",
@@ -69,6 +70,7 @@ fn every_function_documents_the_codes_it_returns() {
         "ts_model_get_output",
         "ts_model_get_state",
         "ts_model_warning",
+        "ts_model_gradients",
     ];
     let lines: Vec<&str> = header.lines().collect();
     let mut seen = 0;
