@@ -313,7 +313,7 @@ fn analytic_gradients_agree_with_central_differences_of_the_analysis() {
     let failures: Vec<&String> = total.iter().flat_map(|t| &t.3).collect();
     assert!(failures.is_empty(), "{:#?}", failures);
     // Enough differentiable cases of each output for the check to mean something.
-    let least = [180, 100, 180, 180, 40, 120];
+    let least = [180, 100, 180, 180, 40, 200];
     for o in 0..6 {
         assert!(
             total[o].0 >= least[o],
