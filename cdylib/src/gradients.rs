@@ -44,7 +44,7 @@ pub enum TsGradientOutput {
 /// values, speeds +INFINITY when none below v_max (as in TsStability), the hump margin NAN when
 /// no branch dips, the steering radius +INFINITY for straight fibres. The gradients are those of
 /// the quasi-steady model: with `aero_model` 1 the call returns TS_ERR_INVALID_VALUE. It costs
-/// about 0.1 s (two analyses and two tracked V-g grids).
+/// about 50 ms at M = 12 (two analyses and two tracked V-g grids).
 ///
 /// Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE (a
 /// damping ratio outside [0, 0.5], or `aero_model` 1), TS_ERR_NUMERICAL (an eigenvalue

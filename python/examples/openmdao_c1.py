@@ -25,8 +25,10 @@ import subprocess
 import sys
 import time
 
-import numpy as np
+import warnings
+
 import openmdao.api as om
+from openmdao.utils.om_warnings import DerivativesWarning
 
 import towsteer as t
 from towsteer.openmdao import PlateAeroelastic
@@ -41,13 +43,13 @@ DE = dict(pop=30, gens=40, jde=True)
 
 
 def slsqp(settings, start, component):
-    """One SLSQP run from (T0, T1) = start; returns the final design and whether it is feasible."""
+    """One SLSQP run from (T0, T1) = start; returns the final design's T0, T1, instability
+    speed and steering radius. Every analysis goes through the component, which counts them."""
     p = om.Problem(reports=False)
     dv = p.model.add_subsystem("dv", om.IndepVarComp())
     dv.add_output("t0", start[0], units="deg")
     dv.add_output("t1", start[1], units="deg")
-    v0 = t.Plate(settings).analyse(t.Design(LAYUP, t0=start[0], t1=start[1]), margins=False)
-    dv.add_output("s", 0.9 * v0.instability_speed, units="m/s")
+    dv.add_output("s", 1.0, units="m/s")
     p.model.add_subsystem("plate", component)
     p.model.connect("dv.t0", "plate.t0")
     p.model.connect("dv.t1", "plate.t1")
@@ -65,9 +67,14 @@ def slsqp(settings, start, component):
     p.model.add_constraint("plate.max_steering_curvature", upper=1.0 / MIN_RADIUS, ref=1.0)
     p.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", tol=1e-6, maxiter=30, disp=False)
     p.setup()
+    # The start's speeds (the component's first analysis, which the driver's first evaluation
+    # reuses) put the bound s just below the instability speed.
+    p.run_model()
+    p.set_val("dv.s", 0.9 * float(p.get_val("plate.instability_speed")[0]))
     p.run_driver()
-    t0, t1 = float(p.get_val("dv.t0")[0]), float(p.get_val("dv.t1")[0])
-    return t0, t1
+    p.run_model()  # the final design (reused when it is the driver's last evaluation)
+    value = lambda name: float(p.get_val(name)[0])
+    return value("dv.t0"), value("dv.t1"), value("plate.instability_speed"), value("plate.min_steering_radius")
 
 
 def de_optimum(settings, cli):
@@ -86,20 +93,19 @@ def main():
     parser.add_argument("--json", action="store_true", help="print the result as one JSON line")
     parser.add_argument("--cli", default=os.environ.get("TOWSTEER_CLI"), help="the towsteer binary")
     args = parser.parse_args()
+    # At the straight start the steering curvature has no derivative (a kink at T0 = T1);
+    # OpenMDAO warns that nothing moves it there, which SLSQP copes with.
+    warnings.filterwarnings("ignore", category=DerivativesWarning)
     settings = t.Settings(damping_required=ZETA)
-    plate = t.Plate(settings)
     component = PlateAeroelastic(layup=LAYUP, settings=settings, damping_ratio=ZETA)
 
     start_time = time.perf_counter()
     runs = []
     for start in STARTS:
         before = component.analyses
-        t0, t1 = slsqp(settings, start, component)
-        d = t.Design(LAYUP, t0=t0, t1=t1)
-        r = plate.analyse(d, margins=False)
-        radius = r.min_steering_radius if r.min_steering_radius is not None else float("inf")
+        t0, t1, speed, radius = slsqp(settings, start, component)
         feasible = radius >= MIN_RADIUS * (1 - 1e-6)
-        runs.append(dict(start=start, t0=t0, t1=t1, speed=r.instability_speed, min_steering_radius=radius,
+        runs.append(dict(start=start, t0=t0, t1=t1, speed=speed, min_steering_radius=radius,
                          feasible=feasible, analyses=component.analyses - before))
     slsqp_seconds = time.perf_counter() - start_time
     best = max((r for r in runs if r["feasible"]), key=lambda r: r["speed"])

@@ -7,7 +7,7 @@
 //! only, the strip aerodynamics on the planform), so every eigenvalue sensitivity is
 //! dlambda/dp = -(y^H dE/dp x) / (y^H dT/dlambda x) at a root of
 //! T(lambda) = lambda^2 A + lambda rho V B + rho V^2 C + E, with dE/dp from dD/dtheta_k of the
-//! laminate ([`stiffness`]); the speeds follow by the implicit-function theorem on the margin
+//! laminate (`stiffness.rs`); the speeds follow by the implicit-function theorem on the margin
 //! that defines them, the hump margin by the envelope theorem at its dip.
 //!
 //! A quantity is reported as differentiable only when, to first order, no point where it is
@@ -392,7 +392,7 @@ impl PlateModel {
     /// module [`crate::sensitivity`]) carries the reason instead of a gradient.
     ///
     /// Cost: the analysis, the analysis at `damping_ratio`, the hump margin's V-g grid and one
-    /// more for the checks of differentiability (about 60 ms at M = 12).
+    /// more for the checks of differentiability (about 50 ms at M = 12).
     ///
     /// ```
     /// use towsteer_core::{Design, PlateModel, Settings};
