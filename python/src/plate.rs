@@ -25,6 +25,10 @@ pub struct PyPlate {
     pub settings: PySettings,
 }
 
+/// Designs `analyse_many` analyses between two checks for a pending signal (Ctrl-C): a few
+/// seconds of work at most with the margins, a fraction of a second without.
+const CHUNK: usize = 256;
+
 /// Natural frequencies and mode shapes.
 type Modes<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 
@@ -124,7 +128,7 @@ impl PyPlate {
     /// for straight fibres), ``natural_frequencies_hz`` (n, 8), with ``margins`` also
     /// ``hump_margin``, ``hump_speed`` (NaN without a dip) and ``speeds_at_damping`` (n, 3) at
     /// the ratios ``damping_ratios``; and ``error``, a list of None or the message of a design
-    /// whose analysis failed.
+    /// whose analysis failed. Ctrl-C stops it (KeyboardInterrupt) within 256 designs.
     #[pyo3(signature = (layup, tow, margins = false))]
     fn analyse_many<'py>(
         &self,
@@ -169,13 +173,19 @@ impl PyPlate {
             designs.push(d);
         }
         drop(arr);
-        let results: Vec<_> = py.detach(|| {
-            designs
-                .par_iter()
-                .with_min_len(1)
-                .map(|d| self.analysis(d, margins))
-                .collect()
-        });
+        // In chunks, so that Ctrl-C (a pending signal) stops a long batch between two of them.
+        let mut results = Vec::with_capacity(n);
+        for chunk in designs.chunks(CHUNK) {
+            let part: Vec<_> = py.detach(|| {
+                chunk
+                    .par_iter()
+                    .with_min_len(1)
+                    .map(|d| self.analysis(d, margins))
+                    .collect()
+            });
+            results.extend(part);
+            py.check_signals()?;
+        }
         let nan = f64::NAN;
         let span = self.settings.core.span;
         let k_freq = 8.min(2 * self.settings.core.terms);

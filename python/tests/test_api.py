@@ -116,3 +116,20 @@ def test_unsteady_settings(plate):
     r = u.analyse(t.Design.c1(), margins=False)
     assert r.aero_model == "unsteady"
     assert u.state_space(t.Design.c1(), 10.0).shape == (48, 48)
+
+
+def test_ctrl_c_stops_a_long_analyse_many(plate):
+    import _thread
+    import threading
+    import time
+
+    tow = np.random.default_rng(5).uniform(-60, 60, size=(40_000, 2))
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    timer.start()
+    start = time.perf_counter()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            plate.analyse_many([0, -45, 45], tow)
+    finally:
+        timer.cancel()
+    assert time.perf_counter() - start < 5

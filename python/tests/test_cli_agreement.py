@@ -16,7 +16,7 @@ def assert_same(py, cli):
         assert py[key] == cli[key], (key, py[key], cli[key])
 
 
-def test_fifty_random_designs_agree_on_every_key(plate, cli):
+def test_fifty_random_designs_agree_on_every_key(plate, cli, tmp_path):
     """Also the designs the model refuses (a one-ply laminate too flexible for the ceiling):
     the CLI's error line and the package's ValueError say the same."""
     rng = np.random.default_rng(30)
@@ -26,12 +26,9 @@ def test_fifty_random_designs_agree_on_every_key(plate, cli):
         layup = [float(a) for a in rng.integers(-6, 7, size=plies) * 15]
         t0, t1 = (float(x) for x in np.round(rng.uniform(-90, 90, size=2), 3))
         designs.append(t.Design(layup, t0=t0, t1=t1))
-    lines = "".join(json.dumps(d.to_dict()) + "\n" for d in designs)
-    import tempfile
-
-    with tempfile.NamedTemporaryFile("w", suffix=".jsonl", delete=False) as f:
-        f.write(lines)
-    out = cli("analyse", "--batch", f.name, "--json", lines=True, fails=True)
+    batch = tmp_path / "designs.jsonl"
+    batch.write_text("".join(json.dumps(d.to_dict()) + "\n" for d in designs))
+    out = cli("analyse", "--batch", str(batch), "--json", lines=True, fails=True)
     assert len(out) == 50
     refused = 0
     for d, c in zip(designs, out):

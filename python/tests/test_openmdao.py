@@ -19,7 +19,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def problem(per_ply, t0, t1, **options):
-    p = om.Problem()
+    p = om.Problem(reports=False)
     p.model.add_subsystem(
         "plate",
         PlateAeroelastic(layup=[0, -45, 45], per_ply=per_ply, **options),
@@ -75,7 +75,7 @@ def test_outputs_are_those_of_the_plate():
     assert p.get_val("min_steering_radius")[0] == r.min_steering_radius
     assert p.get_val("max_steering_curvature")[0] == 1.0 / r.min_steering_radius
     # A missing speed is v_max with its flag: straight C2 does not diverge below 150 m/s.
-    c2 = om.Problem()
+    c2 = om.Problem(reports=False)
     c2.model.add_subsystem("plate", PlateAeroelastic(layup=[-45, 45, 45]), promotes=["*"])
     c2.setup()
     c2.run_model()
