@@ -80,8 +80,24 @@ struct Case {
     design: Design,
 }
 
+/// The seed and the number of designs: 2030 and 240, or `TOWSTEER_GRADIENT_SEED` and
+/// `TOWSTEER_GRADIENT_CASES` for other and longer runs.
+fn draws() -> (u64, usize) {
+    let var = |name: &str, default| {
+        std::env::var(name)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    };
+    (
+        var("TOWSTEER_GRADIENT_SEED", 2030),
+        var("TOWSTEER_GRADIENT_CASES", 240) as usize,
+    )
+}
+
 fn cases() -> Vec<Case> {
-    let mut rng = ChaCha8Rng::seed_from_u64(20_30);
+    let (seed, count) = draws();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut out = Vec::new();
     let per_ply_pairs = |rng: &mut ChaCha8Rng, n: usize, t0: f64, t1: f64, spread: f64| {
         (0..n)
@@ -93,7 +109,7 @@ fn cases() -> Vec<Case> {
             })
             .collect::<Vec<_>>()
     };
-    for i in 0..240 {
+    for i in 0..count {
         let per_ply = i % 2 == 1;
         let (settings, layup, t0, t1, spread) = match i % 6 {
             // Uniform over layups of multiples of 15 degrees and tow angles.
@@ -312,8 +328,8 @@ fn analytic_gradients_agree_with_central_differences_of_the_analysis() {
     }
     let failures: Vec<&String> = total.iter().flat_map(|t| &t.3).collect();
     assert!(failures.is_empty(), "{:#?}", failures);
-    // Enough differentiable cases of each output for the check to mean something.
-    let least = [180, 100, 180, 180, 40, 200];
+    // Enough differentiable cases of each output for the check to mean something (out of 240).
+    let least = [180, 100, 180, 180, 40, 200].map(|n: usize| n * cases.len() / 240);
     for o in 0..6 {
         assert!(
             total[o].0 >= least[o],
