@@ -117,6 +117,12 @@ pub enum SettingsError {
         /// Lift slope a0.
         lift_slope: f64,
     },
+    /// A computation the chosen settings do not provide.
+    #[error("{what} is not provided")]
+    Unsupported {
+        /// What was asked for.
+        what: &'static str,
+    },
     /// A laminate too thick for thin-plate and thin-aerofoil theory.
     #[error(
         "the laminate is {} m thick ({plies} plies), {} chords (chord {} m): thickness over \

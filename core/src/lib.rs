@@ -30,6 +30,7 @@ pub(crate) mod linalg;
 pub mod loads;
 pub mod plate;
 pub mod response;
+pub mod sensitivity;
 pub mod settings;
 pub mod stability;
 pub mod structure;

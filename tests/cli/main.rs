@@ -15,6 +15,7 @@ mod mpi;
 mod optimise;
 mod plugin_libs;
 mod plugins;
+mod python;
 mod readme;
 mod reproduce;
 mod settings;

@@ -49,6 +49,7 @@ mod grid;
 mod hermite;
 mod margin;
 mod margins;
+mod near;
 pub mod pk;
 mod qep;
 mod result;
@@ -70,6 +71,7 @@ pub use margins::{
     FlutterMargins, Hump, SpeedAtDamping, HUMP_MARGIN_WARNING, HUMP_SPEED_FACTOR,
     MARGIN_DAMPING_RATIOS,
 };
+pub use near::eigenpair_near;
 pub(crate) use result::lower;
 pub use result::{
     FlutterPoint, StabilityOptions, StabilityResult, UnconvergedInstability, ValidityLimit,
