@@ -137,7 +137,7 @@ typedef struct TsStability {
   // it are not analysed: an instability speed of +INFINITY means stable up to this speed.
   double searched_to;
   // 1 when `searched_to` is the validity limit of the aerodynamics (below `v_max`), else 0.
-  int32_t limited_by_validity;
+  int limited_by_validity;
 } TsStability;
 
 #ifdef __cplusplus
@@ -421,11 +421,11 @@ int ts_model_get_state(const struct TsModel *model, double *out, size_t len);
 // fibres), or, to first order, a point where it is not differentiable (the critical branch
 // switching, a hump tangency or knife edge, flutter and divergence exchanging, the steering
 // radius passing to another ply) lies within 0.05 degrees of the design (docs/model.md
-// section 13). `values`, when not NULL, receives TS_GRADIENT_OUTPUTS doubles: the outputs'
+// section 14). `values`, when not NULL, receives TS_GRADIENT_OUTPUTS doubles: the outputs'
 // values, speeds +INFINITY when none below v_max (as in TsStability), the hump margin NAN when
 // no branch dips, the steering radius +INFINITY for straight fibres. The gradients are those of
 // the quasi-steady model: with `aero_model` 1 the call returns TS_ERR_INVALID_VALUE. It costs
-// about 0.1 s (two analyses and two tracked V-g grids).
+// about 50 ms at M = 12 (two analyses and two tracked V-g grids).
 //
 // Returns TS_OK, TS_ERR_NULL_POINTER, TS_ERR_BUFFER_TOO_SMALL, TS_ERR_INVALID_VALUE (a
 // damping ratio outside [0, 0.5], or `aero_model` 1), TS_ERR_NUMERICAL (an eigenvalue

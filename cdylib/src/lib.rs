@@ -150,7 +150,7 @@ pub struct TsStability {
     /// it are not analysed: an instability speed of +INFINITY means stable up to this speed.
     pub searched_to: f64,
     /// 1 when `searched_to` is the validity limit of the aerodynamics (below `v_max`), else 0.
-    pub limited_by_validity: i32,
+    pub limited_by_validity: std::os::raw::c_int,
 }
 
 #[cfg(test)]

@@ -385,7 +385,7 @@ impl TsModel {
             all_roots_min_damping_ratio: inf,
             all_roots_max_growth_rate: -inf,
             searched_to: r.v_max,
-            limited_by_validity: i32::from(r.limited_by.is_some()),
+            limited_by_validity: std::os::raw::c_int::from(r.limited_by.is_some()),
         };
         for (slot, f) in out
             .natural_frequencies_hz
