@@ -6,7 +6,7 @@ use std::sync::{Arc, Mutex};
 
 use serde::Serialize;
 use serde_json::Value;
-use towsteer_core::stability::{FlutterMargins, Hump, SpeedAtDamping};
+use towsteer_core::stability::{FlutterMargins, Hump, SpeedAtDamping, ValidityLimit};
 use towsteer_core::structure::laminate::{min_steering_radius_of, steering_radii};
 use towsteer_core::{Aerodynamics, Design, PlateModel, Settings, StabilityResult};
 
@@ -38,6 +38,18 @@ pub struct Report {
     /// The text printed with such a result.
     #[serde(skip_serializing_if = "Option::is_none")]
     warning: Option<String>,
+    /// Present when the search stopped at the validity limit of the aerodynamics, below
+    /// `v_max`, with no instability below it: the speed (m/s) up to which the design is proven
+    /// stable (docs/model.md, "Validity limits").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stable_to: Option<f64>,
+    /// Present when the search stopped at the validity limit of the aerodynamics: where, the
+    /// `v_max` asked for, and why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    limited_by: Option<ValidityLimit>,
+    /// The warning printed with a result that is stable up to the validity limit.
+    #[serde(skip)]
+    validity_warning: Option<String>,
     /// The flutter margins (of the chosen aerodynamic model); absent with `--no-margins`.
     #[serde(flatten)]
     margins: Option<MarginReport>,
@@ -87,6 +99,9 @@ impl Report {
                 .collect(),
             unconverged_modes_unstable_below: r.unconverged.map(|u| u.speed),
             warning: r.warning(),
+            stable_to: r.limited_by.as_ref().and(r.stable_to()),
+            limited_by: r.limited_by.clone(),
+            validity_warning: r.validity_warning(),
             margins: margins.map(|m| MarginReport {
                 speeds_at_damping: m.speeds_at_damping.clone(),
                 hump_margin: m.hump,
@@ -96,14 +111,22 @@ impl Report {
         }
     }
 
-    /// The warnings of the report: the unconverged-mode one, then the hump margin's. Each is
-    /// printed once, to standard error.
+    /// The warnings of the report: the unconverged-mode one, the validity limit's, then the
+    /// hump margin's. Each is printed once, to standard error.
     pub fn warnings(&self) -> impl Iterator<Item = &String> {
         let hump = self
             .margins
             .as_ref()
             .and_then(|m| m.hump_margin_warning.as_ref());
-        self.warning.iter().chain(hump)
+        self.warning
+            .iter()
+            .chain(self.validity_warning.iter())
+            .chain(hump)
+    }
+
+    /// The speed the search ran to: `v_max`, or the validity limit when that is lower.
+    fn searched_to(&self) -> f64 {
+        self.limited_by.as_ref().map_or(self.v_max, |l| l.speed)
     }
 
     /// The report as a table (its warnings are printed apart, to standard error).
@@ -119,19 +142,29 @@ impl Report {
         if self.aero_model == Some(Aerodynamics::Unsteady) {
             out += "aerodynamics  unsteady (Theodorsen, finite state)\n";
         }
-        out += &format!("flutter       {}", speed(self.flutter_speed, self.v_max));
+        let ceiling = self.searched_to();
+        out += &format!("flutter       {}", speed(self.flutter_speed, ceiling));
         if let Some(f) = self.flutter_frequency_hz {
             out += &format!(" at {f:.3} Hz");
         }
         out += "\n";
         out += &format!(
             "divergence    {}\n",
-            speed(self.divergence_speed, self.v_max)
+            speed(self.divergence_speed, ceiling)
         );
         out += &format!(
             "instability   {}\n",
-            speed(self.instability_speed, self.v_max)
+            speed(self.instability_speed, ceiling)
         );
+        if let Some(limit) = &self.limited_by {
+            out += &format!(
+                "searched to   {} m/s, the validity limit of the aerodynamics for this design \
+                 (v_max {} m/s asked): {}\n",
+                crate::messages::num(limit.speed),
+                crate::messages::num(limit.requested_v_max),
+                limit.reason
+            );
+        }
         let f: Vec<String> = self
             .natural_frequencies_hz
             .iter()
@@ -145,7 +178,7 @@ impl Report {
             let at: Vec<String> = m
                 .speeds_at_damping
                 .iter()
-                .map(|s| format!("{}: {}", s.damping_ratio, speed(s.speed, self.v_max)))
+                .map(|s| format!("{}: {}", s.damping_ratio, speed(s.speed, ceiling)))
                 .collect();
             out += &format!("at damping    {}\n", at.join(", "));
         }

@@ -23,6 +23,7 @@ pub mod progress;
 pub mod reproduce;
 pub mod robust;
 pub mod settings;
+pub mod simulate;
 pub mod svg;
 pub mod sweep;
 pub mod text;
@@ -75,7 +76,10 @@ enum Command {
     /// Lamination-parameter relaxation (a local optimum: an estimate, not a bound), the fibre
     /// angles retrieved from it with their true speed, and the direct T0/T1 optimum.
     LpOptimise(lp_optimise::LpOptimiseArgs),
-    /// Write an FMI 2.0 co-simulation FMU of a design (PATH.fmu).
+    /// Time response of a design at an airspeed in a steady gust: tip deflection and twist and
+    /// the root loads at every step (CSV).
+    Simulate(simulate::SimulateArgs),
+    /// Write an FMU of a design (PATH.fmu): FMI 2.0 or 3.0, Co-Simulation and/or Model Exchange.
     ExportFmu(fmu::ExportFmuArgs),
     /// The settings a command runs with: --print writes them as a TOML settings file.
     Settings(settings::print::SettingsCommandArgs),
@@ -138,6 +142,7 @@ pub fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Plugins(args) => plugins::run(&args),
         Command::LpOptimise(args) => lp_optimise::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
         Command::ExportFmu(args) => fmu::run(&args),
         Command::Settings(args) => settings::print::run(&args),
         Command::PluginHost(args) => plugins::run_host(&args),

@@ -13,7 +13,7 @@ use towsteer_core::{Aerodynamics, Design, PlateModel, StabilityResult};
 
 use crate::convert::{core_error, finite, repr, type_name};
 use crate::design::{design_arg, layup_arg, PyDesign};
-use crate::report::{analysis_report, PyReport};
+use crate::report::{analysis_report, recorded, PyReport};
 use crate::settings::{settings_arg, PySettings};
 
 /// The plate model of one set of settings: ``Plate(settings=None)`` (the defaults when None).
@@ -115,7 +115,8 @@ impl PyPlate {
             .detach(|| self.analysis(&d, margins))
             .map_err(core_error)?;
         let data = analysis_report(&d, &self.settings.core, &r, m.as_ref(), self.aero())?;
-        Ok(PyReport::new("analysis", data))
+        let settings = recorded(Some(&d), self.settings.json())?;
+        Ok(PyReport::new("analysis", data).with_settings(settings))
     }
 
     /// Analyses many designs of one layup in parallel (the GIL released), returning arrays.

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde::Serialize;
 use serde_json::{Map, Value};
-use towsteer_core::stability::{FlutterMargins, Hump, SpeedAtDamping};
+use towsteer_core::stability::{FlutterMargins, Hump, SpeedAtDamping, ValidityLimit};
 use towsteer_core::structure::laminate::{min_steering_radius_of, steering_radii};
 use towsteer_core::{Aerodynamics, Design, Settings, StabilityResult};
 
@@ -35,6 +35,10 @@ struct AnalysisReport {
     unconverged_modes_unstable_below: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     warning: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stable_to: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    limited_by: Option<ValidityLimit>,
     #[serde(flatten)]
     margins: Option<MarginReport>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -76,6 +80,8 @@ pub fn analysis_report(
             .collect(),
         unconverged_modes_unstable_below: r.unconverged.map(|u| u.speed),
         warning: r.warning(),
+        stable_to: r.limited_by.as_ref().and(r.stable_to()),
+        limited_by: r.limited_by.clone(),
         margins: margins.map(|m| MarginReport {
             speeds_at_damping: m.speeds_at_damping.clone(),
             hump_margin: m.hump,
@@ -87,6 +93,23 @@ pub fn analysis_report(
         Value::Object(m) => Ok(m),
         _ => Ok(Map::new()),
     }
+}
+
+/// The settings of a run as the CLI records them under `settings` in every JSON report (so a
+/// report reruns from itself): the design's keys (`layup`, `t0`, `t1`, and `ply_tow` for the
+/// designs that have them), then the plate's (`PySettings::json`, `aero` included).
+pub fn recorded(design: Option<&Design>, settings: Map<String, Value>) -> PyResult<Value> {
+    let mut m = Map::new();
+    if let Some(d) = design {
+        m.insert("layup".into(), serde_json::to_value(&d.layup).map_err(json_error)?);
+        m.insert("t0".into(), serde_json::to_value(d.t0).map_err(json_error)?);
+        m.insert("t1".into(), serde_json::to_value(d.t1).map_err(json_error)?);
+        if let Some(p) = &d.ply_tow {
+            m.insert("ply_tow".into(), serde_json::to_value(p).map_err(json_error)?);
+        }
+    }
+    m.extend(settings);
+    Ok(Value::Object(m))
 }
 
 /// The result of an analysis or a study: its keys are those of the CLI's JSON output of the
@@ -102,6 +125,12 @@ pub struct PyReport {
 impl PyReport {
     pub fn new(kind: &'static str, data: Map<String, Value>) -> Self {
         Self { kind, data }
+    }
+
+    /// This report with the settings of its run (`recorded`) under `settings`, as the CLI's.
+    pub fn with_settings(mut self, settings: Value) -> Self {
+        self.data.insert("settings".into(), settings);
+        self
     }
 
     /// The report of any serialisable study report.

@@ -172,13 +172,13 @@ impl Sampler for PySampler {
 }
 
 /// The name of a Python strategy object: its ``name`` attribute, else its function or class
-/// name, prefixed with "python:".
+/// name, prefixed with "python." (a colon would start the NAME:KEY=VALUE parameters).
 fn strategy_name(obj: &Bound<'_, PyAny>) -> String {
     let attr = |a: &str| obj.getattr(a).ok().and_then(|n| n.extract::<String>().ok());
     let base = attr("name")
         .or_else(|| attr("__name__"))
         .unwrap_or_else(|| type_name(obj));
-    format!("python:{base}")
+    format!("python.{base}")
 }
 
 /// The name under which a study finds the objective `obj`: a string names a registered
@@ -232,7 +232,7 @@ pub fn objective(
             })?)?,
             Err(_) => Sense::Maximise,
         };
-        vec![(name.trim_start_matches("python:").to_string(), s)]
+        vec![(name.trim_start_matches("python.").to_string(), s)]
     };
     let strategy = PyObjective {
         name: name.clone(),

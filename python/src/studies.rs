@@ -26,7 +26,7 @@ use towsteer_plugin_api::{Registry, StabilitySample};
 
 use crate::convert::{finite, lp_error, optim_error, repr, type_name};
 use crate::plate::PyPlate;
-use crate::report::PyReport;
+use crate::report::{recorded, PyReport};
 use crate::strategies::{self, ErrorSlot};
 
 /// The keyword options of one study, taken one by one with their checks; what is left at the
@@ -485,7 +485,8 @@ pub fn optimise(
         |ctx| study.run(ctx),
         optim_error,
     )?;
-    PyReport::of("optimum", &r)
+    let settings = recorded(Some(&study.base), plate.settings.json())?;
+    Ok(PyReport::of("optimum", &r)?.with_settings(settings))
 }
 
 /// `Plate.robust`.
@@ -513,7 +514,8 @@ pub fn robust(
         |ctx| study.run(ctx),
         optim_error,
     )?;
-    PyReport::of("robustness", &r)
+    let settings = recorded(Some(&study.design), plate.settings.json())?;
+    Ok(PyReport::of("robustness", &r)?.with_settings(settings))
 }
 
 /// `Plate.pareto`.
@@ -556,7 +558,8 @@ pub fn pareto(
         |ctx| study.run(ctx),
         optim_error,
     )?;
-    PyReport::of("front", &r)
+    let settings = recorded(Some(&study.base), plate.settings.json())?;
+    Ok(PyReport::of("front", &r)?.with_settings(settings))
 }
 
 /// `Plate.lp_optimise`.
@@ -578,13 +581,15 @@ pub fn lp_optimise(
     };
     let min_radius = o.optional_real("min_radius", "a steering radius in m")?;
     o.finish()?;
+    let design = Design::new(layup.clone(), 0.0, 0.0);
     let mut study = towsteer_lp::study::LpStudy::new(layup, stations);
     study.min_radius = min_radius;
     if let Some(seed) = seed {
         study.de.seed = seed;
     }
     let r = run(py, plate, &registry, &watch, |ctx| study.run(ctx), lp_error)?;
-    PyReport::of("lp", &r)
+    let settings = recorded(Some(&design), plate.settings.json())?;
+    Ok(PyReport::of("lp", &r)?.with_settings(settings))
 }
 
 /// `Plate.reproduce`.
@@ -619,5 +624,6 @@ pub fn reproduce(
         |ctx| study.run(ctx),
         optim_error,
     )?;
-    PyReport::of("reproduction", &r)
+    let settings = recorded(None, plate.settings.json())?;
+    Ok(PyReport::of("reproduction", &r)?.with_settings(settings))
 }

@@ -17,7 +17,7 @@ import towsteer as t
         (dict(terms=21), ValueError, "terms must lie in [1, 20], got 21"),
         (dict(terms=2.5), TypeError, "terms must be a whole number, got 2.5"),
         (dict(terms=True), TypeError, "terms must be a whole number"),
-        (dict(v_max=1e7), ValueError, "v_max must lie in [0.1, 400], got 10000000"),
+        (dict(v_max=1e7), ValueError, "v_max must lie in [0.1, 400], got 1e7"),
         (dict(v_max=float("nan")), ValueError, "v_max must be a finite number"),
         (dict(chord="wide"), TypeError, "chord must be a number"),
         (dict(damping_required=-0.1), ValueError, "damping_required must lie in [0, 0.5], got -0.1"),

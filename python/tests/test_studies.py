@@ -81,7 +81,7 @@ class Nominal(t.Objective):
 def test_a_python_objective_is_used_as_the_built_in_one(plate):
     built_in = plate.optimise(t.Design.c1(), pop=6, gens=2)
     ours = plate.optimise(t.Design.c1(), pop=6, gens=2, objective=Nominal())
-    assert ours.objective == "python:nominal"
+    assert ours.objective == "python.nominal"
     assert (ours.t0, ours.t1, ours.objective_value) == (built_in.t0, built_in.t1, built_in.objective_value)
 
 
@@ -90,7 +90,7 @@ def test_a_python_objective_of_the_samples_and_a_function(plate):
         return float(np.min(samples["instability_speed"]))
 
     r = plate.optimise(t.Design.c1(), pop=5, gens=1, objective=worst, samples=4, bounds=(-20, 20))
-    assert r.objective == "python:worst" and r.analyses == r.evaluations * 5
+    assert r.objective == "python.worst" and r.analyses == r.evaluations * 5
 
 
 class Grid(t.Sampler):
@@ -112,7 +112,7 @@ def test_a_python_sampler_gives_the_perturbations(plate):
     u = grid.sample(10, 2, 3)
     tow = np.column_stack([-2.005 + (2 * u[:, 0] - 1) * 2.0, 35.53 + (2 * u[:, 1] - 1) * 2.0])
     speeds = plate.analyse_many([0, -45, 45], tow)["instability_speed"]
-    assert r.sampler == "python:grid"
+    assert r.sampler == "python.grid"
     assert abs(r.mean - speeds.mean()) < 1e-9 * r.mean
 
 

@@ -471,10 +471,6 @@ fn bad_input_gives_clear_errors_and_nonzero_exit() {
             "--air-density must be positive, got 0",
         ),
         (
-            &["analyse", "--layup", "90"],
-            "it must be at most 10000, i.e. --v-max at most 60.13",
-        ),
-        (
             &["analyse", "--layup", "0", "--air-density", "3"],
             "mass ratio mu = 4 rho_m h / (pi rho c) = 2.2688",
         ),

@@ -205,6 +205,50 @@ fn frequencies_are_in_hz_for_the_wing_section_too() {
     );
 }
 
+/// The validity limit bounds the search, not the question (issue 31): the soft [90]s plate at
+/// the default settings is answered (flutter at 3.933 m/s, far below its limit of 60.1391 m/s),
+/// and a plate with no instability below its limit is reported stable up to it, with the
+/// fields `stable_to` and `limited_by` and one warning, exit 0.
+#[test]
+fn the_validity_limit_bounds_the_search_not_the_question() {
+    let o = towsteer(&["analyse", "--layup", "90", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let flutter = v["flutter_speed"].as_f64().expect("a flutter speed");
+    assert!((flutter - 3.933).abs() < 1e-3, "{v}");
+    assert!(v.get("stable_to").is_none(), "{v}");
+    let limit = v["limited_by"]["speed"].as_f64().expect("limited_by");
+    assert!((limit - 60.1391).abs() < 1e-3, "{v}");
+
+    let stable = [
+        "analyse",
+        "--layup",
+        "90",
+        "--eccentricity",
+        "-0.5",
+        "--pitch-damping",
+        "-2",
+        "--v-max",
+        "400",
+    ];
+    let o = towsteer(&[&stable[..], &["--json"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["instability_speed"].is_null(), "{v}");
+    let to = v["stable_to"].as_f64().expect("stable_to");
+    assert!((to - 60.1391).abs() < 1e-3, "{v}");
+    assert_eq!(v["limited_by"]["requested_v_max"].as_f64(), Some(400.0));
+    let e = stderr(&o);
+    assert_eq!(e.matches("stable up to 60.1391 m/s").count(), 1, "{e}");
+
+    let o = towsteer(&stable);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("instability   none below 60.1391 m/s"), "{table}");
+    assert!(table.contains("searched to   60.1391 m/s"), "{table}");
+    assert!(!table.contains("none below 400"), "{table}");
+}
+
 /// An empty front is no answer (`pareto --layup 90`, issue 31): exit 2 with the reason, and
 /// nothing written (at the default ceiling the [90]s plate's
 /// designs are refused; a model that analyses them gives a front, which must not be empty).
