@@ -148,14 +148,8 @@ impl Report {
             out += &format!(" at {f:.3} Hz");
         }
         out += "\n";
-        out += &format!(
-            "divergence    {}\n",
-            speed(self.divergence_speed, ceiling)
-        );
-        out += &format!(
-            "instability   {}\n",
-            speed(self.instability_speed, ceiling)
-        );
+        out += &format!("divergence    {}\n", speed(self.divergence_speed, ceiling));
+        out += &format!("instability   {}\n", speed(self.instability_speed, ceiling));
         if let Some(limit) = &self.limited_by {
             out += &format!(
                 "searched to   {} m/s, the validity limit of the aerodynamics for this design \
@@ -205,11 +199,11 @@ pub fn analyse(
     run: &Run,
     margins: bool,
 ) -> Result<Report, towsteer_core::Error> {
-    let (r, m) = if margins {
-        let (r, m) = model.analyse_with_margins(&run.design)?;
-        (r, Some(m))
+    let r = model.analyse(&run.design)?;
+    let m = if margins {
+        Some(model.margins(&run.design, &r)?)
     } else {
-        (model.analyse(&run.design)?, None)
+        None
     };
     Ok(Report::new(
         &run.design,

@@ -13,7 +13,7 @@ use towsteer_core::loads::{RootLoad, RootLoads};
 use towsteer_core::response::TimeResponse;
 use towsteer_core::PlateModel;
 
-use crate::text::write;
+use crate::text::write_files;
 use crate::{DesignArgs, Failure};
 
 /// The most steps one run may take (the CSV holds a line per step).
@@ -147,13 +147,19 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Writes the CSV to `path`, creating its directory if needed.
+/// Writes the CSV to `path` atomically, creating its directory if needed.
 fn write_csv(path: &std::path::Path, csv: &str) -> Result<(), Failure> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Failure::run(format!("cannot create {}: {e}", dir.display())))?;
-    }
-    write(path, csv)
+    let name = path
+        .file_name()
+        .ok_or_else(|| Failure::input(format!("--out {} names no file", path.display())))?;
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    write_files(
+        dir,
+        &[(name.to_string_lossy().into_owned(), csv.to_string())],
+    )
 }
 
 /// Runs the command.

@@ -2,9 +2,9 @@
 //! (rebuilt lazily, once, after any number of changes), the time-response state, and the
 //! evaluation of the stability and the outputs.
 
-use towsteer_core::laminate::min_steering_radius_of;
 use towsteer_core::loads::{RootLoad, RootLoads};
 use towsteer_core::response::{Discretisation, TimeResponse};
+use towsteer_core::structure::laminate::min_steering_radius_of;
 use towsteer_core::{
     stability, Aerodynamics, AeroelasticSystem, Design, PlateModel, Settings, StabilityResult,
     UnsteadySystem,

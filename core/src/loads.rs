@@ -34,12 +34,12 @@
 //! assert!(r.torque > 0.0 && m == 12); // nose up: the lift acts ahead of the axis
 //! ```
 
-use crate::basis::SpanwiseBasis;
-use crate::error::{Error, SystemError};
-use crate::laminate::Laminate;
 use crate::aero::strip::StripTheory;
+use crate::error::{Error, SystemError};
 use crate::plate::PlateModel;
 use crate::settings::Design;
+use crate::structure::basis::SpanwiseBasis;
+use crate::structure::laminate::Laminate;
 
 /// The loads at the root: what the plate transmits to its clamp.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -112,7 +112,6 @@ pub struct FmuResources {
     pub interfaces: Interfaces,
 }
 
-
 impl FmuResources {
     /// Resources of a design and settings with the default start values: airspeed 25 m/s,
     /// initial tip deflection 1 mm (so that the default experiment shows a decaying response
@@ -146,7 +145,7 @@ impl FmuResources {
                 self.format
             ));
         }
-        towsteer_core::laminate::check_ply_count(self.design.layup.len())
+        towsteer_core::structure::laminate::check_ply_count(self.design.layup.len())
             .map_err(|e| e.to_string())?;
         self.design.validate().map_err(|e| e.to_string())?;
         self.settings.validate().map_err(|e| e.to_string())?;

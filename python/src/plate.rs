@@ -72,12 +72,13 @@ impl PyPlate {
         design: &Design,
         margins: bool,
     ) -> Result<(StabilityResult, Option<FlutterMargins>), towsteer_core::Error> {
-        if margins {
-            let (r, m) = self.model.analyse_with_margins(design)?;
-            Ok((r, Some(m)))
+        let r = self.model.analyse(design)?;
+        let m = if margins {
+            Some(self.model.margins(design, &r)?)
         } else {
-            Ok((self.model.analyse(design)?, None))
-        }
+            None
+        };
+        Ok((r, m))
     }
 }
 

@@ -101,11 +101,17 @@ pub fn analysis_report(
 pub fn recorded(design: Option<&Design>, settings: Map<String, Value>) -> PyResult<Value> {
     let mut m = Map::new();
     if let Some(d) = design {
-        m.insert("layup".into(), serde_json::to_value(&d.layup).map_err(json_error)?);
+        m.insert(
+            "layup".into(),
+            serde_json::to_value(&d.layup).map_err(json_error)?,
+        );
         m.insert("t0".into(), serde_json::to_value(d.t0).map_err(json_error)?);
         m.insert("t1".into(), serde_json::to_value(d.t1).map_err(json_error)?);
         if let Some(p) = &d.ply_tow {
-            m.insert("ply_tow".into(), serde_json::to_value(p).map_err(json_error)?);
+            m.insert(
+                "ply_tow".into(),
+                serde_json::to_value(p).map_err(json_error)?,
+            );
         }
     }
     m.extend(settings);

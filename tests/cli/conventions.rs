@@ -244,7 +244,10 @@ fn the_validity_limit_bounds_the_search_not_the_question() {
     let o = towsteer(&stable);
     assert!(o.status.success(), "{}", stderr(&o));
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("instability   none below 60.1391 m/s"), "{table}");
+    assert!(
+        table.contains("instability   none below 60.1391 m/s"),
+        "{table}"
+    );
     assert!(table.contains("searched to   60.1391 m/s"), "{table}");
     assert!(!table.contains("none below 400"), "{table}");
 }

@@ -277,12 +277,12 @@ fn export_fmu_adds_or_requires_the_fmu_extension() {
     assert!(!d.join("plain").exists());
     assert!(String::from_utf8_lossy(&out.stdout).contains("plain.fmu"));
     let out = export_fmu(&d.join("wrong.zip"), &[]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("must end in .fmu, not .zip"), "{err}");
     assert!(!d.join("wrong.zip").exists());
     let out = export_fmu(&d.join("u.fmu"), &["--aero", "unsteady", "--kind", "me"]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("Model Exchange is not provided for the unsteady model"),

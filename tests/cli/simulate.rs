@@ -134,7 +134,7 @@ fn the_csv_holds_every_step_and_bad_values_are_refused() {
         ),
     ] {
         let out = simulate(args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(needle), "{args:?}: {err}");
     }

@@ -236,10 +236,7 @@ impl Instance {
         log_events: bool,
     ) -> Result<Self, crate::boundary::Failure> {
         let params = Self::default_params(&resources);
-        let model = TsModel::with(
-            resources.settings.clone(),
-            resources.design.clone(),
-        )?;
+        let model = TsModel::with(resources.settings.clone(), resources.design.clone())?;
         let vars = variables(&resources);
         let by_vr = vars.iter().enumerate().map(|(i, v)| (v.vr, i)).collect();
         let mut inst = Self {

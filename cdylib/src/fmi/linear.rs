@@ -18,9 +18,9 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat, Side};
-use towsteer_core::basis::SpanwiseBasis;
 use towsteer_core::loads::RootLoads;
 use towsteer_core::stability;
+use towsteer_core::structure::basis::SpanwiseBasis;
 use towsteer_core::{AeroelasticSystem, Design, ModalSystem, PlateModel};
 
 use towsteer_fmi::{GRID_CHORD_STATIONS, GRID_SPAN_STATIONS};

@@ -2,7 +2,7 @@
 //! interface type: reading (scalars and the FMI 3.0 arrays) and setting (parameters and
 //! inputs), with their checks.
 
-use towsteer_core::laminate::min_steering_radius_of;
+use towsteer_core::structure::laminate::min_steering_radius_of;
 
 use super::instance::{checked, fail, Failure, Instance, Kind, Mode, Params};
 use super::linear::{grid, mode_shapes};

@@ -15,9 +15,9 @@
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 use rand::{Rng, SeedableRng};
-use towsteer_core::basis::SpanwiseBasis;
 use towsteer_core::loads::{RootLoad, RootLoads};
-use towsteer_core::quadrature::gauss_legendre;
+use towsteer_core::structure::basis::SpanwiseBasis;
+use towsteer_core::structure::quadrature::gauss_legendre;
 use towsteer_core::{Design, PlateModel, Settings};
 
 /// The accelerations q'' of A q'' + rho V B q' + (rho V^2 C + E) q = -rho V w_g G.

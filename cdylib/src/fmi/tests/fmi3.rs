@@ -587,14 +587,13 @@ fn fmi3_illegal_calls_are_errors_with_a_logged_reason() {
 /// and it steps as the FMI 2.0 one does.
 #[test]
 fn fmi3_unsteady_co_simulation_gives_the_finite_state_matrix() {
-    use towsteer_core::AeroModel;
-    let res = c1()
-        .with_aero(AeroModel::Unsteady)
-        .with_interfaces(Interfaces {
-            fmi_version: FmiVersion::Fmi3,
-            co_simulation: true,
-            model_exchange: false,
-        });
+    let mut unsteady = c1();
+    unsteady.settings.aero = towsteer_core::Aerodynamics::Unsteady;
+    let res = unsteady.with_interfaces(Interfaces {
+        fmi_version: FmiVersion::Fmi3,
+        co_simulation: true,
+        model_exchange: false,
+    });
     let mut log = Log::new();
     let c = cs(&res, &mut log);
     assert!(!c.is_null(), "{log:?}");
