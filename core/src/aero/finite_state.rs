@@ -2,7 +2,7 @@
 //! two-lag approximation of the Wagner function gives each generalised coordinate two lag states,
 //! so that stability at each speed is again an eigenvalue problem, of a state of dimension 4n
 //! ([`UnsteadySystem`]); eliminating the lag states leaves the nonlinear eigenproblem T(lambda, V)
-//! of the n modal coordinates ([`ModalMatrices`]) that the tracked search solves
+//! of the n modal coordinates (`ModalMatrices`) that the tracked search solves
 //! (`crate::stability::finite_state`). The p-k matrix of the frequency-domain aerodynamics at a
 //! reduced frequency is here too ([`UnsteadySystem::pk_matrix`]); the p-k method is
 //! `crate::stability::pk`.
