@@ -318,12 +318,46 @@ impl PlateModel {
         }
     }
 
+    /// The analysis of [`PlateModel::analyse`] and the flutter margins of [`PlateModel::margins`]
+    /// together, from one search that follows the branches past the instability speed: about
+    /// the cost of the analysis alone (docs/model.md section 6, "Flutter margins"; BENCHMARKS.md).
+    ///
+    /// ```
+    /// use towsteer_core::{Design, PlateModel, Settings};
+    /// let model = PlateModel::new(Settings::default()).unwrap();
+    /// let design = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
+    /// let (r, m) = model.analyse_with_margins(&design).unwrap();
+    /// assert_eq!(r, model.analyse(&design).unwrap());
+    /// assert_eq!(m, model.margins(&design, &r).unwrap());
+    /// ```
+    pub fn analyse_with_margins(
+        &self,
+        design: &Design,
+    ) -> Result<(StabilityResult, stability::FlutterMargins), Error> {
+        match self.settings.aero {
+            Aerodynamics::QuasiSteady => {
+                let (mut r, m) = self.quasi_steady_margins(design, None)?;
+                if let (Some(f), Some(v)) = (r.flutter, r.instability_speed()) {
+                    let upper = stability::converged_bound_hz(&r.natural_frequencies_hz);
+                    if f.speed <= v && f.frequency_hz > upper {
+                        r.unconverged = self.convergence_check(design, f, r.v_max)?;
+                    }
+                }
+                Ok((r, m))
+            }
+            Aerodynamics::Unsteady => {
+                let r = self.analyse(design)?;
+                let m = self.margins(design, &r)?;
+                Ok((r, m))
+            }
+        }
+    }
+
     /// The flutter margins of a design whose analysis (by [`PlateModel::analyse`]) is `result`:
-    /// the instability speed at each of [`stability::MARGIN_DAMPING_RATIOS`] (the analysis
-    /// repeated with that required damping ratio, without the convergence check in M) and the
-    /// hump margin ([`stability::hump`]) below `result`'s instability speed, up to the ceiling
-    /// `result` was searched to. docs/model.md section 6, "Flutter margins"; under the unsteady
-    /// aerodynamics the finite-state model's (section 12).
+    /// the instability speed at each of [`stability::MARGIN_DAMPING_RATIOS`] and the hump margin
+    /// below `result`'s instability speed, up to the ceiling `result` was searched to.
+    /// docs/model.md section 6, "Flutter margins"; under the unsteady aerodynamics the
+    /// finite-state model's (section 12).
     ///
     /// ```
     /// use towsteer_core::{Design, PlateModel, Settings};
@@ -332,7 +366,9 @@ impl PlateModel {
     /// let m = model.margins(&design, &model.analyse(&design).unwrap()).unwrap();
     /// let hump = m.hump.unwrap(); // a 47.6 Hz branch falls back to 0.016 at 33.5 m/s
     /// assert!((hump.damping_ratio - 0.016).abs() < 1e-3);
-    /// assert!(m.speeds_at_damping[2].speed.unwrap() < hump.speed); // at 0.03 it counts
+    /// // More damping asked, never more speed granted.
+    /// let speeds: Vec<f64> = m.speeds_at_damping.iter().map(|s| s.speed.unwrap()).collect();
+    /// assert!(speeds.windows(2).all(|w| w[1] <= w[0]));
     /// ```
     pub fn margins(
         &self,
@@ -340,22 +376,13 @@ impl PlateModel {
         result: &StabilityResult,
     ) -> Result<stability::FlutterMargins, Error> {
         let v_top = result.v_max;
-        let speeds_at_damping = match self.settings.aero {
-            Aerodynamics::QuasiSteady => stability::MARGIN_DAMPING_RATIOS
-                .iter()
-                .map(|&damping_ratio| {
-                    let r = self.analyse_at_m(design, damping_ratio, Some(v_top))?;
-                    Ok(stability::SpeedAtDamping {
-                        damping_ratio,
-                        speed: r.instability_speed(),
-                    })
-                })
-                .collect::<Result<Vec<_>, Error>>()?,
+        match self.settings.aero {
+            Aerodynamics::QuasiSteady => Ok(self.quasi_steady_margins(design, Some(v_top))?.1),
             Aerodynamics::Unsteady => {
                 let parts = self.unsteady_parts(design)?;
                 // The zero-damping search caps every requirement's speed: done once for all.
                 let zero = finite_state::flutter_at(&parts, v_top, 0.0)?;
-                stability::MARGIN_DAMPING_RATIOS
+                let speeds_at_damping = stability::MARGIN_DAMPING_RATIOS
                     .iter()
                     .map(|&damping_ratio| {
                         let r = finite_state::analyse_parts_with(
@@ -369,13 +396,20 @@ impl PlateModel {
                             speed: r.instability_speed(),
                         })
                     })
-                    .collect::<Result<Vec<_>, Error>>()?
+                    .collect::<Result<Vec<_>, Error>>()?;
+                let hump = finite_state::hump(
+                    &parts.wet,
+                    stability::converged_bound_hz(&parts.natural_frequencies_hz),
+                    result.instability_speed(),
+                    v_top,
+                    self.settings.damping_required,
+                )?;
+                Ok(stability::FlutterMargins {
+                    speeds_at_damping,
+                    hump,
+                })
             }
-        };
-        Ok(stability::FlutterMargins {
-            speeds_at_damping,
-            hump: self.hump(design, result)?,
-        })
+        }
     }
 
     /// The hump margin alone (the hump of [`PlateModel::margins`]) of `design`, for the `result`
@@ -385,28 +419,35 @@ impl PlateModel {
         design: &Design,
         result: &StabilityResult,
     ) -> Result<Option<stability::Hump>, Error> {
-        let zeta = self.settings.damping_required;
-        match self.settings.aero {
-            Aerodynamics::QuasiSteady => {
-                let modal = self.modal(design)?;
-                Ok(stability::hump(
-                    &modal,
-                    result.instability_speed(),
-                    result.v_max,
-                    zeta,
-                )?)
-            }
-            Aerodynamics::Unsteady => {
-                let parts = self.unsteady_parts(design)?;
-                finite_state::hump(
-                    &parts.wet,
-                    stability::converged_bound_hz(&parts.natural_frequencies_hz),
-                    result.instability_speed(),
-                    result.v_max,
-                    zeta,
-                )
-            }
-        }
+        Ok(self.margins(design, result)?.hump)
+    }
+
+    /// The quasi-steady analysis and margins of `design` from one recording search, up to `cap`
+    /// or the design's own ceiling.
+    fn quasi_steady_margins(
+        &self,
+        design: &Design,
+        cap: Option<f64>,
+    ) -> Result<(StabilityResult, stability::FlutterMargins), Error> {
+        linalg::clear_upper_vector_state();
+        let e = self.stiffness(design)?;
+        let modal = self.modal_of(design, &e)?;
+        let (v_top, limited_by) = match cap {
+            Some(v) => (v, None),
+            None => self.ceiling(design, modal.omega2[0]),
+        };
+        let opts = StabilityOptions {
+            v_max: v_top,
+            damping_required: self.settings.damping_required,
+            ..StabilityOptions::default()
+        };
+        let divergence = match self.divergence(&e, v_top)? {
+            Some(d) => d,
+            None => stability::divergence_speed(&modal, v_top)?,
+        };
+        let (mut r, m) = stability::analyse_with_margins(&modal, &opts, divergence)?;
+        r.limited_by = limited_by;
+        Ok((r, m))
     }
 
     /// Divergence on the columns S of C that are not zero, or `None` when that is no smaller

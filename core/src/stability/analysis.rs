@@ -1,9 +1,17 @@
-//! The stability analysis of a modal system: divergence, then the flutter search.
+//! The stability analysis of a modal system: divergence, then the flutter search; and the
+//! flutter margins from the branches that search follows.
 
+use super::confirm::Follow;
 use super::divergence;
-use super::qep::Workspace;
-use super::result::{lower, StabilityOptions, StabilityResult};
-use super::scan;
+use super::eigenpair::Eigenpair;
+use super::margin::converged_bound_hz;
+use super::margins::{
+    damping, scan_branch, FlutterMargins, Hump, SpeedAtDamping, HUMP_SPEED_FACTOR,
+    MARGIN_DAMPING_RATIOS,
+};
+use super::qep::{Qep, Workspace};
+use super::result::{lower, FlutterPoint, StabilityOptions, StabilityResult};
+use super::scan::{self, Record, Tracked};
 use crate::error::NumericalError;
 use crate::linalg;
 use crate::system::ModalSystem;
@@ -26,7 +34,7 @@ pub fn analyse(
     linalg::clear_upper_vector_state();
     let mut ws = Workspace::new(sys.n);
     let divergence_speed = divergence::divergence(sys, opts.v_max, &mut ws)?;
-    analyse_flutter(sys, opts, divergence_speed, ws)
+    analyse_with_divergence(sys, opts, divergence_speed)
 }
 
 /// [`analyse`] with the divergence speed computed by the caller (by an equivalent but cheaper
@@ -36,48 +44,167 @@ pub(crate) fn analyse_with_divergence(
     opts: &StabilityOptions,
     divergence_speed: Option<f64>,
 ) -> Result<StabilityResult, NumericalError> {
-    analyse_flutter(sys, opts, divergence_speed, Workspace::new(sys.n))
+    let mut ws = Workspace::new(sys.n);
+    if opts.damping_required == 0.0 {
+        let (flutter, scan_speeds) = scan::flutter(sys, &at_zero(opts), &mut ws)?;
+        return Ok(result(sys, opts, flutter, divergence_speed, scan_speeds));
+    }
+    // Under a requirement the branches are followed up to the zero-damping flutter speed, which
+    // caps the speed at any requirement, and their falls to the required level located.
+    let record = Record {
+        divergence: divergence_speed,
+        factor: 1.0,
+        modes: converged_modes(sys),
+    };
+    let tracked = scan::search(sys, &at_zero(opts), Some(record), &mut ws)?;
+    let found = Found::of(sys, &tracked, &[opts.damping_required], 0.0, &mut ws)?;
+    let flutter = lower(found.falls[0], tracked.best);
+    Ok(result(sys, opts, flutter, divergence_speed, tracked.speeds))
 }
 
-fn analyse_flutter(
+/// The analysis of [`analyse_with_divergence`] and the flutter margins of the design, from one
+/// search that follows its branches past the instability speed (docs/model.md section 6,
+/// "Flutter margins").
+pub(crate) fn analyse_with_margins(
     sys: &ModalSystem,
     opts: &StabilityOptions,
     divergence_speed: Option<f64>,
-    mut ws: Workspace,
-) -> Result<StabilityResult, NumericalError> {
+) -> Result<(StabilityResult, FlutterMargins), NumericalError> {
+    let mut ws = Workspace::new(sys.n);
     let zeta = opts.damping_required;
-    let at = |zeta: f64, v_max: f64| StabilityOptions {
-        damping_required: zeta,
-        v_max,
+    let record = Record {
+        divergence: divergence_speed,
+        factor: HUMP_SPEED_FACTOR,
+        modes: converged_modes(sys),
+    };
+    let tracked = scan::search(sys, &at_zero(opts), Some(record), &mut ws)?;
+    let mut levels = MARGIN_DAMPING_RATIOS.to_vec();
+    if zeta > 0.0 {
+        levels.push(zeta);
+    }
+    let found = Found::of(sys, &tracked, &levels, zeta, &mut ws)?;
+    let flutter = if zeta > 0.0 {
+        lower(found.falls[levels.len() - 1], tracked.best)
+    } else {
+        tracked.best
+    };
+    let r = result(sys, opts, flutter, divergence_speed, tracked.speeds);
+    // The zero-damping instability speed over every root caps the speed at any requirement.
+    let inst0 = lowest(tracked.best.map(|f| f.speed), divergence_speed);
+    let speeds_at_damping = MARGIN_DAMPING_RATIOS
+        .iter()
+        .zip(&found.falls)
+        .map(|(&damping_ratio, fall)| SpeedAtDamping {
+            damping_ratio,
+            speed: lowest(fall.map(|f| f.speed), inst0),
+        })
+        .collect();
+    let v_inst = r.instability_speed().unwrap_or(f64::INFINITY);
+    let hump = found
+        .dips
+        .into_iter()
+        .filter(|(h, recovers)| h.speed < v_inst || (h.damping_ratio <= zeta && *recovers))
+        .map(|(h, _)| h)
+        .fold(None, |best: Option<Hump>, h| match best {
+            Some(b) if b.damping_ratio <= h.damping_ratio => Some(b),
+            _ => Some(h),
+        });
+    Ok((
+        r,
+        FlutterMargins {
+            speeds_at_damping,
+            hump,
+        },
+    ))
+}
+
+/// What the branches of a recording search show, on the converged branches: the first fall to
+/// each required level and the dips.
+struct Found {
+    falls: Vec<Option<FlutterPoint>>,
+    dips: Vec<(Hump, bool)>,
+}
+
+impl Found {
+    fn of(
+        sys: &ModalSystem,
+        tracked: &Tracked,
+        levels: &[f64],
+        zeta_req: f64,
+        ws: &mut Workspace,
+    ) -> Result<Self, NumericalError> {
+        let system = tracked.system.as_ref().unwrap_or(sys);
+        let bound = converged_bound_hz(&sys.natural_frequencies_hz());
+        let full = Qep::new(system, system.n, 1e-6);
+        let mut follow = |v: f64, s: &Eigenpair| full.follow(v, s, ws);
+        let follow: &mut Follow = &mut follow;
+        let mut falls: Vec<Option<FlutterPoint>> = vec![None; levels.len()];
+        let mut dips = Vec::new();
+        for b in &tracked.branches {
+            let history: Vec<Eigenpair> = b
+                .history
+                .iter()
+                .take_while(|p| p.speed <= tracked.top)
+                .cloned()
+                .collect();
+            let mode = tracked.order.get(b.mode).copied().unwrap_or(usize::MAX);
+            let m = scan_branch(&history, levels, zeta_req, follow)?;
+            for (slot, fall) in falls.iter_mut().zip(m.falls) {
+                let Some(f) = fall.filter(|f| f.frequency_hz <= bound) else {
+                    continue;
+                };
+                if slot.is_none_or(|s| f.speed < s.speed) {
+                    *slot = Some(FlutterPoint { mode, ..f });
+                }
+            }
+            for (p, recovers) in m.dips {
+                let (z, _) = damping(&p);
+                if p.frequency_hz() <= bound {
+                    let hump = Hump {
+                        damping_ratio: z,
+                        speed: p.speed,
+                        frequency_hz: p.frequency_hz(),
+                        mode,
+                    };
+                    dips.push((hump, recovers));
+                }
+            }
+        }
+        Ok(Self { falls, dips })
+    }
+}
+
+/// The number of modes in the converged part of the Ritz spectrum ([`converged_bound_hz`]).
+fn converged_modes(sys: &ModalSystem) -> usize {
+    let f = sys.natural_frequencies_hz();
+    let bound = converged_bound_hz(&f);
+    f.iter().filter(|&&x| x <= bound).count()
+}
+
+/// The lower of two speeds, either of which may be absent.
+fn lowest(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// `opts` at zero damping: the searches run there and derive the requirements from the branches.
+fn at_zero(opts: &StabilityOptions) -> StabilityOptions {
+    StabilityOptions {
+        damping_required: 0.0,
         ..*opts
-    };
-    let (flutter, scan_speeds) = match scan::flutter(sys, opts, &mut ws) {
-        // Under a requirement only a branch's fall to zeta_req from above counts. A branch that
-        // never rises above zeta_req before it goes unstable counts at its instability (its
-        // damping ratio is 0 < zeta_req there), so the speed never exceeds the one at zeta = 0:
-        // the zero-damping search up to the speed found caps it (docs/model.md section 6).
-        Ok((flutter, speeds)) if zeta > 0.0 => {
-            let top = flutter.map_or(opts.v_max, |f| f.speed.min(opts.v_max));
-            let (f0, more) = scan::flutter(sys, &at(0.0, top), &mut ws)?;
-            (lower(flutter, f0), speeds + more)
-        }
-        Ok(found) => found,
-        // The search under a requirement failed somewhere below the ceiling. When the plate
-        // flutters at zero damping below that, only the speeds up to there matter: the search
-        // under the requirement is repeated with that ceiling, and the failure stands only if
-        // it recurs there.
-        Err(e) if zeta > 0.0 => {
-            let Ok((Some(f0), speeds)) = scan::flutter(sys, &at(0.0, opts.v_max), &mut ws) else {
-                return Err(e);
-            };
-            let Ok((flutter, more)) = scan::flutter(sys, &at(zeta, f0.speed), &mut ws) else {
-                return Err(e);
-            };
-            (lower(flutter, Some(f0)), speeds + more)
-        }
-        Err(e) => return Err(e),
-    };
-    Ok(StabilityResult {
+    }
+}
+
+fn result(
+    sys: &ModalSystem,
+    opts: &StabilityOptions,
+    flutter: Option<FlutterPoint>,
+    divergence_speed: Option<f64>,
+    scan_speeds: usize,
+) -> StabilityResult {
+    StabilityResult {
         flutter,
         divergence_speed,
         natural_frequencies_hz: sys.natural_frequencies_hz(),
@@ -85,5 +212,5 @@ fn analyse_flutter(
         scan_speeds,
         unconverged: None,
         limited_by: None,
-    })
+    }
 }

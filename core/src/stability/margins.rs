@@ -1,14 +1,22 @@
-//! Flutter margins of a design (docs/model.md section 6, "Flutter margins"): the instability
-//! speed at a few required damping ratios, and the hump margin, the least damping ratio to which
-//! an oscillatory branch falls back after having risen, below the instability speed.
+//! Flutter margins of a design (docs/model.md section 6, "Flutter margins"), from the branches
+//! the flutter search follows: the instability speed at a few required damping ratios, and the
+//! hump margin, the least damping ratio to which an oscillatory branch falls back after having
+//! risen, below the instability speed.
+//!
+//! The search follows its branches with their eigenvalue derivatives dlambda/dV on adaptive
+//! steps; on each step the damping ratio zeta(V) = -Re lambda / |lambda| of a branch is the
+//! cubic Hermite interpolant of its values and derivatives at both ends (dzeta/dV from
+//! dlambda/dV). Its interior extrema and its crossings of a required level are the candidates,
+//! each located on the full model: a minimum or maximum by regula falsi on dzeta/dV = 0, a
+//! crossing by safeguarded Newton iteration on Re lambda + zeta_req |lambda| = 0, the branch
+//! followed by Rayleigh-quotient iteration on the full quadratic eigenproblem.
 
 use serde::{Deserialize, Serialize};
 
-use super::qep::{Qep, Workspace};
-use super::sweep::tracked;
-use super::{converged_bound_hz, Eigenpair};
+use super::confirm::{crossing, Follow};
+use super::eigenpair::{mag, Eigenpair};
+use super::result::FlutterPoint;
 use crate::error::NumericalError;
-use crate::system::ModalSystem;
 
 /// The required damping ratios at which every report gives the instability speed: 0.005 and
 /// 0.01 bracket the usual flight-test damping requirements, 0.03 is the structural damping
@@ -20,11 +28,13 @@ pub const MARGIN_DAMPING_RATIOS: [f64; 3] = [0.005, 0.01, 0.03];
 /// zeta = g / 2 >= 0.015.
 pub const HUMP_MARGIN_WARNING: f64 = 0.015;
 
-/// Intervals of the coarse V-g grid on (0, V_top].
-const GRID_INTERVALS: usize = 96;
-/// Golden-section iterations of the refinement of a minimum: the bracket (two grid intervals)
-/// shrinks by 0.618^40 ~ 4e-9.
-const GOLDEN_ITERATIONS: usize = 40;
+/// How far past the instability speed the hump margin looks (the 15 % speed margin of
+/// MIL-A-8870C): a dip that is the instability itself counts when the branch recovers before.
+pub const HUMP_SPEED_FACTOR: f64 = 1.15;
+
+/// Regula falsi steps of the location of an extremum (each halves the bracket at least every
+/// other step; 80 reach round-off from any scan step).
+const EXTREMUM_ITERATIONS: usize = 80;
 
 /// The instability speed at one required damping ratio.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -54,7 +64,7 @@ pub struct FlutterMargins {
     /// The instability speed at each of [`MARGIN_DAMPING_RATIOS`].
     pub speeds_at_damping: Vec<SpeedAtDamping>,
     /// The hump margin: the least damping ratio at a dip of a converged oscillatory branch below
-    /// the instability speed (see [`hump`]), `None` when no branch has one.
+    /// the instability speed, `None` when no branch has one.
     pub hump: Option<Hump>,
 }
 
@@ -62,156 +72,304 @@ impl FlutterMargins {
     /// The warning a report prints with these margins, `None` when the hump margin is at least
     /// [`HUMP_MARGIN_WARNING`] or there is no hump.
     pub fn warning(&self) -> Option<String> {
+        use crate::error::Sig;
         self.hump
             .filter(|h| h.damping_ratio < HUMP_MARGIN_WARNING)
             .map(|h| {
                 format!(
-                    "warning: hump margin {:.2e}: a mode's damping ratio falls back to {:.2e} \
-                     after having risen, at {:.2} m/s ({:.1} Hz), less than the {} of \
-                     MIL-A-8870C (g = 0.03): the instability speed is sensitive to damping",
-                    h.damping_ratio, h.damping_ratio, h.speed, h.frequency_hz, HUMP_MARGIN_WARNING
+                    "warning: hump margin {:.3e}: a mode's damping ratio falls back to it after \
+                     having risen, at {} m/s ({} Hz), less than the {} of MIL-A-8870C \
+                     (g = 0.03): the instability speed is sensitive to damping",
+                    h.damping_ratio,
+                    Sig(h.speed),
+                    Sig(h.frequency_hz),
+                    HUMP_MARGIN_WARNING
                 )
             })
     }
 }
 
-/// The hump margin of a modal system whose instability speed (at required damping ratio
-/// `zeta_req`) is `v_inst` (`None`: none below `v_max`).
-///
-/// Method (docs/model.md section 6, "Flutter margins"): the converged oscillatory branches of
-/// the full model (frequency at most [`converged_bound_hz`]) are tracked by [`super::sweep`]'s
-/// tracking on a grid of 96 intervals over (0, V_top], V_top = min(1.15 v_inst, v_max) (the
-/// 15 % speed margin of MIL-A-8870C; v_max without an instability). A grid point whose damping
-/// ratio is below its predecessor's and at most its successor's brackets a local minimum, which
-/// is refined by golden-section search on the branch (Rayleigh-quotient iteration on the full
-/// quadratic eigenproblem from the grid point's eigenpair). A dip counts when its minimum lies
-/// below `v_inst`, or when it is the instability itself (minimum at most `zeta_req`) and the
-/// branch recovers above `zeta_req` before V_top: a hump that crosses and comes back. The
-/// least counted minimum is returned. Dips narrower than two grid intervals are not resolved.
-pub fn hump(
-    sys: &ModalSystem,
-    v_inst: Option<f64>,
-    v_max: f64,
-    zeta_req: f64,
-) -> Result<Option<Hump>, NumericalError> {
-    let v_top = v_inst.map_or(v_max, |v| (1.15 * v).min(v_max));
-    if v_top.is_nan() || v_top <= 0.0 {
-        return Ok(None);
+/// The damping ratio zeta = -Re lambda / |lambda| of a root and its speed derivative.
+pub(crate) fn damping(p: &Eigenpair) -> (f64, f64) {
+    let r = mag(p.lambda);
+    if r == 0.0 {
+        return (0.0, 0.0);
     }
-    let h = v_top / GRID_INTERVALS as f64;
-    let speeds: Vec<f64> = (1..=GRID_INTERVALS).map(|i| i as f64 * h).collect();
-    let states = tracked(sys, &speeds)?;
-    let bound = converged_bound_hz(&sys.natural_frequencies_hz());
-    let qep = Qep::new(sys, sys.n, 1e-6);
-    let mut ws = Workspace::new(sys.n);
-    let width = states.first().map_or(0, Vec::len);
-    Ok(least_dip(
-        width,
-        &speeds,
-        |b, i| states[i][b].as_ref().filter(|p| p.frequency_hz() <= bound),
-        v_inst,
-        zeta_req,
-        |v, sigma, p| {
-            qep.eigenpair(v, sigma, p.x.clone(), p.y.clone(), &mut ws)
-                .ok()
-        },
-    ))
+    let dr = (p.lambda.conj() * p.dlambda).re / r;
+    (
+        -p.lambda.re / r,
+        -(p.dlambda.re * r - p.lambda.re * dr) / (r * r),
+    )
 }
 
-/// The least counted dip of `width` branches followed on the grid `speeds`: `state(b, i)` is
-/// branch b's converged state at speeds[i] (`None` where it is not followed or not converged),
-/// `root(V, sigma, p)` the full model's root near sigma from the vectors of `p`. A grid point
-/// whose damping ratio is below its predecessor's and at most its successor's brackets a dip,
-/// refined by [`refine`]; it counts when it lies below `v_inst`, or when it is the instability
-/// itself (at most `zeta_req`) and the branch recovers above `zeta_req` later on the grid.
-pub(super) fn least_dip<'s>(
-    width: usize,
-    speeds: &[f64],
-    state: impl Fn(usize, usize) -> Option<&'s Eigenpair>,
-    v_inst: Option<f64>,
-    zeta_req: f64,
-    mut root: impl FnMut(f64, super::C64, &Eigenpair) -> Option<Eigenpair>,
-) -> Option<Hump> {
-    let v_inst = v_inst.unwrap_or(f64::INFINITY);
-    let mut best: Option<Hump> = None;
-    for b in 0..width {
-        let zeta = |i: usize| state(b, i).map(Eigenpair::damping_ratio);
-        for i in 1..speeds.len() - 1 {
-            let (Some(before), Some(here), Some(after)) = (zeta(i - 1), zeta(i), zeta(i + 1))
-            else {
-                continue;
-            };
-            if here >= before || here > after {
-                continue;
-            }
-            let p = state(b, i).expect("checked above");
-            let dip = refine(p, speeds[i - 1], speeds[i + 1], &mut |v, sigma| {
-                root(v, sigma, p)
-            });
-            let recovers = (i + 1..speeds.len()).any(|k| zeta(k).is_some_and(|z| z > zeta_req));
-            let counts = dip.speed < v_inst || (dip.damping_ratio <= zeta_req && recovers);
-            if counts && best.is_none_or(|h| dip.damping_ratio < h.damping_ratio) {
-                best = Some(Hump { mode: b, ..dip });
-            }
-        }
-    }
-    best
+/// The cubic Hermite interpolant of a branch's damping ratio on one step [a, b], in t in [0, 1].
+#[derive(Debug, Clone, Copy)]
+struct Cubic {
+    c: [f64; 4],
 }
 
-/// Golden-section search for the least damping ratio of the branch through `p` on [a, c], each
-/// evaluation `root(V, sigma)`: the full model's root near the first-order prediction sigma,
-/// started from `p`'s vectors (`None` when it fails). An evaluation that fails or lands on
-/// another root (more than a tenth of the bracket's eigenvalue change away from the prediction)
-/// keeps the grid value.
-pub(super) fn refine(
-    p: &Eigenpair,
-    a: f64,
-    c: f64,
-    root: &mut dyn FnMut(f64, super::C64) -> Option<Eigenpair>,
-) -> Hump {
-    let spread = super::mag(p.dlambda) * (c - a);
-    let mut eval = |v: f64| -> Option<Eigenpair> {
-        let sigma = p.lambda + (v - p.speed) * p.dlambda;
-        let q = root(v, sigma)?;
-        (super::mag(q.lambda - sigma) <= 0.1 * spread.max(1e-9 * super::mag(p.lambda))).then_some(q)
-    };
-    let mut best = (p.damping_ratio(), p.speed, p.frequency_hz());
-    let keep = |q: &Eigenpair, best: &mut (f64, f64, f64)| {
-        if q.damping_ratio() < best.0 {
-            *best = (q.damping_ratio(), q.speed, q.frequency_hz());
+impl Cubic {
+    fn new(a: &Eigenpair, b: &Eigenpair) -> Self {
+        let h = b.speed - a.speed;
+        let ((z0, d0), (z1, d1)) = (damping(a), damping(b));
+        let (g0, g1) = (h * d0, h * d1);
+        Self {
+            c: [
+                z0,
+                g0,
+                3.0 * (z1 - z0) - 2.0 * g0 - g1,
+                2.0 * (z0 - z1) + g0 + g1,
+            ],
         }
-    };
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (a, c);
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let z = |q: &Option<Eigenpair>| q.as_ref().map_or(f64::INFINITY, Eigenpair::damping_ratio);
-    let (mut q1, mut q2) = (eval(x1), eval(x2));
-    for _ in 0..GOLDEN_ITERATIONS {
-        for q in [&q1, &q2].into_iter().flatten() {
-            keep(q, &mut best);
-        }
-        if z(&q1) <= z(&q2) {
-            hi = x2;
-            x2 = x1;
-            q2 = q1;
-            x1 = hi - g * (hi - lo);
-            q1 = eval(x1);
+    }
+
+    fn at(&self, t: f64) -> f64 {
+        let c = &self.c;
+        c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+    }
+
+    fn slope(&self, t: f64) -> f64 {
+        let c = &self.c;
+        c[1] + t * (2.0 * c[2] + 3.0 * t * c[3])
+    }
+
+    /// The interior extrema (t in (0, 1)), as (t, value, true for a minimum), ascending in t.
+    fn extrema(&self) -> Vec<(f64, f64, bool)> {
+        let c = &self.c;
+        let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
+        let mut roots = Vec::new();
+        if qa.abs() <= 1e-14 * (qb.abs() + qc.abs()) {
+            if qb != 0.0 {
+                roots.push(-qc / qb);
+            }
         } else {
-            lo = x1;
-            x1 = x2;
-            q1 = q2;
-            x2 = lo + g * (hi - lo);
-            q2 = eval(x2);
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc >= 0.0 {
+                let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+                if q != 0.0 {
+                    roots.push(q / qa);
+                    roots.push(qc / q);
+                }
+            }
+        }
+        roots.retain(|t| *t > 0.0 && *t < 1.0);
+        roots.sort_by(f64::total_cmp);
+        roots
+            .into_iter()
+            .map(|t| (t, self.at(t), 2.0 * c[2] + 6.0 * c[3] * t > 0.0))
+            .collect()
+    }
+
+    /// The least slope dzeta/dt of the cubic on [0, 1], and where.
+    fn min_slope(&self) -> (f64, f64) {
+        let c = &self.c;
+        let mut best = (0.0, self.slope(0.0));
+        let end = self.slope(1.0);
+        if end < best.1 {
+            best = (1.0, end);
+        }
+        if c[3] > 0.0 {
+            let t = -c[2] / (3.0 * c[3]);
+            if t > 0.0 && t < 1.0 && self.slope(t) < best.1 {
+                best = (t, self.slope(t));
+            }
+        }
+        best
+    }
+
+    /// The largest slope dzeta/dt of the cubic on [0, 1].
+    fn max_slope(&self) -> f64 {
+        let c = &self.c;
+        let mut best = self.slope(0.0).max(self.slope(1.0));
+        if c[3] < 0.0 {
+            let t = -c[2] / (3.0 * c[3]);
+            if t > 0.0 && t < 1.0 {
+                best = best.max(self.slope(t));
+            }
+        }
+        best
+    }
+
+    /// A bound on the interpolation error of the step (a quarter of the change of the slope over
+    /// it: the cubic's error is of the order of its curvature term, which this exceeds).
+    fn tolerance(&self) -> f64 {
+        0.25 * (self.slope(1.0) - self.slope(0.0)).abs()
+    }
+}
+
+/// The extremum (minimum with `sign` = -1, maximum with 1) of zeta between `a` and `b`, whose
+/// slopes bracket it (sign * dzeta/dV > 0 at `a`, < 0 at `b`), by regula falsi on dzeta/dV, the
+/// branch followed by `follow`. Returns the state at the extremum to round-off in speed.
+fn extremum(
+    follow: &mut Follow,
+    mut a: Eigenpair,
+    mut b: Eigenpair,
+    sign: f64,
+) -> Result<Eigenpair, NumericalError> {
+    let slope = |p: &Eigenpair| sign * damping(p).1;
+    let mut side = 0i8;
+    for _ in 0..EXTREMUM_ITERATIONS {
+        let (fa, fb) = (slope(&a), slope(&b));
+        let width = b.speed - a.speed;
+        if width <= 1e-11 * b.speed.max(1.0) || fa == 0.0 || fb == 0.0 {
+            break;
+        }
+        // Regula falsi, with the Illinois halving of the stale end's slope.
+        let (wa, wb) = match side {
+            1 => (fa, 0.5 * fb),
+            -1 => (0.5 * fa, fb),
+            _ => (fa, fb),
+        };
+        let mut v = a.speed + width * wa / (wa - wb);
+        if !(v > a.speed && v < b.speed) {
+            v = 0.5 * (a.speed + b.speed);
+        }
+        let start = if v - a.speed < b.speed - v { &a } else { &b };
+        let p = follow(v, start)?;
+        let fp = slope(&p);
+        if fp > 0.0 {
+            a = p;
+            side = if side == -1 { 0 } else { -1 };
+        } else if fp < 0.0 {
+            b = p;
+            side = if side == 1 { 0 } else { 1 };
+        } else {
+            return Ok(p);
         }
     }
-    for q in [&q1, &q2].into_iter().flatten() {
-        keep(q, &mut best);
+    let (za, zb) = (damping(&a).0, damping(&b).0);
+    Ok(if sign * za >= sign * zb { a } else { b })
+}
+
+/// What [`scan_branch`] finds on one branch.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct BranchMargins {
+    /// The interior minima of its damping ratio, located on the full model: (state, whether the
+    /// branch's damping ratio later rises above the settings' requirement).
+    pub(crate) dips: Vec<(Eigenpair, bool)>,
+    /// For each required level, the first speed at which the branch's damping ratio is at most
+    /// the level while falling, with the frequency there.
+    pub(crate) falls: Vec<Option<FlutterPoint>>,
+}
+
+/// The dips of the branch `history` (ascending speeds) and its first falls to each of `levels`
+/// (the first speed at which its damping ratio is at most the level while it falls,
+/// dzeta/dV <= 0: a fall through the level, or the top of a peak at or below it), on the full
+/// model followed by `follow`. `zeta_req` is the settings' requirement, which says whether a dip
+/// recovers.
+///
+/// A step whose cubic rises, or falls, by more than its tolerance throughout has no extremum;
+/// one that also stays above a level by its tolerance has no fall to it. On every other step
+/// the branch is followed on the full model through the step's ends and the cubic's extrema (or
+/// the point where its slope is least), and the extrema and crossings are located between
+/// those samples where their slopes change sign or they cross the level.
+pub(crate) fn scan_branch(
+    history: &[Eigenpair],
+    levels: &[f64],
+    zeta_req: f64,
+    follow: &mut Follow,
+) -> Result<BranchMargins, NumericalError> {
+    let mut out = BranchMargins {
+        dips: Vec::new(),
+        falls: vec![None; levels.len()],
+    };
+    let point = |p: &Eigenpair| FlutterPoint {
+        speed: p.speed,
+        frequency_hz: p.frequency_hz(),
+        mode: usize::MAX,
+    };
+    // The full model's states at the nodes of the history, computed once.
+    let mut nodes: Vec<Option<Eigenpair>> = vec![None; history.len()];
+    for i in 1..history.len() {
+        let (a, b) = (&history[i - 1], &history[i]);
+        if b.speed <= a.speed {
+            continue;
+        }
+        let cubic = Cubic::new(a, b);
+        let tol = cubic.tolerance();
+        let (t_flat, flattest) = cubic.min_slope();
+        let steepest = cubic.max_slope();
+        let rising = flattest > tol;
+        let monotone = rising || steepest < -tol;
+        let extrema = cubic.extrema();
+        let lowest = extrema
+            .iter()
+            .map(|e| e.1)
+            .chain([cubic.at(0.0), cubic.at(1.0)])
+            .fold(f64::INFINITY, f64::min);
+        let open: Vec<usize> = (0..levels.len())
+            .filter(|&l| out.falls[l].is_none() && !rising && lowest <= levels[l] + tol)
+            .collect();
+        if monotone && open.is_empty() {
+            continue;
+        }
+        // Samples on the full model: the step's ends and the cubic's extrema.
+        let mut ts: Vec<f64> = extrema.iter().map(|e| e.0).collect();
+        if ts.is_empty() && !monotone && t_flat > 0.0 && t_flat < 1.0 {
+            ts.push(t_flat);
+        }
+        for j in [i - 1, i] {
+            if nodes[j].is_none() {
+                nodes[j] = Some(follow(history[j].speed, &history[j])?);
+            }
+        }
+        let mut samples = vec![nodes[i - 1].clone().expect("computed above")];
+        for &t in &ts {
+            let v = a.speed + t * (b.speed - a.speed);
+            let last = samples.last().expect("one sample at least");
+            let p = follow(v, last)?;
+            samples.push(p);
+        }
+        samples.push(nodes[i].clone().expect("computed above"));
+        // Dips: the slope turns from negative to positive between two samples.
+        if !monotone {
+            for w in samples.windows(2) {
+                if damping(&w[0]).1 < 0.0 && damping(&w[1]).1 > 0.0 {
+                    let p = extremum(follow, w[0].clone(), w[1].clone(), -1.0)?;
+                    out.dips.push((p, false));
+                }
+            }
+        }
+        for l in open {
+            let level = levels[l];
+            let first = &samples[0];
+            let (z, d) = damping(first);
+            if z <= level && d <= 0.0 {
+                out.falls[l] = Some(point(first));
+                continue;
+            }
+            for w in samples.windows(2) {
+                let (p, q) = (&w[0], &w[1]);
+                let ((zp, dp), (zq, dq)) = (damping(p), damping(q));
+                let fall = if dp > 0.0 && dq < 0.0 {
+                    // A peak between the two: where the branch starts to lose damping.
+                    let top = extremum(follow, p.clone(), q.clone(), 1.0)?;
+                    if damping(&top).0 <= level {
+                        Some(point(&top))
+                    } else if zq <= level {
+                        Some(crossing(follow, top, q.clone(), level)?)
+                    } else {
+                        None
+                    }
+                } else if zp > level && zq <= level {
+                    Some(crossing(follow, p.clone(), q.clone(), level)?)
+                } else if zq <= level && dq <= 0.0 {
+                    Some(point(q))
+                } else {
+                    None
+                };
+                if fall.is_some() {
+                    out.falls[l] = fall;
+                    break;
+                }
+            }
+        }
     }
-    Hump {
-        damping_ratio: best.0,
-        speed: best.1,
-        frequency_hz: best.2,
-        mode: 0,
+    // Whether the branch recovers above the requirement after each dip.
+    for (p, recovers) in &mut out.dips {
+        *recovers = history
+            .iter()
+            .any(|q| q.speed > p.speed && damping(q).0 > zeta_req);
     }
+    Ok(out)
 }

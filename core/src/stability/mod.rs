@@ -45,6 +45,7 @@ mod confirm;
 mod divergence;
 mod eigenpair;
 pub(crate) mod finite_state;
+mod grid;
 mod hermite;
 mod margin;
 mod margins;
@@ -59,14 +60,16 @@ mod sweep;
 mod truncation;
 
 pub use analysis::analyse;
-pub(crate) use analysis::analyse_with_divergence;
+pub(crate) use analysis::{analyse_with_divergence, analyse_with_margins};
 pub(crate) use divergence::divergence_from_eigenvalues;
 pub use divergence::divergence_speed;
 pub use eigenpair::Eigenpair;
 pub(crate) use eigenpair::{mag, C64, ZERO};
+pub use grid::grid_hump;
 pub use margin::{converged_bound_hz, margin, margin_of_roots, Margin};
 pub use margins::{
-    hump, FlutterMargins, Hump, SpeedAtDamping, HUMP_MARGIN_WARNING, MARGIN_DAMPING_RATIOS,
+    FlutterMargins, Hump, SpeedAtDamping, HUMP_MARGIN_WARNING, HUMP_SPEED_FACTOR,
+    MARGIN_DAMPING_RATIOS,
 };
 pub use near::eigenpair_near;
 pub(crate) use result::lower;

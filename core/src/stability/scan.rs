@@ -8,7 +8,10 @@ use super::branches::{
 use super::confirm::confirm;
 use super::hermite::{dips_below, hermite_maxima};
 use super::qep::{Qep, Workspace};
-use super::truncation::{diagonal_root, truncated_modes_failing, truncation_failing, Coupling};
+use super::truncation::{
+    diagonal_root, left_out_damping, left_out_rises, truncated_modes_failing, truncation_failing,
+    Coupling,
+};
 use super::{mag, Eigenpair, FlutterPoint, StabilityOptions, C64};
 use crate::error::NumericalError;
 use crate::system::ModalSystem;
@@ -19,6 +22,61 @@ pub(super) fn flutter(
     opts: &StabilityOptions,
     ws: &mut Workspace,
 ) -> Result<(Option<FlutterPoint>, usize), NumericalError> {
+    let r = search(sys, opts, None, ws)?;
+    Ok((r.best, r.speeds))
+}
+
+/// Where a recording search stops: past the zero-damping instability speed V_inst (the lower of
+/// the flutter speed found and `divergence`), at `factor` V_inst, and at the ceiling at most.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Record {
+    /// The divergence speed below the ceiling.
+    pub(super) divergence: Option<f64>,
+    /// How far past V_inst the branches are followed (1.15: the speed margin of MIL-A-8870C).
+    pub(super) factor: f64,
+    /// The least number of modes to scan (those whose branches are wanted).
+    pub(super) modes: usize,
+}
+
+impl Record {
+    /// The speed up to which the branches are followed when the flutter speed found is `best`.
+    pub(super) fn top(&self, best: Option<f64>, v_max: f64) -> f64 {
+        let inst = match (best, self.divergence) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        inst.map_or(v_max, |v| (self.factor * v).min(v_max))
+    }
+}
+
+/// The branches a recording search followed, from rest up to `top`, on the system `system`
+/// (the scanned modes first, as `order` maps them to the original ones).
+pub(super) struct Tracked {
+    /// The flutter point (of [`flutter`], bit for bit).
+    pub(super) best: Option<FlutterPoint>,
+    /// Scan speeds up to the flutter point (those of [`flutter`]).
+    pub(super) speeds: usize,
+    /// The branches, each followed from its first state to `top` or to where it ends.
+    pub(super) branches: Vec<Branch>,
+    /// The speed up to which they were followed.
+    pub(super) top: f64,
+    /// The system the branches' vectors belong to: the original one reordered by `order`.
+    pub(super) system: Option<ModalSystem>,
+    /// Scanned mode i of `system` is mode `order[i]` of the original one.
+    pub(super) order: Vec<usize>,
+}
+
+/// The flutter search of [`flutter`]; with `record`, it also follows every branch of its
+/// scanning model past the flutter speed to [`Record::top`] and returns them. The flutter point
+/// is that of [`flutter`] in every case. When a check of the reduction fails after the flutter
+/// point is found, or the scan that found it took over from a failed one (so that its branches
+/// do not start at rest), the branches are followed again from rest on the grown set of modes.
+pub(super) fn search(
+    sys: &ModalSystem,
+    opts: &StabilityOptions,
+    record: Option<Record>,
+    ws: &mut Workspace,
+) -> Result<Tracked, NumericalError> {
     let n = sys.n;
     let k = if opts.scan_modes == 0 {
         n
@@ -30,33 +88,67 @@ pub(super) fn flutter(
     // (and k/4 more, two at least) takes over there, up to the whole model, where nothing is
     // left to check (docs/model.md section 10). The scanned modes come first in a reordered
     // system.
+    // The modes whose branches are wanted: a left-out one whose damping ratio may not rise
+    // throughout is scanned (from rest) once the flutter point is found.
+    let wanted = record.map_or(0, |r| r.modes.min(n));
     let mut scanned: Vec<usize> = (0..k).collect();
     let mut speeds = 0;
     // Where the next scan takes over: the last passed check of the one that failed, with its
     // branches labelled by their original mode indices.
     let mut resume: Option<Resume> = None;
+    // The flutter point once found; then only the branches are still wanted.
+    let mut found: Option<Option<FlutterPoint>> = None;
+    let mut to_best = 0;
     loop {
         let k = scanned.len();
         let order = scan_order(&scanned, n);
         let reordered = (scanned[k - 1] != k - 1).then(|| sys.reordered(&order));
+        let from_rest = resume.is_none();
+        // The wanted modes left out of this scan, watched (numbered as in the reordered system).
+        let watched: Vec<usize> = (k..n).filter(|&i| order[i] < wanted).collect();
         let r = scan(
             reordered.as_ref().unwrap_or(sys),
             opts,
             k,
             resume.as_ref().map(|r| r.relabelled(&order)),
+            record.map(|r| (r, watched)),
             ws,
         )?;
+        let before = speeds;
         speeds += r.speeds;
-        if k == n || r.failing.is_empty() {
-            let best = r.best.map(|p| FlutterPoint {
-                mode: order.get(p.mode).copied().unwrap_or(p.mode),
-                ..p
-            });
-            return Ok((best, speeds));
+        let relabel = |p: FlutterPoint| FlutterPoint {
+            mode: order.get(p.mode).copied().unwrap_or(p.mode),
+            ..p
+        };
+        let passed = k == n || r.failing.is_empty();
+        if found.is_none() && (passed || r.best.is_some()) {
+            found = Some(r.best.map(relabel));
+            to_best = before + r.speeds_to_best.unwrap_or(r.speeds);
         }
-        // A scan that failed before any check of its own passed leaves the take-over point
-        // where it was (its own start).
-        if let Some(next) = r.resume {
+        if let Some(best) = found {
+            if record.is_none() || (passed && from_rest && r.unsure.is_empty()) {
+                return Ok(Tracked {
+                    best,
+                    speeds: to_best,
+                    branches: r.branches,
+                    top: r.top,
+                    system: reordered,
+                    order,
+                });
+            }
+            // The branches are wanted from rest: on this set of modes, or on the grown one when
+            // a check failed or a wanted left-out mode may not rise throughout.
+            resume = None;
+            if passed && !r.unsure.is_empty() {
+                grow_scanned(&mut scanned, r.unsure.iter().map(|&i| order[i]), n);
+                continue;
+            }
+            if passed {
+                continue;
+            }
+        } else if let Some(next) = r.resume {
+            // A scan that failed before any check of its own passed leaves the take-over point
+            // where it was (its own start).
             resume = Some(next.in_order(&order));
         }
         grow_scanned(&mut scanned, r.failing.iter().map(|&i| order[i]), n);
@@ -175,6 +267,15 @@ struct Scan {
     failing: Vec<usize>,
     /// Where a repeated scan may take over when a check failed (none when none had passed).
     resume: Option<Resume>,
+    /// The speeds up to the step that found `best`, when found.
+    speeds_to_best: Option<usize>,
+    /// The watched left-out modes whose estimated damping ratio did not rise by more than its
+    /// error over some step (they may have a dip or a fall: scan them).
+    unsure: Vec<usize>,
+    /// The branches followed (to the flutter point, or with [`Record`] to [`Scan::top`]).
+    branches: Vec<Branch>,
+    /// The speed the scan reached.
+    top: f64,
 }
 
 /// The adaptive scan on the leading `k` modes, with the confirmation of its candidates on the
@@ -192,8 +293,19 @@ fn scan(
     opts: &StabilityOptions,
     k: usize,
     resume: Option<Resume>,
+    record: Option<(Record, Vec<usize>)>,
     ws: &mut Workspace,
 ) -> Result<Scan, NumericalError> {
+    let (record, watched) = match record {
+        Some((r, w)) => (Some(r), w),
+        None => (None, Vec::new()),
+    };
+    // Each watched mode's estimated damping ratio and its error at the last accepted speed.
+    let mut watch: Vec<Option<(f64, f64)>> = watched
+        .iter()
+        .map(|&i| left_out_damping(sys, &Coupling::new(sys, k), i - k, 0.0))
+        .collect();
+    let mut unsure: Vec<usize> = Vec::new();
     // Steps scale with the ceiling when it is small, so that the search takes a bounded number
     // of speeds on every accepted setting.
     let min_step = opts.min_step.min(1e-5 * opts.v_max);
@@ -209,8 +321,15 @@ fn scan(
     // The last passed check of the reduction: its speed and the step that reached it.
     let mut passed: Option<(f64, f64)> = None;
     let mut best: Option<FlutterPoint> = None;
-    while v < opts.v_max && best.is_none() {
-        let vb = (v + h).min(opts.v_max);
+    let mut speeds_to_best = None;
+    // Where the scan ends: at the flutter point, or with `record` at its top.
+    let end = |best: Option<FlutterPoint>| match (record, best) {
+        (_, None) => opts.v_max,
+        (None, Some(_)) => v_min_stop(),
+        (Some(r), Some(b)) => r.top(Some(b.speed), opts.v_max),
+    };
+    while v < end(best) {
+        let vb = (v + h).min(end(best));
         let step = vb - v;
         let can_refine = step > min_step;
         let alive: Vec<usize> = (0..s.branches.len())
@@ -256,8 +375,18 @@ fn scan(
         }
         // Accept the step [v, vb] and collect the candidates on it.
         s.real_roots = proposal.reals;
-        let last_step = vb >= opts.v_max;
+        let last_step = vb >= opts.v_max || (best.is_some() && vb >= end(best));
         let candidates = s.extend(proposal.states, &test, step, last_step);
+        for (slot, &i) in watch.iter_mut().zip(&watched) {
+            if unsure.contains(&i) {
+                continue;
+            }
+            let now = left_out_damping(sys, &s.coupling, i - k, vb);
+            if !left_out_rises(*slot, now) {
+                unsure.push(i);
+            }
+            *slot = now;
+        }
         match s.reduction_failures(vb, last_step || !candidates.is_empty()) {
             Some(failing) if !failing.is_empty() => {
                 let resume = passed.map(|(speed, step)| Resume {
@@ -273,17 +402,26 @@ fn scan(
                         .collect(),
                 });
                 return Ok(Scan {
-                    best: None,
+                    best,
                     speeds,
                     failing,
                     resume,
+                    speeds_to_best,
+                    unsure,
+                    branches: s.branches,
+                    top: v,
                 });
             }
             Some(_) => passed = Some((vb, step)),
             None => {}
         }
         s.start_branches(vb, &proposal.found, &proposal.unmatched, ws);
-        best = s.confirm_candidates(&candidates, vb, step, ws)?;
+        if best.is_none() {
+            best = s.confirm_candidates(&candidates, vb, step, ws)?;
+            if best.is_some() {
+                speeds_to_best = Some(speeds);
+            }
+        }
         v = vb;
         // Both the trapezoid residual and the prediction error that the matching measures are
         // third order in the step: aim the next step at a fraction of either limit.
@@ -295,7 +433,16 @@ fn scan(
         speeds,
         failing: Vec::new(),
         resume: None,
+        speeds_to_best,
+        unsure,
+        branches: s.branches,
+        top: v,
     })
+}
+
+/// The end of a scan that stops at its flutter point: any speed below the one it reached.
+fn v_min_stop() -> f64 {
+    f64::NEG_INFINITY
 }
 
 /// The state of one [`scan`] between its steps.

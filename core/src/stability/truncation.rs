@@ -89,6 +89,44 @@ fn left_out_mode_clear(
     }
 }
 
+/// The damping ratio of the left-out mode `k + j` at speed `v` on its own (the root of its
+/// diagonal term q_jj, as [`diagonal_root`]) and its shift by the coupling with every other
+/// mode, estimated to second order as in [`truncated_modes_failing`]. `None` when the diagonal
+/// term is overdamped (two real roots).
+pub(super) fn left_out_damping(
+    sys: &ModalSystem,
+    coupling: &Coupling,
+    j: usize,
+    v: f64,
+) -> Option<(f64, f64)> {
+    let rv = sys.rho * v;
+    let d = rv * coupling.b_hh[j];
+    let kk = coupling.omega2_h[j] + rv * v * coupling.c_hh[j];
+    let disc = kk - 0.25 * d * d;
+    if disc.is_nan() || disc <= 0.0 {
+        return None;
+    }
+    let mu = C64::new(-0.5 * d, disc.sqrt());
+    let (sum, _) = coupling.correction(sys, j, mu, v);
+    let root = mu + sum / (2.0 * mu + d);
+    let zeta = |z: C64| -z.re / mag(z);
+    Some((zeta(mu), zeta(root) - zeta(mu)))
+}
+
+/// Whether the damping ratio of a left-out mode rises over a step, from its diagonal damping
+/// ratio and coupling shift at both ends ([`left_out_damping`]): the diagonal damping ratio
+/// rho V Bt_jj / (2 sqrt(omega_j^2 + rho V^2 Ct_jj)) rises with V wherever the mode oscillates,
+/// and the step's rise of it must exceed TRUNCATION_SAFETY times the change of the shift, so
+/// that the coupling cannot turn the mode's damping ratio down within the step (a dip, or a
+/// fall to a required level, needs it to).
+pub(super) fn left_out_rises(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> bool {
+    match (a, b) {
+        (Some((za, sa)), Some((zb, sb))) => zb - za > TRUNCATION_SAFETY * (sb - sa).abs(),
+        (None, None) => true,
+        _ => false,
+    }
+}
+
 /// The upper root of mode `m`'s diagonal term q_mm(lambda) = lambda^2 + lambda rho V Bt_mm +
 /// rho V^2 Ct_mm + omega_m^2 at speed `v` (the larger one when both are real): the root of the
 /// mode on its own, as [`left_out_mode_clear`] starts from.

@@ -5,7 +5,7 @@ use crate::aero::finite_state::{ModalMatrices, UnsteadySystem};
 use crate::eig::{self, EigWorkspace};
 use crate::error::{Error, NumericalError};
 use crate::stability::branches::AMBIGUOUS;
-use crate::stability::margins::least_dip;
+use crate::stability::grid::least_dip;
 use crate::stability::{mag, Eigenpair, Hump, C64, ZERO};
 
 /// Grid intervals of the hump search on (0, V_top] (as the quasi-steady [`super::hump`]).
