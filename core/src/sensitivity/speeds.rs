@@ -3,7 +3,7 @@
 //! they are not differentiable lies near the design (docs/model.md section 14).
 
 use super::roots::{
-    dmargin, from_damping, l1, margin, minus, null_vectors, scaled, Ctx, Grad, C64,
+    ddamping, dmargin, from_damping, l1, margin, minus, null_vectors, scaled, Ctx, Grad, C64,
 };
 use super::{Event, NotDifferentiable, TRUST_RADIUS};
 use crate::eig;
@@ -48,6 +48,9 @@ pub(super) fn crossing(
         }
     }
     let Some((_, zeta, p)) = best.filter(|b| b.0 <= 1e-7) else {
+        if zeta_req > 0.0 {
+            return peak(ctx, f, zeta_req, v_max);
+        }
         return Err(NotDifferentiable::Numerical {
             what: format!(
                 "no root of the full model on the boundary at the flutter point {v} m/s, {} Hz",
@@ -83,6 +86,115 @@ pub(super) fn crossing(
                 return Err(e.with_local(&gradient));
             }
         }
+    }
+    other_roots(ctx, &p, zeta_req, &gradient).map_err(|e| e.with_local(&gradient))?;
+    let distance = (v_max - v) / l1(&gradient).max(1e-300);
+    if distance < TRUST_RADIUS {
+        let e = NotDifferentiable::near(Event::Ceiling { speed: v, v_max }, distance);
+        return Err(e.with_local(&gradient));
+    }
+    Ok(Crossing { speed: v, gradient })
+}
+
+/// The flutter point `f` at required damping ratio `zeta_req` where a branch's damping ratio
+/// peaks below the requirement (docs/model.md section 6): the speed V* solves
+/// g(V, p) = dzeta/dV = 0, so dV*/dp = -(dg/dp) / (dg/dV). Both are central differences over
+/// V = V* +- h (h = 1e-4 V*) of the analytic derivatives dzeta/dV (from dlambda/dV) and dzeta/dp
+/// (from dlambda/dp) of the branch followed there by Rayleigh-quotient iteration; their
+/// truncation error is O(h^2), about 1e-8 relative. Not differentiable when, to first order,
+/// within [`TRUST_RADIUS`] of the design the peak reaches the requirement (the event passes to
+/// the fall after it: a kink), another root reaches its boundary first, or the speed passes the
+/// ceiling.
+fn peak(
+    ctx: &Ctx,
+    f: FlutterPoint,
+    zeta_req: f64,
+    v_max: f64,
+) -> Result<Crossing, NotDifferentiable> {
+    let v = f.speed;
+    let numerical = |what: String| NotDifferentiable::Numerical { what };
+    // The root at the reported frequency, from the roots of the state matrix.
+    let n = ctx.sys.n;
+    let s = ctx.sys.state_matrix(v, n);
+    let mut a: Vec<f64> = (0..4 * n * n)
+        .map(|k| s[(k / (2 * n), k % (2 * n))])
+        .collect();
+    let mut roots = vec![C64::new(0.0, 0.0); 2 * n];
+    let solved = eig::eigenvalues(
+        &mut a,
+        2 * n,
+        &mut roots,
+        &mut eig::EigWorkspace::new(2 * n),
+    );
+    crate::linalg::clear_upper_vector_state();
+    if solved.is_err() {
+        return Err(numerical(format!("the roots at the flutter speed {v} m/s")));
+    }
+    let omega = std::f64::consts::TAU * f.frequency_hz;
+    let Some(r) = roots
+        .iter()
+        .filter(|r| r.im > 0.0)
+        .min_by(|x, y| (x.im - omega).abs().total_cmp(&(y.im - omega).abs()))
+    else {
+        return Err(numerical(format!("no oscillatory root at {v} m/s")));
+    };
+    let p = eigenpair_near(ctx.sys, v, *r)
+        .map_err(|e| numerical(format!("the root at the flutter point {v} m/s: {e}")))?;
+    let zeta = -p.lambda.re / p.lambda.norm();
+    let slope = ddamping(p.lambda, p.dlambda);
+    // A peak: below the requirement, its damping ratio stationary along V.
+    if zeta > zeta_req * (1.0 + 1e-9) || slope.abs() * v.max(1.0) > 1e-6 * zeta_req {
+        return Err(numerical(format!(
+            "no root of the full model on the boundary or at a damping peak at the flutter point \
+             {v} m/s, {} Hz",
+            f.frequency_hz
+        )));
+    }
+    let h = 1e-4 * v.max(1e-3);
+    let side = |w: f64| -> Result<(f64, Vec<f64>), NotDifferentiable> {
+        let q = eigenpair_near(ctx.sys, w, p.lambda + (w - v) * p.dlambda)
+            .map_err(|e| numerical(format!("the damping peak's branch at {w} m/s: {e}")))?;
+        if (q.lambda - p.lambda).norm() > 1e-2 * p.lambda.norm() {
+            return Err(numerical(format!("the damping peak's branch at {w} m/s")));
+        }
+        let dz: Vec<f64> = ctx
+            .dlambda(&q)
+            .iter()
+            .flat_map(|[a, b]| [ddamping(q.lambda, *a), ddamping(q.lambda, *b)])
+            .collect();
+        Ok((ddamping(q.lambda, q.dlambda), dz))
+    };
+    let ((g_up, dz_up), (g_down, dz_down)) = (side(v + h)?, side(v - h)?);
+    let dg_dv = (g_up - g_down) / (2.0 * h);
+    if dg_dv >= 0.0 {
+        return Err(NotDifferentiable::near(Event::Tangent { speed: v }, 0.0));
+    }
+    let gradient: Grad = dz_up
+        .chunks_exact(2)
+        .zip(dz_down.chunks_exact(2))
+        .map(|(u, d)| {
+            [
+                -(u[0] - d[0]) / (2.0 * h) / dg_dv,
+                -(u[1] - d[1]) / (2.0 * h) / dg_dv,
+            ]
+        })
+        .collect();
+    // The peak's height changes by dzeta/dp (its V is stationary): it meets the requirement
+    // after (zeta_req - zeta) / |dzeta/dp|.
+    let dz: Grad = ctx
+        .dlambda(&p)
+        .iter()
+        .map(|[a, b]| [ddamping(p.lambda, *a), ddamping(p.lambda, *b)])
+        .collect();
+    let distance = (zeta_req - zeta) / l1(&dz).max(1e-300);
+    if distance < TRUST_RADIUS {
+        let event = Event::KnifeEdge {
+            speed: v,
+            frequency_hz: f.frequency_hz,
+            damping_ratio: zeta,
+            required: zeta_req,
+        };
+        return Err(NotDifferentiable::near(event, distance).with_local(&gradient));
     }
     other_roots(ctx, &p, zeta_req, &gradient).map_err(|e| e.with_local(&gradient))?;
     let distance = (v_max - v) / l1(&gradient).max(1e-300);

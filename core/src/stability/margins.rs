@@ -32,6 +32,11 @@ pub const HUMP_MARGIN_WARNING: f64 = 0.015;
 /// MIL-A-8870C): a dip that is the instability itself counts when the branch recovers before.
 pub const HUMP_SPEED_FACTOR: f64 = 1.15;
 
+/// The damping ratio above which a branch whose full-model refinement fails on a step (at both
+/// of its ends) is no longer scanned: above every accepted requirement (at most 0.5) and every
+/// hump worth a warning, such a branch is near a coalescence of its pair on the real axis.
+const NEAR_REAL_DAMPING: f64 = 0.6;
+
 /// Regula falsi steps of the location of an extremum (each halves the bracket at least every
 /// other step; 80 reach round-off from any scan step).
 const EXTREMUM_ITERATIONS: usize = 80;
@@ -285,84 +290,96 @@ pub(crate) fn scan_branch(
         if b.speed <= a.speed {
             continue;
         }
-        let cubic = Cubic::new(a, b);
-        let tol = cubic.tolerance();
-        let (t_flat, flattest) = cubic.min_slope();
-        let steepest = cubic.max_slope();
-        let rising = flattest > tol;
-        let monotone = rising || steepest < -tol;
-        let extrema = cubic.extrema();
-        let lowest = extrema
-            .iter()
-            .map(|e| e.1)
-            .chain([cubic.at(0.0), cubic.at(1.0)])
-            .fold(f64::INFINITY, f64::min);
-        let open: Vec<usize> = (0..levels.len())
-            .filter(|&l| out.falls[l].is_none() && !rising && lowest <= levels[l] + tol)
-            .collect();
-        if monotone && open.is_empty() {
-            continue;
-        }
-        // Samples on the full model: the step's ends and the cubic's extrema.
-        let mut ts: Vec<f64> = extrema.iter().map(|e| e.0).collect();
-        if ts.is_empty() && !monotone && t_flat > 0.0 && t_flat < 1.0 {
-            ts.push(t_flat);
-        }
-        for j in [i - 1, i] {
-            if nodes[j].is_none() {
-                nodes[j] = Some(follow(history[j].speed, &history[j])?);
+        // On the full model each step is one attempt: a branch damped beyond every accepted
+        // requirement at both ends (near a coalescence on the real axis, where the refinement
+        // of a defective pair may not converge) ends its scan there instead of the analysis.
+        let mut step = || -> Result<(), NumericalError> {
+            let cubic = Cubic::new(a, b);
+            let tol = cubic.tolerance();
+            let (t_flat, flattest) = cubic.min_slope();
+            let steepest = cubic.max_slope();
+            let rising = flattest > tol;
+            let monotone = rising || steepest < -tol;
+            let extrema = cubic.extrema();
+            let lowest = extrema
+                .iter()
+                .map(|e| e.1)
+                .chain([cubic.at(0.0), cubic.at(1.0)])
+                .fold(f64::INFINITY, f64::min);
+            let open: Vec<usize> = (0..levels.len())
+                .filter(|&l| out.falls[l].is_none() && !rising && lowest <= levels[l] + tol)
+                .collect();
+            if monotone && open.is_empty() {
+                return Ok(());
             }
-        }
-        let mut samples = vec![nodes[i - 1].clone().expect("computed above")];
-        for &t in &ts {
-            let v = a.speed + t * (b.speed - a.speed);
-            let last = samples.last().expect("one sample at least");
-            let p = follow(v, last)?;
-            samples.push(p);
-        }
-        samples.push(nodes[i].clone().expect("computed above"));
-        // Dips: the slope turns from negative to positive between two samples.
-        if !monotone {
-            for w in samples.windows(2) {
-                if damping(&w[0]).1 < 0.0 && damping(&w[1]).1 > 0.0 {
-                    let p = extremum(follow, w[0].clone(), w[1].clone(), -1.0)?;
-                    out.dips.push((p, false));
+            // Samples on the full model: the step's ends and the cubic's extrema.
+            let mut ts: Vec<f64> = extrema.iter().map(|e| e.0).collect();
+            if ts.is_empty() && !monotone && t_flat > 0.0 && t_flat < 1.0 {
+                ts.push(t_flat);
+            }
+            for j in [i - 1, i] {
+                if nodes[j].is_none() {
+                    nodes[j] = Some(follow(history[j].speed, &history[j])?);
                 }
             }
-        }
-        for l in open {
-            let level = levels[l];
-            let first = &samples[0];
-            let (z, d) = damping(first);
-            if z <= level && d <= 0.0 {
-                out.falls[l] = Some(point(first));
-                continue;
+            let mut samples = vec![nodes[i - 1].clone().expect("computed above")];
+            for &t in &ts {
+                let v = a.speed + t * (b.speed - a.speed);
+                let last = samples.last().expect("one sample at least");
+                let p = follow(v, last)?;
+                samples.push(p);
             }
-            for w in samples.windows(2) {
-                let (p, q) = (&w[0], &w[1]);
-                let ((zp, dp), (zq, dq)) = (damping(p), damping(q));
-                let fall = if dp > 0.0 && dq < 0.0 {
-                    // A peak between the two: where the branch starts to lose damping.
-                    let top = extremum(follow, p.clone(), q.clone(), 1.0)?;
-                    if damping(&top).0 <= level {
-                        Some(point(&top))
-                    } else if zq <= level {
-                        Some(crossing(follow, top, q.clone(), level)?)
+            samples.push(nodes[i].clone().expect("computed above"));
+            // Dips: the slope turns from negative to positive between two samples.
+            if !monotone {
+                for w in samples.windows(2) {
+                    if damping(&w[0]).1 < 0.0 && damping(&w[1]).1 > 0.0 {
+                        let p = extremum(follow, w[0].clone(), w[1].clone(), -1.0)?;
+                        out.dips.push((p, false));
+                    }
+                }
+            }
+            for l in open {
+                let level = levels[l];
+                let first = &samples[0];
+                let (z, d) = damping(first);
+                if z <= level && d <= 0.0 {
+                    out.falls[l] = Some(point(first));
+                    continue;
+                }
+                for w in samples.windows(2) {
+                    let (p, q) = (&w[0], &w[1]);
+                    let ((zp, dp), (zq, dq)) = (damping(p), damping(q));
+                    let fall = if dp > 0.0 && dq < 0.0 {
+                        // A peak between the two: where the branch starts to lose damping.
+                        let top = extremum(follow, p.clone(), q.clone(), 1.0)?;
+                        if damping(&top).0 <= level {
+                            Some(point(&top))
+                        } else if zq <= level {
+                            Some(crossing(follow, top, q.clone(), level)?)
+                        } else {
+                            None
+                        }
+                    } else if zp > level && zq <= level {
+                        Some(crossing(follow, p.clone(), q.clone(), level)?)
+                    } else if zq <= level && dq <= 0.0 {
+                        Some(point(q))
                     } else {
                         None
+                    };
+                    if fall.is_some() {
+                        out.falls[l] = fall;
+                        break;
                     }
-                } else if zp > level && zq <= level {
-                    Some(crossing(follow, p.clone(), q.clone(), level)?)
-                } else if zq <= level && dq <= 0.0 {
-                    Some(point(q))
-                } else {
-                    None
-                };
-                if fall.is_some() {
-                    out.falls[l] = fall;
-                    break;
                 }
             }
+            Ok(())
+        };
+        if let Err(e) = step() {
+            if damping(a).0.min(damping(b).0) >= NEAR_REAL_DAMPING {
+                break;
+            }
+            return Err(e);
         }
     }
     // Whether the branch recovers above the requirement after each dip.

@@ -1,11 +1,11 @@
 //! The quasi-steady search under a damping requirement zeta_req > 0 (`damping_required`) and on
 //! long steps, against a dense scan of the full model: faer's roots of the balanced state matrix
 //! (those near the boundary polished by Newton on the quadratic eigenproblem, as in `oracle.rs`)
-//! on a grid, every root matched to its nearest neighbour at the grid point before. The flutter
-//! speed at zeta_req is the lowest speed at which an oscillatory root enters the region
-//! m = Re lambda + zeta_req |lambda| >= 0 from outside it (a damping ratio falling to zeta_req
-//! from above), or enters Re lambda > 0 (a branch that never rose above zeta_req goes unstable:
-//! its damping ratio is then 0 < zeta_req), docs/model.md section 6.
+//! on a grid, every root matched to its nearest neighbour at the grid point before. At zeta = 0
+//! the flutter speed is the lowest speed at which an oscillatory root enters Re lambda >= 0. At
+//! zeta_req > 0 it is the lowest speed at which a converged oscillatory branch's damping ratio is
+//! at most zeta_req while falling (a fall through zeta_req, or the top of a peak below it),
+//! capped by the zero-damping instability speed (docs/model.md section 6): [`dense_falls`].
 
 use crate::common::unbounded;
 use crate::oracle::polish;
@@ -99,6 +99,127 @@ fn dense(modal: &ModalSystem, v_max: f64, zeta: f64) -> Option<f64> {
         (prev, v_prev) = (cur, v);
     }
     None
+}
+
+/// What the dense scan finds at a requirement: the speed and whether it is a peak below the
+/// requirement (located to about the square root of the round-off of the damping ratio, hence a
+/// wider tolerance) or a fall through it.
+#[derive(Debug, Clone, Copy)]
+struct Fall {
+    speed: f64,
+    peak: bool,
+}
+
+/// The damping ratio of `z`.
+fn zeta_of(z: C) -> f64 {
+    -z.re / z.norm()
+}
+
+/// The root of `roots` nearest `z`.
+fn nearest(roots: &[C], z: C) -> Option<C> {
+    roots
+        .iter()
+        .copied()
+        .min_by(|p, q| (*p - z).norm().total_cmp(&(*q - z).norm()))
+}
+
+/// The branch through `z` at `v0` followed to `v` on a few even steps by nearest roots.
+fn follow(modal: &ModalSystem, v0: f64, z: C, v: f64) -> Option<C> {
+    let mut cur = z;
+    for k in 1..=4 {
+        let at = v0 + (v - v0) * f64::from(k) / 4.0;
+        cur = nearest(&roots(modal, at, 0.0).0, cur)?;
+    }
+    Some(cur)
+}
+
+/// The dense scan's speed at `zeta` > 0 below `v_max` on the converged branches (frequency at
+/// most the natural frequency f_{n/2}, `stability::converged_bound_hz`): the first grid
+/// interval on which a root's damping ratio, at most `zeta` at its end, has fallen from its
+/// nearest root at the start. A fall from above `zeta` is bisected to 1e-10 on the followed
+/// branch; one from below is the top of a peak between the grid point before and the end,
+/// located by golden-section search to 1e-9.
+fn dense_falls(modal: &ModalSystem, v_max: f64, zeta: f64) -> Option<Fall> {
+    let bound = towsteer_core::stability::converged_bound_hz(&modal.natural_frequencies_hz());
+    let first = v_max * 1e-6;
+    let mut speeds: Vec<f64> = (0..200)
+        .map(|j| first * (1e6 / GRID as f64).powf(f64::from(j) / 200.0))
+        .collect();
+    speeds.extend((1..=GRID).map(|k| v_max * k as f64 / GRID as f64));
+    let converged = |z: &C| z.im / std::f64::consts::TAU <= bound;
+    let mut before: Option<(f64, Vec<C>)> = None;
+    let (mut v_prev, mut prev) = (first, roots(modal, first, zeta).0);
+    for v in speeds {
+        let cur = roots(modal, v, zeta).0;
+        for &z in cur.iter().filter(|z| converged(z)) {
+            let Some(p) = nearest(&prev, z) else { continue };
+            let (zp, zq) = (zeta_of(p), zeta_of(z));
+            if zq > zeta || zq >= zp {
+                continue;
+            }
+            if zp > zeta {
+                // A fall through zeta on (v_prev, v).
+                let (mut lo, mut hi, mut at_lo) = (v_prev, v, p);
+                while hi - lo > 1e-10 * hi {
+                    let mid = 0.5 * (lo + hi);
+                    let here = follow(modal, lo, at_lo, mid)?;
+                    if zeta_of(here) <= zeta {
+                        hi = mid;
+                    } else {
+                        (lo, at_lo) = (mid, here);
+                    }
+                }
+                return Some(Fall {
+                    speed: hi,
+                    peak: false,
+                });
+            }
+            // A peak at or below zeta: on (v_before, v), the branch's largest damping ratio.
+            let (v0, z0) = match &before {
+                Some((vb, rb)) => (*vb, nearest(rb, p)?),
+                None => (v_prev, p),
+            };
+            let at = |x: f64| follow(modal, v0, z0, x).map(zeta_of);
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            let (mut a, mut b) = (v0, v);
+            while b - a > 1e-9 * b {
+                let (c, d) = (b - g * (b - a), a + g * (b - a));
+                if at(c)? >= at(d)? {
+                    b = d;
+                } else {
+                    a = c;
+                }
+            }
+            return Some(Fall {
+                speed: 0.5 * (a + b),
+                peak: true,
+            });
+        }
+        before = Some((v_prev, prev));
+        (prev, v_prev) = (cur, v);
+    }
+    None
+}
+
+/// Whether at `v` a converged branch near `frequency_hz` has a damping ratio at most `zeta`
+/// (to 1e-9) that does not rise across `v` (1e-6 either side, to 1e-9): the search's speed is a
+/// genuine fall or peak that the grid stepped over.
+fn falls_at(modal: &ModalSystem, v: f64, frequency_hz: f64, zeta: f64) -> bool {
+    let near = |at: f64| {
+        roots(modal, at, zeta)
+            .0
+            .into_iter()
+            .min_by(|a, b| {
+                let da = (a.im / std::f64::consts::TAU - frequency_hz).abs();
+                let db = (b.im / std::f64::consts::TAU - frequency_hz).abs();
+                da.total_cmp(&db)
+            })
+            .map(zeta_of)
+    };
+    match (near(v * (1.0 - 1e-6)), near(v), near(v * (1.0 + 1e-6))) {
+        (Some(a), Some(z), Some(b)) => z <= zeta + 1e-9 && b <= a + 1e-9,
+        _ => false,
+    }
 }
 
 /// Whether a root enters m >= 0 or Re > 0 across `v` (1e-6 either side, no allowance): the
@@ -222,25 +343,55 @@ fn verdict(i: usize, s: &Settings, d: &Design) -> Result<&'static str, String> {
         }
     }
     let modal = model.modal(d).expect("modal form");
-    let reference = first(dense(&modal, s.v_max, zeta), r.divergence_speed);
+    if zeta == 0.0 {
+        let reference = first(dense(&modal, s.v_max, 0.0), r.divergence_speed);
+        return Ok(match (tool, reference) {
+            (None, None) => "none",
+            (Some(a), Some(b)) if (a - b).abs() <= REL * b => "agree",
+            (Some(a), Some(b)) if a <= 1e-4 * s.v_max * 1.01 && b <= s.v_max / GRID as f64 => {
+                "start"
+            }
+            (Some(a), b) if b.is_none_or(|b| a < b) && enters_at(&modal, a, 0.0) => "earlier",
+            // A grazing crossing (m changing by 1e-8 1/s over 1e-4 m/s, draw 171) that the
+            // grid's root matching places a little early: no root enters at the dense scan's
+            // speed, one does at the search's.
+            (Some(a), Some(b))
+                if (a - b).abs() <= 1e-5 * b
+                    && !enters_at(&modal, b, 0.0)
+                    && enters_at(&modal, a, 0.0) =>
+            {
+                "agree"
+            }
+            (a, b) => {
+                return Err(format!(
+                    "draw {i} ({s:?}, {d:?}): search {a:?} m/s, dense scan {b:?} m/s"
+                ))
+            }
+        });
+    }
+    // At zeta_req > 0: the dense scan's fall or peak, capped by the zero-damping instability.
+    let cap = first(dense(&modal, s.v_max, 0.0), r.divergence_speed);
+    let fall = dense_falls(&modal, s.v_max, zeta).filter(|f| cap.is_none_or(|c| f.speed < c));
+    let reference = fall.map_or(cap, |f| Some(f.speed));
+    let tolerance = if fall.is_some_and(|f| f.peak) {
+        1e-5
+    } else {
+        REL
+    };
+    let frequency = r.flutter.map(|f| f.frequency_hz);
     Ok(match (tool, reference) {
         (None, None) => "none",
-        (Some(a), Some(b)) if (a - b).abs() <= REL * b => "agree",
+        (Some(a), Some(b)) if (a - b).abs() <= tolerance * b => "agree",
         (Some(a), Some(b)) if a <= 1e-4 * s.v_max * 1.01 && b <= s.v_max / GRID as f64 => "start",
-        (Some(a), b) if b.is_none_or(|b| a < b) && enters_at(&modal, a, zeta) => "earlier",
-        // A grazing crossing (m changing by 1e-8 1/s over 1e-4 m/s, draw 171) that the grid's
-        // root matching places a little early: no root enters at the dense scan's speed, one
-        // does at the search's.
-        (Some(a), Some(b))
-            if (a - b).abs() <= 1e-5 * b
-                && !enters_at(&modal, b, zeta)
-                && enters_at(&modal, a, zeta) =>
+        (Some(a), b)
+            if b.is_none_or(|b| a < b)
+                && frequency.is_some_and(|f| falls_at(&modal, a, f, zeta)) =>
         {
-            "agree"
+            "earlier"
         }
         (a, b) => {
             return Err(format!(
-                "draw {i} ({s:?}, {d:?}): search {a:?} m/s, dense scan {b:?} m/s"
+                "draw {i} ({s:?}, {d:?}): search {a:?} m/s, dense scan {b:?} m/s ({fall:?})"
             ))
         }
     })
