@@ -175,46 +175,48 @@ fn the_speed_at_a_requirement_never_rises_with_it_on_random_designs() {
             draws.push((s, d));
         }
     }
-    let verdicts: Vec<Result<bool, String>> =
-        crate::common::on_two_threads(&draws, |(s, d)| {
-            let at = |zeta: f64| -> Result<f64, String> {
-                let model = PlateModel::new(Settings {
-                    damping_required: zeta,
-                    ..s.clone()
-                })
-                .map_err(|e| e.to_string())?;
-                let r = model.analyse(d).map_err(|e| e.to_string())?;
-                Ok(r.instability_speed().unwrap_or(f64::INFINITY))
-            };
-            let Ok(v0) = at(0.0) else {
-                return Ok(false);
-            };
-            let mut last = v0;
-            let mut seen = vec![(0.0, v0)];
-            for zeta in [0.01, 0.05, 0.15, 0.4] {
-                let v = at(zeta).map_err(|e| format!("{s:?} {d:?} at {zeta}: {e}"))?;
-                seen.push((zeta, v));
-                if v > last {
-                    return Err(format!("{s:?} {d:?}: {seen:?}"));
-                }
-                last = v;
-            }
-            let model = PlateModel::new(s.clone()).map_err(|e| e.to_string())?;
+    let verdicts: Vec<Result<bool, String>> = crate::common::on_two_threads(&draws, |(s, d)| {
+        let at = |zeta: f64| -> Result<f64, String> {
+            let model = PlateModel::new(Settings {
+                damping_required: zeta,
+                ..s.clone()
+            })
+            .map_err(|e| e.to_string())?;
             let r = model.analyse(d).map_err(|e| e.to_string())?;
-            let m = model.margins(d, &r).map_err(|e| e.to_string())?;
-            let mut last = v0;
-            for at in m.speeds_at_damping {
-                let v = at.speed.unwrap_or(f64::INFINITY);
-                if v > last {
-                    return Err(format!("{s:?} {d:?}: margins {at:?} above {last}"));
-                }
-                last = v;
+            Ok(r.instability_speed().unwrap_or(f64::INFINITY))
+        };
+        let Ok(v0) = at(0.0) else {
+            return Ok(false);
+        };
+        let mut last = v0;
+        let mut seen = vec![(0.0, v0)];
+        for zeta in [0.01, 0.05, 0.15, 0.4] {
+            let v = at(zeta).map_err(|e| format!("{s:?} {d:?} at {zeta}: {e}"))?;
+            seen.push((zeta, v));
+            if v > last {
+                return Err(format!("{s:?} {d:?}: {seen:?}"));
             }
-            Ok(true)
-        });
+            last = v;
+        }
+        let model = PlateModel::new(s.clone()).map_err(|e| e.to_string())?;
+        let r = model.analyse(d).map_err(|e| e.to_string())?;
+        let m = model.margins(d, &r).map_err(|e| e.to_string())?;
+        let mut last = v0;
+        for at in m.speeds_at_damping {
+            let v = at.speed.unwrap_or(f64::INFINITY);
+            if v > last {
+                return Err(format!("{s:?} {d:?}: margins {at:?} above {last}"));
+            }
+            last = v;
+        }
+        Ok(true)
+    });
     let wrong: Vec<&String> = verdicts.iter().filter_map(|v| v.as_ref().err()).collect();
     let checked = verdicts.iter().filter(|v| v.as_ref() == Ok(&true)).count();
-    println!("monotone requirement: {count} designs, {checked} checked, {} rising", wrong.len());
+    println!(
+        "monotone requirement: {count} designs, {checked} checked, {} rising",
+        wrong.len()
+    );
     assert!(wrong.is_empty(), "{wrong:#?}");
     assert!(checked >= count * 9 / 10, "{checked} of {count} analysed");
 }

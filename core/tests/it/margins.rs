@@ -3,8 +3,8 @@
 //! speeds at required damping ratios and designs without a hump.
 
 use crate::common::default_model;
-use towsteer_core::stability::{FlutterMargins, HUMP_MARGIN_WARNING};
-use towsteer_core::{Design, PlateModel};
+use towsteer_core::stability::{FlutterMargins, Hump, HUMP_MARGIN_WARNING};
+use towsteer_core::{Design, PlateModel, Settings};
 
 fn margins(model: &PlateModel, layup: &[f64], t0: f64, t1: f64) -> (Option<f64>, FlutterMargins) {
     let design = Design::new(layup.to_vec(), t0, t1);
@@ -127,4 +127,100 @@ fn straight_fibre_designs_have_no_hump() {
         assert!(m.warning().is_none());
         non_increasing(&m);
     }
+}
+
+/// Whether two hump margins are the same dip: depth and speed to 1e-6 relative (the depth to
+/// 1e-12 absolute where it is near zero).
+fn same_hump(a: Option<Hump>, b: Option<Hump>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(a), Some(b)) => {
+            (a.damping_ratio - b.damping_ratio).abs() <= 1e-6 * b.damping_ratio.abs().max(1e-6)
+                && (a.speed - b.speed).abs() <= 1e-6 * b.speed
+        }
+        _ => false,
+    }
+}
+
+/// Issue 29: the hump margin from the branches the flutter search tracks equals the former
+/// method's on a dense grid, 2,000 speed intervals up to 1.15 times the instability speed (each
+/// grid minimum refined by golden-section search), on the knife edges and steered optima of
+/// docs/model.md section 6 and on random designs over the accepted range (seed 11, M = 1..20;
+/// `TOWSTEER_MARGIN_DESIGNS` sets the count, 60 by default, 2,000 in CI's second stage). A
+/// design whose analysis or reference fails numerically is counted apart (at most 2 %). The
+/// margins come with the analysis, which they leave unchanged.
+#[test]
+fn the_tracked_hump_margin_equals_a_dense_grid_reference() {
+    use rand::{Rng, SeedableRng};
+    use towsteer_core::stability::grid_hump;
+    let count: usize = std::env::var("TOWSTEER_MARGIN_DESIGNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(60);
+    let mut cases: Vec<(Settings, Design)> = [
+        Design::c1(),
+        Design::c2(),
+        Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83),
+        Design::new(vec![-45.0, 45.0, 45.0], -12.0, 13.69),
+        Design::new(vec![0.0, -45.0, 45.0], -11.062, 61.581),
+        Design::new(vec![0.0, -45.0, 45.0], -11.0329, 61.5508),
+        Design::new(vec![-45.0, 45.0, 45.0], -82.61, -58.75),
+    ]
+    .into_iter()
+    .map(|d| (Settings::default(), d))
+    .collect();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    while cases.len() < count + 7 {
+        let (s, d) = crate::draw::draw(&mut rng, |rng| {
+            rng.random_range(1..=towsteer_core::settings::MAX_TERMS)
+        });
+        if crate::draw::accepted(&s, &d) {
+            cases.push((s, d));
+        }
+    }
+    let verdicts: Vec<Result<&str, String>> = crate::common::on_two_threads(&cases, |(s, d)| {
+        let model = PlateModel::new(s.clone()).map_err(|e| e.to_string())?;
+        let Ok(r) = model.analyse(d) else {
+            return Ok("failed");
+        };
+        let (r2, m) = model
+            .analyse_with_margins(d)
+            .map_err(|e| format!("{s:?} {d:?}: margins: {e}"))?;
+        if r2 != r {
+            return Err(format!(
+                "{s:?} {d:?}: the analysis changed with its margins"
+            ));
+        }
+        let modal = model.modal(d).map_err(|e| e.to_string())?;
+        let Ok(reference) = grid_hump(
+            &modal,
+            2000,
+            r.instability_speed(),
+            r.v_max,
+            s.damping_required,
+        ) else {
+            return Ok("failed");
+        };
+        if same_hump(m.hump, reference) {
+            Ok(if reference.is_some() { "dip" } else { "none" })
+        } else {
+            Err(format!(
+                "{s:?} {d:?}: tracked {:?}, 2000-interval grid {reference:?}",
+                m.hump
+            ))
+        }
+    });
+    let n = |what: &str| verdicts.iter().filter(|v| v.as_ref() == Ok(&what)).count();
+    let wrong: Vec<&String> = verdicts.iter().filter_map(|v| v.as_ref().err()).collect();
+    println!(
+        "tracked hump margin: {} designs, {} with a dip, {} without, {} failed, {} differ",
+        cases.len(),
+        n("dip"),
+        n("none"),
+        n("failed"),
+        wrong.len()
+    );
+    assert!(wrong.is_empty(), "{wrong:#?}");
+    assert!(n("failed") * 50 <= cases.len(), "{} failed", n("failed"));
+    assert!(n("dip") >= 3, "the draws exercise the dips");
 }
