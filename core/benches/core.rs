@@ -1,7 +1,8 @@
 //! Speed of the core: one full evaluation (stiffness assembly, modal form, flutter and
 //! divergence) of the C1 steered design at the default setting, and batch throughput in
 //! designs per second on 1 and 2 threads; the C1 steered evaluation with the unsteady model. Run with `cargo bench -p towsteer-core --bench core`;
-//! the internal kernels against faer are in `kernels.rs`.
+//! the internal kernels against faer are in `kernels.rs`. The group `margins` compares the
+//! analysis with its flutter margins to the analysis alone (issue 29).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
@@ -75,5 +76,41 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, evaluate, batch);
+/// Issue 29: the analysis with its flutter margins against the analysis alone, on the paper's
+/// steered C1 and on the hump case at M = 10, 12 and 20 (the ratios go in BENCHMARKS.md).
+fn margins(c: &mut Criterion) {
+    let mut g = c.benchmark_group("margins");
+    let designs = [
+        (
+            "c1_steered",
+            Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83),
+        ),
+        (
+            "hump_case",
+            Design::new(vec![0.0, -45.0, 45.0], -11.062, 61.581),
+        ),
+    ];
+    for terms in [10, 12, 20] {
+        let model = PlateModel::new(Settings {
+            terms,
+            ..Settings::default()
+        })
+        .unwrap();
+        for (name, d) in &designs {
+            g.bench_with_input(
+                BenchmarkId::new(format!("{name}_analyse"), terms),
+                d,
+                |b, d| b.iter(|| black_box(model.analyse(black_box(d)).unwrap())),
+            );
+            g.bench_with_input(
+                BenchmarkId::new(format!("{name}_with_margins"), terms),
+                d,
+                |b, d| b.iter(|| black_box(model.analyse_with_margins(black_box(d)).unwrap())),
+            );
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, evaluate, batch, margins);
 criterion_main!(benches);
