@@ -598,9 +598,8 @@ impl<'a> Scanner<'a> {
         // Branches may only vanish or appear next to the real axis: on the stable side, or on
         // the unstable side as a pair born from two real roots that met there (after a
         // divergence; no crossing follows such a pair, a crossing is from below), two real roots
-        // gone for each. Before session 11 such a birth was taken as disorder and the step
-        // halved until the pair was caught nearer its birth (draw 89 of `time_wide`: 90 of its
-        // 464 speeds).
+        // gone for each. Such a birth is not disorder: halving the step to catch the pair nearer
+        // its birth would cost many speeds (draw 89 of `time_wide`: 90 of its 464).
         let merged = self.real_roots.len().saturating_sub(roots.len());
         let born_unstable = matching
             .unmatched_found

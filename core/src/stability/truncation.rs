@@ -449,8 +449,8 @@ mod tests {
     /// (157 kg/m^3, three 22 um plies) at M = 29 whose left-out modes come in near-resonant
     /// pairs (e.g. modes 32 and 33 at 222.2 and 224.2 rad/s): its 8-, 16- and 32-mode scans
     /// failed the one-mode check and the 116-state whole model was scanned. Here at M = 20, the
-    /// top of the range since session 12 (17 pair blocks, 9 clear, worst ratio 2.4; at M = 29:
-    /// the same premise held).
+    /// top of the accepted range (17 pair blocks, 9 clear, worst ratio 2.4; at M = 29 the same
+    /// premise holds).
     fn foam_plate() -> crate::system::ModalSystem {
         let settings = Settings {
             span: 1.8334121497695024,

@@ -21,3 +21,4 @@ mod steering;
 mod structure;
 mod sweep;
 mod unsteady;
+mod unsteady_search;
