@@ -99,11 +99,23 @@ pub(crate) fn analyse_with_margins(
             speed: lowest(fall.map(|f| f.speed), inst0),
         })
         .collect();
+    // A dip counts below the instability speed, or as the instability itself when its branch
+    // recovers before the top of the hump margin's range, min(1.15 V_inst, v_max): the search
+    // may follow the branches further (past a divergence speed, up to 1.15 times the flutter
+    // speed above it).
     let v_inst = r.instability_speed().unwrap_or(f64::INFINITY);
+    let v_top = r
+        .instability_speed()
+        .map_or(r.v_max, |v| (HUMP_SPEED_FACTOR * v).min(r.v_max));
     let hump = found
         .dips
         .into_iter()
-        .filter(|(h, recovers)| h.speed < v_inst || (h.damping_ratio <= zeta && *recovers))
+        .filter(|(h, recovers)| {
+            h.speed < v_inst
+                || (h.speed <= v_top
+                    && h.damping_ratio <= zeta
+                    && recovers.is_some_and(|v| v <= v_top))
+        })
         .map(|(h, _)| h)
         .fold(None, |best: Option<Hump>, h| match best {
             Some(b) if b.damping_ratio <= h.damping_ratio => Some(b),
@@ -122,7 +134,7 @@ pub(crate) fn analyse_with_margins(
 /// each required level and the dips.
 struct Found {
     falls: Vec<Option<FlutterPoint>>,
-    dips: Vec<(Hump, bool)>,
+    dips: Vec<(Hump, Option<f64>)>,
 }
 
 impl Found {

@@ -246,12 +246,47 @@ fn extremum(
     Ok(if sign * za >= sign * zb { a } else { b })
 }
 
+/// Rounds of [`refine_samples`]: each samples the turns of the cubics between neighbouring
+/// samples on the full model; two resolve the turns seen so far, the rest bound the work.
+const SAMPLE_REFINEMENTS: usize = 6;
+
+/// Adds to `samples` (ascending speeds, on the full model) the turns of the damping ratio
+/// between neighbouring samples whose slopes have one sign: the cubic through their values and
+/// slopes can still turn between them, with a dip and the peak before it, when the scan's
+/// interpolant (from the states of the reduced model the search follows) put its turns on the
+/// other side of a sample. Each such cubic's interior extrema are sampled, until every pair of
+/// neighbours either changes the sign of its slope or has a monotone cubic.
+fn refine_samples(samples: &mut Vec<Eigenpair>, follow: &mut Follow) -> Result<(), NumericalError> {
+    for _ in 0..SAMPLE_REFINEMENTS {
+        let mut refined = vec![samples[0].clone()];
+        for w in samples.windows(2) {
+            let (p, q) = (&w[0], &w[1]);
+            if damping(p).1 * damping(q).1 > 0.0 && q.speed > p.speed {
+                for (t, _, _) in Cubic::new(p, q).extrema() {
+                    let v = p.speed + t * (q.speed - p.speed);
+                    let last = refined.last().expect("one sample at least");
+                    let s = follow(v, last)?;
+                    refined.push(s);
+                }
+            }
+            refined.push(q.clone());
+        }
+        let done = refined.len() == samples.len();
+        *samples = refined;
+        if done {
+            break;
+        }
+    }
+    Ok(())
+}
+
 /// What [`scan_branch`] finds on one branch.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct BranchMargins {
-    /// The interior minima of its damping ratio, located on the full model: (state, whether the
-    /// branch's damping ratio later rises above the settings' requirement).
-    pub(crate) dips: Vec<(Eigenpair, bool)>,
+    /// The interior minima of its damping ratio, located on the full model: (state, the first
+    /// speed of the history past it at which the branch's damping ratio is above the settings'
+    /// requirement, `None` when it does not recover).
+    pub(crate) dips: Vec<(Eigenpair, Option<f64>)>,
     /// For each required level, the first speed at which the branch's damping ratio is at most
     /// the level while falling, with the frequency there.
     pub(crate) falls: Vec<Option<FlutterPoint>>,
@@ -330,12 +365,13 @@ pub(crate) fn scan_branch(
                 samples.push(p);
             }
             samples.push(nodes[i].clone().expect("computed above"));
+            refine_samples(&mut samples, follow)?;
             // Dips: the slope turns from negative to positive between two samples.
             if !monotone {
                 for w in samples.windows(2) {
                     if damping(&w[0]).1 < 0.0 && damping(&w[1]).1 > 0.0 {
                         let p = extremum(follow, w[0].clone(), w[1].clone(), -1.0)?;
-                        out.dips.push((p, false));
+                        out.dips.push((p, None));
                     }
                 }
             }
@@ -382,11 +418,12 @@ pub(crate) fn scan_branch(
             return Err(e);
         }
     }
-    // Whether the branch recovers above the requirement after each dip.
+    // Where the branch recovers above the requirement after each dip.
     for (p, recovers) in &mut out.dips {
         *recovers = history
             .iter()
-            .any(|q| q.speed > p.speed && damping(q).0 > zeta_req);
+            .find(|q| q.speed > p.speed && damping(q).0 > zeta_req)
+            .map(|q| q.speed);
     }
     Ok(out)
 }

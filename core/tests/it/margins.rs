@@ -142,11 +142,85 @@ fn same_hump(a: Option<Hump>, b: Option<Hump>) -> bool {
     }
 }
 
+/// Two draws of the random designs below (seed 11) on which the tracked hump margin once
+/// differed from the grid reference: a shallow dip of a 0.67 Hz branch (depth 0.002 at zeta =
+/// 0.082, at 0.171 m/s) with its peak 0.017 m/s before it, both inside one scan step (among the
+/// first 500 draws), and a branch born past the divergence speed (6.27 m/s) that is unstable with
+/// a dip at 29.3 m/s, beyond 1.15 times it (among the first 2,000).
+fn regression_cases() -> Vec<(Settings, Design)> {
+    let shallow = Settings {
+        span: 2.0752463256008062,
+        chord: 0.03806831280789156,
+        ply_thickness: 1.134072589749216e-5,
+        e1: 83064369809.58563,
+        e2: 260128601.81232095,
+        g12: 1231185272.4154377,
+        nu12: 0.5001929547699138,
+        density: 7403.651824085263,
+        air_density: 0.8408495217402759,
+        lift_slope: 5.424468190814128,
+        tip_loss_exponent: 10.665726742801576,
+        eccentricity: 0.3263215330659137,
+        pitch_damping: -3.079916431863878,
+        terms: 20,
+        gauss_points: 64,
+        v_max: 0.227514270270714,
+        damping_required: 0.0,
+        ..Settings::default()
+    };
+    let past_divergence = Settings {
+        span: 0.289153037748214,
+        chord: 0.0411140422758087,
+        ply_thickness: 7.346890232983609e-5,
+        e1: 203059265.59805402,
+        e2: 58230170997.48675,
+        g12: 13111032312.5568,
+        nu12: 0.024836875487134768,
+        density: 215.1476922815615,
+        air_density: 0.010847527357774708,
+        lift_slope: 7.9173343333606585,
+        tip_loss_exponent: 8.53844777784414,
+        eccentricity: -0.3932922333219995,
+        pitch_damping: -7.140631228769396,
+        terms: 10,
+        gauss_points: 64,
+        v_max: 79.00437693521236,
+        damping_required: 0.0,
+        ..Settings::default()
+    };
+    vec![
+        (
+            shallow,
+            Design::new(
+                vec![
+                    -24.242187963798187,
+                    -85.04333873100178,
+                    -55.71156909441598,
+                    -81.34040841737186,
+                ],
+                63.09782431564403,
+                -64.2105230310993,
+            ),
+        ),
+        (
+            past_divergence,
+            Design::new(
+                vec![23.878236852572144],
+                -70.4103507656966,
+                -37.15446506985343,
+            ),
+        ),
+    ]
+}
+
 /// Issue 29: the hump margin from the branches the flutter search tracks equals the former
 /// method's on a dense grid, 2,000 speed intervals up to 1.15 times the instability speed (each
 /// grid minimum refined by golden-section search), on the knife edges and steered optima of
 /// docs/model.md section 6 and on random designs over the accepted range (seed 11, M = 1..20;
-/// `TOWSTEER_MARGIN_DESIGNS` sets the count, 60 by default, 2,000 in CI's second stage). A
+/// `TOWSTEER_MARGIN_DESIGNS` sets the count, 60 by default, 500 in CI). Two designs of the
+/// first 2,000 draws are kept as regression cases: a shallow dip (depth 0.002 at zeta = 0.08)
+/// with its peak just before it inside one scan step, and a branch born past a divergence speed
+/// whose dip lies beyond 1.15 times it, outside the hump margin's range. A
 /// design whose analysis or reference fails numerically is counted apart (at most 2 %). The
 /// margins come with the analysis, which they leave unchanged.
 #[test]
@@ -169,8 +243,10 @@ fn the_tracked_hump_margin_equals_a_dense_grid_reference() {
     .into_iter()
     .map(|d| (Settings::default(), d))
     .collect();
+    cases.extend(regression_cases());
+    let fixed = cases.len();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-    while cases.len() < count + 7 {
+    while cases.len() < count + fixed {
         let (s, d) = crate::draw::draw(&mut rng, |rng| {
             rng.random_range(1..=towsteer_core::settings::MAX_TERMS)
         });
