@@ -51,6 +51,7 @@ mod margin;
 mod margins;
 mod near;
 pub mod pk;
+mod pk_sweep;
 mod qep;
 mod result;
 mod scan;

@@ -1,11 +1,10 @@
 //! The p-k method with a lift deficiency C(k) (Theodorsen's exact one, or Jones'), on the p-k
 //! matrix of [`UnsteadySystem::pk_matrix`] (docs/model.md section 12): flutter by following the
-//! lowest modes in speed steps, and V-g / V-f sweeps.
+//! lowest modes in speed steps (the V-g / V-f sweep is in `pk_sweep.rs`).
 
 use num_complex::Complex64;
 
 use super::result::FlutterPoint;
-use super::sweep::SweepPoint;
 use crate::aero::finite_state::UnsteadySystem;
 use crate::error::{Error, NumericalError};
 
@@ -132,64 +131,6 @@ impl UnsteadySystem {
     }
 }
 
-impl UnsteadySystem {
-    /// A V-g / V-f sweep by the p-k method with lift deficiency `c_of_k`: the lowest `modes`
-    /// in-vacuo modes followed through the ascending `speeds` (each > 0), as frequency (Hz)
-    /// and damping ratio -Re p / |p| per mode (`None` once a root has become real). Exact on
-    /// the axis, so the damping ratio crosses zero at the p-k flutter speed.
-    ///
-    /// ```
-    /// use towsteer_core::{structure::section::WingSection, aero::theodorsen::theodorsen, UnsteadySystem};
-    /// let sys = UnsteadySystem::section(&WingSection::goland()).unwrap();
-    /// let pts = sys.pk_sweep(&theodorsen, 3, &[50.0, 100.0, 130.0, 145.0]).unwrap();
-    /// let torsion: Vec<f64> = pts.iter().map(|p| p.modes[1].unwrap().1).collect();
-    /// assert!(torsion[2] > 0.0 && torsion[3] < 0.0); // flutter at 136.95 m/s
-    /// ```
-    pub fn pk_sweep(
-        &self,
-        c_of_k: &dyn Fn(f64) -> Complex64,
-        modes: usize,
-        speeds: &[f64],
-    ) -> Result<Vec<SweepPoint>, Error> {
-        let modes = modes.min(self.dofs());
-        let mut ws = PkWorkspace::new(2 * self.dofs());
-        let mut roots: Vec<Complex64> = (0..modes)
-            .map(|i| Complex64::new(0.0, self.omega()[i]))
-            .collect();
-        let mut out = Vec::with_capacity(speeds.len());
-        let mut v_prev = 0.0;
-        for &v in speeds {
-            let v_top = crate::settings::limits::V_MAX.1;
-            if !(v > v_prev && v <= v_top) {
-                return Err(crate::error::SettingsError::OutOfRange {
-                    field: "p-k sweep speed (each above the one before, the first above 0)",
-                    value: v,
-                    // The open bound v_prev as the closed range's first admissible value.
-                    min: v_prev.next_up(),
-                    max: v_top,
-                }
-                .into());
-            }
-            // Steps of at most 1 % of the largest frequency's k change keep the roots followed:
-            // substeps of at most 2 m/s between the requested speeds.
-            let sub = ((v - v_prev) / 2.0).ceil().max(1.0) as usize;
-            for i in 1..=sub {
-                let vi = v_prev + (v - v_prev) * i as f64 / sub as f64;
-                roots = on_axis_when_real(self.pk_roots(vi, &roots, c_of_k, &mut ws)?);
-            }
-            out.push(SweepPoint {
-                speed: v,
-                modes: roots
-                    .iter()
-                    .map(|p| (p.im > 0.0).then(|| (p.im / std::f64::consts::TAU, -p.re / p.norm())))
-                    .collect(),
-            });
-            v_prev = v;
-        }
-        Ok(out)
-    }
-}
-
 /// The p-k roots to follow at the next speed: a root that became real (Im <= 0) is put on the
 /// real axis, where it is no longer followed as an oscillation.
 fn on_axis_when_real(roots: Vec<Complex64>) -> Vec<Complex64> {
@@ -206,7 +147,7 @@ fn on_axis_when_real(roots: Vec<Complex64>) -> Vec<Complex64> {
 }
 
 /// Iterations of the p-k fixed point in k (it contracts fast: 5-10 are typical).
-const PK_ITERATIONS: usize = 200;
+pub(super) const PK_ITERATIONS: usize = 200;
 
 struct PkWorkspace {
     s: Vec<f64>,

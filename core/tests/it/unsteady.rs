@@ -482,3 +482,89 @@ fn a_pk_sweep_needs_rising_positive_speeds() {
         2
     );
 }
+
+/// The p-k sweep follows each branch by the continuity of its eigenvector (issue 31): on the
+/// Goland wing's lowest 12 modes, which include the close pair at 144.09 and 151.55 Hz that
+/// following the nearest root merged into one (both branches reported 151.55 Hz from the first
+/// speed on), every branch starts near its own in-vacuo frequency (from the structure alone: at
+/// 2.5 m/s 2-5 % below it, by the air's apparent mass, and in the same order), no two
+/// branches share a root at any speed, each moves by less than 5 % in frequency between speeds
+/// 2.5 m/s apart (neighbouring branches are 5-100 % apart), the result does not depend on how the speeds
+/// are requested (every 12.5 m/s against every 2.5 m/s, to 1e-7), and the torsion-bending
+/// branch crosses zero damping at the p-k flutter speed, 136.95 m/s.
+#[test]
+fn the_pk_sweep_keeps_each_branch_on_its_own_root() {
+    use towsteer_core::{
+        aero::theodorsen::theodorsen, structure::section::WingSection, AeroelasticSystem,
+        UnsteadySystem,
+    };
+    let section = WingSection::goland();
+    let sys = UnsteadySystem::section(&section).unwrap();
+    let (a, e) = section.structure().unwrap();
+    let n = a.nrows();
+    let zero = faer::Mat::<f64>::zeros(n, n);
+    let in_vacuo = AeroelasticSystem::new(a, zero.clone(), zero, e, 1.225)
+        .unwrap()
+        .modal()
+        .unwrap()
+        .natural_frequencies_hz();
+    let modes = 12;
+    let fine: Vec<f64> = (1..=62).map(|i| 2.5 * i as f64).collect();
+    let pts = sys.pk_sweep(&theodorsen, modes, &fine).unwrap();
+    for (m, f0) in in_vacuo.iter().take(modes).enumerate() {
+        let (f, _) = pts[0].modes[m].unwrap();
+        // Below its own in-vacuo frequency by the air's apparent mass (2-5 %), and above the
+        // branch below it.
+        assert!(
+            f < *f0 && f > 0.94 * f0,
+            "mode {m}: {f} Hz against {f0} Hz in vacuo"
+        );
+        if m > 0 {
+            assert!(
+                f > pts[0].modes[m - 1].unwrap().0,
+                "mode {m} below mode {}",
+                m - 1
+            );
+        }
+    }
+    for (p, q) in pts.iter().zip(&pts[1..]) {
+        let here: Vec<f64> = q.modes.iter().map(|m| m.unwrap().0).collect();
+        for (i, fi) in here.iter().enumerate() {
+            for fj in &here[i + 1..] {
+                assert!(
+                    (fi - fj).abs() > 1e-6 * fi,
+                    "{} m/s: two branches at {fi} Hz",
+                    q.speed
+                );
+            }
+            let before = p.modes[i].unwrap().0;
+            assert!(
+                (fi - before).abs() < 0.05 * before,
+                "mode {i} jumps at {} m/s",
+                q.speed
+            );
+        }
+    }
+    let coarse: Vec<f64> = (1..=12).map(|i| 12.5 * i as f64).collect();
+    let sparse = sys.pk_sweep(&theodorsen, modes, &coarse).unwrap();
+    for p in &sparse {
+        let q = pts
+            .iter()
+            .find(|q| (q.speed - p.speed).abs() < 1e-9)
+            .unwrap();
+        for (a, b) in p.modes.iter().zip(&q.modes) {
+            let ((fa, za), (fb, zb)) = (a.unwrap(), b.unwrap());
+            assert!(
+                (fa - fb).abs() < 1e-7 * fb && (za - zb).abs() < 1e-7,
+                "{} m/s",
+                p.speed
+            );
+        }
+    }
+    let zeta = |v: f64| {
+        pts.iter().find(|p| p.speed == v).unwrap().modes[1]
+            .unwrap()
+            .1
+    };
+    assert!(zeta(135.0) > 0.0 && zeta(137.5) < 0.0);
+}
