@@ -77,7 +77,7 @@ pub fn run(args: &AnalyseArgs) -> Result<ExitCode, Failure> {
     if args.json {
         println!("{}", crate::text::json(&run.record(&report))?);
     } else {
-        print!("{}", report.table());
+        print!("{}", crate::analysis::table(&report));
     }
     Ok(ExitCode::SUCCESS)
 }

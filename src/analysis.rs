@@ -4,180 +4,70 @@
 
 use std::sync::{Arc, Mutex};
 
-use serde::Serialize;
 use serde_json::Value;
-use towsteer_core::stability::{FlutterMargins, Hump, SpeedAtDamping, ValidityLimit};
-use towsteer_core::structure::laminate::{min_steering_radius_of, steering_radii};
-use towsteer_core::{Aerodynamics, Design, PlateModel, Settings, StabilityResult};
+use towsteer_core::stability::Hump;
+use towsteer_core::{Aerodynamics, PlateModel, Settings};
 
 use crate::settings::{Document, Run, Source};
 use crate::text::{radius, speed};
 
-/// The JSON report of one design.
-#[derive(Debug, Serialize)]
-pub struct Report {
-    layup: Vec<f64>,
-    t0: f64,
-    t1: f64,
-    terms: usize,
-    v_max: f64,
-    /// m/s, null when none below v_max.
-    flutter_speed: Option<f64>,
-    flutter_frequency_hz: Option<f64>,
-    divergence_speed: Option<f64>,
-    instability_speed: Option<f64>,
-    natural_frequencies_hz: Vec<f64>,
-    /// Smallest radius of curvature of any fibre (m); null for straight fibres (infinite).
-    min_steering_radius: Option<f64>,
-    /// The smallest radius of each half-stack ply, outer first (m; null when straight).
-    steering_radii: Vec<Option<f64>>,
-    /// Present when the first instability is in a mode not converged in M (docs/model.md,
-    /// "Unconverged modes"): the reported speed, which is the model's at this M.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    unconverged_modes_unstable_below: Option<f64>,
-    /// The text printed with such a result.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    warning: Option<String>,
-    /// Present when the search stopped at the validity limit of the aerodynamics, below
-    /// `v_max`, with no instability below it: the speed (m/s) up to which the design is proven
-    /// stable (docs/model.md, "Validity limits").
-    #[serde(skip_serializing_if = "Option::is_none")]
-    stable_to: Option<f64>,
-    /// Present when the search stopped at the validity limit of the aerodynamics: where, the
-    /// `v_max` asked for, and why.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    limited_by: Option<ValidityLimit>,
-    /// The warning printed with a result that is stable up to the validity limit.
-    #[serde(skip)]
-    validity_warning: Option<String>,
-    /// The flutter margins (of the chosen aerodynamic model); absent with `--no-margins`.
-    #[serde(flatten)]
-    margins: Option<MarginReport>,
-    /// `unsteady` under the unsteady model; absent for the default quasi-steady model.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    aero_model: Option<Aerodynamics>,
-}
+/// The JSON report of one design (shared with the Python package).
+pub use towsteer_optim::study::AnalysisReport as Report;
 
-/// The flutter margins of a report (docs/model.md section 6, "Flutter margins").
-#[derive(Debug, Serialize)]
-struct MarginReport {
-    /// The instability speed at required damping ratios 0.005, 0.01, 0.03.
-    speeds_at_damping: Vec<SpeedAtDamping>,
-    /// The least damping ratio of a branch dip below the instability speed, with its speed,
-    /// frequency and branch; null when none.
-    hump_margin: Option<Hump>,
-    /// Present when the hump margin is below 0.015 (MIL-A-8870C, g = 0.03): the text printed.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    hump_margin_warning: Option<String>,
-}
-
-impl Report {
-    /// The report of `design` under `settings` and `aero`, with its margins when given.
-    pub fn new(
-        design: &Design,
-        settings: &Settings,
-        aero: Aerodynamics,
-        r: &StabilityResult,
-        margins: Option<&FlutterMargins>,
-    ) -> Self {
-        let radii = steering_radii(design, settings.span);
-        Self {
-            layup: design.layup.clone(),
-            t0: design.t0,
-            t1: design.t1,
-            terms: settings.terms,
-            v_max: settings.v_max,
-            flutter_speed: r.flutter.map(|f| f.speed),
-            flutter_frequency_hz: r.flutter.map(|f| f.frequency_hz),
-            divergence_speed: r.divergence_speed,
-            instability_speed: r.instability_speed(),
-            natural_frequencies_hz: r.natural_frequencies_hz.iter().take(8).copied().collect(),
-            min_steering_radius: min_steering_radius_of(design, settings.span),
-            steering_radii: radii
-                .into_iter()
-                .map(|r| r.is_finite().then_some(r))
-                .collect(),
-            unconverged_modes_unstable_below: r.unconverged.map(|u| u.speed),
-            warning: r.warning(),
-            stable_to: r.limited_by.as_ref().and(r.stable_to()),
-            limited_by: r.limited_by.clone(),
-            validity_warning: r.validity_warning(),
-            margins: margins.map(|m| MarginReport {
-                speeds_at_damping: m.speeds_at_damping.clone(),
-                hump_margin: m.hump,
-                hump_margin_warning: m.warning(),
-            }),
-            aero_model: (aero == Aerodynamics::Unsteady).then_some(aero),
-        }
+/// The report as a table (its warnings are printed apart, to standard error).
+pub fn table(report: &Report) -> String {
+    let layup: Vec<String> = report.layup.iter().map(|a| format!("{a}")).collect();
+    let mut out = format!(
+        "design        [{}]s, T0 = {} deg, T1 = {} deg (M = {})\n",
+        layup.join("/"),
+        report.t0,
+        report.t1,
+        report.terms
+    );
+    if report.aero_model == Some(Aerodynamics::Unsteady) {
+        out += "aerodynamics  unsteady (Theodorsen, finite state)\n";
     }
-
-    /// The warnings of the report: the unconverged-mode one, the validity limit's, then the
-    /// hump margin's. Each is printed once, to standard error.
-    pub fn warnings(&self) -> impl Iterator<Item = &String> {
-        let hump = self
-            .margins
-            .as_ref()
-            .and_then(|m| m.hump_margin_warning.as_ref());
-        self.warning
-            .iter()
-            .chain(self.validity_warning.iter())
-            .chain(hump)
+    let ceiling = report.searched_to();
+    out += &format!("flutter       {}", speed(report.flutter_speed, ceiling));
+    if let Some(f) = report.flutter_frequency_hz {
+        out += &format!(" at {f:.3} Hz");
     }
-
-    /// The speed the search ran to: `v_max`, or the validity limit when that is lower.
-    fn searched_to(&self) -> f64 {
-        self.limited_by.as_ref().map_or(self.v_max, |l| l.speed)
-    }
-
-    /// The report as a table (its warnings are printed apart, to standard error).
-    pub fn table(&self) -> String {
-        let layup: Vec<String> = self.layup.iter().map(|a| format!("{a}")).collect();
-        let mut out = format!(
-            "design        [{}]s, T0 = {} deg, T1 = {} deg (M = {})\n",
-            layup.join("/"),
-            self.t0,
-            self.t1,
-            self.terms
+    out += "\n";
+    out += &format!(
+        "divergence    {}\n",
+        speed(report.divergence_speed, ceiling)
+    );
+    out += &format!(
+        "instability   {}\n",
+        speed(report.instability_speed, ceiling)
+    );
+    if let Some(limit) = &report.limited_by {
+        out += &format!(
+            "searched to   {} m/s, the validity limit of the aerodynamics for this design \
+             (v_max {} m/s asked): {}\n",
+            crate::messages::num(limit.speed),
+            crate::messages::num(limit.requested_v_max),
+            limit.reason
         );
-        if self.aero_model == Some(Aerodynamics::Unsteady) {
-            out += "aerodynamics  unsteady (Theodorsen, finite state)\n";
-        }
-        let ceiling = self.searched_to();
-        out += &format!("flutter       {}", speed(self.flutter_speed, ceiling));
-        if let Some(f) = self.flutter_frequency_hz {
-            out += &format!(" at {f:.3} Hz");
-        }
-        out += "\n";
-        out += &format!("divergence    {}\n", speed(self.divergence_speed, ceiling));
-        out += &format!("instability   {}\n", speed(self.instability_speed, ceiling));
-        if let Some(limit) = &self.limited_by {
-            out += &format!(
-                "searched to   {} m/s, the validity limit of the aerodynamics for this design \
-                 (v_max {} m/s asked): {}\n",
-                crate::messages::num(limit.speed),
-                crate::messages::num(limit.requested_v_max),
-                limit.reason
-            );
-        }
-        let f: Vec<String> = self
-            .natural_frequencies_hz
-            .iter()
-            .take(6)
-            .map(|f| format!("{f:.3}"))
-            .collect();
-        out += &format!("frequencies   {} Hz\n", f.join(", "));
-        out += &format!("steering      {}\n", radius(self.min_steering_radius));
-        if let Some(m) = &self.margins {
-            out += &format!("hump margin   {}\n", hump(m.hump_margin));
-            let at: Vec<String> = m
-                .speeds_at_damping
-                .iter()
-                .map(|s| format!("{}: {}", s.damping_ratio, speed(s.speed, ceiling)))
-                .collect();
-            out += &format!("at damping    {}\n", at.join(", "));
-        }
-        out
     }
+    let f: Vec<String> = report
+        .natural_frequencies_hz
+        .iter()
+        .take(6)
+        .map(|f| format!("{f:.3}"))
+        .collect();
+    out += &format!("frequencies   {} Hz\n", f.join(", "));
+    out += &format!("steering      {}\n", radius(report.min_steering_radius));
+    if let Some(m) = &report.margins {
+        out += &format!("hump margin   {}\n", hump(m.hump_margin));
+        let at: Vec<String> = m
+            .speeds_at_damping
+            .iter()
+            .map(|s| format!("{}: {}", s.damping_ratio, speed(s.speed, ceiling)))
+            .collect();
+        out += &format!("at damping    {}\n", at.join(", "));
+    }
+    out
 }
 
 /// The hump margin as the table prints it.

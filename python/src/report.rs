@@ -1,59 +1,21 @@
-//! The report of one analysis with the keys and numbers of `towsteer analyse --json` (the CLI's
-//! `src/analyse.rs` `Report`, which python/tests/test_cli_agreement.py compares it with on every
-//! key), and `towsteer.Report`, the result object of analyses and studies.
+//! The report of one analysis with the keys and numbers of `towsteer analyse --json` (the same
+//! `towsteer_optim::study::AnalysisReport`, which python/tests/test_cli_agreement.py compares
+//! with the CLI's on every key), and `towsteer.Report`, the result object of analyses and
+//! studies.
 
 use pyo3::exceptions::{PyAttributeError, PyKeyError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde::Serialize;
 use serde_json::{Map, Value};
-use towsteer_core::stability::{FlutterMargins, Hump, SpeedAtDamping, ValidityLimit};
-use towsteer_core::structure::laminate::{min_steering_radius_of, steering_radii};
+use towsteer_core::stability::FlutterMargins;
 use towsteer_core::{Aerodynamics, Design, Settings, StabilityResult};
+use towsteer_optim::study::AnalysisReport;
 
 use crate::convert::{dict, json_error, to_py};
 
-/// The JSON report of one design, field for field that of `towsteer analyse --json`.
-#[derive(Debug, Serialize)]
-struct AnalysisReport {
-    layup: Vec<f64>,
-    t0: f64,
-    t1: f64,
-    /// Per-ply tow angles, for the designs that have them (the CLI cannot take such designs).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ply_tow: Option<Vec<[f64; 2]>>,
-    terms: usize,
-    v_max: f64,
-    flutter_speed: Option<f64>,
-    flutter_frequency_hz: Option<f64>,
-    divergence_speed: Option<f64>,
-    instability_speed: Option<f64>,
-    natural_frequencies_hz: Vec<f64>,
-    min_steering_radius: Option<f64>,
-    steering_radii: Vec<Option<f64>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    unconverged_modes_unstable_below: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    warning: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    stable_to: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    limited_by: Option<ValidityLimit>,
-    #[serde(flatten)]
-    margins: Option<MarginReport>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    aero_model: Option<Aerodynamics>,
-}
-
-#[derive(Debug, Serialize)]
-struct MarginReport {
-    speeds_at_damping: Vec<SpeedAtDamping>,
-    hump_margin: Option<Hump>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    hump_margin_warning: Option<String>,
-}
-
-/// The report of `design`'s analysis `r` (and margins) under `settings` and `aero`.
+/// The report of `design`'s analysis `r` (and margins) under `settings` and `aero`: the CLI's
+/// (`towsteer_optim::study::AnalysisReport`, which both print), as a JSON object.
 pub fn analysis_report(
     design: &Design,
     settings: &Settings,
@@ -61,34 +23,7 @@ pub fn analysis_report(
     margins: Option<&FlutterMargins>,
     aero: Aerodynamics,
 ) -> PyResult<Map<String, Value>> {
-    let report = AnalysisReport {
-        layup: design.layup.clone(),
-        t0: design.t0,
-        t1: design.t1,
-        ply_tow: design.ply_tow.clone(),
-        terms: settings.terms,
-        v_max: settings.v_max,
-        flutter_speed: r.flutter.map(|f| f.speed),
-        flutter_frequency_hz: r.flutter.map(|f| f.frequency_hz),
-        divergence_speed: r.divergence_speed,
-        instability_speed: r.instability_speed(),
-        natural_frequencies_hz: r.natural_frequencies_hz.iter().take(8).copied().collect(),
-        min_steering_radius: min_steering_radius_of(design, settings.span),
-        steering_radii: steering_radii(design, settings.span)
-            .into_iter()
-            .map(|r| r.is_finite().then_some(r))
-            .collect(),
-        unconverged_modes_unstable_below: r.unconverged.map(|u| u.speed),
-        warning: r.warning(),
-        stable_to: r.limited_by.as_ref().and(r.stable_to()),
-        limited_by: r.limited_by.clone(),
-        margins: margins.map(|m| MarginReport {
-            speeds_at_damping: m.speeds_at_damping.clone(),
-            hump_margin: m.hump,
-            hump_margin_warning: m.warning(),
-        }),
-        aero_model: (aero != Aerodynamics::QuasiSteady).then_some(aero),
-    };
+    let report = AnalysisReport::new(design, settings, aero, r, margins);
     match serde_json::to_value(&report).map_err(json_error)? {
         Value::Object(m) => Ok(m),
         _ => Ok(Map::new()),

@@ -29,6 +29,7 @@
 //! println!("{}", serde_json::to_string(&report).unwrap());
 //! ```
 
+mod analysis;
 mod front;
 mod manufacturable;
 mod optimum;
@@ -49,6 +50,7 @@ use crate::evaluate::BatchEvaluator;
 use crate::problem::{MinHumpMargin, MinRadius};
 use crate::robust::{self, RobustOptions};
 
+pub use analysis::{AnalysisReport, MarginReport};
 pub use front::{FrontMember, FrontReport, FrontStudy};
 pub use manufacturable::{
     ConstrainedPick, Manufacturable, ManufacturableStudy, AFP_RADIUS, LOOSE_RADIUS, TRADE_OFF_RADII,
