@@ -4,7 +4,9 @@
 use super::roots::{ddamping, from_damping, l1, minus, Ctx, Grad};
 use super::{Event, NotDifferentiable, TRUST_RADIUS};
 use crate::error::NumericalError;
-use crate::stability::{converged_bound_hz, eigenpair_near, sweep, Eigenpair, Hump};
+use crate::stability::{
+    converged_bound_hz, eigenpair_near, golden_extremum, sweep, Eigenpair, Hump,
+};
 
 /// Intervals of the V-g grid on which the extrema are bracketed (those of the hump margin).
 const GRID_INTERVALS: usize = 96;
@@ -77,51 +79,12 @@ pub(super) fn extrema(
     Ok(out)
 }
 
-/// Golden-section search for the least `sign` * zeta of the branch through `p` on [a, c], each
-/// point the full model's root near the first-order prediction (an evaluation that fails or
-/// lands on another root is skipped).
+/// The extremum of the branch through `p` on [a, c] (the least `sign` * zeta), by the
+/// golden-section search of the hump margin's grid method, on the full model.
 fn refine(ctx: &Ctx, p: &Eigenpair, a: f64, c: f64, sign: f64) -> Eigenpair {
-    let spread = p.dlambda.norm() * (c - a);
-    let eval = |v: f64| -> Option<Eigenpair> {
-        let sigma = p.lambda + (v - p.speed) * p.dlambda;
-        let q = eigenpair_near(ctx.sys, v, sigma).ok()?;
-        ((q.lambda - sigma).norm() <= 0.1 * spread.max(1e-9 * p.lambda.norm())).then_some(q)
-    };
-    let z = |q: &Option<Eigenpair>| {
-        q.as_ref()
-            .map_or(f64::INFINITY, |q| sign * q.damping_ratio())
-    };
-    let mut best = p.clone();
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (a, c);
-    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-    let (mut q1, mut q2) = (eval(x1), eval(x2));
-    for _ in 0..GOLDEN_STEPS {
-        for q in [&q1, &q2].into_iter().flatten() {
-            if sign * q.damping_ratio() < sign * best.damping_ratio() {
-                best = q.clone();
-            }
-        }
-        if z(&q1) <= z(&q2) {
-            hi = x2;
-            x2 = x1;
-            q2 = q1;
-            x1 = hi - g * (hi - lo);
-            q1 = eval(x1);
-        } else {
-            lo = x1;
-            x1 = x2;
-            q1 = q2;
-            x2 = lo + g * (hi - lo);
-            q2 = eval(x2);
-        }
-    }
-    for q in [&q1, &q2].into_iter().flatten() {
-        if sign * q.damping_ratio() < sign * best.damping_ratio() {
-            best = q.clone();
-        }
-    }
-    best
+    golden_extremum(p, a, c, sign, GOLDEN_STEPS, &mut |v, sigma| {
+        eigenpair_near(ctx.sys, v, sigma).ok()
+    })
 }
 
 /// d zeta / dp at fixed V of the eigenpair `p`: at an interior extremum of zeta_j(V) this is the

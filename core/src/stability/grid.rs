@@ -63,7 +63,7 @@ pub fn grid_hump(
 /// branch b's converged state at speeds[i] (`None` where it is not followed or not converged),
 /// `root(V, sigma, p)` the full model's root near sigma from the vectors of `p`. A grid point
 /// whose damping ratio is below its predecessor's and at most its successor's brackets a dip,
-/// refined by [`refine`]; it counts when it lies below `v_inst`, or when it is the instability
+/// refined by [`golden_extremum`]; it counts when it lies below `v_inst`, or when it is the instability
 /// itself (at most `zeta_req`) and the branch recovers above `zeta_req` later on the grid.
 pub(super) fn least_dip<'s>(
     width: usize,
@@ -86,49 +86,66 @@ pub(super) fn least_dip<'s>(
                 continue;
             }
             let p = state(b, i).expect("checked above");
-            let dip = refine(p, speeds[i - 1], speeds[i + 1], &mut |v, sigma| {
-                root(v, sigma, p)
-            });
+            let q = golden_extremum(
+                p,
+                speeds[i - 1],
+                speeds[i + 1],
+                1.0,
+                GOLDEN_ITERATIONS,
+                &mut |v, sigma| root(v, sigma, p),
+            );
+            let dip = Hump {
+                damping_ratio: q.damping_ratio(),
+                speed: q.speed,
+                frequency_hz: q.frequency_hz(),
+                mode: b,
+            };
             let recovers = (i + 1..speeds.len()).any(|k| zeta(k).is_some_and(|z| z > zeta_req));
             let counts = dip.speed < v_inst || (dip.damping_ratio <= zeta_req && recovers);
             if counts && best.is_none_or(|h| dip.damping_ratio < h.damping_ratio) {
-                best = Some(Hump { mode: b, ..dip });
+                best = Some(dip);
             }
         }
     }
     best
 }
 
-/// Golden-section search for the least damping ratio of the branch through `p` on [a, c], each
-/// evaluation `root(V, sigma)`: the full model's root near the first-order prediction sigma,
-/// started from `p`'s vectors (`None` when it fails). An evaluation that fails or lands on
-/// another root (more than a tenth of the bracket's eigenvalue change away from the prediction)
-/// keeps the grid value.
-pub(super) fn refine(
+/// Golden-section search for the least `sign` * zeta of the branch through `p` on [a, c] (`sign`
+/// = 1: a minimum of its damping ratio, -1: a maximum), in `steps` steps (the bracket shrinks by
+/// 0.618 each), each evaluation `root(V, sigma)`: the full model's root near the first-order
+/// prediction sigma, started from `p`'s vectors (`None` when it fails). An evaluation that fails
+/// or lands on another root (more than a tenth of the bracket's eigenvalue change away from the
+/// prediction) is skipped; `p` itself is kept when no evaluation improves on it.
+pub(crate) fn golden_extremum(
     p: &Eigenpair,
     a: f64,
     c: f64,
+    sign: f64,
+    steps: usize,
     root: &mut dyn FnMut(f64, super::C64) -> Option<Eigenpair>,
-) -> Hump {
+) -> Eigenpair {
     let spread = super::mag(p.dlambda) * (c - a);
     let mut eval = |v: f64| -> Option<Eigenpair> {
         let sigma = p.lambda + (v - p.speed) * p.dlambda;
         let q = root(v, sigma)?;
         (super::mag(q.lambda - sigma) <= 0.1 * spread.max(1e-9 * super::mag(p.lambda))).then_some(q)
     };
-    let mut best = (p.damping_ratio(), p.speed, p.frequency_hz());
-    let keep = |q: &Eigenpair, best: &mut (f64, f64, f64)| {
-        if q.damping_ratio() < best.0 {
-            *best = (q.damping_ratio(), q.speed, q.frequency_hz());
+    let z = |q: &Option<Eigenpair>| {
+        q.as_ref()
+            .map_or(f64::INFINITY, |q| sign * q.damping_ratio())
+    };
+    let mut best = p.clone();
+    let keep = |q: &Eigenpair, best: &mut Eigenpair| {
+        if sign * q.damping_ratio() < sign * best.damping_ratio() {
+            *best = q.clone();
         }
     };
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut lo, mut hi) = (a, c);
     let mut x1 = hi - g * (hi - lo);
     let mut x2 = lo + g * (hi - lo);
-    let z = |q: &Option<Eigenpair>| q.as_ref().map_or(f64::INFINITY, Eigenpair::damping_ratio);
     let (mut q1, mut q2) = (eval(x1), eval(x2));
-    for _ in 0..GOLDEN_ITERATIONS {
+    for _ in 0..steps {
         for q in [&q1, &q2].into_iter().flatten() {
             keep(q, &mut best);
         }
@@ -149,10 +166,5 @@ pub(super) fn refine(
     for q in [&q1, &q2].into_iter().flatten() {
         keep(q, &mut best);
     }
-    Hump {
-        damping_ratio: best.0,
-        speed: best.1,
-        frequency_hz: best.2,
-        mode: 0,
-    }
+    best
 }

@@ -66,6 +66,7 @@ pub(crate) use divergence::divergence_from_eigenvalues;
 pub use divergence::divergence_speed;
 pub use eigenpair::Eigenpair;
 pub(crate) use eigenpair::{mag, C64, ZERO};
+pub(crate) use grid::golden_extremum;
 pub use grid::grid_hump;
 pub use margin::{converged_bound_hz, margin, margin_of_roots, Margin};
 pub use margins::{
