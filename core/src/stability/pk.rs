@@ -43,28 +43,9 @@ impl UnsteadySystem {
                     converged = true;
                     break;
                 }
-                let next = match prev {
-                    Some((k1, h1)) if it >= 3 && (h - h1).abs() > 0.0 => {
-                        let step = -h * (k - k1) / (h - h1);
-                        // Keep the secant step within a factor of the fixed-point step.
-                        k + step.clamp(-4.0 * h.abs(), 4.0 * h.abs())
-                    }
-                    _ => k + h,
-                };
-                prev = Some((k, h));
-                k = next.max(1e-9);
+                (k, prev) = next_k(k, h, prev, it);
             }
-            // A strongly damped root (damping ratio above 0.05) may have no p-k fixed point
-            // (the method is exact only on the axis); its last iterate is kept, since it cannot
-            // be a crossing. A root near the axis must converge.
-            if !converged && p.re > -0.05 * p.norm() {
-                return Err(NumericalError::Refinement {
-                    speed: v,
-                    re: p.re,
-                    im: p.im,
-                }
-                .into());
-            }
+            unconverged(v, p, converged)?;
             out.push(p);
         }
         Ok(out)
@@ -144,6 +125,43 @@ fn on_axis_when_real(roots: Vec<Complex64>) -> Vec<Complex64> {
             }
         })
         .collect()
+}
+
+/// The next iterate of the p-k fixed point h(k) = Im p(k) b / V - k = 0 from `k`, whose
+/// residual is `h`, at iteration `it` with the previous iterate and residual `prev`: fixed-point
+/// steps, then secant steps (with the last two iterates), which also converge where the fixed
+/// point oscillates, each kept within four times the fixed-point step. Returns the iterate and
+/// the new `prev`.
+pub(super) fn next_k(
+    k: f64,
+    h: f64,
+    prev: Option<(f64, f64)>,
+    it: usize,
+) -> (f64, Option<(f64, f64)>) {
+    let next = match prev {
+        Some((k1, h1)) if it >= 3 && (h - h1).abs() > 0.0 => {
+            let step = -h * (k - k1) / (h - h1);
+            k + step.clamp(-4.0 * h.abs(), 4.0 * h.abs())
+        }
+        _ => k + h,
+    };
+    (next.max(1e-9), Some((k, h)))
+}
+
+/// The error for a p-k root `p` at speed `v` whose fixed point did not converge, unless it is
+/// strongly damped (damping ratio above 0.05): such a root may have no p-k fixed point (the
+/// method is exact only on the axis) and its last iterate is kept, since it cannot be a
+/// crossing. A root near the axis must converge.
+pub(super) fn unconverged(v: f64, p: Complex64, converged: bool) -> Result<(), Error> {
+    if !converged && p.re > -0.05 * p.norm() {
+        return Err(NumericalError::Refinement {
+            speed: v,
+            re: p.re,
+            im: p.im,
+        }
+        .into());
+    }
+    Ok(())
 }
 
 /// Iterations of the p-k fixed point in k (it contracts fast: 5-10 are typical).

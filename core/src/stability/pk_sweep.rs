@@ -13,7 +13,7 @@
 
 use num_complex::Complex64;
 
-use super::pk::PK_ITERATIONS;
+use super::pk::{next_k, unconverged, PK_ITERATIONS};
 use super::sweep::SweepPoint;
 use crate::aero::finite_state::UnsteadySystem;
 use crate::error::{Error, NumericalError, SettingsError};
@@ -221,26 +221,9 @@ impl UnsteadySystem {
                 converged = true;
                 break;
             }
-            let next = match prev_k {
-                Some((k1, h1)) if it >= 3 && (h - h1).abs() > 0.0 => {
-                    let step = -h * (k - k1) / (h - h1);
-                    k + step.clamp(-4.0 * h.abs(), 4.0 * h.abs())
-                }
-                _ => k + h,
-            };
-            prev_k = Some((k, h));
-            k = next.max(1e-9);
+            (k, prev_k) = next_k(k, h, prev_k, it);
         }
-        // As in pk_flutter: a strongly damped root may have no fixed point; a root near the
-        // axis must converge.
-        if !converged && p.re > -0.05 * p.norm() {
-            return Err(NumericalError::Refinement {
-                speed: v,
-                re: p.re,
-                im: p.im,
-            }
-            .into());
-        }
+        unconverged(v, p, converged)?;
         Ok(chosen)
     }
 }
