@@ -2,14 +2,17 @@
 //! followed through the speeds by the continuity of its eigenvector.
 //!
 //! At each speed step a branch's root is the fixed point k = Im p(k) b / V of the p-k matrix
-//! (as in [`UnsteadySystem::pk_flutter`]), where p(k) is, among the roots of the p-k matrix at
-//! k, the one whose right eigenvector overlaps most with the branch's eigenvector at the
-//! previous speed: |x_prev^H x| with both of unit norm. Two branches that cross in frequency
-//! (the bending and torsion branches of the Goland wing) keep their identities, which the
-//! nearest root need not: where the roots pass close to each other the nearest root of one
-//! branch can be the other's. A step is halved (down to an eighth of the requested one) while
-//! a branch's match is not clear (its best overlap below [`MIN_OVERLAP`], or the next best
-//! above [`CLEAR`] times it) or two branches take the same root.
+//! (as in [`UnsteadySystem::pk_flutter`]). Its first iterate, at the k of the branch's previous
+//! root, is the root of the p-k matrix whose right eigenvector overlaps most with the branch's
+//! eigenvector at the previous speed (|x_prev^H x|, both of unit norm), among the
+//! [`CANDIDATES`] nearest the previous root; the iterates in k then follow the root nearest the
+//! last one, as the flutter point's do (the eigenvectors' overlap, compared at each k, can swap
+//! between two close roots from one iterate to the next and keep the fixed point from
+//! converging). Two branches whose roots pass close to each other keep their identities, which
+//! the nearest root alone need not: the Goland wing's pair at 144.09 and 151.55 Hz, which it
+//! merged. A step is halved (down to an eighth of the requested one) while a branch's match is
+//! not clear (its best overlap below [`MIN_OVERLAP`], or the next best above [`CLEAR`] times
+//! it) or two branches take the same root.
 
 use num_complex::Complex64;
 
@@ -161,9 +164,10 @@ impl UnsteadySystem {
 
     /// The root at speed `v` of the branch whose root at the previous speed is `prev`: the p-k
     /// fixed point in k (fixed-point steps, then safeguarded secant steps, as in
-    /// [`UnsteadySystem::pk_flutter`]), each iterate the root of the p-k matrix whose
-    /// eigenvector overlaps most with `prev`'s among the [`CANDIDATES`] nearest the last
-    /// iterate. A root that becomes real is put on the axis.
+    /// [`UnsteadySystem::pk_flutter`]), the first iterate the root of the p-k matrix whose
+    /// eigenvector overlaps most with `prev`'s among the [`CANDIDATES`] nearest `prev`'s root,
+    /// each later one the root nearest the last iterate. A root that becomes real is put on
+    /// the axis.
     fn pk_follow(
         &self,
         v: f64,
@@ -177,11 +181,8 @@ impl UnsteadySystem {
         let mut k = p.im * b / v;
         let mut prev_k: Option<(f64, f64)> = None;
         let mut converged = false;
-        let mut chosen = Followed {
-            root: prev.clone(),
-            overlap: 0.0,
-            runner_up: 0.0,
-        };
+        let (mut overlap, mut runner_up) = (0.0, 0.0);
+        let mut x = prev.x.clone();
         for it in 0..PK_ITERATIONS {
             self.pk_matrix(v, k, c_of_k(k), &mut ws.s);
             ws.a.copy_from_slice(&ws.s);
@@ -192,30 +193,36 @@ impl UnsteadySystem {
                 .copied()
                 .filter(|z| z.im > 0.0)
                 .collect();
-            candidates.sort_by(|a, c| (a - p).norm().total_cmp(&(c - p).norm()));
-            candidates.truncate(CANDIDATES);
-            let mut scored: Vec<(f64, Complex64, Vec<Complex64>)> = candidates
-                .into_iter()
-                .map(|lambda| {
-                    let x = ws.eigenvector(dim, lambda, &prev.x);
-                    (dot(&prev.x, &x).norm(), lambda, x)
-                })
-                .collect();
-            scored.sort_by(|a, c| c.0.total_cmp(&a.0));
-            let runner_up = scored.get(1).map_or(0.0, |s| s.0);
-            let Some((overlap, lambda, x)) = scored.into_iter().next() else {
+            if candidates.is_empty() {
                 // Every root of the p-k matrix is real: so is the branch's.
-                chosen.root.p = Complex64::new(p.re, 0.0);
-                chosen.overlap = 1.0;
-                converged = true;
-                break;
-            };
-            p = lambda;
-            chosen = Followed {
-                root: Root { p, x },
-                overlap,
-                runner_up,
-            };
+                return Ok(Followed {
+                    root: Root {
+                        p: Complex64::new(p.re, 0.0),
+                        x: prev.x.clone(),
+                    },
+                    overlap: 1.0,
+                    runner_up: 0.0,
+                });
+            }
+            candidates.sort_by(|a, c| (a - p).norm().total_cmp(&(c - p).norm()));
+            if it == 0 {
+                // The branch's root at this speed: the candidate whose eigenvector continues
+                // the branch's.
+                candidates.truncate(CANDIDATES);
+                let mut scored: Vec<(f64, Complex64, Vec<Complex64>)> = candidates
+                    .into_iter()
+                    .map(|lambda| {
+                        let x = ws.eigenvector(dim, lambda, &prev.x);
+                        (dot(&prev.x, &x).norm(), lambda, x)
+                    })
+                    .collect();
+                scored.sort_by(|a, c| c.0.total_cmp(&a.0));
+                runner_up = scored.get(1).map_or(0.0, |s| s.0);
+                (overlap, p, x) = scored.swap_remove(0);
+            } else {
+                // Then continuity in k: the root nearest the last iterate.
+                p = candidates[0];
+            }
             let h = p.im * b / v - k;
             if h.abs() <= 1e-11 * k.max(1e-3) {
                 converged = true;
@@ -224,7 +231,13 @@ impl UnsteadySystem {
             (k, prev_k) = next_k(k, h, prev_k, it);
         }
         unconverged(v, p, converged)?;
-        Ok(chosen)
+        // The eigenvector at the fixed point (the p-k matrix at the last k is in `ws.s`).
+        let x = ws.eigenvector(dim, p, &x);
+        Ok(Followed {
+            root: Root { p, x },
+            overlap,
+            runner_up,
+        })
     }
 }
 
