@@ -244,9 +244,8 @@ fn first(flutter: Option<f64>, divergence: Option<f64>) -> Option<f64> {
 /// steps. Each answer agrees with the dense scan to 1e-6, or both find nothing below v_max, or
 /// both are unstable at their first speed, or the search reports an earlier speed at which a root
 /// does enter (a fall to zeta_req narrower than the grid). It never exceeds the answer at
-/// zeta = 0. Before session 10, 17 of these 240 draws reported a speed above the zero-damping
-/// one (`margin::a_requirement_never_raises_the_instability_speed`) and draw 30 missed a fall
-/// within one step (below). A draw whose zero-damping analysis ends in an error is skipped
+/// zeta = 0 (`margin::a_requirement_never_raises_the_instability_speed`), and draw 30's fall
+/// within one step is found (below). A draw whose zero-damping analysis ends in an error is skipped
 /// (none of these; draw 278 of this seed is one, a root at 1e-7 of the spectrum's scale that
 /// the refinement cannot converge). `TOWSTEER_DAMPING_DESIGNS` sets the count (default 240).
 #[test]
