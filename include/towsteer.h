@@ -122,7 +122,7 @@ typedef struct TsStability {
   // fibres (docs/model.md section 3).
   double min_steering_radius;
   // Upper frequency (Hz) of the converged roots: the in-vacuo natural frequency f_{n/2} of
-  // the n = 2M modes (the lower half of the Ritz spectrum, where Rayleigh-Ritz frequencies
+  // the n = N M modes (the lower half of the Ritz spectrum, where Rayleigh-Ritz frequencies
   // are converged; the bound of the unconverged-mode check of the flutter search).
   double converged_below_hz;
   // Smallest damping ratio over every oscillatory root of S(V), converged or not (at high
@@ -181,13 +181,15 @@ void ts_model_free(struct TsModel *model);
 //   first natural frequency) are checked by the call that next builds or analyses the model,
 //   which then returns TS_ERR_INVALID_VALUE with the message;
 // - `damping_required`: in [0, 0.5];
-// - `terms`: spanwise terms M, a whole number in [1, 20] (the state has 4M entries, 8M with
-//   the unsteady model; changing it resets the state to zero); `gauss_points`: a whole number
-//   in [terms + 2, 1024];
+// - `terms`: spanwise terms M, a whole number in [1, 20]; `chord_terms`: chordwise terms N, a
+//   whole number in [2, 12] (2, the default, is the paper's chordwise-rigid plate; more add
+//   chordwise bending, docs/model.md section 15); the model has n = N M generalised
+//   coordinates and the state 2n entries (4n with the unsteady model); changing either resets
+//   the state to zero; `gauss_points`: a whole number in [terms + 2, 1024];
 // - `aero_model`: the aerodynamic model, 0 (the default) for the paper's quasi-steady strip
 //   theory or 1 for Theodorsen's unsteady strip theory in finite-state form (R. T. Jones' two
 //   lag states per generalised coordinate, docs/model.md section 12); any other value is
-//   rejected. With 1: ts_model_state_dim is 4n = 8M and the state is
+//   rejected. With 1: ts_model_state_dim is 4n and the state is
 //   [Omega r; r'; Omega y1; Omega y2] (see ts_model_state_matrix); changing it resets the state
 //   to zero; ts_model_evaluate reports the unsteady flutter, divergence and instability speeds
 //   and the margin at the current airspeed over the roots of the augmented matrix; the flutter
@@ -241,7 +243,8 @@ int ts_model_set_layup(struct TsModel *model, const double *half_stack_deg, size
 // valid for one write.
 int ts_model_get_layup(const struct TsModel *model, double *out, size_t len, size_t *n_plies);
 
-// Dimension 2n = 4M of the state [q; q'], or with `aero_model` 1 4n = 8M of the state
+// Dimension 2n of the state [q; q'] (n = N M generalised coordinates, 2M for the
+// chordwise-rigid plate), or with `aero_model` 1 4n of the state
 // [Omega r; r'; Omega y1; Omega y2] with the lag states (0 if `model` is NULL).
 //
 // # Safety
@@ -273,7 +276,7 @@ int ts_model_state_matrix(struct TsModel *model,
                           size_t len);
 
 // Writes one of the matrices A, B, C, E (`which`, a TsMatrix value) of the current design to
-// `out`, row-major, n^2 doubles (n = 2M: ts_model_state_dim / 2, or / 4 with `aero_model` 1).
+// `out`, row-major, n^2 doubles (n = N M: ts_model_state_dim / 2, or / 4 with `aero_model` 1).
 // B and C are the quasi-steady aerodynamic matrices: with `aero_model` 1, which does not use
 // them, TS_MATRIX_B and TS_MATRIX_C return TS_ERR_INVALID_VALUE (the unsteady aerodynamics
 // are in ts_model_state_matrix); A and E, the structure, are given with either model.

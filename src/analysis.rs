@@ -17,12 +17,15 @@ pub use towsteer_optim::study::AnalysisReport as Report;
 /// The report as a table (its warnings are printed apart, to standard error).
 pub fn table(report: &Report) -> String {
     let layup: Vec<String> = report.layup.iter().map(|a| format!("{a}")).collect();
+    let discretisation = match report.chord_terms {
+        Some(n) => format!("M = {}, N = {n}", report.terms),
+        None => format!("M = {}", report.terms),
+    };
     let mut out = format!(
-        "design        [{}]s, T0 = {} deg, T1 = {} deg (M = {})\n",
+        "design        [{}]s, T0 = {} deg, T1 = {} deg ({discretisation})\n",
         layup.join("/"),
         report.t0,
         report.t1,
-        report.terms
     );
     if report.aero_model == Some(Aerodynamics::Unsteady) {
         out += "aerodynamics  unsteady (Theodorsen, finite state)\n";

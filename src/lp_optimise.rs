@@ -59,7 +59,7 @@ impl LpOptimiseArgs {
                     self.stations
                 ))
             })?;
-        let dofs = 2 * run.settings.terms;
+        let dofs = run.settings.dofs();
         crate::budget::check(
             &format!("--stations {stations}"),
             stations as u64,

@@ -18,7 +18,9 @@ use std::path::{Path, PathBuf};
 
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{Map, Value};
-use towsteer_core::settings::{limits, MAX_GAUSS_POINTS, MAX_TERMS};
+use towsteer_core::settings::{
+    limits, MAX_CHORD_TERMS, MAX_GAUSS_POINTS, MAX_TERMS, MIN_CHORD_TERMS,
+};
 use towsteer_core::{Aerodynamics, Design, Settings};
 
 use crate::messages::{num, settings_error};
@@ -110,9 +112,9 @@ pub static KEYS: &[Key] = &[
     key("tip_loss_exponent", "tip-loss-exponent", Number, "-", "Exponent p of the tip-loss factor 1 - (x/s)^p", AIR),
     key("eccentricity", "eccentricity", Number, "chords", "Aerodynamic centre ahead of the reference axis", AIR),
     key("pitch_damping", "pitch-damping", Number, "-", "Unsteady pitch-damping derivative M_thetadot", AIR),
-    key("terms", "terms", Count, "-", "Spanwise Ritz terms M (2M degrees of freedom)", NUMERICS),
+    key("terms", "terms", Count, "-", "Spanwise Ritz terms M (N M degrees of freedom)", NUMERICS),
     key("gauss_points", "gauss-points", Count, "-", "Gauss-Legendre points of the spanwise integrals", NUMERICS),
-    key("chord_terms", "chord-terms", Count, "-", "Chordwise Ritz terms", NUMERICS),
+    key("chord_terms", "chord-terms", Count, "-", "Chordwise Ritz terms N (2: the paper's chordwise-rigid plate; more add chordwise bending, docs/model.md section 15)", NUMERICS),
     key("v_max", "v-max", Number, "m/s", "Analysis ceiling: no instability is reported above it", STABILITY),
     key("damping_required", "damping-required", Number, "-", "Required damping ratio (0: the paper's flutter definition)", STABILITY),
     key("structural_damping", "structural-damping", Number, "-", "Structural damping g of the V-g method (every mode starts at g/2)", STABILITY),
@@ -141,6 +143,7 @@ pub fn range_of(name: &str) -> Option<String> {
         "damping_required" => r(limits::DAMPING_REQUIRED),
         "terms" => Some(format!("[1, {MAX_TERMS}]")),
         "gauss_points" => Some(format!("[terms + 2, {MAX_GAUSS_POINTS}]")),
+        "chord_terms" => Some(format!("[{MIN_CHORD_TERMS}, {MAX_CHORD_TERMS}]")),
         _ => None,
     }
 }

@@ -247,7 +247,7 @@ fn count(run: &Run, step: f64) -> Result<usize, Failure> {
     }
     let speeds = speeds as usize;
     // Each speed holds every branch's frequency and damping, and a CSV row of about 60 bytes.
-    let dofs = 2 * run.settings.terms;
+    let dofs = run.settings.dofs();
     crate::budget::check(
         &format!(
             "--step {} ({speeds} speeds up to --v-max {})",

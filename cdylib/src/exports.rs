@@ -70,13 +70,15 @@ pub unsafe extern "C" fn ts_model_free(model: *mut TsModel) {
 ///   first natural frequency) are checked by the call that next builds or analyses the model,
 ///   which then returns TS_ERR_INVALID_VALUE with the message;
 /// - `damping_required`: in [0, 0.5];
-/// - `terms`: spanwise terms M, a whole number in [1, 20] (the state has 4M entries, 8M with
-///   the unsteady model; changing it resets the state to zero); `gauss_points`: a whole number
-///   in [terms + 2, 1024];
+/// - `terms`: spanwise terms M, a whole number in [1, 20]; `chord_terms`: chordwise terms N, a
+///   whole number in [2, 12] (2, the default, is the paper's chordwise-rigid plate; more add
+///   chordwise bending, docs/model.md section 15); the model has n = N M generalised
+///   coordinates and the state 2n entries (4n with the unsteady model); changing either resets
+///   the state to zero; `gauss_points`: a whole number in [terms + 2, 1024];
 /// - `aero_model`: the aerodynamic model, 0 (the default) for the paper's quasi-steady strip
 ///   theory or 1 for Theodorsen's unsteady strip theory in finite-state form (R. T. Jones' two
 ///   lag states per generalised coordinate, docs/model.md section 12); any other value is
-///   rejected. With 1: ts_model_state_dim is 4n = 8M and the state is
+///   rejected. With 1: ts_model_state_dim is 4n and the state is
 ///   [Omega r; r'; Omega y1; Omega y2] (see ts_model_state_matrix); changing it resets the state
 ///   to zero; ts_model_evaluate reports the unsteady flutter, divergence and instability speeds
 ///   and the margin at the current airspeed over the roots of the augmented matrix; the flutter
@@ -192,7 +194,8 @@ pub unsafe extern "C" fn ts_model_get_layup(
     })
 }
 
-/// Dimension 2n = 4M of the state [q; q'], or with `aero_model` 1 4n = 8M of the state
+/// Dimension 2n of the state [q; q'] (n = N M generalised coordinates, 2M for the
+/// chordwise-rigid plate), or with `aero_model` 1 4n of the state
 /// [Omega r; r'; Omega y1; Omega y2] with the lag states (0 if `model` is NULL).
 ///
 /// # Safety
@@ -258,7 +261,7 @@ pub unsafe extern "C" fn ts_model_state_matrix(
 }
 
 /// Writes one of the matrices A, B, C, E (`which`, a TsMatrix value) of the current design to
-/// `out`, row-major, n^2 doubles (n = 2M: ts_model_state_dim / 2, or / 4 with `aero_model` 1).
+/// `out`, row-major, n^2 doubles (n = N M: ts_model_state_dim / 2, or / 4 with `aero_model` 1).
 /// B and C are the quasi-steady aerodynamic matrices: with `aero_model` 1, which does not use
 /// them, TS_MATRIX_B and TS_MATRIX_C return TS_ERR_INVALID_VALUE (the unsteady aerodynamics
 /// are in ts_model_state_matrix); A and E, the structure, are given with either model.

@@ -135,7 +135,7 @@ pub struct TsStability {
     /// fibres (docs/model.md section 3).
     pub min_steering_radius: f64,
     /// Upper frequency (Hz) of the converged roots: the in-vacuo natural frequency f_{n/2} of
-    /// the n = 2M modes (the lower half of the Ritz spectrum, where Rayleigh-Ritz frequencies
+    /// the n = N M modes (the lower half of the Ritz spectrum, where Rayleigh-Ritz frequencies
     /// are converged; the bound of the unconverged-mode check of the flutter search).
     pub converged_below_hz: f64,
     /// Smallest damping ratio over every oscillatory root of S(V), converged or not (at high

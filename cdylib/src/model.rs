@@ -290,10 +290,10 @@ impl TsModel {
         }
     }
 
-    /// Dimension of the state of the current settings and aerodynamic model (4M, or 8M with
-    /// the unsteady model's lag states; built or not).
+    /// Dimension of the state of the current settings and aerodynamic model (2n for the n = N M
+    /// generalised coordinates, or 4n with the unsteady model's lag states; built or not).
     pub(crate) fn state_dim(&self) -> usize {
-        self.settings.aero.state_dim(2 * self.settings.terms)
+        self.settings.aero.state_dim(self.settings.dofs())
     }
 
     /// The stability analysis of the current settings and design: flutter, divergence, natural

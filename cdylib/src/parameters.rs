@@ -59,6 +59,7 @@ pub(crate) const PARAMETERS: &[Parameter] = &[
     p("air_density", real!(air_density)),
     p("terms", count!(terms)),
     p("gauss_points", count!(gauss_points)),
+    p("chord_terms", count!(chord_terms)),
     p("v_max", real!(v_max)),
     p("span", real!(span)),
     p("chord", real!(chord)),

@@ -752,3 +752,50 @@ fn the_root_loads_are_the_force_summation_of_the_state() {
     );
     unsafe { ts_model_free(m) };
 }
+
+/// `chord_terms` (docs/model.md section 15): eight chordwise terms give C1's chordwise-bending
+/// flutter speed 29.85 m/s (31.149 chordwise rigid), the state grows to 2 N M = 192 and starts
+/// at zero, the matrices are N M square, the value is read back, and 1 or 13 are refused with
+/// the range; back at 2 the chordwise-rigid model returns to the last digit.
+#[test]
+fn chord_terms_add_chordwise_bending() {
+    let m = ts_model_new();
+    let mut rigid = unsafe { std::mem::zeroed::<TsStability>() };
+    assert_eq!(unsafe { ts_model_evaluate(m, &mut rigid) }, 0);
+    assert_eq!(unsafe { ts_model_reset_tip_deflection(m, 1e-3) }, 0);
+    assert_eq!(set(m, "chord_terms", 8.0), 0);
+    assert_eq!(unsafe { ts_model_state_dim(m) }, 192);
+    assert_eq!(output(m, "tip_deflection"), 0.0);
+    let name = CString::new("chord_terms").unwrap();
+    let mut v = 0.0;
+    assert_eq!(
+        unsafe { ts_model_get_parameter(m, name.as_ptr(), &mut v) },
+        0
+    );
+    assert_eq!(v, 8.0);
+    let mut st = unsafe { std::mem::zeroed::<TsStability>() };
+    assert_eq!(unsafe { ts_model_evaluate(m, &mut st) }, 0);
+    assert!(
+        (st.flutter_speed / 29.85 - 1.0).abs() < 2e-3,
+        "{}",
+        st.flutter_speed
+    );
+    let mut e = vec![0.0; 96 * 96];
+    let code =
+        unsafe { ts_model_matrix(m, TsMatrix::TS_MATRIX_E as c_int, e.as_mut_ptr(), e.len()) };
+    assert_eq!(code, 0);
+    for bad in [1.0, 13.0] {
+        assert_eq!(
+            set(m, "chord_terms", bad),
+            TsStatus::TS_ERR_INVALID_VALUE as c_int
+        );
+        assert!(last_error().contains("chord_terms"), "{}", last_error());
+    }
+    assert_eq!(set(m, "chord_terms", 2.0), 0);
+    assert_eq!(unsafe { ts_model_state_dim(m) }, 48);
+    let mut back = unsafe { std::mem::zeroed::<TsStability>() };
+    assert_eq!(unsafe { ts_model_evaluate(m, &mut back) }, 0);
+    assert_eq!(back.flutter_speed, rigid.flutter_speed);
+    assert_eq!(back.divergence_speed, rigid.divergence_speed);
+    unsafe { ts_model_free(m) };
+}

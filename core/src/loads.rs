@@ -20,6 +20,12 @@
 //! whole plate is in equilibrium under the loads of the model, exactly. The integrals use the
 //! model's own Gauss rule, on which B, C and G are assembled.
 //!
+//! With chordwise bending (N > 2 chordwise terms) z and theta are the least-squares heave and
+//! pitch of each strip. The chordwise-bending functions g_n (n >= 2) have zero mean and zero
+//! first moment over the chord, so they carry no aerodynamic load and their inertia has no
+//! resultant force or moment about the axis (docs/model.md section 15): their coefficients in
+//! every row are zero, and these are the plate's whole root loads.
+//!
 //! ```
 //! use towsteer_core::{loads::RootLoads, Design, PlateModel, Settings};
 //! let model = PlateModel::new(Settings::default()).unwrap();
@@ -54,7 +60,7 @@ pub struct RootLoad {
 }
 
 /// The root loads as linear forms at one airspeed: each load is
-/// `q . on_q + q' . on_qd + q'' . on_qdd + gust * on_gust` (rows of length 2M, in the order
+/// `q . on_q + q' . on_qd + q'' . on_qdd + gust * on_gust` (rows of length N M, in the order
 /// shear, bending moment, torque).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadRows {
@@ -73,6 +79,8 @@ pub struct LoadRows {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RootLoads {
     terms: usize,
+    /// Degrees of freedom N M.
+    dofs: usize,
     /// int_0^s f_k dx (m).
     f: Vec<f64>,
     /// int_0^s x f_k dx (m^2).
@@ -101,18 +109,18 @@ impl RootLoads {
     /// The root loads of `design` on the plate `model` (its settings, Gauss rule and strip
     /// theory).
     ///
-    /// The Ritz space must be the one of docs/model.md section 4 (2M coordinates, plunge then
-    /// twist); any other is refused with [`SystemError::Shape`].
+    /// The Ritz space must be the one of docs/model.md sections 4 and 15 (N M coordinates:
+    /// plunge, twist, then chordwise bending); any other is refused with [`SystemError::Shape`].
     pub fn new(model: &PlateModel, design: &Design) -> Result<Self, Error> {
         design.validate()?;
         let s = model.settings();
         let m = s.terms;
-        if model.dofs() != 2 * m {
+        if model.dofs() != s.dofs() || model.quadrature().dofs() != s.dofs() {
             return Err(SystemError::Shape {
-                name: "the Ritz space of the root loads (plunge and twist, 2M)",
+                name: "the Ritz space of the root loads (N M: plunge, twist, chordwise bending)",
                 rows: model.dofs(),
                 cols: model.dofs(),
-                n: 2 * m,
+                n: s.dofs(),
             }
             .into());
         }
@@ -146,6 +154,7 @@ impl RootLoads {
             .collect();
         Ok(Self {
             terms: m,
+            dofs: s.dofs(),
             f,
             xf,
             af,
@@ -162,15 +171,15 @@ impl RootLoads {
         })
     }
 
-    /// Number of generalised coordinates 2M.
+    /// Number of generalised coordinates N M.
     pub fn dofs(&self) -> usize {
-        2 * self.terms
+        self.dofs
     }
 
     /// The loads at airspeed `speed` (m/s) as linear forms of q, q', q'' and the gust.
     pub fn rows(&self, speed: f64) -> LoadRows {
         let m = self.terms;
-        let n = 2 * m;
+        let n = self.dofs;
         let (rho, c, e, v) = (self.air_density, self.chord, self.eccentricity, speed);
         let half = 0.5 * rho * c;
         let mut on_q = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
@@ -203,12 +212,8 @@ impl RootLoads {
         }
     }
 
-    /// The root loads of the motion q, q', q'' (each of length 2M) at airspeed `speed` (m/s) in
+    /// The root loads of the motion q, q', q'' (each of length N M) at airspeed `speed` (m/s) in
     /// the upward gust `gust` (m/s).
-    ///
-    /// # Panics
-    ///
-    /// Panics if a slice is shorter than 2M.
     pub fn of_motion(&self, speed: f64, gust: f64, q: &[f64], qd: &[f64], qdd: &[f64]) -> RootLoad {
         let r = self.rows(speed);
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();

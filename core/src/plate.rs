@@ -52,16 +52,12 @@ impl PlateModel {
 
     /// Precomputes the design-independent parts of the model of `settings`.
     pub fn from_valid(settings: ValidSettings) -> Result<Self, Error> {
-        let quad = Quadrature::new(settings.terms, settings.gauss_points);
+        let quad = Quadrature::of(&settings);
+        let n = settings.dofs();
         let unit_mass = mass_matrix(&quad, settings.span, settings.chord, 1.0);
         let mut unit_chol = row_major(&unit_mass);
-        linalg::cholesky(&mut unit_chol, 2 * settings.terms).map_err(|_| {
-            NumericalError::SymmetricEigen {
-                n: 2 * settings.terms,
-            }
-        })?;
+        linalg::cholesky(&mut unit_chol, n).map_err(|_| NumericalError::SymmetricEigen { n })?;
         let (b, c) = StripTheory::of(&settings).matrices(&quad);
-        let n = 2 * settings.terms;
         let c_columns = (0..n)
             .filter(|&j| (0..n).any(|i| c[(i, j)] != 0.0))
             .collect();
@@ -111,9 +107,9 @@ impl PlateModel {
         &self.quad
     }
 
-    /// Degrees of freedom 2M.
+    /// Degrees of freedom N M (2M for the chordwise-rigid plate).
     pub fn dofs(&self) -> usize {
-        2 * self.settings.terms
+        self.settings.dofs()
     }
 
     /// Options of the stability analysis implied by the settings.
@@ -209,27 +205,39 @@ impl PlateModel {
         Ok(r)
     }
 
-    /// The spanwise terms of the convergence check in M: M + 4, or M - 4 at the top of the range.
-    fn check_terms(&self) -> usize {
+    /// The spanwise and chordwise terms of the convergence check: M + 4 (M - 4 at the top of
+    /// the range), and with chordwise bending N + 2 (N - 2 at the top of the range; the
+    /// chordwise-rigid plate keeps N = 2).
+    fn check_terms(&self) -> (usize, usize) {
         let m = self.settings.terms;
-        if m + 4 <= crate::settings::MAX_TERMS {
+        let terms = if m + 4 <= crate::settings::MAX_TERMS {
             m + 4
         } else {
             m.saturating_sub(4).max(1)
-        }
+        };
+        let n = self.settings.chord_terms;
+        let chord_terms = if n <= crate::settings::MIN_CHORD_TERMS {
+            n
+        } else if n + 2 <= crate::settings::MAX_CHORD_TERMS {
+            n + 2
+        } else {
+            n - 2
+        };
+        (terms, chord_terms)
     }
 
     /// The same analysis at [`PlateModel::check_terms`] up to the ceiling `v_top` of the analysis
-    /// at M; `None` when its first instability `f` is converged in M.
+    /// at M (and N); `None` when its first instability `f` is converged.
     fn convergence_check(
         &self,
         design: &Design,
         f: stability::FlutterPoint,
         v_top: f64,
     ) -> Result<Option<stability::UnconvergedInstability>, Error> {
-        let terms = self.check_terms();
+        let (terms, chord_terms) = self.check_terms();
         let check = PlateModel::new(Settings {
             terms,
+            chord_terms,
             gauss_points: self.settings.gauss_points.max(terms + 2),
             ..self.settings().clone()
         })?;
@@ -247,6 +255,8 @@ impl PlateModel {
             terms: self.settings.terms,
             check_terms: terms,
             check_speed: other.instability_speed(),
+            chord_terms: self.settings.chord_terms,
+            check_chord_terms: chord_terms,
         }))
     }
 
@@ -517,7 +527,8 @@ impl PlateModel {
     /// The gust forcing vector G of A q'' + rho V B q' + (rho V^2 C + E) q = -rho V w_g G for an
     /// upward vertical gust w_g (m/s), which raises the angle of attack by w_g / V:
     /// G_i = int_0^s [c a_w Z_i / 2 - c^2 e a_w Theta_i / 2] dx (the strip terms of the first
-    /// two terms of B, docs/model.md section 5), length 2M.
+    /// two terms of B, docs/model.md section 5), length N M (zero on the chordwise-bending
+    /// coordinates, whose least-squares heave and pitch vanish: section 15).
     ///
     /// ```
     /// use towsteer_core::{PlateModel, Settings};
@@ -534,7 +545,7 @@ impl PlateModel {
             self.settings.chord,
             self.settings.eccentricity,
         );
-        let mut g = vec![0.0; 2 * m];
+        let mut g = vec![0.0; self.dofs()];
         for (p, (&xi, &w)) in self
             .quad
             .basis
@@ -554,14 +565,15 @@ impl PlateModel {
         g
     }
 
-    /// The tip outputs as rows acting on q (length 2M): the plunge at the reference axis at the
+    /// The tip outputs as rows acting on q (length N M): the plunge at the reference axis at the
     /// tip, sum_k q_k0 f_k(1) (m, positive down), and the tip twist sum_k q_k1 f_k(1) / c (rad,
-    /// nose up).
+    /// nose up). With chordwise bending (N > 2) these are the least-squares heave and pitch of
+    /// the tip chord (docs/model.md section 15), on which the aerodynamics acts.
     pub fn tip_rows(&self) -> (Vec<f64>, Vec<f64>) {
         let m = self.settings.terms;
         let tip = crate::structure::basis::SpanwiseBasis::new(m, &[1.0]);
-        let mut w = vec![0.0; 2 * m];
-        let mut t = vec![0.0; 2 * m];
+        let mut w = vec![0.0; self.dofs()];
+        let mut t = vec![0.0; self.dofs()];
         for k in 0..m {
             w[k] = tip.value(0, k);
             t[m + k] = tip.value(0, k) / self.settings.chord;

@@ -50,10 +50,14 @@ pub struct Settings {
     pub eccentricity: f64,
     /// Unsteady pitch-damping derivative M_thetadot (Eq. 14).
     pub pitch_damping: f64,
-    /// Number M of spanwise Ritz terms per chordwise order (2M degrees of freedom), 1..=20.
+    /// Number M of spanwise Ritz terms per chordwise order, 1..=20.
     pub terms: usize,
     /// Gauss-Legendre points for the spanwise integrals.
     pub gauss_points: usize,
+    /// Number N of chordwise Ritz terms, 2..=12 (N M degrees of freedom): 2 is the paper's
+    /// chordwise-rigid plate (w linear in y); more add chordwise bending (docs/model.md
+    /// section 15).
+    pub chord_terms: usize,
     /// Analysis ceiling (m/s): no instability is reported above it.
     pub v_max: f64,
     /// Required damping ratio: the flutter speed is the lowest speed at which an oscillatory
@@ -97,6 +101,7 @@ impl Default for Settings {
             pitch_damping: -1.2,
             terms: 12,
             gauss_points: 64,
+            chord_terms: 2,
             v_max: 150.0,
             damping_required: 0.0,
             aero: Aerodynamics::QuasiSteady,
@@ -111,6 +116,11 @@ impl Default for Settings {
 pub const MAX_TERMS: usize = 20;
 /// Largest number of Gauss points accepted.
 pub const MAX_GAUSS_POINTS: usize = 1024;
+/// Fewest chordwise terms accepted: the chordwise-rigid plate (plunge and twist).
+pub const MIN_CHORD_TERMS: usize = 2;
+/// Largest number of chordwise terms accepted: the paper's plates converge to 0.05 % in the
+/// instability speed by N = 8 (docs/model.md section 15), and the cost grows as N^3 to N^4.
+pub const MAX_CHORD_TERMS: usize = 12;
 
 /// The accepted range [min, max] of every physical setting (docs/model.md section 11 gives the
 /// reasons). [`Settings::validate`] rejects a value outside it with an error naming the value and
@@ -255,6 +265,12 @@ impl Settings {
             min_points as f64,
             MAX_GAUSS_POINTS as f64,
         )?;
+        in_range(
+            "chord_terms",
+            self.chord_terms as f64,
+            MIN_CHORD_TERMS as f64,
+            MAX_CHORD_TERMS as f64,
+        )?;
         within("v_max", self.v_max, limits::V_MAX)?;
         within(
             "damping_required",
@@ -262,6 +278,11 @@ impl Settings {
             limits::DAMPING_REQUIRED,
         )?;
         Ok(())
+    }
+
+    /// Degrees of freedom of the plate's Ritz model, N M (`chord_terms` x `terms`).
+    pub fn dofs(&self) -> usize {
+        self.chord_terms * self.terms
     }
 
     /// Surface density rho0 * h (kg/m^2) of a laminate of `plies` plies in all.

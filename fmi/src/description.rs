@@ -61,7 +61,7 @@ fn root(res: &FmuResources, generation_date: &str) -> String {
         Aerodynamics::Unsteady => format!(
             "unsteady strip aerodynamics (aero_model = 1: Theodorsen, finite-state with \
              R. T. Jones' two lag states per coordinate, {} states)",
-            Aerodynamics::Unsteady.state_dim(2 * res.settings.terms)
+            Aerodynamics::Unsteady.state_dim(res.settings.dofs())
         ),
     };
     let (version, token, extra) = match res.interfaces.fmi_version {
@@ -71,13 +71,13 @@ fn root(res: &FmuResources, generation_date: &str) -> String {
     format!(
         "<fmiModelDescription fmiVersion=\"{version}\" modelName=\"towsteer\" {token}=\"{guid}\"\n  \
          description=\"Cantilevered tow-steered composite plate [{}]s, T0 = {} deg, T1 = {} deg \
-         (M = {}): Rayleigh-Ritz structure, {aero}, exact zero-order-hold time response\"\n  \
+         ({}): Rayleigh-Ritz structure, {aero}, exact zero-order-hold time response\"\n  \
          generationTool=\"towsteer {}\" generationDateAndTime=\"{}\"\n  \
          variableNamingConvention=\"flat\"{extra}>\n",
         layup.join("/"),
         d.t0,
         d.t1,
-        res.settings.terms,
+        crate::discretisation(&res.settings),
         env!("CARGO_PKG_VERSION"),
         xml_escape(generation_date),
     )

@@ -179,6 +179,16 @@ impl FmuResources {
     }
 }
 
+/// The Ritz discretisation of `settings` in words: "M = 12", with chordwise bending
+/// "M = 12, N = 8".
+pub fn discretisation(settings: &Settings) -> String {
+    if settings.chord_terms == 2 {
+        format!("M = {}", settings.terms)
+    } else {
+        format!("M = {}, N = {}", settings.terms, settings.chord_terms)
+    }
+}
+
 /// A 128-bit FNV-1a hash of `bytes`, as a GUID "{8-4-4-4-12}".
 fn fnv_guid(bytes: &[u8]) -> String {
     const PRIME: u128 = 0x0000000001000000000000000000013B;

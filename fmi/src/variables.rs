@@ -301,9 +301,10 @@ pub const VR_NOT_UNSTEADY: [u32; 5] = [
     VR_INPUT_MATRIX,
 ];
 
-/// Number of generalised coordinates n = 2M and of time-response states N of `res`.
+/// Number of generalised coordinates n = N M (2M for the chordwise-rigid plate) and of
+/// time-response states of `res`.
 pub fn sizes(res: &FmuResources) -> (usize, usize) {
-    let n = 2 * res.settings.terms;
+    let n = res.settings.dofs();
     (n, res.aero().state_dim(n))
 }
 
@@ -326,7 +327,7 @@ pub fn variables(res: &FmuResources) -> Vec<Variable> {
             ) {
                 v.description = v.description.replace(
                     "roots of S(V)",
-                    "roots of the unsteady finite-state matrix (8M roots, the lag roots real)",
+                    "roots of the unsteady finite-state matrix (4n roots, the lag roots real)",
                 );
             }
             if matches!(v.vr, VR_FLUTTER | VR_DIVERGENCE) {
@@ -342,7 +343,7 @@ pub fn variables(res: &FmuResources) -> Vec<Variable> {
             "",
             "Aerodynamic model fixed at export: 1 = unsteady (Theodorsen strip theory with R. T. \
              Jones' two lag states per generalised coordinate, docs/model.md section 12; the \
-             state has 8M entries); an FMU of the quasi-steady model does not declare it",
+             state has 4n entries for the n generalised coordinates); an FMU of the quasi-steady model does not declare it",
             None,
         ));
     }
@@ -481,7 +482,7 @@ fn scalar_variables(res: &FmuResources) -> Vec<Variable> {
         scalar(Q::Divergence, VR_DIVERGENCE, "divergence_speed", CalculatedParameter, "fixed", "m/s",
             "Divergence speed of the design, from the parameters alone (+inf when none below v_max)", None),
         scalar(Q::MinDamping, VR_MIN_DAMPING, "min_damping_ratio", Output, "continuous", "",
-            "Smallest damping ratio of the converged oscillatory roots of S(V) at the current airspeed (negative: unstable); converged: frequency at most the in-vacuo natural frequency f_{n/2} of the n = 2M modes, the lower half of the Ritz spectrum", None),
+            "Smallest damping ratio of the converged oscillatory roots of S(V) at the current airspeed (negative: unstable); converged: frequency at most the in-vacuo natural frequency f_{n/2} of the n = N M modes (2M for the chordwise-rigid plate), the lower half of the Ritz spectrum", None),
         scalar(Q::MaxGrowth, VR_MAX_GROWTH, "max_growth_rate", Output, "continuous", "1/s",
             "Largest real part of the converged roots of S(V) at the current airspeed (positive: unstable; converged as for min_damping_ratio)", None),
         scalar(Q::AllMinDamping, VR_ALL_MIN_DAMPING, "all_roots_min_damping_ratio", Output, "continuous", "",
@@ -627,7 +628,7 @@ fn fmi3_arrays(res: &FmuResources) -> Vec<Variable> {
         ),
         array(
             scalar(Q::NaturalFrequencies, VR_NATURAL_FREQUENCIES, "natural_frequencies_hz", CalculatedParameter, "fixed", "Hz",
-                "In-vacuo natural frequencies of the n = 2M Ritz modes, ascending (the lower half is converged in M)",
+                "In-vacuo natural frequencies of the n = N M Ritz modes (2M for the chordwise-rigid plate), ascending (the lower half is converged)",
                 None),
             vec![n],
         ),

@@ -99,7 +99,7 @@ impl StationModel {
         let sys = model.system(&design)?;
         let settings = model.settings().clone();
         let laminate = Laminate::new(&settings, &design);
-        let quad = Quadrature::new(settings.terms, settings.gauss_points);
+        let quad = Quadrature::of(&settings);
         let n = model.dofs();
         let assemble = |d: &dyn Fn(f64) -> Bending| {
             let mut e = Mat::<f64>::zeros(n, n);

@@ -189,7 +189,7 @@ impl PyPlate {
         }
         let nan = f64::NAN;
         let span = self.settings.core.span;
-        let k_freq = 8.min(2 * self.settings.core.terms);
+        let k_freq = 8.min(self.settings.core.dofs());
         let ratios = stability::MARGIN_DAMPING_RATIOS;
         let mut cols_out: [Vec<f64>; 7] = Default::default();
         let mut freqs = vec![nan; n * k_freq];

@@ -20,7 +20,8 @@ const AERO: &str = "aero";
 /// ``Settings(**kwargs)`` takes the keys of ``towsteer analyse --json`` batch lines: ``span``,
 /// ``chord``, ``ply_thickness`` (m), ``e1``, ``e2``, ``g12`` (Pa), ``nu12``, ``density``,
 /// ``air_density`` (kg/m^3), ``lift_slope`` (1/rad), ``tip_loss_exponent``, ``eccentricity``
-/// (chords), ``pitch_damping``, ``terms``, ``gauss_points``, ``v_max`` (m/s),
+/// (chords), ``pitch_damping``, ``terms``, ``gauss_points``, ``chord_terms`` (2, the paper's
+/// chordwise-rigid plate, to 12: docs/model.md section 15), ``v_max`` (m/s),
 /// ``damping_required``, and ``aero`` (``"quasi-steady"``, the default, or ``"unsteady"``).
 /// Keys left out keep their defaults (the paper's plate, docs/model.md section 1). Bad values
 /// raise ValueError naming the key, the value and the accepted range; unknown keys and values of
@@ -121,7 +122,7 @@ fn aero_model(value: &Bound<'_, PyAny>) -> PyResult<Aerodynamics> {
 }
 
 /// The JSON value of setting `key` from a Python value, checked against the type of its default:
-/// whole numbers for the counts (terms, gauss_points), finite reals for the others.
+/// whole numbers for the counts (terms, gauss_points, chord_terms), finite reals for the others.
 fn json_value(key: &str, default: &Value, value: &Bound<'_, PyAny>) -> PyResult<Value> {
     match default {
         Value::Number(n) if n.is_u64() => {

@@ -33,6 +33,19 @@ def test_settings_take_the_cli_json_keys_with_the_defaults():
     assert t.Settings(**s2.to_dict()) == s2
     assert pickle.loads(pickle.dumps(s2)) == s2
     assert repr(s2) == "Settings(terms=8, v_max=100.0)"
+    assert s.chord_terms == 2 and "chord_terms" in d
+
+
+def test_chordwise_bending():
+    """chord_terms=2 is the paper's chordwise-rigid plate to the last digit; eight chordwise
+    terms give C1's chordwise-bending flutter speed 29.85 m/s (docs/model.md section 15)."""
+    rigid = t.Plate(t.Settings()).analyse(t.Design.c1())
+    two = t.Plate(t.Settings(chord_terms=2)).analyse(t.Design.c1())
+    assert two.flutter_speed == rigid.flutter_speed
+    r = t.Plate(t.Settings(chord_terms=8)).analyse(t.Design.c1())
+    assert abs(r.flutter_speed / 29.85 - 1) < 2e-3 and abs(r.divergence_speed / 49.4 - 1) < 2e-3
+    with pytest.raises(ValueError, match=r"chord_terms.*\[2, 12\]"):
+        t.Settings(chord_terms=13)
 
 
 def test_designs():

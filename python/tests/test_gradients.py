@@ -106,3 +106,18 @@ def test_flags_and_reasons(plate):
 def test_unsteady_gradients_are_refused():
     with pytest.raises(ValueError, match="quasi-steady"):
         t.Plate(t.Settings(aero="unsteady", terms=6)).gradients(t.Design.c1())
+
+
+def test_gradients_with_chordwise_bending():
+    """With six chordwise terms (docs/model.md section 15) the gradients are those of the
+    chordwise-bending plate: C1 near its optimum against central differences of the same plate."""
+    plate = t.Plate(t.Settings(chord_terms=6))
+    at_zeta = t.Plate(t.Settings(chord_terms=6, damping_required=ZETA))
+    d = t.Design.c1(-13.84, 62.83)
+    g = plate.gradients(d, damping_ratio=ZETA)
+    assert abs(g.values["instability_speed"] / 37.99 - 1) < 3e-3
+    fd = central(plate, at_zeta, d, 1e-3, False)
+    for key in ["flutter_speed", "divergence_speed", "instability_speed", "speed_at_damping"]:
+        assert g.differentiable[key], key
+        err = np.max(np.abs(g[key] - fd[key])) / np.max(np.abs(fd[key]))
+        assert err <= 1e-5, (key, g[key], fd[key])

@@ -34,6 +34,7 @@ class Settings:
     pitch_damping: float
     terms: int
     gauss_points: int
+    chord_terms: int
     v_max: float
     damping_required: float
     aero: str
@@ -55,6 +56,7 @@ class Settings:
         pitch_damping: float = ...,
         terms: int = ...,
         gauss_points: int = ...,
+        chord_terms: int = ...,
         v_max: float = ...,
         damping_required: float = ...,
         aero: str = ...,

@@ -161,6 +161,67 @@ fn fmpy_validates_and_simulates_the_four_kinds() {
     }
 }
 
+/// FMUs with chordwise bending (`--chord-terms 4`, docs/model.md section 15): the FMI 2.0
+/// Model Exchange unit declares the N M = 24 coordinates' 48 states and FMI 3.0 its arrays of
+/// 24; FMPy validates and simulates the 2.0 Co-Simulation and Model Exchange units, and CVode's
+/// Model Exchange run equals the exact step.
+#[test]
+fn fmus_with_chordwise_bending_validate_and_agree() {
+    let cs = export("c1-n4-cs.fmu", &["--terms", "6", "--chord-terms", "4"]);
+    let me = export(
+        "c1-n4-me.fmu",
+        &["--kind", "me", "--terms", "6", "--chord-terms", "4"],
+    );
+    let xml = String::from_utf8(unzip(&me, "modelDescription.xml")).unwrap();
+    assert!(
+        xml.contains("(M = 6, N = 4)"),
+        "description names the discretisation"
+    );
+    assert_eq!(
+        xml.matches("derivative=").count(),
+        48,
+        "2 N M continuous states"
+    );
+    let me3 = export(
+        "c1-n4-me3.fmu",
+        &[
+            "--fmi",
+            "3",
+            "--kind",
+            "me",
+            "--terms",
+            "6",
+            "--chord-terms",
+            "4",
+        ],
+    );
+    let xml = String::from_utf8(unzip(&me3, "modelDescription.xml")).unwrap();
+    assert_eq!(xml.matches("derivative=").count(), 2, "der(q), der(q_dot)");
+    assert!(
+        xml.matches("<Dimension start=\"24\"/>").count() >= 4,
+        "arrays of N M"
+    );
+    let Some(py) = python() else { return };
+    let args = [
+        cs.clone(),
+        PathBuf::from(format!("CoSimulation:{}", cs.display())),
+        PathBuf::from(format!("ModelExchange:{}", me.display())),
+    ];
+    let r = checks(&py, "kinds", &args);
+    let run = |k: &str, p: &Path| r[format!("{k}:{}", p.display())].clone();
+    let (a, b) = (run("CoSimulation", &cs), run("ModelExchange", &me));
+    for x in [&a, &b] {
+        assert_eq!(x["problems"], Value::Array(vec![]), "{x}");
+        assert_eq!(x["samples"], 101, "{x}");
+    }
+    let (u, v) = (
+        num(&a["final"]["tip_deflection"]),
+        num(&b["final"]["tip_deflection"]),
+    );
+    let peak = num(&a["peak"]["tip_deflection"]);
+    assert!((u - v).abs() < 1e-6 * peak, "{u} vs {v} (peak {peak})");
+}
+
 /// Issue 33's check of Model Exchange: the tip response (and the root loads) of the ME FMU
 /// integrated by FMPy's CVode and by an explicit Dormand-Prince 5(4), both at relative tolerance
 /// 1e-10, equal the Co-Simulation FMU's exact zero-order-hold step to 1e-6 relative (of the

@@ -3,6 +3,7 @@
 //! export-fmu, plugins, settings), the commands of the README against what it shows, and the
 //! studies run through the library against the same commands.
 
+mod chordwise;
 mod cli;
 mod conventions;
 mod dependencies;

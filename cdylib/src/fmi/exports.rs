@@ -197,8 +197,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
         ) {
             Ok(inst) => {
                 inst.event(&format!(
-                    "instantiated from {location} (M = {})",
-                    inst.resources.settings.terms
+                    "instantiated from {location} ({})",
+                    towsteer_fmi::discretisation(&inst.resources.settings)
                 ));
                 Box::into_raw(Box::new(inst)).cast::<c_void>()
             }

@@ -89,7 +89,7 @@ pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, time: f64) -> Fmi2Status 
     })
 }
 
-/// Sets the continuous states x = [q; q'] (`nx` = 4M, every value finite).
+/// Sets the continuous states x = [q; q'] (`nx` = 2 N M, every value finite).
 ///
 /// # Safety
 /// `c` is an instance; `x` holds `nx` values.

@@ -21,13 +21,14 @@ use faer::{c64, Mat, Side};
 use towsteer_core::loads::RootLoads;
 use towsteer_core::stability;
 use towsteer_core::structure::basis::SpanwiseBasis;
+use towsteer_core::structure::chordwise::ChordwiseBasis;
 use towsteer_core::{AeroelasticSystem, Design, ModalSystem, PlateModel};
 
 use towsteer_fmi::{GRID_CHORD_STATIONS, GRID_SPAN_STATIONS};
 
 /// The linear model of one build (quasi-steady aerodynamics).
 pub(crate) struct LinearPlate {
-    /// Generalised coordinates n = 2M.
+    /// Generalised coordinates n = N M.
     n: usize,
     /// K0 = -A^-1 E, C2 = -rho A^-1 C, B1 = -rho A^-1 B, row-major n x n.
     k0: Vec<f64>,
@@ -257,26 +258,42 @@ pub(crate) fn grid(span: f64, chord: f64) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// The in-vacuo mode shapes at the grid nodes, row j mode j, each scaled so that its largest
-/// entry in magnitude is +1.
-pub(crate) fn mode_shapes(modal: &ModalSystem, terms: usize) -> Vec<f64> {
+/// entry in magnitude is +1: w = sum_n sum_k phi_(kn, j) f_k(xi) g_n(eta) of the `terms`
+/// spanwise and `chord_terms` chordwise functions (docs/model.md sections 4 and 15).
+pub(crate) fn mode_shapes(modal: &ModalSystem, terms: usize, chord_terms: usize) -> Vec<f64> {
     let n = modal.n;
     let xi: Vec<f64> = (0..GRID_SPAN_STATIONS)
         .map(|i| i as f64 / (GRID_SPAN_STATIONS - 1) as f64)
         .collect();
     let basis = SpanwiseBasis::new(terms, &xi);
+    let chordwise = ChordwiseBasis::new(chord_terms);
+    let g: Vec<Vec<f64>> = (0..GRID_CHORD_STATIONS)
+        .map(|c| {
+            chordwise
+                .values(c as f64 / (GRID_CHORD_STATIONS - 1) as f64 - 0.5)
+                .0
+        })
+        .collect();
     let nodes = GRID_SPAN_STATIONS * GRID_CHORD_STATIONS;
     let mut out = vec![0.0; n * nodes];
+    let mut along = vec![0.0; chord_terms];
     for j in 0..n {
         let row = &mut out[j * nodes..(j + 1) * nodes];
         for (p, _) in xi.iter().enumerate() {
-            let (mut plunge, mut twist) = (0.0, 0.0);
-            for k in 0..terms {
-                plunge += modal.phi[(k, j)] * basis.value(p, k);
-                twist += modal.phi[(terms + k, j)] * basis.value(p, k);
+            // The spanwise sum of each chordwise order: plunge, twist, chordwise bending.
+            for (order, a) in along.iter_mut().enumerate() {
+                *a = 0.0;
+                for k in 0..terms {
+                    *a += modal.phi[(order * terms + k, j)] * basis.value(p, k);
+                }
             }
-            for c in 0..GRID_CHORD_STATIONS {
-                let eta = c as f64 / (GRID_CHORD_STATIONS - 1) as f64 - 0.5;
-                row[p * GRID_CHORD_STATIONS + c] = plunge + twist * eta;
+            for (c, gc) in g.iter().enumerate() {
+                // g_0 = 1 and g_1 = eta: the chordwise-rigid plunge + twist * eta first.
+                let mut w = along[0];
+                for order in 1..chord_terms {
+                    w += along[order] * gc[order];
+                }
+                row[p * GRID_CHORD_STATIONS + c] = w;
             }
         }
         let peak = row

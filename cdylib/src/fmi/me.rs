@@ -32,13 +32,13 @@ impl Instance {
         }
     }
 
-    /// The number of continuous states N = 4M, checked against the host's `n`.
+    /// The number of continuous states 2n (n = N M), checked against the host's `n`.
     pub(super) fn check_state_count(&self, func: &str, n: usize) -> Result<usize, Failure> {
         self.model_exchange(func)?;
         let (_, expected) = sizes(&self.resources);
         if n != expected {
             return Err(fail(format!(
-                "{func}: the FMU has {expected} continuous states (q and q_dot, 2 x 2M), got \
+                "{func}: the FMU has {expected} continuous states (q and q_dot, 2 x N M), got \
                  n = {n}"
             )));
         }

@@ -134,7 +134,7 @@ impl Instance {
         let n = self
             .resources
             .aero()
-            .state_dim(2 * self.resources.settings.terms);
+            .state_dim(self.resources.settings.dofs());
         if s.z.len() != n {
             return Err(bad(format!(
                 "it has {} state entries but the model has {n}",

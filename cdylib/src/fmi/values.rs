@@ -102,6 +102,7 @@ impl Instance {
             Quantity::ModeShapes => out.extend(mode_shapes(
                 self.model.built.response.modal(),
                 self.resources.settings.terms,
+                self.resources.settings.chord_terms,
             )),
             Quantity::GridX | Quantity::GridY => {
                 let s = &self.resources.settings;

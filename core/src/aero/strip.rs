@@ -9,6 +9,10 @@
 //! C_ij = int [c a_w Z_i Theta_j / 2 - c^2 e a_w Theta_i Theta_j / 2] dx,
 //!
 //! with the tip-loss lift slope a_w(x) = a0 (1 - (x/s)^p). Neither matrix is symmetric.
+//!
+//! With chordwise bending (N > 2 chordwise terms) z and theta are each strip's least-squares
+//! heave and pitch of the deflection over the chord; the chordwise-bending functions have none
+//! (docs/model.md section 15), so their rows and columns of B and C are zero.
 
 use faer::Mat;
 
@@ -50,15 +54,17 @@ impl StripTheory {
         self.lift_slope * (1.0 - xi.powf(self.tip_loss_exponent))
     }
 
-    /// The aerodynamic matrices (B, C), both 2M x 2M.
+    /// The aerodynamic matrices (B, C), both N M x N M (nonzero on the first 2M coordinates,
+    /// plunge and twist, only).
     pub fn matrices(&self, quad: &Quadrature) -> (Mat<f64>, Mat<f64>) {
         let m = quad.terms();
+        let n = quad.dofs();
         let (s, c, e) = (self.span, self.chord, self.eccentricity);
         let f = &quad.basis.f;
         let ga = quad.gram(f, f, |_, xi| self.lift_slope_at(xi));
         let g1 = quad.gram(f, f, |_, _| 1.0);
-        let mut b = Mat::<f64>::zeros(2 * m, 2 * m);
-        let mut cm = Mat::<f64>::zeros(2 * m, 2 * m);
+        let mut b = Mat::<f64>::zeros(n, n);
+        let mut cm = Mat::<f64>::zeros(n, n);
         for k in 0..m {
             for l in 0..m {
                 // dx = s dxi; Theta = f / c.

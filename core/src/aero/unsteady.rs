@@ -107,10 +107,12 @@ impl UnsteadyMatrices {
     /// 1 - (x/s)^p on the whole strip loading (the lift slope a_w of the circulatory terms and the
     /// apparent-mass terms alike, so that each strip stays a scaled two-dimensional section: with
     /// the factor on the circulatory terms only, the strip damping is indefinite near the tip and
-    /// the highest Ritz modes flutter at any speed).
+    /// the highest Ritz modes flutter at any speed). With chordwise bending the plunge and twist
+    /// are each strip's least-squares heave and pitch: the chordwise-bending coordinates have
+    /// none (docs/model.md section 15).
     pub fn plate(settings: &Settings, quad: &Quadrature) -> Self {
         let m = quad.terms();
-        let n = 2 * m;
+        let n = quad.dofs();
         let strip = StripTheory::of(settings);
         let (s, c) = (settings.span, settings.chord);
         let mut z = vec![0.0; n];

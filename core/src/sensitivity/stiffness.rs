@@ -58,11 +58,11 @@ pub(super) struct StiffnessDerivatives {
 
 impl StiffnessDerivatives {
     pub(super) fn new(settings: &Settings, design: &Design) -> Self {
-        let quad = Quadrature::new(settings.terms, settings.gauss_points);
+        let quad = Quadrature::of(settings);
         let lam = Laminate::new(settings, design);
         let f = lam.thickness().powi(3) / 12.0;
         let weights = ply_weights(design.layup.len());
-        let n = 2 * settings.terms;
+        let n = settings.dofs();
         let per_degree = std::f64::consts::PI / 180.0;
         let mut e = Mat::<f64>::zeros(n, n);
         let mut assemble = |k: usize, along: fn(f64) -> f64| {
@@ -111,46 +111,50 @@ mod tests {
     use super::*;
 
     /// dE/dT0_k and dE/dT1_k against central differences of the assembled stiffness of the
-    /// design with ply k's tow angle moved (plate of section 1, M = 6, per-ply tow angles).
+    /// design with ply k's tow angle moved (plate of section 1, M = 6, per-ply tow angles), on
+    /// the chordwise-rigid plate (N = 2) and with chordwise bending (N = 4: D12, D22, D26 enter).
     #[test]
     fn stiffness_derivatives_match_central_differences() {
-        let settings = Settings {
-            terms: 6,
-            ..Settings::default()
-        };
-        let tow = vec![[-13.0, 52.0], [7.5, -30.0], [40.0, 41.0]];
-        let design = Design::with_ply_tow(vec![0.0, -45.0, 45.0], tow.clone());
-        let dd = StiffnessDerivatives::new(&settings, &design);
-        let quad = Quadrature::new(settings.terms, settings.gauss_points);
-        let n = 2 * settings.terms;
-        let stiffness = |d: &Design| {
-            let mut e = Mat::<f64>::zeros(n, n);
-            crate::structure::ritz::stiffness_matrix(
-                &quad,
-                &Laminate::new(&settings, d),
-                settings.span,
-                settings.chord,
-                &mut e,
-            );
-            crate::system::row_major(&e)
-        };
-        let h = 1e-4;
-        for k in 0..3 {
-            for j in 0..2 {
-                let moved = |s: f64| {
-                    let mut t = tow.clone();
-                    t[k][j] += s;
-                    Design::with_ply_tow(design.layup.clone(), t)
-                };
-                let (plus, minus) = (stiffness(&moved(h)), stiffness(&moved(-h)));
-                let scale = plus.iter().map(|v| v.abs()).fold(0.0, f64::max);
-                for (i, (a, b)) in plus.iter().zip(&minus).enumerate() {
-                    let fd = (a - b) / (2.0 * h);
-                    let analytic = dd.d[k][j][i];
-                    assert!(
-                        (fd - analytic).abs() <= 1e-8 * scale,
-                        "ply {k}, T{j}, entry {i}: {analytic} vs {fd}"
-                    );
+        for chord_terms in [2, 4] {
+            let settings = Settings {
+                terms: 6,
+                chord_terms,
+                ..Settings::default()
+            };
+            let tow = vec![[-13.0, 52.0], [7.5, -30.0], [40.0, 41.0]];
+            let design = Design::with_ply_tow(vec![0.0, -45.0, 45.0], tow.clone());
+            let dd = StiffnessDerivatives::new(&settings, &design);
+            let quad = Quadrature::of(&settings);
+            let n = settings.dofs();
+            let stiffness = |d: &Design| {
+                let mut e = Mat::<f64>::zeros(n, n);
+                crate::structure::ritz::stiffness_matrix(
+                    &quad,
+                    &Laminate::new(&settings, d),
+                    settings.span,
+                    settings.chord,
+                    &mut e,
+                );
+                crate::system::row_major(&e)
+            };
+            let h = 1e-4;
+            for k in 0..3 {
+                for j in 0..2 {
+                    let moved = |s: f64| {
+                        let mut t = tow.clone();
+                        t[k][j] += s;
+                        Design::with_ply_tow(design.layup.clone(), t)
+                    };
+                    let (plus, minus) = (stiffness(&moved(h)), stiffness(&moved(-h)));
+                    let scale = plus.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                    for (i, (a, b)) in plus.iter().zip(&minus).enumerate() {
+                        let fd = (a - b) / (2.0 * h);
+                        let analytic = dd.d[k][j][i];
+                        assert!(
+                            (fd - analytic).abs() <= 1e-8 * scale,
+                            "N = {chord_terms}, ply {k}, T{j}, entry {i}: {analytic} vs {fd}"
+                        );
+                    }
                 }
             }
         }

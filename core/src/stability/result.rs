@@ -105,6 +105,39 @@ pub struct UnconvergedInstability {
     pub check_terms: usize,
     /// The first instability speed (m/s) at `check_terms`, `None` when none below the ceiling.
     pub check_speed: Option<f64>,
+    /// The chordwise terms N of the analysis (left out of the serialised form when 2, the
+    /// chordwise-rigid plate, whose check changes M only).
+    #[serde(default = "rigid_chord", skip_serializing_if = "is_rigid_chord")]
+    pub chord_terms: usize,
+    /// The chordwise terms of the convergence check (N + 2 with chordwise bending).
+    #[serde(default = "rigid_chord", skip_serializing_if = "is_rigid_chord")]
+    pub check_chord_terms: usize,
+}
+
+fn rigid_chord() -> usize {
+    2
+}
+
+fn is_rigid_chord(n: &usize) -> bool {
+    *n == 2
+}
+
+impl UnconvergedInstability {
+    /// The discretisation of the analysis ("M = 12") and of the check, in words: with chordwise
+    /// bending, the chordwise terms too ("M = 12, N = 8").
+    fn discretisations(&self) -> (String, String) {
+        if self.chord_terms == 2 && self.check_chord_terms == 2 {
+            (
+                format!("M = {}", self.terms),
+                format!("M = {}", self.check_terms),
+            )
+        } else {
+            (
+                format!("M = {}, N = {}", self.terms, self.chord_terms),
+                format!("M = {}, N = {}", self.check_terms, self.check_chord_terms),
+            )
+        }
+    }
 }
 
 impl StabilityResult {
@@ -122,12 +155,13 @@ impl StabilityResult {
                 Some(v) => format!("{v:.2} m/s"),
                 None => format!("none below {} m/s", self.v_max),
             };
+            let (at, other) = u.discretisations();
             format!(
                 "warning: the first instability ({:.2} m/s, {:.1} Hz) is in a mode that is not \
-                 converged in M: with M = {} it is at {:.2} m/s, with M = {} {check}; the speed \
-                 reported is the model's at M = {} (conservative) but depends on the Ritz \
+                 converged in M: with {at} it is at {:.2} m/s, with {other} {check}; the speed \
+                 reported is the model's at {at} (conservative) but depends on the Ritz \
                  discretisation, not only on the plate",
-                u.speed, u.frequency_hz, u.terms, u.speed, u.check_terms, u.terms
+                u.speed, u.frequency_hz, u.speed
             )
         })
     }
@@ -201,6 +235,8 @@ mod tests {
             terms: 12,
             check_terms: 16,
             check_speed: None,
+            chord_terms: 2,
+            check_chord_terms: 2,
         });
         let flagged = serde_json::to_string(&r).unwrap();
         assert!(

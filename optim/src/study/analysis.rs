@@ -21,6 +21,9 @@ pub struct AnalysisReport {
     pub ply_tow: Option<Vec<[f64; 2]>>,
     /// Ritz terms M.
     pub terms: usize,
+    /// The chordwise terms N; absent for the chordwise-rigid plate (N = 2, the default).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub chord_terms: Option<usize>,
     /// The requested ceiling of the search (m/s).
     pub v_max: f64,
     /// m/s, null when none below v_max.
@@ -93,6 +96,7 @@ impl AnalysisReport {
             t1: design.t1,
             ply_tow: design.ply_tow.clone(),
             terms: settings.terms,
+            chord_terms: (settings.chord_terms != 2).then_some(settings.chord_terms),
             v_max: settings.v_max,
             flutter_speed: r.flutter.map(|f| f.speed),
             flutter_frequency_hz: r.flutter.map(|f| f.frequency_hz),

@@ -105,7 +105,7 @@ pub unsafe extern "C" fn fmi3SetTime(instance: Fmi3Instance, time: f64) -> Fmi3S
     })
 }
 
-/// Sets the continuous states [q; q'] (4M values, every one finite).
+/// Sets the continuous states [q; q'] (2 N M values, every one finite).
 ///
 /// # Safety
 /// `instance` is an instance; `continuous_states` holds `n` values.
@@ -212,7 +212,7 @@ pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
     })
 }
 
-/// 4M: q and q' (Model Exchange only).
+/// 2 N M: q and q' (Model Exchange only).
 ///
 /// # Safety
 /// `instance` is an instance; `n` is valid for one write.

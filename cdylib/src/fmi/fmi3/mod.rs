@@ -184,8 +184,8 @@ unsafe fn instantiate(r: Request, extra: impl FnOnce() -> Result<(), String>) ->
         ) {
             Ok(inst) => {
                 inst.event(&format!(
-                    "instantiated from {dir} (M = {})",
-                    inst.resources.settings.terms
+                    "instantiated from {dir} ({})",
+                    towsteer_fmi::discretisation(&inst.resources.settings)
                 ));
                 Box::into_raw(Box::new(inst)).cast::<c_void>()
             }
