@@ -2,7 +2,8 @@
 //! divergence) of the C1 steered design at the default setting, and batch throughput in
 //! designs per second on 1 and 2 threads; the C1 steered evaluation with the unsteady model. Run with `cargo bench -p towsteer-core --bench core`;
 //! the internal kernels against faer are in `kernels.rs`. The group `margins` compares the
-//! analysis with its flutter margins to the analysis alone (issue 29).
+//! analysis with its flutter margins to the analysis alone (issue 29); `chordwise` the analysis
+//! with N = 2 to 8 chordwise terms (issue 34).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
@@ -112,5 +113,31 @@ fn margins(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, evaluate, batch, margins);
+/// Chordwise bending (issue 34, docs/model.md section 15): one analysis of C1 at the paper's
+/// optimum at M = 12 with N = 2 (the paper's plate), 4, 6 and 8 (converged) chordwise terms,
+/// and with its margins at N = 8; the ratio to N = 2 goes in BENCHMARKS.md.
+fn chordwise(c: &mut Criterion) {
+    let mut g = c.benchmark_group("chordwise");
+    let c1 = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
+    for chord_terms in [2, 4, 6, 8] {
+        let model = PlateModel::new(Settings {
+            chord_terms,
+            ..Settings::default()
+        })
+        .unwrap();
+        g.bench_with_input(BenchmarkId::new("c1_steered_analyse", chord_terms), &c1, |b, d| {
+            b.iter(|| black_box(model.analyse(black_box(d)).unwrap()))
+        });
+        if chord_terms == 8 {
+            g.bench_with_input(
+                BenchmarkId::new("c1_steered_with_margins", chord_terms),
+                &c1,
+                |b, d| b.iter(|| black_box(model.analyse_with_margins(black_box(d)).unwrap())),
+            );
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, evaluate, batch, margins, chordwise);
 criterion_main!(benches);

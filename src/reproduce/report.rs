@@ -4,8 +4,8 @@
 use std::fmt::Write as _;
 
 use towsteer_optim::study::{
-    DesignUnderBoth, Margins, Reproduction, ReproductionReport, RobustReport, UnsteadySpeeds,
-    AFP_RADIUS, LOOSE_RADIUS, ROBUST_J_CAP,
+    ChordwiseBending, DesignUnderBoth, Margins, PlateAnswer, Reproduction, ReproductionReport,
+    RobustReport, UnsteadySpeeds, AFP_RADIUS, LOOSE_RADIUS, ROBUST_J_CAP,
 };
 
 fn opt(v: Option<f64>) -> String {
@@ -277,6 +277,7 @@ pub fn report_md(study: &Reproduction, r: &ReproductionReport) -> String {
     }
     manufacturable_md(&mut s, r);
     damping_md(&mut s, r);
+    chordwise_md(&mut s, r);
     let _ = writeln!(s, "## Cost\n");
     let _ = writeln!(s, "| step | seconds |");
     let _ = writeln!(s, "| --- | --- |");
@@ -456,4 +457,112 @@ fn damping_md(s: &mut String, r: &ReproductionReport) {
         }
     }
     let _ = writeln!(s);
+}
+
+/// What the chordwise-rigid model costs a designer (docs/model.md section 15).
+fn chordwise_md(s: &mut String, r: &ReproductionReport) {
+    let Some(c) = &r.chordwise else {
+        return;
+    };
+    let n = c.chord_terms;
+    let _ = writeln!(
+        s,
+        "## What the chordwise-rigid model costs a designer (chordwise bending)\n"
+    );
+    let _ = writeln!(
+        s,
+        "The paper's plate is chordwise rigid: w is linear across the chord (N = 2 chordwise \
+         terms), so a section cannot take the anticlastic curvature with which a slender strip \
+         bends, and +-45-rich laminates are too stiff. With N = {n} chordwise terms the plate's \
+         frequencies are converged (within 0.3 % of a full-plate solution) and the strip theory \
+         acts on each strip's least-squares heave and pitch (docs/model.md section 15). Each \
+         design below on both plates, M = {}; change = N = {n} / N = 2 - 1 of the instability \
+         speed. Rerun one row with `towsteer analyse --layup ... --t0 ... --t1 ... \
+         --chord-terms {n}`.\n",
+        r.settings.terms
+    );
+    let _ = writeln!(
+        s,
+        "| design | T0/T1 (deg) | f1-f4, N = 2 (Hz) | f1-f4, N = {n} (Hz) | flutter / divergence, N = 2 (m/s) | flutter / divergence, N = {n} (m/s) | instability N = 2 -> N = {n} (m/s) | change |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let freqs = |a: &PlateAnswer| {
+        let f: Vec<String> = a.frequencies_hz.iter().map(|f| format!("{f:.2}")).collect();
+        f.join(", ")
+    };
+    let speeds =
+        |a: &PlateAnswer| format!("{} / {}", opt(a.flutter_speed), opt(a.divergence_speed));
+    for d in &c.designs {
+        let change = match (d.rigid.instability_speed, d.flexible.instability_speed) {
+            (Some(a), Some(b)) => format!("{:+.1} %", 100.0 * (b / a - 1.0)),
+            _ => "-".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {:.2}/{:.2} | {} | {} | {} | {} | {} -> {} | {change} |",
+            d.name,
+            d.t0,
+            d.t1,
+            freqs(&d.rigid),
+            freqs(&d.flexible),
+            speeds(&d.rigid),
+            speeds(&d.flexible),
+            opt(d.rigid.instability_speed),
+            opt(d.flexible.instability_speed),
+        );
+    }
+    slenderness_md(s, c);
+    let _ = writeln!(
+        s,
+        "\nThe paper's deterministic optimisation (DE 20 x 20, the same seed and bounds) rerun on \
+         the plate with chordwise bending, N = {n}; each optimum's instability speed on both \
+         plates:\n"
+    );
+    let _ = writeln!(
+        s,
+        "| case | optimum of | T0/T1 (deg) | V, N = 2 (m/s) | V, N = {n} (m/s) |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- |");
+    for o in &c.optima {
+        let (t0, t1) = o.rigid_optimum;
+        let (a, b) = o.rigid_optimum_speeds;
+        let _ = writeln!(
+            s,
+            "| {} | N = 2 (the paper's plate) | {t0:.2}/{t1:.2} | {a:.2} | {b:.2} |",
+            o.case
+        );
+        let (a, b) = o.flexible_optimum_speeds;
+        let _ = writeln!(
+            s,
+            "| {} | N = {n} | {:.2}/{:.2} | {a:.2} | {b:.2} |",
+            o.case, o.flexible.t0, o.flexible.t1
+        );
+    }
+    let _ = writeln!(s);
+}
+
+/// C2's first frequency against the aspect ratio.
+fn slenderness_md(s: &mut String, c: &ChordwiseBending) {
+    let _ = writeln!(
+        s,
+        "\nC2 [-45/45/45]s straight: the first natural frequency against the aspect ratio s/c (the \
+         chord kept), and the chordwise-rigid error f(N = 2) / f(N = {}) - 1:\n",
+        c.chord_terms
+    );
+    let _ = writeln!(
+        s,
+        "| s/c | f1, N = 2 (Hz) | f1, N = {} (Hz) | error |",
+        c.chord_terms
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- |");
+    for row in &c.slenderness {
+        let _ = writeln!(
+            s,
+            "| {} | {:.4} | {:.4} | {:+.1} % |",
+            row.aspect_ratio,
+            row.rigid_hz,
+            row.flexible_hz,
+            100.0 * (row.rigid_hz / row.flexible_hz - 1.0)
+        );
+    }
 }

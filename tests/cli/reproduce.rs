@@ -189,6 +189,58 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
         }
     }
     assert!((f(&c1["unsteady"]["paper_optimum"], &["instability_speed"]) - 36.050).abs() < 0.01);
+    // Issue 34, item 4: what the chordwise-rigid model costs a designer, with N = 8 against
+    // N = 2 (docs/model.md section 15): C1 straight 31.15 -> 29.85 m/s (divergence 75.6 ->
+    // 49.4), the paper's C1 optimum 40.54 -> 37.99, C2 straight 39.47 -> 35.10, C2's paper
+    // optimum 43.19 -> 36.81, [0]s unchanged to 0.2 %; C2's first-frequency error 5 to 24 %
+    // over s/c = 1 to 16; the optimisation rerun on the flexible plate finds at least the
+    // rigid optimum's speed there.
+    let ch = &v["chordwise"];
+    assert_eq!(ch["chord_terms"], 8);
+    let row = |name: &str| {
+        ch["designs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|d| d["name"] == name)
+            .unwrap_or_else(|| panic!("no row {name}"))
+            .clone()
+    };
+    let near = |v: f64, x: f64| (v / x - 1.0).abs() < 2e-3;
+    for (name, rigid, flexible) in [
+        ("C1 straight", 31.15, 29.85),
+        ("C1 paper deterministic optimum", 40.54, 37.99),
+        ("C2 straight", 39.47, 35.10),
+        ("C2 paper deterministic optimum", 43.19, 36.81),
+        ("[0]s", 4.792, 4.787),
+    ] {
+        let r = row(name);
+        assert!(near(f(&r, &["rigid", "instability_speed"]), rigid), "{r}");
+        assert!(
+            near(f(&r, &["flexible", "instability_speed"]), flexible),
+            "{r}"
+        );
+        assert_eq!(r["flexible"]["frequencies_hz"].as_array().unwrap().len(), 4);
+    }
+    assert!(near(
+        f(&row("C1 straight"), &["flexible", "divergence_speed"]),
+        49.4
+    ));
+    let errors: Vec<f64> = ch["slenderness"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| f(r, &["rigid_hz"]) / f(r, &["flexible_hz"]) - 1.0)
+        .collect();
+    for (e, issue) in errors.iter().zip([0.05, 0.10, 0.15, 0.21, 0.24]) {
+        assert!((e - issue).abs() < 0.01, "{errors:?}");
+    }
+    for o in ch["optima"].as_array().unwrap() {
+        let rigid_there = o["rigid_optimum_speeds"][1].as_f64().unwrap();
+        let found = o["flexible_optimum_speeds"][1].as_f64().unwrap();
+        assert!(found >= rigid_there - 0.05, "{o}");
+        assert_eq!(f(o, &["flexible", "instability_speed"]), found, "{o}");
+    }
     // The report and every figure are there, with the paper's numbers beside ours.
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for needle in [
@@ -205,6 +257,9 @@ fn reproduce_writes_the_report_and_meets_the_papers_numbers() {
         "| C1 | jDE 40 x 60 | zeta = 0.015 |",
         "| unsteady (m/s) |",
         "36.78 (25.0 Hz)",
+        "## What the chordwise-rigid model costs a designer (chordwise bending)",
+        "| C1 straight | 0.00/0.00 |",
+        "| 4 | 6.2614 | 5.4317 | +15.3 % |",
     ] {
         assert!(report.contains(needle), "report.md lacks {needle}");
     }

@@ -30,6 +30,7 @@
 //! ```
 
 mod analysis;
+mod chordwise;
 mod front;
 mod manufacturable;
 mod optimum;
@@ -51,6 +52,10 @@ use crate::problem::{MinHumpMargin, MinRadius};
 use crate::robust::{self, RobustOptions};
 
 pub use analysis::{AnalysisReport, MarginReport};
+pub use chordwise::{
+    ChordwiseBending, DesignRow, MovedOptimum, PlateAnswer, SlendernessRow, ASPECT_RATIOS,
+    CONVERGED_CHORD_TERMS,
+};
 pub use front::{FrontMember, FrontReport, FrontStudy};
 pub use manufacturable::{
     ConstrainedPick, Manufacturable, ManufacturableStudy, AFP_RADIUS, LOOSE_RADIUS, TRADE_OFF_RADII,

@@ -8,8 +8,9 @@ use serde::{Deserialize, Serialize};
 use towsteer_core::{Aerodynamics, Design, PlateModel, Settings};
 
 use super::{
-    Context, FrontMember, FrontReport, FrontStudy, Manufacturable, ManufacturableStudy,
-    OptimumReport, OptimumStudy, RobustReport, RobustnessStudy, Sampling,
+    ChordwiseBending, Context, FrontMember, FrontReport, FrontStudy, Manufacturable,
+    ManufacturableStudy, OptimumReport, OptimumStudy, RobustReport, RobustnessStudy, Sampling,
+    CONVERGED_CHORD_TERMS,
 };
 use crate::de::DeOptions;
 use crate::error::OptimError;
@@ -243,6 +244,17 @@ impl Reproduction {
         for case in &self.cases {
             cases.push(self.run_case(ctx, &model, case, &mut clock)?);
         }
+        let searches: Vec<OptimumStudy> =
+            self.cases.iter().map(|c| self.steps(c).optimum).collect();
+        let rigid_optima: Vec<&OptimumReport> = cases.iter().map(|c| &c.optimum).collect();
+        let chordwise = ChordwiseBending::run(ctx, &model, &self.cases, &searches, &rigid_optima)?;
+        clock.mark(format!(
+            "chordwise bending (N = 2 and {CONVERGED_CHORD_TERMS}: {} designs, {} aspect ratios, \
+             {} optima)",
+            chordwise.designs.len(),
+            chordwise.slenderness.len(),
+            chordwise.optima.len()
+        ));
         let samples = self.samples;
         let analyses = cases
             .iter()
@@ -259,13 +271,15 @@ impl Reproduction {
                         .map_or(0, |u| 3 + usize::from(u.extended_optimum.is_some()))
                     + 2
             })
-            .sum();
+            .sum::<usize>()
+            + chordwise.analyses();
         Ok(ReproductionReport {
             settings,
             seed: self.seed,
             samples,
             sampler: self.sampler.clone(),
             cases,
+            chordwise: Some(chordwise),
             seconds: clock.seconds,
             total_seconds: start.elapsed().as_secs_f64(),
             analyses,
@@ -636,6 +650,9 @@ pub struct ReproductionReport {
     pub sampler: String,
     /// One entry per case.
     pub cases: Vec<CaseResults>,
+    /// What the chordwise-rigid model costs a designer (docs/model.md section 15).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chordwise: Option<ChordwiseBending>,
     /// Wall time of each step (s).
     pub seconds: Vec<(String, f64)>,
     /// Wall time of the study (s).
