@@ -115,7 +115,7 @@ fn margins(c: &mut Criterion) {
 
 /// Chordwise bending (issue 34, docs/model.md section 15): one analysis of C1 at the paper's
 /// optimum at M = 12 with N = 2 (the paper's plate), 4, 6 and 8 (converged) chordwise terms,
-/// and with its margins at N = 8; the ratio to N = 2 goes in BENCHMARKS.md.
+/// and with its margins at N = 2 and 8; the ratio to N = 2 goes in BENCHMARKS.md.
 fn chordwise(c: &mut Criterion) {
     let mut g = c.benchmark_group("chordwise");
     let c1 = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
@@ -125,10 +125,12 @@ fn chordwise(c: &mut Criterion) {
             ..Settings::default()
         })
         .unwrap();
-        g.bench_with_input(BenchmarkId::new("c1_steered_analyse", chord_terms), &c1, |b, d| {
-            b.iter(|| black_box(model.analyse(black_box(d)).unwrap()))
-        });
-        if chord_terms == 8 {
+        g.bench_with_input(
+            BenchmarkId::new("c1_steered_analyse", chord_terms),
+            &c1,
+            |b, d| b.iter(|| black_box(model.analyse(black_box(d)).unwrap())),
+        );
+        if chord_terms == 2 || chord_terms == 8 {
             g.bench_with_input(
                 BenchmarkId::new("c1_steered_with_margins", chord_terms),
                 &c1,
