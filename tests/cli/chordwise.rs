@@ -2,17 +2,9 @@
 //! plate, so the flag at 2 changes nothing any command prints; more terms add chordwise bending
 //! to every command; a count outside [2, 12] is refused with the flag and the range.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn towsteer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_towsteer"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use crate::common::{scratch, towsteer};
 
 fn json(args: &[&str]) -> Value {
     let o = towsteer(args);
@@ -22,13 +14,6 @@ fn json(args: &[&str]) -> Value {
         String::from_utf8_lossy(&o.stderr)
     );
     serde_json::from_slice(&o.stdout).expect("JSON")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// The designs of the tests: the paper's C1 and C2, straight and at their optima, the soft

@@ -1,16 +1,10 @@
 //! The `towsteer` command line: output formats, batch mode, and clear errors for bad input.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use serde_json::Value;
 
-fn towsteer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_towsteer"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use crate::common::{scratch, towsteer};
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
@@ -18,13 +12,6 @@ fn stdout(o: &Output) -> String {
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 #[test]

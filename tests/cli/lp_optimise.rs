@@ -6,16 +6,9 @@
 //! optimum; at 2 stations it cannot follow it and ends below (issue 31: an estimate, not a
 //! bound, and printed as one).
 
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn towsteer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_towsteer"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use crate::common::towsteer;
 
 #[test]
 fn json_report_has_continuous_retrieved_and_direct() {

@@ -5,6 +5,7 @@
 
 mod chordwise;
 mod cli;
+mod common;
 mod conventions;
 mod dependencies;
 mod docs_refs;

@@ -3,10 +3,12 @@
 //! whole in every JSON report so that `--settings report.json` reruns it to the same numbers;
 //! strategy parameters as NAME:KEY=VALUE; a flag a command does not use is an error naming it.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use serde_json::Value;
+
+use crate::common::scratch;
 
 fn towsteer(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_towsteer"))
@@ -43,13 +45,6 @@ fn err(o: &Output) -> String {
         String::from_utf8_lossy(&o.stdout)
     );
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn path(p: &Path) -> &str {

@@ -1,16 +1,9 @@
 //! `analyse --aero quasi-steady|unsteady` and `--section goland|FILE.json` (issue 15,
 //! docs/model.md section 12).
 
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn towsteer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_towsteer"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use crate::common::towsteer;
 
 fn json(args: &[&str]) -> Value {
     let o = towsteer(args);
