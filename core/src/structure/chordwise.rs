@@ -154,6 +154,9 @@ mod tests {
     use super::*;
     use crate::structure::quadrature::gauss_legendre;
 
+    /// g, g' and g'' of every function at one point.
+    type Tabulated = (Vec<f64>, Vec<f64>, Vec<f64>);
+
     /// The analytic integrals against a Gauss-Legendre rule over the chord (exact for these
     /// polynomials) of the values of [`ChordwiseBasis::values`], for N = 12: to 1e-12 of the
     /// largest entry of each table. And the functions are orthogonal, g_n (n >= 2) with zero
@@ -164,7 +167,7 @@ mod tests {
         let basis = ChordwiseBasis::new(n);
         let (x, w) = gauss_legendre(n + 2);
         let tabulated: Vec<_> = x.iter().map(|&xi| basis.values(xi - 0.5)).collect();
-        let quad = |f: &dyn Fn(&(Vec<f64>, Vec<f64>, Vec<f64>), usize, usize) -> f64| {
+        let quad = |f: &dyn Fn(&Tabulated, usize, usize) -> f64| {
             let mut t = vec![0.0; n * n];
             for (v, wg) in tabulated.iter().zip(&w) {
                 for i in 0..n {

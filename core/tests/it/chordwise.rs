@@ -316,8 +316,7 @@ fn frequencies_converge_monotonically_in_m_and_n() {
         .collect();
     for (a, m) in ms.iter().enumerate() {
         for (b, n) in ns.iter().enumerate() {
-            for i in 0..6 {
-                let f = table[a][b][i];
+            for (i, &f) in table[a][b].iter().enumerate() {
                 if a > 0 {
                     assert!(
                         f <= table[a - 1][b][i] * (1.0 + 1e-12),
@@ -333,8 +332,8 @@ fn frequencies_converge_monotonically_in_m_and_n() {
             }
         }
     }
-    for i in 0..6 {
-        assert!(rel(table[1][4][i], table[1][5][i]) < 1e-4, "mode {i}");
+    for (i, (a, b)) in table[1][4].iter().zip(&table[1][5]).enumerate() {
+        assert!(rel(*a, *b) < 1e-4, "mode {i}");
     }
 }
 

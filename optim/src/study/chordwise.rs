@@ -47,7 +47,7 @@ impl PlateAnswer {
 /// One design with N = 2 and with the converged N.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DesignRow {
-    /// What the design is ("[0]s", "C1 paper deterministic optimum", ...).
+    /// What the design is (`"[0]s"`, `"C1 paper deterministic optimum"`, ...).
     pub name: String,
     /// Half stack (degrees).
     pub layup: Vec<f64>,
