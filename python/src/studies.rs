@@ -374,6 +374,49 @@ where
     r.map_err(error)
 }
 
+/// What every study runs with: the built-in strategies and the watch of its progress callback.
+struct Call {
+    registry: Registry,
+    watch: Watch,
+}
+
+/// The start of every study: its [`Call`] and its keyword options (`study` names it in
+/// messages).
+fn begin<'py>(
+    study: &'static str,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Call, Options<'py>)> {
+    let mut o = Options::new(study, kwargs)?;
+    let watch = Watch::new(o.object("progress"))?;
+    let call = Call {
+        registry: Registry::with_builtins(),
+        watch,
+    };
+    Ok((call, o))
+}
+
+impl Call {
+    /// [`run`]s the study `f` and returns its report of `kind` with the settings that produced
+    /// it (and the `design`, when the study has one).
+    fn report<R, E>(
+        &self,
+        py: Python<'_>,
+        plate: &PyPlate,
+        kind: &'static str,
+        design: Option<&Design>,
+        f: impl FnOnce(&Context<'_>) -> Result<R, E> + Send,
+        error: fn(E) -> PyErr,
+    ) -> PyResult<PyReport>
+    where
+        R: Send + serde::Serialize,
+        E: Send,
+    {
+        let r = run(py, plate, &self.registry, &self.watch, f, error)?;
+        let settings = recorded(design, plate.settings.json())?;
+        Ok(PyReport::of(kind, &r)?.with_settings(settings))
+    }
+}
+
 /// The sampling options shared by the robust studies.
 fn sampling(
     o: &mut Options<'_>,
@@ -426,9 +469,7 @@ pub fn optimise(
     design: Design,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
-    let registry = Registry::with_builtins();
-    let mut o = Options::new("optimise", kwargs)?;
-    let watch = Watch::new(o.object("progress"))?;
+    let (call, mut o) = begin("optimise", kwargs)?;
     let de = DeOptions {
         population: o.count("pop", 20, 4, 100_000)?,
         generations: o.count("gens", 20, 0, 1_000_000)?,
@@ -458,10 +499,10 @@ pub fn optimise(
         min_hump_margin: o.optional_real("min_hump_margin", "a damping ratio")?,
     };
     let objective = match o.object("objective") {
-        Some(obj) => strategies::objective(&registry, &obj, &watch.errors)?,
+        Some(obj) => strategies::objective(&call.registry, &obj, &call.watch.errors)?,
         None => "instability-speed".into(),
     };
-    let sampling = sampling(&mut o, &registry, &watch.errors, (0, 0))?;
+    let sampling = sampling(&mut o, &call.registry, &call.watch.errors, (0, 0))?;
     let checkpoint = checkpoint(&mut o)?;
     o.finish()?;
     let de = DeOptions {
@@ -477,16 +518,14 @@ pub fn optimise(
         sampling,
         checkpoint,
     };
-    let r = run(
+    call.report(
         py,
         plate,
-        &registry,
-        &watch,
+        "optimum",
+        Some(&study.base),
         |ctx| study.run(ctx),
         optim_error,
-    )?;
-    let settings = recorded(Some(&study.base), plate.settings.json())?;
-    Ok(PyReport::of("optimum", &r)?.with_settings(settings))
+    )
 }
 
 /// `Plate.robust`.
@@ -496,26 +535,22 @@ pub fn robust(
     design: Design,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
-    let registry = Registry::with_builtins();
-    let mut o = Options::new("robust", kwargs)?;
-    let watch = Watch::new(o.object("progress"))?;
-    let sampling = sampling(&mut o, &registry, &watch.errors, (100, 1))?;
+    let (call, mut o) = begin("robust", kwargs)?;
+    let sampling = sampling(&mut o, &call.registry, &call.watch.errors, (100, 1))?;
     let min_radius = o.optional_real("min_radius", "a steering radius in m")?;
     o.finish()?;
     let study = RobustnessStudy {
         min_radius,
         ..RobustnessStudy::new(design, sampling)
     };
-    let r = run(
+    call.report(
         py,
         plate,
-        &registry,
-        &watch,
+        "robustness",
+        Some(&study.design),
         |ctx| study.run(ctx),
         optim_error,
-    )?;
-    let settings = recorded(Some(&study.design), plate.settings.json())?;
-    Ok(PyReport::of("robustness", &r)?.with_settings(settings))
+    )
 }
 
 /// `Plate.pareto`.
@@ -525,12 +560,10 @@ pub fn pareto(
     design: Design,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
-    let registry = Registry::with_builtins();
-    let mut o = Options::new("pareto", kwargs)?;
-    let watch = Watch::new(o.object("progress"))?;
+    let (call, mut o) = begin("pareto", kwargs)?;
     let population = o.count("pop", 15, 4, 100_000)?;
     let generations = o.count("gens", 15, 0, 1_000_000)?;
-    let sampling = sampling(&mut o, &registry, &watch.errors, (100, 1))?;
+    let sampling = sampling(&mut o, &call.registry, &call.watch.errors, (100, 1))?;
     let (m, j) = o.pair("reference", (0.0, 1.0), "mean speed in m/s, J")?;
     let min_radius = o.optional_real("min_radius", "a steering radius in m")?;
     let min_hump_margin = o.optional_real("min_hump_margin", "a damping ratio")?;
@@ -550,16 +583,14 @@ pub fn pareto(
         checkpoint,
         ..FrontStudy::new(design, sampling)
     };
-    let r = run(
+    call.report(
         py,
         plate,
-        &registry,
-        &watch,
+        "front",
+        Some(&study.base),
         |ctx| study.run(ctx),
         optim_error,
-    )?;
-    let settings = recorded(Some(&study.base), plate.settings.json())?;
-    Ok(PyReport::of("front", &r)?.with_settings(settings))
+    )
 }
 
 /// `Plate.lp_optimise`.
@@ -569,9 +600,7 @@ pub fn lp_optimise(
     layup: Vec<f64>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
-    let registry = Registry::with_builtins();
-    let mut o = Options::new("lp_optimise", kwargs)?;
-    let watch = Watch::new(o.object("progress"))?;
+    let (call, mut o) = begin("lp_optimise", kwargs)?;
     let stations = o.count("stations", 5, 2, 1000)?;
     let seed = if o.given.iter().any(|(k, _)| k == "seed") {
         Some(o.seed("seed", 1)?)
@@ -587,9 +616,14 @@ pub fn lp_optimise(
     if let Some(seed) = seed {
         study.de.seed = seed;
     }
-    let r = run(py, plate, &registry, &watch, |ctx| study.run(ctx), lp_error)?;
-    let settings = recorded(Some(&design), plate.settings.json())?;
-    Ok(PyReport::of("lp", &r)?.with_settings(settings))
+    call.report(
+        py,
+        plate,
+        "lp",
+        Some(&design),
+        |ctx| study.run(ctx),
+        lp_error,
+    )
 }
 
 /// `Plate.reproduce`.
@@ -598,13 +632,11 @@ pub fn reproduce(
     plate: &PyPlate,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
-    let registry = Registry::with_builtins();
-    let mut o = Options::new("reproduce", kwargs)?;
-    let watch = Watch::new(o.object("progress"))?;
+    let (call, mut o) = begin("reproduce", kwargs)?;
     let seed = o.seed("seed", 1)?;
     let samples = o.count("samples", 100, 1, 1_000_000)?;
     let sampler = match o.object("sampler") {
-        Some(s) => strategies::sampler(&registry, &s, &watch.errors)?,
+        Some(s) => strategies::sampler(&call.registry, &s, &call.watch.errors)?,
         None => "lhs".into(),
     };
     let extended = o.flag("extended", true)?;
@@ -616,14 +648,12 @@ pub fn reproduce(
         extended,
         ..Reproduction::default()
     };
-    let r = run(
+    call.report(
         py,
         plate,
-        &registry,
-        &watch,
+        "reproduction",
+        None,
         |ctx| study.run(ctx),
         optim_error,
-    )?;
-    let settings = recorded(None, plate.settings.json())?;
-    Ok(PyReport::of("reproduction", &r)?.with_settings(settings))
+    )
 }

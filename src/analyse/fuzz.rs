@@ -55,6 +55,7 @@ const KEYS: &[&str] = &[
     "t0",
     "t1",
     "terms",
+    "chord_terms",
     "v_max",
     "span",
     "chord",

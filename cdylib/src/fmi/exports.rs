@@ -214,11 +214,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `c` is NULL or an instance from fmi2Instantiate not yet freed.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        if !c.is_null() {
-            drop(Box::from_raw(c.cast::<Instance>()));
-        }
-    }));
+    super::instance::free(c);
 }
 
 /// Sets the start time (finite; a stop time, if given, not before it). The tolerance is not
@@ -294,12 +290,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Sta
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
     guarded(c, "fmi2Terminate", |inst| {
-        inst.require(
-            "fmi2Terminate",
-            &[Mode::Step, Mode::Event, Mode::ContinuousTime],
-        )?;
-        inst.mode = Mode::Terminated;
-        inst.event(&format!("terminated at t = {} s", inst.time));
+        inst.terminate("fmi2Terminate")?;
         Ok(FMI2_OK)
     })
 }
@@ -311,13 +302,7 @@ pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
     guarded(c, "fmi2Reset", |inst| {
-        inst.mode = Mode::Instantiated;
-        inst.params = Instance::default_params(&inst.resources);
-        inst.start_time = 0.0;
-        inst.stop_time = None;
-        inst.reset_inputs();
-        inst.prepare()?;
-        inst.event("reset");
+        inst.reset()?;
         Ok(FMI2_OK)
     })
 }

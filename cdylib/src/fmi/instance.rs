@@ -89,6 +89,18 @@ pub(super) struct Failure {
     pub(super) enters_error: bool,
 }
 
+/// fmi2FreeInstance and fmi3FreeInstance: frees an instance; NULL is a no-op.
+///
+/// # Safety
+/// `instance` is NULL or an instance from fmi2Instantiate or fmi3Instantiate* not yet freed.
+pub(super) unsafe fn free(instance: *mut c_void) {
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        if !instance.is_null() {
+            drop(Box::from_raw(instance.cast::<Instance>()));
+        }
+    }));
+}
+
 pub(super) fn fail(message: impl Into<String>) -> Failure {
     Failure {
         message: message.into(),
@@ -329,6 +341,28 @@ impl Instance {
         self.linear
             .as_ref()
             .ok_or_else(|| fail("internal: linear model missing"))
+    }
+
+    /// fmi2Terminate and fmi3Terminate (`func`): step, event or continuous-time mode ->
+    /// terminated.
+    pub(super) fn terminate(&mut self, func: &str) -> Result<(), Failure> {
+        self.require(func, &[Mode::Step, Mode::Event, Mode::ContinuousTime])?;
+        self.mode = Mode::Terminated;
+        self.event(&format!("terminated at t = {} s", self.time));
+        Ok(())
+    }
+
+    /// fmi2Reset and fmi3Reset: any state -> instantiated, with the parameters and inputs at
+    /// their start values.
+    pub(super) fn reset(&mut self) -> Result<(), Failure> {
+        self.mode = Mode::Instantiated;
+        self.params = Instance::default_params(&self.resources);
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.reset_inputs();
+        self.prepare()?;
+        self.event("reset");
+        Ok(())
     }
 
     pub(super) fn require(&self, func: &str, allowed: &[Mode]) -> Result<(), Failure> {

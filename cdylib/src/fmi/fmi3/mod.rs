@@ -316,11 +316,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 /// `instance` is NULL or an instance not yet freed.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: Fmi3Instance) {
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        if !instance.is_null() {
-            drop(Box::from_raw(instance.cast::<Instance>()));
-        }
-    }));
+    super::instance::free(instance);
 }
 
 /// instantiated -> initialisation mode, with the start time (finite) and the stop time (not
@@ -397,12 +393,7 @@ pub unsafe extern "C" fn fmi3EnterEventMode(instance: Fmi3Instance) -> Fmi3Statu
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Terminate(instance: Fmi3Instance) -> Fmi3Status {
     guarded(instance, "fmi3Terminate", |inst| {
-        inst.require(
-            "fmi3Terminate",
-            &[Mode::Step, Mode::Event, Mode::ContinuousTime],
-        )?;
-        inst.mode = Mode::Terminated;
-        inst.event(&format!("terminated at t = {} s", inst.time));
+        inst.terminate("fmi3Terminate")?;
         Ok(FMI2_OK)
     })
 }
@@ -414,13 +405,7 @@ pub unsafe extern "C" fn fmi3Terminate(instance: Fmi3Instance) -> Fmi3Status {
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Reset(instance: Fmi3Instance) -> Fmi3Status {
     guarded(instance, "fmi3Reset", |inst| {
-        inst.mode = Mode::Instantiated;
-        inst.params = Instance::default_params(&inst.resources);
-        inst.start_time = 0.0;
-        inst.stop_time = None;
-        inst.reset_inputs();
-        inst.prepare()?;
-        inst.event("reset");
+        inst.reset()?;
         Ok(FMI2_OK)
     })
 }
