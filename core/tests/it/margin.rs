@@ -5,7 +5,7 @@
 
 use crate::common::unbounded;
 use crate::common::{analyse, default_model};
-use towsteer_core::{Design, PlateModel, Settings};
+use towsteer_core::{Aerodynamics, Design, PlateModel, Settings};
 
 #[test]
 fn required_damping_brings_the_onset_forward_and_is_met_exactly() {
@@ -132,25 +132,32 @@ fn a_requirement_never_raises_the_instability_speed() {
 /// Issue 31: the speed at a required damping ratio never rises with the ratio. The paper's C1
 /// optimum (T0/T1 = -13.84/62.83) under the former definition gave 40.543 m/s at 0, 29.175 at
 /// 0.03, 26.871 at 0.05, then 37.128 at 0.1 and 40.543 again from 0.15: a branch whose damping
-/// ratio peaked below a large requirement was left out. Now the sequence is non-increasing.
+/// ratio peaked below a large requirement was left out. Now the sequence is non-increasing,
+/// under the quasi-steady and the unsteady (finite-state) aerodynamics.
 #[test]
 fn the_speed_at_a_requirement_of_the_c1_optimum_never_rises_with_it() {
     let d = Design::new(vec![0.0, -45.0, 45.0], -13.84, 62.83);
-    let mut last = f64::INFINITY;
-    let mut speeds = Vec::new();
-    for zeta in [0.0, 0.01, 0.03, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5] {
-        let model = PlateModel::new(Settings {
-            damping_required: zeta,
-            ..Settings::default()
-        })
-        .unwrap();
-        let v = model.analyse(&d).unwrap().instability_speed().unwrap();
-        speeds.push((zeta, v));
-        assert!(v <= last, "{speeds:?}");
-        last = v;
+    for (aero, at_zero) in [
+        (Aerodynamics::QuasiSteady, 40.543),
+        (Aerodynamics::Unsteady, 36.050),
+    ] {
+        let mut last = f64::INFINITY;
+        let mut speeds = Vec::new();
+        for zeta in [0.0, 0.01, 0.03, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5] {
+            let model = PlateModel::new(Settings {
+                damping_required: zeta,
+                aero,
+                ..Settings::default()
+            })
+            .unwrap();
+            let v = model.analyse(&d).unwrap().instability_speed().unwrap();
+            speeds.push((zeta, v));
+            assert!(v <= last, "{aero:?}: {speeds:?}");
+            last = v;
+        }
+        println!("C1 optimum, {aero:?}, speed at a required damping ratio: {speeds:?}");
+        assert!((speeds[0].1 - at_zero).abs() < 1e-3, "{speeds:?}");
     }
-    println!("C1 optimum, speed at a required damping ratio: {speeds:?}");
-    assert!((speeds[0].1 - 40.543).abs() < 1e-3, "{speeds:?}");
 }
 
 /// The speed at a required damping ratio is non-increasing in the ratio on 500 random designs
@@ -159,11 +166,27 @@ fn the_speed_at_a_requirement_of_the_c1_optimum_never_rises_with_it() {
 /// the analysis at 0. `TOWSTEER_MONOTONE_DESIGNS` sets the count.
 #[test]
 fn the_speed_at_a_requirement_never_rises_with_it_on_random_designs() {
+    monotone_on_random_designs(Aerodynamics::QuasiSteady, "TOWSTEER_MONOTONE_DESIGNS", 500);
+}
+
+/// The same under the unsteady (finite-state) aerodynamics, on 100 random designs of the same
+/// seed (`TOWSTEER_MONOTONE_UNSTEADY_DESIGNS` sets the count; 200 pass). Under the former
+/// definition, which left out the peaks below the requirement, 9 of these 100 rose.
+#[test]
+fn the_unsteady_speed_at_a_requirement_never_rises_with_it_on_random_designs() {
+    monotone_on_random_designs(
+        Aerodynamics::Unsteady,
+        "TOWSTEER_MONOTONE_UNSTEADY_DESIGNS",
+        100,
+    );
+}
+
+fn monotone_on_random_designs(aero: Aerodynamics, variable: &str, default: usize) {
     use rand::{Rng, SeedableRng};
-    let count = std::env::var("TOWSTEER_MONOTONE_DESIGNS")
+    let count = std::env::var(variable)
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(500);
+        .unwrap_or(default);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
     let mut draws = Vec::with_capacity(count);
     while draws.len() < count {
@@ -171,6 +194,7 @@ fn the_speed_at_a_requirement_never_rises_with_it_on_random_designs() {
             *[8usize, 10, 12].get(rng.random_range(0..3)).unwrap()
         });
         s.v_max = towsteer_core::settings::limits::V_MAX.1;
+        s.aero = aero;
         if crate::draw::accepted(&s, &d) {
             draws.push((s, d));
         }
@@ -214,7 +238,7 @@ fn the_speed_at_a_requirement_never_rises_with_it_on_random_designs() {
     let wrong: Vec<&String> = verdicts.iter().filter_map(|v| v.as_ref().err()).collect();
     let checked = verdicts.iter().filter(|v| v.as_ref() == Ok(&true)).count();
     println!(
-        "monotone requirement: {count} designs, {checked} checked, {} rising",
+        "monotone requirement, {aero:?}: {count} designs, {checked} checked, {} rising",
         wrong.len()
     );
     assert!(wrong.is_empty(), "{wrong:#?}");

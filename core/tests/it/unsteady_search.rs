@@ -456,10 +456,12 @@ fn a_fall_to_the_requirement_within_a_step_counts() {
 /// Under a requirement the search may fail far above the answer: on this plate (draw 216 of the
 /// damping oracle's seed 15, Theodorsen's section, v_max = 400 m/s) a 0.13 Hz branch, whose
 /// damping ratio never reaches zeta_req = 0.0127, goes unstable at 26.37 m/s, which the
-/// zero-damping search finds; the search under the requirement rightly passes it by (only a fall
-/// to zeta_req from above counts there) and went on to 387.5 m/s, where a root of 1e-3 1/s failed
+/// zero-damping search finds; the tracked search under the requirement passes it by (it finds
+/// the falls to zeta_req from above) and went on to 387.5 m/s, where a root of 1e-3 1/s failed
 /// to refine, and the whole analysis ended in that error. The failure now stands only if it
-/// recurs below the zero-damping speed, and the answer is 26.37 m/s, as at zero damping.
+/// recurs below the zero-damping speed. The answer is where that branch, below the requirement,
+/// starts to lose damping (docs/model.md section 12, step 6): the top of its damping peak at
+/// 18.45 m/s (0.103 Hz), checked on the dense roots of the full finite-state matrix.
 #[test]
 fn a_failure_above_the_zero_damping_speed_does_not_hide_it() {
     let s = Settings {
@@ -501,10 +503,34 @@ fn a_failure_above_the_zero_damping_speed_does_not_hide_it() {
     let f0 = at_zero.flutter.expect("flutter at zero damping");
     // The dense oracle's crossing (600 speeds, polished): 26.3713557 m/s.
     assert!(rel(f0.speed, 26.3713557) < 1e-6, "{f0:?}");
-    assert!(
-        rel(r.flutter.expect("flutter").speed, f0.speed) < 1e-9,
-        "{r:?}"
-    );
+    let f = r.flutter.expect("flutter");
+    assert!(f.speed < f0.speed && rel(f.speed, 18.4502) < 1e-4, "{r:?}");
+    let sys = model.unsteady_system(&d).unwrap();
+    let dim = sys.minimal_state_dim();
+    let damping = |v: f64| {
+        let m = sys.minimal_state_matrix(v);
+        let z = faer::Mat::<f64>::from_fn(dim, dim, |r, c| m[r * dim + c])
+            .eigenvalues()
+            .unwrap()
+            .into_iter()
+            .filter(|z| z.im > 0.0)
+            .min_by(|a, b| {
+                let da = (a.im / TAU - f.frequency_hz).abs();
+                let db = (b.im / TAU - f.frequency_hz).abs();
+                da.total_cmp(&db)
+            })
+            .unwrap();
+        -z.re / z.norm()
+    };
+    let peak = damping(f.speed);
+    assert!(peak > 0.0 && peak <= s.damping_required, "{peak}");
+    for dv in [-0.5, -0.05, 0.05, 0.5] {
+        assert!(
+            damping(f.speed + dv) < peak,
+            "{dv}: {} vs {peak}",
+            damping(f.speed + dv)
+        );
+    }
 }
 
 /// At zero damping a branch can begin within round-off of the axis on the unstable side and

@@ -5,22 +5,91 @@ use crate::aero::finite_state::{ModalMatrices, UnsteadySystem};
 use crate::eig::{self, EigWorkspace};
 use crate::error::{Error, NumericalError};
 use crate::stability::branches::AMBIGUOUS;
-use crate::stability::grid::least_dip;
-use crate::stability::{mag, Eigenpair, Hump, C64, ZERO};
+use crate::stability::grid::{golden_extremum, least_dip};
+use crate::stability::{mag, Eigenpair, FlutterPoint, Hump, C64, ZERO};
 
 /// Grid intervals of the hump search on (0, V_top] (as the quasi-steady [`super::hump`]).
 const HUMP_GRID: usize = 96;
 
+/// The converged oscillatory branches of the full finite-state model with the matrices `wet`
+/// (frequency at most `bound_hz`) followed on a grid of [`HUMP_GRID`] intervals over (0, v_top]:
+/// each grid point the dense roots of the full finite-state matrix matched to the branches'
+/// predictions and polished on T.
+struct Grid<'a> {
+    speeds: Vec<f64>,
+    /// `states[b][i]`: branch b at `speeds[i]`, `None` where it is not followed.
+    states: Vec<Vec<Option<Eigenpair>>>,
+    nep: Nep<'a>,
+}
+
+impl<'a> Grid<'a> {
+    fn new(wet: &'a ModalMatrices, bound_hz: f64, v_top: f64) -> Result<Self, Error> {
+        let h = v_top / HUMP_GRID as f64;
+        let speeds: Vec<f64> = (1..=HUMP_GRID).map(|i| i as f64 * h).collect();
+        let sys = UnsteadySystem::scanning(wet, wet.n)?;
+        let dim = sys.minimal_state_dim();
+        let mut buf = vec![0.0; dim * dim];
+        let mut eigs = vec![ZERO; dim];
+        let mut ws = EigWorkspace::new(dim);
+        let mut nep = Nep::new(wet);
+        let mut dense = |v: f64| -> Result<Vec<C64>, NumericalError> {
+            sys.write_minimal_state_matrix(v, &mut buf);
+            eig::eigenvalues(&mut buf, dim, &mut eigs, &mut ws)?;
+            let scale = eigs.iter().map(|z| mag(*z)).fold(0.0, f64::max);
+            let tiny = 1e-9 * scale.max(1.0);
+            Ok(eigs.iter().filter(|z| z.im > tiny).copied().collect())
+        };
+        let converged = |z: &C64| z.im / std::f64::consts::TAU <= bound_hz;
+        // The branches at the first grid speed, by frequency.
+        let mut first: Vec<C64> = dense(speeds[0])?.into_iter().filter(converged).collect();
+        first.sort_by(|a, b| a.im.total_cmp(&b.im));
+        let mut states: Vec<Vec<Option<Eigenpair>>> = first
+            .iter()
+            .map(|&z| vec![nep.root(speeds[0], z, &[], &[]).ok()])
+            .collect();
+        for &v in &speeds[1..] {
+            let roots = dense(v)?;
+            for branch in states.iter_mut() {
+                let next = match branch.last().and_then(Option::as_ref) {
+                    Some(p) => {
+                        let pred = p.lambda + p.dlambda * h;
+                        let mut d: Vec<(f64, usize)> = roots
+                            .iter()
+                            .enumerate()
+                            .map(|(j, z)| (mag(*z - pred), j))
+                            .collect();
+                        d.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        match (d.first(), d.get(1)) {
+                            (Some(&(d1, j)), second)
+                                if second.is_none_or(|s| d1 <= AMBIGUOUS * s.0)
+                                    && converged(&roots[j]) =>
+                            {
+                                nep.root(v, roots[j], &p.x, &p.y).ok()
+                            }
+                            _ => None,
+                        }
+                    }
+                    None => None,
+                };
+                branch.push(next);
+            }
+        }
+        Ok(Self {
+            speeds,
+            states,
+            nep,
+        })
+    }
+}
+
 /// The hump margin of the finite-state model with the matrices `wet` (in the wet modes) whose
 /// instability speed at the required damping ratio `zeta_req` is `v_inst` (`None`: none below
 /// `v_max`): the least damping ratio at a dip of a converged oscillatory branch (frequency at
-/// most `bound_hz`), by the method of the quasi-steady [`super::hump`] on the full model: the
-/// branches are followed on a grid of 96 intervals over (0, V_top], V_top = min(1.15 v_inst,
-/// v_max), each grid point the dense roots of the full finite-state matrix matched to the
-/// branches' predictions and polished on T; a grid point below its predecessor and at most its
-/// successor brackets a dip, refined by golden-section search on T. A dip counts when it lies
-/// below `v_inst`, or when it is the instability itself and the branch recovers above
-/// `zeta_req` before V_top.
+/// most `bound_hz`), by the method of the quasi-steady grid reference ([`least_dip`]) on the
+/// full model: the branches are followed on a [`Grid`] over (0, V_top], V_top = min(1.15
+/// v_inst, v_max); a grid point below its predecessor and at most its successor brackets a dip,
+/// refined by golden-section search on T. A dip counts when it lies below `v_inst`, or when it
+/// is the instability itself and the branch recovers above `zeta_req` before V_top.
 pub(crate) fn hump(
     wet: &ModalMatrices,
     bound_hz: f64,
@@ -32,56 +101,11 @@ pub(crate) fn hump(
     if v_top.is_nan() || v_top <= 0.0 {
         return Ok(None);
     }
-    let h = v_top / HUMP_GRID as f64;
-    let speeds: Vec<f64> = (1..=HUMP_GRID).map(|i| i as f64 * h).collect();
-    let sys = UnsteadySystem::scanning(wet, wet.n)?;
-    let dim = sys.minimal_state_dim();
-    let mut buf = vec![0.0; dim * dim];
-    let mut eigs = vec![ZERO; dim];
-    let mut ws = EigWorkspace::new(dim);
-    let mut nep = Nep::new(wet);
-    let mut dense = |v: f64| -> Result<Vec<C64>, NumericalError> {
-        sys.write_minimal_state_matrix(v, &mut buf);
-        eig::eigenvalues(&mut buf, dim, &mut eigs, &mut ws)?;
-        let scale = eigs.iter().map(|z| mag(*z)).fold(0.0, f64::max);
-        let tiny = 1e-9 * scale.max(1.0);
-        Ok(eigs.iter().filter(|z| z.im > tiny).copied().collect())
-    };
-    let converged = |z: &C64| z.im / std::f64::consts::TAU <= bound_hz;
-    // The branches at the first grid speed, by frequency.
-    let mut first: Vec<C64> = dense(speeds[0])?.into_iter().filter(converged).collect();
-    first.sort_by(|a, b| a.im.total_cmp(&b.im));
-    let mut states: Vec<Vec<Option<Eigenpair>>> = first
-        .iter()
-        .map(|&z| vec![nep.root(speeds[0], z, &[], &[]).ok()])
-        .collect();
-    for &v in &speeds[1..] {
-        let roots = dense(v)?;
-        for branch in states.iter_mut() {
-            let next = match branch.last().and_then(Option::as_ref) {
-                Some(p) => {
-                    let pred = p.lambda + p.dlambda * h;
-                    let mut d: Vec<(f64, usize)> = roots
-                        .iter()
-                        .enumerate()
-                        .map(|(j, z)| (mag(*z - pred), j))
-                        .collect();
-                    d.sort_by(|a, b| a.0.total_cmp(&b.0));
-                    match (d.first(), d.get(1)) {
-                        (Some(&(d1, j)), second)
-                            if second.is_none_or(|s| d1 <= AMBIGUOUS * s.0)
-                                && converged(&roots[j]) =>
-                        {
-                            nep.root(v, roots[j], &p.x, &p.y).ok()
-                        }
-                        _ => None,
-                    }
-                }
-                None => None,
-            };
-            branch.push(next);
-        }
-    }
+    let Grid {
+        speeds,
+        states,
+        mut nep,
+    } = Grid::new(wet, bound_hz, v_top)?;
     Ok(least_dip(
         states.len(),
         &speeds,
@@ -90,4 +114,70 @@ pub(crate) fn hump(
         zeta_req,
         |v, sigma, p| nep.root(v, sigma, &p.x, &p.y).ok(),
     ))
+}
+
+/// Golden-section steps of the refinement of a peak (as of a dip: the bracket of two grid
+/// intervals shrinks by 0.618^40 ~ 4e-9).
+const PEAK_ITERATIONS: usize = 40;
+
+/// The lowest speed below `v_top` at which a converged oscillatory branch of the finite-state
+/// model with the matrices `wet` (frequency at most `bound_hz`) peaks at a damping ratio of at
+/// most `zeta_req` (docs/model.md section 12, "Under a requirement"): the branches on a [`Grid`]
+/// over (0, v_top]; a grid point at least its successor's and above its predecessor's (the
+/// branch starts at zeta = 0 at rest) brackets a peak, refined by golden-section search on T;
+/// a peak counts when its damping ratio is at most `zeta_req`. With the falls from above
+/// `zeta_req` that the tracked search finds, these are the points where a branch is at most
+/// `zeta_req` while losing damping. `v_top` is the zero-damping instability speed (or the
+/// ceiling): the grid, and so every peak found, does not depend on `zeta_req`.
+pub(crate) fn peak_below(
+    wet: &ModalMatrices,
+    bound_hz: f64,
+    v_top: f64,
+    zeta_req: f64,
+) -> Result<Option<FlutterPoint>, Error> {
+    if v_top.is_nan() || v_top <= 0.0 {
+        return Ok(None);
+    }
+    let Grid {
+        speeds,
+        states,
+        mut nep,
+    } = Grid::new(wet, bound_hz, v_top)?;
+    let mut best: Option<FlutterPoint> = None;
+    for (b, branch) in states.iter().enumerate() {
+        let zeta = |i: usize| branch[i].as_ref().map(Eigenpair::damping_ratio);
+        for i in 0..speeds.len() - 1 {
+            let before = if i == 0 { Some(0.0) } else { zeta(i - 1) };
+            let (Some(before), Some(here), Some(after)) = (before, zeta(i), zeta(i + 1)) else {
+                continue;
+            };
+            if here <= before || here < after {
+                continue;
+            }
+            let p = branch[i].as_ref().expect("checked above");
+            let lo = if i == 0 {
+                0.5 * speeds[0]
+            } else {
+                speeds[i - 1]
+            };
+            let q = golden_extremum(
+                p,
+                lo,
+                speeds[i + 1],
+                -1.0,
+                PEAK_ITERATIONS,
+                &mut |v, sigma| nep.root(v, sigma, &p.x, &p.y).ok(),
+            );
+            if q.damping_ratio() <= zeta_req && best.is_none_or(|f| q.speed < f.speed) {
+                best = Some(FlutterPoint {
+                    speed: q.speed,
+                    frequency_hz: q.frequency_hz(),
+                    mode: b,
+                });
+            }
+            // Only the first peak of a branch can count before its first fall.
+            break;
+        }
+    }
+    Ok(best)
 }

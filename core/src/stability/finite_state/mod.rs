@@ -130,9 +130,12 @@ pub(crate) fn analyse_parts_with(
 ) -> Result<StabilityResult, Error> {
     let divergence_speed = divergence_speed(&parts.wet_modal, v_max)?;
     let (flutter, scan_speeds) = if zeta > 0.0 {
-        // Under a requirement only a branch's fall to zeta_req from above counts; one that
-        // never rises above zeta_req before it goes unstable counts at its instability (its
-        // damping ratio is 0 < zeta_req there), so the speed never exceeds the one at zeta = 0.
+        // Under a requirement the speed is the lowest at which a branch is at most zeta_req
+        // while losing damping (docs/model.md section 12, "Under a requirement"): a fall to
+        // zeta_req from above (the tracked search), or a peak at or below zeta_req of a branch
+        // that never rose above it (on the full model's grid up to the zero-damping
+        // instability); capped by the zero-damping instability, so the speed never exceeds the
+        // one at zeta = 0 and never rises with zeta_req.
         let (at_zero, speeds) = match zero {
             Some(z) => z,
             None => flutter_given(parts, v_max, 0.0, divergence_speed)?,
@@ -149,7 +152,18 @@ pub(crate) fn analyse_parts_with(
                 None => return Err(e),
             },
         };
-        (lower(flutter, at_zero), speeds + more)
+        let v_top = at_zero
+            .map(|f| f.speed)
+            .into_iter()
+            .chain(divergence_speed)
+            .fold(v_max, f64::min);
+        let peak = hump::peak_below(
+            &parts.wet,
+            crate::stability::converged_bound_hz(&parts.natural_frequencies_hz),
+            v_top,
+            zeta,
+        )?;
+        (lower(lower(flutter, peak), at_zero), speeds + more)
     } else {
         flutter_given(parts, v_max, zeta, divergence_speed)?
     };
