@@ -391,7 +391,7 @@ impl PlateModel {
             Aerodynamics::Unsteady => {
                 let parts = self.unsteady_parts(design)?;
                 // The zero-damping search caps every requirement's speed: done once for all.
-                let zero = finite_state::flutter_at(&parts, v_top, 0.0)?;
+                let zero = finite_state::ZeroDamping::of(&parts, v_top)?;
                 let speeds_at_damping = stability::MARGIN_DAMPING_RATIOS
                     .iter()
                     .map(|&damping_ratio| {
@@ -399,7 +399,7 @@ impl PlateModel {
                             &parts,
                             v_top,
                             damping_ratio,
-                            Some(zero),
+                            Some(&zero),
                         )?;
                         Ok(stability::SpeedAtDamping {
                             damping_ratio,

@@ -120,30 +120,27 @@ pub(crate) fn hump(
 /// intervals shrinks by 0.618^40 ~ 4e-9).
 const PEAK_ITERATIONS: usize = 40;
 
-/// The lowest speed below `v_top` at which a converged oscillatory branch of the finite-state
-/// model with the matrices `wet` (frequency at most `bound_hz`) peaks at a damping ratio of at
-/// most `zeta_req` (docs/model.md section 12, "Under a requirement"): the branches on a [`Grid`]
-/// over (0, v_top]; a grid point at least its successor's and above its predecessor's (the
-/// branch starts at zeta = 0 at rest) brackets a peak, refined by golden-section search on T;
-/// a peak counts when its damping ratio is at most `zeta_req`. With the falls from above
-/// `zeta_req` that the tracked search finds, these are the points where a branch is at most
-/// `zeta_req` while losing damping. `v_top` is the zero-damping instability speed (or the
-/// ceiling): the grid, and so every peak found, does not depend on `zeta_req`.
-pub(crate) fn peak_below(
+/// The first damping peak of every converged oscillatory branch of the finite-state model with
+/// the matrices `wet` (frequency at most `bound_hz`) below `v_top` (docs/model.md section 12,
+/// "Under a requirement"), each with its damping ratio: the branches on a [`Grid`] over
+/// (0, v_top]; a grid point above its predecessor's damping ratio (the branch starts at
+/// zeta = 0 at rest) and at least its successor's brackets a peak, refined by golden-section
+/// search on T. `v_top` is the zero-damping instability speed (or the ceiling), so these peaks
+/// do not depend on a requirement; [`peak_below`] picks the first that counts at one.
+pub(crate) fn first_peaks(
     wet: &ModalMatrices,
     bound_hz: f64,
     v_top: f64,
-    zeta_req: f64,
-) -> Result<Option<FlutterPoint>, Error> {
+) -> Result<Vec<(f64, FlutterPoint)>, Error> {
     if v_top.is_nan() || v_top <= 0.0 {
-        return Ok(None);
+        return Ok(Vec::new());
     }
     let Grid {
         speeds,
         states,
         mut nep,
     } = Grid::new(wet, bound_hz, v_top)?;
-    let mut best: Option<FlutterPoint> = None;
+    let mut peaks = Vec::new();
     for (b, branch) in states.iter().enumerate() {
         let zeta = |i: usize| branch[i].as_ref().map(Eigenpair::damping_ratio);
         for i in 0..speeds.len() - 1 {
@@ -168,16 +165,26 @@ pub(crate) fn peak_below(
                 PEAK_ITERATIONS,
                 &mut |v, sigma| nep.root(v, sigma, &p.x, &p.y).ok(),
             );
-            if q.damping_ratio() <= zeta_req && best.is_none_or(|f| q.speed < f.speed) {
-                best = Some(FlutterPoint {
-                    speed: q.speed,
-                    frequency_hz: q.frequency_hz(),
-                    mode: b,
-                });
-            }
-            // Only the first peak of a branch can count before its first fall.
+            let at = FlutterPoint {
+                speed: q.speed,
+                frequency_hz: q.frequency_hz(),
+                mode: b,
+            };
+            peaks.push((q.damping_ratio(), at));
+            // A later peak of the branch comes after its first fall below the first one.
             break;
         }
     }
-    Ok(best)
+    Ok(peaks)
+}
+
+/// The lowest speed at which a branch peaks at a damping ratio of at most `zeta_req`, of the
+/// [`first_peaks`] `peaks`. With the falls from above `zeta_req` that the tracked search finds,
+/// these are the points where a branch is at most `zeta_req` while losing damping.
+pub(crate) fn peak_below(peaks: &[(f64, FlutterPoint)], zeta_req: f64) -> Option<FlutterPoint> {
+    peaks
+        .iter()
+        .filter(|(zeta, _)| *zeta <= zeta_req)
+        .map(|(_, f)| *f)
+        .min_by(|a, b| a.speed.total_cmp(&b.speed))
 }

@@ -120,52 +120,81 @@ pub(crate) fn analyse_parts(
     analyse_parts_with(parts, v_max, zeta, None)
 }
 
-/// [`analyse_parts`] with the search at zero damping already done (`zero`: its flutter point
-/// and speeds), as when the speeds at several requirements are wanted.
+/// What the analyses at every required damping ratio share: the search at zero damping (its
+/// flutter point and speeds), which caps the speed at any requirement, and the first damping
+/// peak of every branch below the zero-damping instability ([`hump::first_peaks`]).
+pub(crate) struct ZeroDamping {
+    flutter: Option<FlutterPoint>,
+    speeds: usize,
+    peaks: Vec<(f64, FlutterPoint)>,
+}
+
+impl ZeroDamping {
+    /// The zero-damping search of `parts` up to `v_max`, and the peaks below its instability.
+    pub(crate) fn of(parts: &AnalysisParts, v_max: f64) -> Result<Self, Error> {
+        let divergence = divergence_speed(&parts.wet_modal, v_max)?;
+        let (flutter, speeds) = flutter_given(parts, v_max, 0.0, divergence)?;
+        let v_top = flutter
+            .map(|f| f.speed)
+            .into_iter()
+            .chain(divergence)
+            .fold(v_max, f64::min);
+        let peaks = hump::first_peaks(
+            &parts.wet,
+            crate::stability::converged_bound_hz(&parts.natural_frequencies_hz),
+            v_top,
+        )?;
+        Ok(Self {
+            flutter,
+            speeds,
+            peaks,
+        })
+    }
+}
+
+/// [`analyse_parts`] with what the analyses at every requirement share already computed
+/// (`zero`; computed here when `None` and `zeta` > 0), as when the speeds at several
+/// requirements are wanted.
 pub(crate) fn analyse_parts_with(
     parts: &AnalysisParts,
     v_max: f64,
     zeta: f64,
-    zero: Option<(Option<FlutterPoint>, usize)>,
+    zero: Option<&ZeroDamping>,
 ) -> Result<StabilityResult, Error> {
     let divergence_speed = divergence_speed(&parts.wet_modal, v_max)?;
-    let (flutter, scan_speeds) = if zeta > 0.0 {
+    let computed;
+    let zero = match zero {
+        None if zeta > 0.0 => {
+            computed = ZeroDamping::of(parts, v_max)?;
+            Some(&computed)
+        }
+        z => z.filter(|_| zeta > 0.0),
+    };
+    let (flutter, scan_speeds) = match zero {
         // Under a requirement the speed is the lowest at which a branch is at most zeta_req
         // while losing damping (docs/model.md section 12, "Under a requirement"): a fall to
         // zeta_req from above (the tracked search), or a peak at or below zeta_req of a branch
         // that never rose above it (on the full model's grid up to the zero-damping
         // instability); capped by the zero-damping instability, so the speed never exceeds the
         // one at zeta = 0 and never rises with zeta_req.
-        let (at_zero, speeds) = match zero {
-            Some(z) => z,
-            None => flutter_given(parts, v_max, 0.0, divergence_speed)?,
-        };
-        let (flutter, more) = match flutter_given(parts, v_max, zeta, divergence_speed) {
-            Ok(found) => found,
-            // Failed somewhere below the ceiling: when the plate flutters at zero damping below
-            // that, only the speeds up to there matter, and the failure stands only if it
-            // recurs in the search repeated with that ceiling.
-            Err(e) => match at_zero {
-                Some(f0) => {
-                    flutter_given(parts, f0.speed, zeta, divergence_speed).map_err(|_| e)?
-                }
-                None => return Err(e),
-            },
-        };
-        let v_top = at_zero
-            .map(|f| f.speed)
-            .into_iter()
-            .chain(divergence_speed)
-            .fold(v_max, f64::min);
-        let peak = hump::peak_below(
-            &parts.wet,
-            crate::stability::converged_bound_hz(&parts.natural_frequencies_hz),
-            v_top,
-            zeta,
-        )?;
-        (lower(lower(flutter, peak), at_zero), speeds + more)
-    } else {
-        flutter_given(parts, v_max, zeta, divergence_speed)?
+        Some(zero) => {
+            let at_zero = zero.flutter;
+            let (flutter, more) = match flutter_given(parts, v_max, zeta, divergence_speed) {
+                Ok(found) => found,
+                // Failed somewhere below the ceiling: when the plate flutters at zero damping
+                // below that, only the speeds up to there matter, and the failure stands only if
+                // it recurs in the search repeated with that ceiling.
+                Err(e) => match at_zero {
+                    Some(f0) => {
+                        flutter_given(parts, f0.speed, zeta, divergence_speed).map_err(|_| e)?
+                    }
+                    None => return Err(e),
+                },
+            };
+            let peak = hump::peak_below(&zero.peaks, zeta);
+            (lower(lower(flutter, peak), at_zero), zero.speeds + more)
+        }
+        None => flutter_given(parts, v_max, zeta, divergence_speed)?,
     };
     Ok(StabilityResult {
         flutter,
@@ -178,17 +207,8 @@ pub(crate) fn analyse_parts_with(
     })
 }
 
-/// The tracked finite-state search alone at required damping `zeta` (no zero-damping cap).
-pub(crate) fn flutter_at(
-    parts: &AnalysisParts,
-    v_max: f64,
-    zeta: f64,
-) -> Result<(Option<FlutterPoint>, usize), Error> {
-    let divergence = divergence_speed(&parts.wet_modal, v_max)?;
-    flutter_given(parts, v_max, zeta, divergence)
-}
-
-/// [`flutter_at`] for a model whose lowest divergence speed below `v_max` is `divergence`.
+/// The tracked finite-state search alone at required damping `zeta` (no zero-damping cap) for a
+/// model whose lowest divergence speed below `v_max` is `divergence`.
 fn flutter_given(
     parts: &AnalysisParts,
     v_max: f64,
