@@ -38,7 +38,7 @@ static const char *parameters[] = {
     "gauss_points", "v_max",  "span",              "chord",        "ply_thickness",
     "E1",      "E2",          "G12",               "nu12",         "density",
     "damping_required", "gust_velocity", "lift_slope", "tip_loss_exponent", "eccentricity",
-    "pitch_damping", "aero_model",
+    "pitch_damping", "aero_model", "chord_terms",
     /* near misses and garbage */
     "", "t0_deg", "T0_deg ", "airspeed\t", "terms2", "\xff\xfe", "v_max\x01", "E1E1",
 };
@@ -74,6 +74,7 @@ static double plausible_value(const char *name) {
     if (!strcmp(name, "air_density")) return uniform(0.1, 2.0);
     if (!strcmp(name, "damping_required")) return uniform(0.0, 0.05);
     if (!strcmp(name, "aero_model")) return (double)below(2);
+    if (!strcmp(name, "chord_terms")) return (double)(2 + below(3));
     return edge_value();
 }
 
