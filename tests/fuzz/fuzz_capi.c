@@ -93,7 +93,7 @@ static int check_status(int status) {
 }
 
 #define SENTINEL 12345.678
-#define BUFFER 4096
+#define BUFFER 65536
 
 int main(int argc, char **argv) {
     if (argc != 3) {
@@ -122,7 +122,9 @@ int main(int argc, char **argv) {
         detail[0] = '\0';
         size_t dim = ts_model_state_dim(m);
         if (m == NULL && dim != 0) fail("ts_model_state_dim(NULL) is not 0");
-        if (m != NULL && (dim == 0 || dim % 4 != 0 || dim > 4 * 30)) fail("state dim not 4M");
+        /* 2n (quasi-steady) or 4n (unsteady) with n = N M, M <= 20 and N <= 12. */
+        if (m != NULL && (dim == 0 || dim % 2 != 0 || dim > 4 * 20 * 12))
+            fail("state dim not 2n or 4n");
         size_t len = below(4) == 0 ? dim * dim : below(2 * dim * dim + 2);
         if (len > BUFFER) len = BUFFER;
         double *out = below(12) == 0 ? NULL : buffer;
@@ -179,11 +181,11 @@ int main(int argc, char **argv) {
             int s = check_status(ts_model_state_matrix(m, v, out, len));
             if (s != TS_OK && out != NULL && buffer[0] != SENTINEL) fail("written on error");
             if (s == TS_OK) {
-                if (len < dim * dim) fail("OK into a buffer shorter than 4M x 4M");
+                if (len < dim * dim) fail("OK into a buffer shorter than dim x dim");
                 for (size_t i = 0; i < dim * dim; i++)
                     if (!isfinite(buffer[i])) fail("a non-finite state-matrix entry");
                 for (size_t i = dim * dim; i < len; i++)
-                    if (buffer[i] != SENTINEL) fail("written past 4M x 4M");
+                    if (buffer[i] != SENTINEL) fail("written past dim x dim");
             }
             break;
         }
@@ -194,8 +196,10 @@ int main(int argc, char **argv) {
             size_t l = below(3) ? n * n : below(2 * n * n + 2);
             if (l > BUFFER) l = BUFFER;
             int s = check_status(ts_model_matrix(m, which, out, l));
+            /* n = dim / 2 is the number of coordinates of the quasi-steady model (the unsteady
+               one has dim / 4 and writes fewer entries); only the l entries given are read. */
             if (s == TS_OK)
-                for (size_t i = 0; i < n * n; i++)
+                for (size_t i = 0; i < n * n && i < l; i++)
                     if (!isfinite(buffer[i])) fail("a non-finite matrix entry");
             break;
         }
