@@ -411,6 +411,25 @@ fn a_scan_at_the_smallest_step_goes_on() {
     assert!(rel(first(r.flutter.map(|f| f.speed)), first(dense)) < 1e-6);
 }
 
+/// The damping ratio at airspeed `v` of the dense root of the full minimal finite-state matrix
+/// of `sys` whose frequency is nearest `frequency_hz`.
+fn dense_damping_ratio(sys: &towsteer_core::UnsteadySystem, v: f64, frequency_hz: f64) -> f64 {
+    let dim = sys.minimal_state_dim();
+    let m = sys.minimal_state_matrix(v);
+    let z = faer::Mat::<f64>::from_fn(dim, dim, |r, c| m[r * dim + c])
+        .eigenvalues()
+        .unwrap()
+        .into_iter()
+        .filter(|z| z.im > 0.0)
+        .min_by(|a, b| {
+            let da = (a.im / TAU - frequency_hz).abs();
+            let db = (b.im / TAU - frequency_hz).abs();
+            da.total_cmp(&db)
+        })
+        .unwrap();
+    -z.re / z.norm()
+}
+
 /// Under a requirement a branch starts above the boundary (its damping ratio grows from 0 at
 /// rest), and its damping ratio can rise past zeta_req and fall back within one step. On the
 /// paper's [0/-45/45]s steered plate (T0/T1 = -13.84/62.83) under the unsteady model the 62.8 Hz
@@ -430,27 +449,12 @@ fn a_fall_to_the_requirement_within_a_step_counts() {
     assert!((at_zero - 36.0504798).abs() < 1e-6, "{at_zero}");
     let f = sys.analyse(150.0, zeta).unwrap().flutter.expect("flutter");
     assert!((f.speed - 26.104159).abs() < 1e-5, "{f:?}");
-    let dim = sys.minimal_state_dim();
-    let branch = |v: f64| {
-        let m = sys.minimal_state_matrix(v);
-        faer::Mat::<f64>::from_fn(dim, dim, |r, c| m[r * dim + c])
-            .eigenvalues()
-            .unwrap()
-            .into_iter()
-            .filter(|z| z.im > 0.0)
-            .min_by(|a, b| {
-                let da = (a.im / TAU - f.frequency_hz).abs();
-                let db = (b.im / TAU - f.frequency_hz).abs();
-                da.total_cmp(&db)
-            })
-            .unwrap()
-    };
-    let damping = |z: faer::c64| -z.re / z.norm();
-    assert!((damping(branch(f.speed)) - zeta).abs() < 1e-9);
-    assert!(damping(branch(f.speed * (1.0 - 1e-4))) > zeta);
-    assert!(damping(branch(f.speed * (1.0 + 1e-4))) < zeta);
+    let damping = |v: f64| dense_damping_ratio(&sys, v, f.frequency_hz);
+    assert!((damping(f.speed) - zeta).abs() < 1e-9);
+    assert!(damping(f.speed * (1.0 - 1e-4)) > zeta);
+    assert!(damping(f.speed * (1.0 + 1e-4)) < zeta);
     // The branch rose past the requirement just before: below it 1 m/s earlier.
-    assert!(damping(branch(f.speed - 1.0)) < zeta);
+    assert!(damping(f.speed - 1.0) < zeta);
 }
 
 /// Under a requirement the search may fail far above the answer: on this plate (draw 216 of the
@@ -506,22 +510,7 @@ fn a_failure_above_the_zero_damping_speed_does_not_hide_it() {
     let f = r.flutter.expect("flutter");
     assert!(f.speed < f0.speed && rel(f.speed, 18.4502) < 1e-4, "{r:?}");
     let sys = model.unsteady_system(&d).unwrap();
-    let dim = sys.minimal_state_dim();
-    let damping = |v: f64| {
-        let m = sys.minimal_state_matrix(v);
-        let z = faer::Mat::<f64>::from_fn(dim, dim, |r, c| m[r * dim + c])
-            .eigenvalues()
-            .unwrap()
-            .into_iter()
-            .filter(|z| z.im > 0.0)
-            .min_by(|a, b| {
-                let da = (a.im / TAU - f.frequency_hz).abs();
-                let db = (b.im / TAU - f.frequency_hz).abs();
-                da.total_cmp(&db)
-            })
-            .unwrap();
-        -z.re / z.norm()
-    };
+    let damping = |v: f64| dense_damping_ratio(&sys, v, f.frequency_hz);
     let peak = damping(f.speed);
     assert!(peak > 0.0 && peak <= s.damping_required, "{peak}");
     for dv in [-0.5, -0.05, 0.05, 0.5] {

@@ -120,10 +120,12 @@ pub(crate) fn analyse_parts(
     analyse_parts_with(parts, v_max, zeta, None)
 }
 
-/// What the analyses at every required damping ratio share: the search at zero damping (its
-/// flutter point and speeds), which caps the speed at any requirement, and the first damping
-/// peak of every branch below the zero-damping instability ([`hump::first_peaks`]).
+/// What the analyses at every required damping ratio share (up to one ceiling): the divergence
+/// speed, the search at zero damping (its flutter point and speeds), which caps the speed at
+/// any requirement, and the first damping peak of every branch below the zero-damping
+/// instability ([`hump::first_peaks`]).
 pub(crate) struct ZeroDamping {
+    divergence: Option<f64>,
     flutter: Option<FlutterPoint>,
     speeds: usize,
     peaks: Vec<(f64, FlutterPoint)>,
@@ -145,6 +147,7 @@ impl ZeroDamping {
             v_top,
         )?;
         Ok(Self {
+            divergence,
             flutter,
             speeds,
             peaks,
@@ -153,23 +156,27 @@ impl ZeroDamping {
 }
 
 /// [`analyse_parts`] with what the analyses at every requirement share already computed
-/// (`zero`; computed here when `None` and `zeta` > 0), as when the speeds at several
-/// requirements are wanted.
+/// (`zero`, of the same `v_max`; computed here when `None` and `zeta` > 0), as when the speeds
+/// at several requirements are wanted.
 pub(crate) fn analyse_parts_with(
     parts: &AnalysisParts,
     v_max: f64,
     zeta: f64,
     zero: Option<&ZeroDamping>,
 ) -> Result<StabilityResult, Error> {
-    let divergence_speed = divergence_speed(&parts.wet_modal, v_max)?;
     let computed;
     let zero = match zero {
         None if zeta > 0.0 => {
             computed = ZeroDamping::of(parts, v_max)?;
             Some(&computed)
         }
-        z => z.filter(|_| zeta > 0.0),
+        z => z,
     };
+    let divergence_speed = match zero {
+        Some(z) => z.divergence,
+        None => divergence_speed(&parts.wet_modal, v_max)?,
+    };
+    let zero = zero.filter(|_| zeta > 0.0);
     let (flutter, scan_speeds) = match zero {
         // Under a requirement the speed is the lowest at which a branch is at most zeta_req
         // while losing damping (docs/model.md section 12, "Under a requirement"): a fall to
